@@ -1,0 +1,52 @@
+"""Small input checks shared by the public functions (internal)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .exceptions import ParameterError, StateError
+
+
+def as_vector(value: object, size: int, name: str) -> np.ndarray:
+    """Return ``value`` as a new finite float vector of length ``size``.
+
+    Raises:
+        StateError: when the value is not numeric, has another shape, or holds NaN/inf.
+    """
+    try:
+        vec = np.array(value, dtype=float)  # a copy: callers never mutate the input
+    except (TypeError, ValueError) as exc:
+        raise StateError(f"{name} must be a numeric vector of length {size}, got {value!r}") from exc
+    if vec.shape != (size,):
+        raise StateError(
+            f"{name} must have shape ({size},), got shape {vec.shape}; "
+            f"pass a flat sequence of {size} numbers"
+        )
+    if not np.isfinite(vec).all():
+        bad = [i for i in range(size) if not math.isfinite(vec[i])]
+        raise StateError(f"{name} has non-finite entries at indices {bad}: {vec.tolist()}")
+    return vec
+
+
+def positive(value: float, name: str, unit: str) -> float:
+    """Check that ``value`` is a finite number > 0 and return it as float."""
+    try:
+        val = float(value)
+    except (TypeError, ValueError) as exc:
+        raise ParameterError(f"{name} must be a number in {unit}, got {value!r}") from exc
+    if not math.isfinite(val) or val <= 0.0:
+        raise ParameterError(f"{name} must be a finite number > 0 {unit}, got {value!r}")
+    return val
+
+
+def nonnegative(value: float, name: str, unit: str) -> float:
+    """Check that ``value`` is a finite number >= 0 and return it as float."""
+    try:
+        val = float(value)
+    except (TypeError, ValueError) as exc:
+        raise ParameterError(f"{name} must be a number in {unit}, got {value!r}") from exc
+    if not math.isfinite(val) or val < 0.0:
+        raise ParameterError(f"{name} must be a finite number >= 0 {unit}, got {value!r}")
+    return val

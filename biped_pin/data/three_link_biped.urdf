@@ -1,0 +1,1 @@
+../../urdf/three_link_biped.urdf

@@ -1,0 +1,41 @@
+"""Exception hierarchy of biped-pin.
+
+Every error the package raises on bad input is a :class:`BipedError`, so a caller can catch
+the whole family with one ``except``. The subclasses say which part of the input was wrong.
+Those about values also derive from :class:`ValueError` so that generic code that expects a
+``ValueError`` for bad arguments keeps working.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "BipedError",
+    "GaitError",
+    "ModelError",
+    "ParameterError",
+    "StateError",
+]
+
+
+class BipedError(Exception):
+    """Base class of every error raised by biped-pin."""
+
+
+class ModelError(BipedError):
+    """A robot description (URDF file or :class:`~biped_pin.PlanarBipedDescription`) is unusable.
+
+    Raised for a missing or unreadable URDF file, text that is not URDF XML, a missing joint or
+    frame, a joint of the wrong type or axis, or masses that the model cannot use.
+    """
+
+
+class ParameterError(BipedError, ValueError):
+    """A tunable or physical parameter is out of its documented range."""
+
+
+class StateError(BipedError, ValueError):
+    """A state, configuration, velocity or torque has the wrong shape or a non-finite entry."""
+
+
+class GaitError(BipedError, ValueError):
+    """A gait (Bezier coefficients, gait file) is malformed or inconsistent with the model."""
