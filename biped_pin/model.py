@@ -89,6 +89,7 @@ class PlanarBiped:
         self._idx_e = np.array(
             [self._joint_index(self.extended_model, j) for j in description.joint_names]
         )
+        self._lower = np.tril_indices(n, -1)
         self._identity = bool(np.array_equal(self._idx, np.arange(n)))
         self._frame = {f: self._frame_id(self.model, f) for f in description.frames}
         self._frame_e = {f: self._frame_id(self.extended_model, f) for f in description.frames}
@@ -160,8 +161,8 @@ class PlanarBiped:
     def mass_matrix(self, q: object) -> np.ndarray:
         """Mass matrix D(q) [kg m^2] from Pinocchio's CRBA (symmetric, positive definite)."""
         qp = self._q(q)
-        M = pin.crba(self.model, self.data, qp)
-        M = np.triu(M) + np.triu(M, 1).T  # CRBA fills the upper triangle only
+        M = pin.crba(self.model, self.data, qp).copy()
+        M[self._lower] = M.T[self._lower]  # CRBA fills the upper triangle only
         return self._to_conv_mat(M)
 
     def coriolis_matrix(self, q: object, dq: object) -> np.ndarray:
@@ -169,18 +170,19 @@ class PlanarBiped:
 
         Built from Pinocchio's nonlinear effects: ``n(v) = C(q, v) v`` is a quadratic form whose
         symmetric bilinear form is ``b(v, w) = C(q, v) w`` exactly when C is the Christoffel
-        matrix, so column j is ``(n(v + e_j) - n(v - e_j)) / 4`` (polarization, exact for a
+        matrix, so column j is ``(n(v + e_j) - n(v - e_j)) / 4``
+        (gravity cancels in the difference, so Pinocchio's nonLinearEffects serves as n) (polarization, exact for a
         quadratic). With this C, dD/dt - 2C is skew-symmetric.
         """
         qp = self._q(q)
         v = self._q(dq, "dq")
-        g = pin.computeGeneralizedGravity(self.model, self.data, qp)
         C = np.empty((self.nq, self.nq))
         e = np.zeros(self.nq)
         for j in range(self.nq):
             e[j] = 1.0
-            plus = pin.rnea(self.model, self.data, qp, v + e, np.zeros(self.nq)) - g
-            minus = pin.rnea(self.model, self.data, qp, v - e, np.zeros(self.nq)) - g
+            # Gravity is the same in both terms and cancels in the difference.
+            plus = pin.nonLinearEffects(self.model, self.data, qp, v + e)
+            minus = pin.nonLinearEffects(self.model, self.data, qp, v - e)
             C[:, j] = (plus - minus) / 4.0
             e[j] = 0.0
         return self._to_conv_mat(C)
