@@ -168,11 +168,8 @@ def test_coriolis_matrix_is_christoffel(biped):
                 for e in np.eye(3)
             ]
         )  # dD[i, k, j] = dD_kj / dq_i
-        c = 0.5 * (dD + dD.transpose(2, 1, 0) - dD.transpose(1, 0, 2).transpose(0, 2, 1))
-        # c[i, k, j] = (dD[i,k,j] + dD[j,k,i] - dD[k,i,j]) / 2
-        c = 0.5 * (
-            dD + np.einsum("jki->ikj", dD) - np.einsum("kij->ikj", dD)
-        )  # explicit index form
+        # c[i, k, j] = (dD[i, k, j] + dD[j, k, i] - dD[k, i, j]) / 2
+        c = 0.5 * (dD + np.einsum("jki->ikj", dD) - np.einsum("kij->ikj", dD))
         C_ref = np.einsum("ikj,i->kj", c, dq)
         np.testing.assert_allclose(biped.coriolis_matrix(q, dq), C_ref, rtol=0, atol=1e-7)
 
@@ -531,7 +528,7 @@ def test_double_pendulum_through_planar_biped(pendulum_urdf):
         np.testing.assert_allclose(robot.gravity_vector(q), G_ref(q), rtol=0, atol=1e-10)
         dq = rng.uniform(-3, 3, size=2)
         N = _dD_dt(robot, q, dq) - 2.0 * robot.coriolis_matrix(q, dq)
-        np.testing.assert_allclose(N, -N.T, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(N, -N.T, rtol=0, atol=1e-10)
 
 
 def test_double_pendulum_wrong_axis_rejected(pendulum_urdf):
