@@ -17,8 +17,9 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
-import biped_pin  # noqa: E402
-from symbolic_reference import derive, impact_kkt  # noqa: E402
+import biped_pin
+
+from symbolic_reference import derive, impact_kkt
 
 REPEATS = 7  # timing repeats; the best one is reported
 TARGET_FORWARD_DYNAMICS_US = 10.0  # issue target, microseconds per call

@@ -16,9 +16,16 @@ def as_vector(value: object, size: int, name: str) -> np.ndarray:
         StateError: when the value is not numeric, has another shape, or holds NaN/inf.
     """
     try:
-        vec = np.array(value, dtype=float)  # a copy: callers never mutate the input
+        raw = np.asarray(value)
     except (TypeError, ValueError) as exc:
-        raise StateError(f"{name} must be a numeric vector of length {size}, got {value!r}") from exc
+        raise StateError(
+            f"{name} must be a numeric vector of length {size}, got {value!r}"
+        ) from exc
+    if raw.dtype.kind not in "iuf":  # no strings, booleans, objects or complex numbers
+        raise StateError(
+            f"{name} must be a vector of {size} real numbers, got {value!r} (dtype {raw.dtype})"
+        )
+    vec = np.array(raw, dtype=float)  # a copy: callers never mutate the input
     if vec.shape != (size,):
         raise StateError(
             f"{name} must have shape ({size},), got shape {vec.shape}; "

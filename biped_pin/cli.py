@@ -57,7 +57,10 @@ def _info(args: argparse.Namespace) -> int:
     print(f"Hip {_fmt(biped.hip_position(q))} m, swing foot {_fmt(biped.swing_foot_position(q))} m")
     print(f"\nImpact at x- = {_fmt(x_minus)}")
     print(f"  x+ (after impact and leg swap) = {_fmt(impact.x_plus)}")
-    print(f"  impulse [F_T, F_N] = {_fmt(impact.impulse)} N s, |F_T|/F_N = {impact.friction_ratio:.3f}")
+    print(
+        f"  impulse [F_T, F_N] = {_fmt(impact.impulse)} N s, "
+        f"|F_T|/F_N = {impact.friction_ratio:.3f}"
+    )
     print(f"  new swing foot velocity = {_fmt(impact.swing_foot_velocity)} m/s")
     print(f"  valid impact (F_N > 0, friction cone mu = 0.6, lift-off): {impact.is_valid(0.6)}")
     return 0

@@ -59,7 +59,9 @@ class PlanarBipedDescription:
             )
         R = np.array(self.relabel, dtype=float)
         if R.shape != (n, n):
-            raise ModelError(f"relabel must be a {n}x{n} matrix for {n} joints, got shape {R.shape}")
+            raise ModelError(
+                f"relabel must be a {n}x{n} matrix for {n} joints, got shape {R.shape}"
+            )
         if not np.allclose(R @ R, np.eye(n), atol=1e-12):
             raise ModelError("relabel R must be an involution (R @ R == I): swapping legs twice")
         axis = np.array(self.joint_axis, dtype=float)

@@ -162,7 +162,7 @@ class PlanarBiped:
         """Mass matrix D(q) [kg m^2] from Pinocchio's CRBA (symmetric, positive definite)."""
         qp = self._q(q)
         M = pin.crba(self.model, self.data, qp).copy()
-        M[self._lower] = M.T[self._lower]  # CRBA fills the upper triangle only
+        M[self._lower] = M.T[self._lower]  # CRBA guarantees only the upper triangle
         return self._to_conv_mat(M)
 
     def coriolis_matrix(self, q: object, dq: object) -> np.ndarray:
@@ -170,9 +170,9 @@ class PlanarBiped:
 
         Built from Pinocchio's nonlinear effects: ``n(v) = C(q, v) v`` is a quadratic form whose
         symmetric bilinear form is ``b(v, w) = C(q, v) w`` exactly when C is the Christoffel
-        matrix, so column j is ``(n(v + e_j) - n(v - e_j)) / 4``
-        (gravity cancels in the difference, so Pinocchio's nonLinearEffects serves as n) (polarization, exact for a
-        quadratic). With this C, dD/dt - 2C is skew-symmetric.
+        matrix, so column j is ``(n(v + e_j) - n(v - e_j)) / 4`` (polarization, exact for a
+        quadratic; gravity cancels in the difference, so nonLinearEffects serves as n). With
+        this C, dD/dt - 2C is skew-symmetric.
         """
         qp = self._q(q)
         v = self._q(dq, "dq")
@@ -329,7 +329,9 @@ class ThreeLinkBiped(PlanarBiped):
             raise ModelError(f"params must be a BipedParameters, got {type(params).__name__}")
         xml = three_link_urdf(params)
         self = cls.__new__(cls)
-        self._init_parsed(parse_urdf(xml, THREE_LINK_DESCRIPTION, "<BipedParameters>"), params.gravity)
+        self._init_parsed(
+            parse_urdf(xml, THREE_LINK_DESCRIPTION, "<BipedParameters>"), params.gravity
+        )
         return self
 
     def _read_parameters(self, parsed: ParsedURDF) -> BipedParameters:

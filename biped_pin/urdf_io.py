@@ -7,8 +7,8 @@ Frame layout of the 3-link biped (all joints turn about -y, see CONVENTIONS.md):
 
 * ``stance_foot`` (root link, at the world origin) --q1--> ``stance_leg`` (point mass m at
   ``[0, 0, r/2]``) --fixed--> ``hip`` (point mass Mh at ``[0, 0, r]``);
-* ``stance_leg`` --q2 (at the hip)--> ``swing_leg`` (m at ``[0, 0, -r/2]``) --fixed--> ``swing_foot``
-  (``[0, 0, -r]``);
+* ``stance_leg`` --q2 (at the hip)--> ``swing_leg`` (m at ``[0, 0, -r/2]``) --fixed-->
+  ``swing_foot`` (``[0, 0, -r]``);
 * ``stance_leg`` --q3 (at the hip)--> ``torso_link`` --fixed--> ``torso`` (Mt at ``[0, 0, -l]``;
   q3 = pi points the torso up).
 """
@@ -58,7 +58,11 @@ COLORS = {
     "hip": (0.35, 0.35, 0.35, 1.0),  # grey
 }
 # Joint limits written to the URDF (Pinocchio does not enforce them; they document the range).
-_JOINT_RANGE = {"q1": (-math.pi / 2, math.pi / 2), "q2": (-math.pi, math.pi), "q3": (0.0, 2 * math.pi)}
+_JOINT_RANGE = {
+    "q1": (-math.pi / 2, math.pi / 2),
+    "q2": (-math.pi, math.pi),
+    "q3": (0.0, 2 * math.pi),
+}
 _MAX_JOINT_SPEED = 30.0  # rad/s, documented velocity limit
 
 
@@ -118,7 +122,9 @@ def three_link_urdf(params: BipedParameters | None = None) -> str:
             child=child,
             origin=_origin((0.0, 0.0, z)),
             axis=axis,
-            limit=yourdfpy.Limit(effort=effort, velocity=_MAX_JOINT_SPEED, lower=lower, upper=upper),
+            limit=yourdfpy.Limit(
+                effort=effort, velocity=_MAX_JOINT_SPEED, lower=lower, upper=upper
+            ),
         )
 
     def fixed(name: str, parent: str, child: str, z: float) -> yourdfpy.Joint:
@@ -193,13 +199,22 @@ def write_three_link_urdf(path: str | os.PathLike, params: BipedParameters | Non
     text = three_link_urdf(params)
     if not dest.parent.is_dir():
         raise ModelError(f"cannot write URDF to {dest}: folder {dest.parent} does not exist")
+    tmp = None
     try:
-        fd, tmp = tempfile.mkstemp(prefix=dest.name, suffix=".tmp", dir=dest.parent)
+        fd, tmp = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=".tmp", dir=dest.parent)
         with os.fdopen(fd, "w", encoding="utf-8") as fh:
             fh.write(text)
+        # mkstemp creates 0600 files; give the URDF the usual permissions of a new file.
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
         os.replace(tmp, dest)
+        tmp = None
     except OSError as exc:
         raise ModelError(f"cannot write URDF to {dest}: {exc}") from exc
+    finally:
+        if tmp is not None:  # never leave a half-written temporary file behind
+            Path(tmp).unlink(missing_ok=True)
     return dest
 
 
@@ -253,7 +268,9 @@ class ParsedURDF:
     masses: dict[str, LinkMass]
 
 
-def parse_urdf(xml: str, description: PlanarBipedDescription, source: str = "<string>") -> ParsedURDF:
+def parse_urdf(
+    xml: str, description: PlanarBipedDescription, source: str = "<string>"
+) -> ParsedURDF:
     """Check that a URDF text fits ``description`` before Pinocchio sees it.
 
     Checks: well-formed URDF XML; every joint of the description exists, is ``revolute`` and
@@ -269,8 +286,14 @@ def parse_urdf(xml: str, description: PlanarBipedDescription, source: str = "<st
             io.BytesIO(xml.encode("utf-8")), build_scene_graph=False, load_meshes=False
         )
     except Exception as exc:  # lxml and yourdfpy raise many types; all mean "not a URDF"
-        raise ModelError(f"{source} is not a valid URDF XML document: {exc}") from exc
+        detail = f"{type(exc).__name__}: {exc}"
+        raise ModelError(
+            f"{source} is not a valid URDF XML document ({detail}); the root element must be "
+            "<robot name=...> with <link> and <joint> children"
+        ) from exc
     robot = urdf.robot
+    if robot is None or not isinstance(getattr(robot, "name", None), str):
+        raise ModelError(f"{source}: the root element must be <robot name=...>; this is not a URDF")
     joints = {j.name: j for j in robot.joints}
     links = {link.name: link for link in robot.links}
     for name in description.joint_names:
@@ -292,7 +315,9 @@ def parse_urdf(xml: str, description: PlanarBipedDescription, source: str = "<st
                 f"{source}: joint '{name}' turns about axis {axis.tolist()}; it must turn about "
                 f"{list(description.joint_axis)} (the sagittal-plane convention of CONVENTIONS.md)"
             )
-    extra = [j.name for j in robot.joints if j.name not in description.joint_names and j.type != "fixed"]
+    extra = [
+        j.name for j in robot.joints if j.name not in description.joint_names and j.type != "fixed"
+    ]
     if extra:
         raise ModelError(
             f"{source}: joints {extra} are not in the description {list(description.joint_names)}; "

@@ -9,7 +9,7 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-import biped_pin  # noqa: E402
+import biped_pin
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 

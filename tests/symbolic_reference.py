@@ -9,8 +9,8 @@ benchmark times it as the lambdified baseline.
 from __future__ import annotations
 
 import functools
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 import sympy as sp
@@ -35,7 +35,12 @@ class SymbolicBiped:
 
 @functools.lru_cache(maxsize=4)
 def derive(
-    m: float = 5.0, Mh: float = 15.0, Mt: float = 10.0, r: float = 1.0, l: float = 0.5, g: float = 9.81
+    m: float = 5.0,
+    Mh: float = 15.0,
+    Mt: float = 10.0,
+    r: float = 1.0,
+    l: float = 0.5,
+    g: float = 9.81,
 ) -> SymbolicBiped:
     """Derive D, C, G, positions and the extended model for the given parameters."""
     q1, q2, q3, dq1, dq2, dq3 = sp.symbols("q1 q2 q3 dq1 dq2 dq3", real=True)
@@ -60,7 +65,10 @@ def derive(
             return (v.T * v)[0]
 
         K = sp.Rational(1, 2) * (
-            Mh * speed2(pos["Mh"]) + Mt * speed2(pos["Mt"]) + m * speed2(pos["m1"]) + m * speed2(pos["m2"])
+            Mh * speed2(pos["Mh"])
+            + Mt * speed2(pos["Mt"])
+            + m * speed2(pos["m1"])
+            + m * speed2(pos["m2"])
         )
         V = g * (Mh * pos["Mh"][1] + Mt * pos["Mt"][1] + m * pos["m1"][1] + m * pos["m2"][1])
         return K, V
@@ -93,7 +101,10 @@ def derive(
     C_f = sp.lambdify(args_x, C, "numpy", cse=True)
     G_f = sp.lambdify(args_q, G, "numpy", cse=True)
     P_f = sp.lambdify(
-        args_q, sp.Matrix.vstack(pos["Mh"].T, pos["Mt"].T, pos["P2"].T, pos["cm"].T), "numpy", cse=True
+        args_q,
+        sp.Matrix.vstack(pos["Mh"].T, pos["Mt"].T, pos["P2"].T, pos["cm"].T),
+        "numpy",
+        cse=True,
     )
     De_f = sp.lambdify(args_q, De, "numpy", cse=True)
     E_f = sp.lambdify(args_q, E.subs({ph: 0, pv: 0}), "numpy", cse=True)
@@ -125,7 +136,9 @@ def derive(
     )
 
 
-def impact_kkt(sym: SymbolicBiped, x_minus: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def impact_kkt(
+    sym: SymbolicBiped, x_minus: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Solve the 7x7 impact KKT system of the extended model directly.
 
     ``[[De, -E^T], [E, 0]] [dqe+; F] = [De dqe-; 0]`` with ``dqe- = [dq-, 0, 0]``.

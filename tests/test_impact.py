@@ -8,6 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import biped_pin
+
 from symbolic_reference import derive, impact_kkt
 
 R = np.array([[1.0, 1.0, 0.0], [0.0, -1.0, 0.0], [0.0, -1.0, 1.0]])
@@ -68,8 +69,10 @@ def test_angular_momentum_about_impact_point_is_conserved(sym, biped, states):
         before = np.concatenate([x[3:], [0.0, 0.0]])
         after = np.concatenate([res.dqe_plus[2:], res.dqe_plus[:2]])
 
-        def momentum(v, pts=pts, J=J):
-            return sum(mi * cross2(p - contact, Ji @ v) for mi, p, Ji in zip(masses, pts, J))
+        def momentum(v, pts=pts, J=J, contact=contact):
+            return sum(
+                mi * cross2(p - contact, Ji @ v) for mi, p, Ji in zip(masses, pts, J, strict=True)
+            )
 
         h_before, h_after = momentum(before), momentum(after)
         assert abs(h_after - h_before) <= 1e-10 * max(1.0, abs(h_before))
@@ -109,7 +112,7 @@ def test_validity_flags_agree_with_numbers(biped, q1, q3, dq):
 
 def test_typical_touchdown_is_a_valid_impact(biped):
     """A forward-walking touchdown: the foot comes down and forward, the new stance foot pushes."""
-    # q1- < 0, legs symmetric, torso upright; hip moving forward (dq1 < 0), swing leg swinging forward.
+    # q1- < 0, legs symmetric, torso upright; hip moving forward (dq1 < 0), swing leg forward.
     x = np.array([-0.25, 0.5, np.pi + 0.25, -1.2, 1.5, 1.2])
     res = biped.impact_map(x)
     assert res.normal_impulse > 0

@@ -12,6 +12,7 @@ References used here, none of which goes through the code under test:
 
 from __future__ import annotations
 
+import dataclasses
 import importlib.metadata
 import xml.etree.ElementTree as ET
 
@@ -28,11 +29,7 @@ SEED = 20240611
 
 
 # ---------------------------------------------------------------------------------- helpers
-@pytest.fixture(scope="module")
-def biped() -> ThreeLinkBiped:
-    return ThreeLinkBiped()
-
-
+# The default biped comes from the session fixture ``biped`` of conftest.py.
 @pytest.fixture(scope="module")
 def other_biped() -> ThreeLinkBiped:
     """A biped with parameters unlike the defaults, so that no default value hides a bug."""
@@ -62,7 +59,7 @@ def conv_masses(q: np.ndarray, p: BipedParameters) -> list[tuple[float, np.ndarr
     Works for complex ``q`` too (used for complex-step derivatives).
     """
     q1, q2, q3 = q
-    r, l = p.leg_length, p.torso_length
+    r, lt = p.leg_length, p.torso_length  # r and l of CONVENTIONS.md
     hip = np.array([-r * np.sin(q1), r * np.cos(q1)])
     swing_dir = np.array([np.sin(q1 + q2), -np.cos(q1 + q2)])
     torso_dir = np.array([np.sin(q1 + q3), -np.cos(q1 + q3)])
@@ -70,7 +67,7 @@ def conv_masses(q: np.ndarray, p: BipedParameters) -> list[tuple[float, np.ndarr
         (p.leg_mass, hip / 2.0),  # stance leg: midpoint between the stance foot and the hip
         (p.hip_mass, hip),
         (p.leg_mass, hip + (r / 2.0) * swing_dir),  # swing leg midpoint
-        (p.torso_mass, hip + l * torso_dir),
+        (p.torso_mass, hip + lt * torso_dir),
     ]
 
 
@@ -135,8 +132,9 @@ def test_dD_minus_2C_is_skew_symmetric(biped):
     """dD/dt - 2C skew-symmetric (the property of the Christoffel form, CONVENTIONS.md).
 
     Error budget of the central difference with h = 1e-6: truncation h^2/6 |d^3D/dt^3| < 1e-10,
-    rounding eps |D| / h ~ 2.2e-16 * 40 / 1e-6 ~ 1e-8. A tolerance of 1e-7 is 10x the rounding;
-    a wrong C (e.g. C^T, or C without the Christoffel symmetrisation) is off by O(1).
+    rounding eps |D| / h ~ 2.2e-16 * 40 / 1e-6 ~ 1e-8 (observed worst 2.5e-8 over the 100
+    states). A tolerance of 1e-7 sits just above the rounding; a non-Christoffel C with the same
+    C dq is off by O(1) (next test).
     """
     worst = 0.0
     for q, dq in STATES:
@@ -146,32 +144,39 @@ def test_dD_minus_2C_is_skew_symmetric(biped):
     assert worst < 1e-7
 
 
+def _dD_dq(biped, q, h=1e-5):
+    """dD[i, k, j] = dD_kj / dq_i by central differences."""
+    return np.array(
+        [(biped.mass_matrix(q + h * e) - biped.mass_matrix(q - h * e)) / (2 * h) for e in np.eye(3)]
+    )
+
+
 def test_skew_test_detects_a_wrong_coriolis_matrix(biped):
-    """The check above has teeth: the transposed C (same C dq for no state) violates it."""
+    """The skew check has teeth: C' = dD/dt - M/2 with M_kj = sum_i dD_ij/dq_k dq_i gives the
+    same C' dq as the Christoffel C (both are the Coriolis vector of Lagrange's equations) but
+    dD/dt - 2C' is not skew-symmetric. (C^T would not do: dD/dt = C + C^T makes it pass too.)"""
     q, dq = STATES[0]
-    C = biped.coriolis_matrix(q, dq)
-    N = _dD_dt(biped, q, dq) - 2.0 * C.T
-    assert np.abs(N + N.T).max() > 1e-2
+    dD = _dD_dq(biped, q)
+    dD_dt = np.einsum("ikj,i->kj", dD, dq)
+    M = np.einsum("kij,i->kj", dD, dq)
+    C_wrong = dD_dt - 0.5 * M
+    np.testing.assert_allclose(C_wrong @ dq, biped.coriolis_matrix(q, dq) @ dq, atol=1e-7)
+    N = dD_dt - 2.0 * C_wrong
+    assert np.abs(N + N.T).max() > 1e-1
 
 
 def test_coriolis_matrix_is_christoffel(biped):
     """C_kj = sum_i c_ijk dq_i, c_ijk = (dD_kj/dq_i + dD_ki/dq_j - dD_ij/dq_k) / 2.
 
-    dD/dq_i by central differences with h = 1e-5 (rounding ~1e-9, truncation ~1e-9 per entry;
-    the sum over i with |dq| <= 3 stays below 1e-7).
+    dD/dq_i by central differences with h = 1e-5 (rounding eps |D| / h ~ 1e-9, truncation
+    h^2/6 |D'''| ~ 1e-9 per entry; observed worst 2e-9 after the sum over i, |dq| <= 3).
     """
-    h = 1e-5
     for q, dq in STATES[:40]:
-        dD = np.array(
-            [
-                (biped.mass_matrix(q + h * e) - biped.mass_matrix(q - h * e)) / (2 * h)
-                for e in np.eye(3)
-            ]
-        )  # dD[i, k, j] = dD_kj / dq_i
+        dD = _dD_dq(biped, q)  # dD[i, k, j] = dD_kj / dq_i
         # c[i, k, j] = (dD[i, k, j] + dD[j, k, i] - dD[k, i, j]) / 2
         c = 0.5 * (dD + np.einsum("jki->ikj", dD) - np.einsum("kij->ikj", dD))
         C_ref = np.einsum("ikj,i->kj", c, dq)
-        np.testing.assert_allclose(biped.coriolis_matrix(q, dq), C_ref, rtol=0, atol=1e-7)
+        np.testing.assert_allclose(biped.coriolis_matrix(q, dq), C_ref, rtol=0, atol=2e-8)
 
 
 def test_nonlinear_effects_equal_C_dq_plus_G(biped):
@@ -188,7 +193,8 @@ def test_nonlinear_effects_at_rest_equal_gravity(biped):
 
 
 def test_gravity_is_gradient_of_potential_energy(biped):
-    """G = dV/dq by central differences (h = 1e-5: rounding eps*V/h ~ 1e-8, truncation ~1e-8)."""
+    """G = dV/dq by central differences (h = 1e-5: rounding eps V / h ~ 1e-8 with V ~ 350 J,
+    truncation h^2/6 |V'''| ~ 1e-8; observed worst 8e-9)."""
     h = 1e-5
     for q, _ in STATES:
         grad = np.array(
@@ -197,7 +203,7 @@ def test_gravity_is_gradient_of_potential_energy(biped):
                 for e in np.eye(3)
             ]
         )
-        np.testing.assert_allclose(biped.gravity_vector(q), grad, rtol=0, atol=1e-6)
+        np.testing.assert_allclose(biped.gravity_vector(q), grad, rtol=0, atol=1e-7)
 
 
 @pytest.mark.parametrize("which", ["biped", "other_biped"])
@@ -209,9 +215,7 @@ def test_potential_energy_and_gravity_closed_form(which, request):
     for q, _ in STATES[:30]:
         V_ref = p.gravity * sum(m * pos[1] for m, pos in conv_masses(q, p))
         np.testing.assert_allclose(model.potential_energy(q), V_ref, rtol=1e-12, atol=1e-10)
-        G_ref = np.array(
-            [p.gravity * sum(m * J[1, j] for m, J in complex_step_jacobians(q, p)) for j in range(3)]
-        )
+        G_ref = p.gravity * sum(m * J[1, :] for m, J in complex_step_jacobians(q, p))
         np.testing.assert_allclose(model.gravity_vector(q), G_ref, rtol=0, atol=1e-10)
 
 
@@ -298,7 +302,7 @@ def test_positions_match_conventions(which, request):
 
 
 def test_swing_foot_jacobian_finite_differences(biped):
-    """Central differences with h = 1e-6: rounding eps*r/h ~ 2e-10, truncation ~1e-13."""
+    """Central differences with h = 1e-6: rounding eps r / h ~ 2e-10, truncation ~1e-13."""
     h = 1e-6
     for q, dq in STATES:
         J = biped.swing_foot_jacobian(q)
@@ -310,7 +314,7 @@ def test_swing_foot_jacobian_finite_differences(biped):
                 for e in np.eye(3)
             ]
         )
-        np.testing.assert_allclose(J, J_fd, rtol=0, atol=1e-8)
+        np.testing.assert_allclose(J, J_fd, rtol=0, atol=2e-9)
         np.testing.assert_allclose(biped.swing_foot_velocity(q, dq), J @ dq, rtol=0, atol=1e-12)
 
 
@@ -350,7 +354,9 @@ def test_relabel_swaps_the_legs_geometrically(biped):
     for q, _ in STATES[:30]:
         shift = biped.swing_foot_position(q)
         qp = R @ q
-        np.testing.assert_allclose(biped.hip_position(qp), biped.hip_position(q) - shift, atol=1e-12)
+        np.testing.assert_allclose(
+            biped.hip_position(qp), biped.hip_position(q) - shift, atol=1e-12
+        )
         np.testing.assert_allclose(
             biped.torso_position(qp), biped.torso_position(q) - shift, atol=1e-12
         )
@@ -359,19 +365,9 @@ def test_relabel_swaps_the_legs_geometrically(biped):
 
 # ----------------------------------------------------------------------------- parameters
 def test_from_parameters(other_biped):
-    given = BipedParameters(
-        leg_mass=3, hip_mass=12, torso_mass=7, leg_length=0.8, torso_length=0.4
-    )
+    given = BipedParameters(leg_mass=3, hip_mass=12, torso_mass=7, leg_length=0.8, torso_length=0.4)
     got = other_biped.params
-    for field in (
-        "leg_mass",
-        "hip_mass",
-        "torso_mass",
-        "leg_length",
-        "torso_length",
-        "gravity",
-        "max_torque",
-    ):
+    for field in (f.name for f in dataclasses.fields(BipedParameters)):
         assert getattr(got, field) == pytest.approx(getattr(given, field), rel=1e-14), field
     assert other_biped.total_mass == pytest.approx(2 * 3 + 12 + 7, rel=1e-14)
     assert got.total_mass == pytest.approx(25.0, rel=1e-14)

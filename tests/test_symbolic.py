@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import biped_pin
+
 from symbolic_reference import derive
 
 N_STATES = 120
@@ -36,9 +37,7 @@ def test_mass_matrix_matches_symbolic(biped, sym, states):
 
 def test_coriolis_matches_christoffel_symbols(biped, sym, states):
     for x in states:
-        np.testing.assert_allclose(
-            biped.coriolis_matrix(x[:3], x[3:]), sym.C(*x), rtol=0, atol=TOL
-        )
+        np.testing.assert_allclose(biped.coriolis_matrix(x[:3], x[3:]), sym.C(*x), rtol=0, atol=TOL)
 
 
 def test_gravity_matches_symbolic(biped, sym, states):
@@ -61,8 +60,10 @@ def test_forward_dynamics_matches_symbolic(biped, sym, states):
     for x in states:
         u = rng.uniform(-50, 50, size=2)
         np.testing.assert_allclose(
-            biped.forward_dynamics(x[:3], x[3:], u), sym.forward_dynamics(x[:3], x[3:], u),
-            rtol=0, atol=1e-9,
+            biped.forward_dynamics(x[:3], x[3:], u),
+            sym.forward_dynamics(x[:3], x[3:], u),
+            rtol=0,
+            atol=1e-9,
         )
 
 

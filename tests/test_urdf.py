@@ -1,0 +1,441 @@
+"""The shipped URDF, URDF writing and reading, and the errors on bad input."""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib
+import inspect
+import math
+import pkgutil
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from lxml import etree
+
+import biped_pin
+from biped_pin import (
+    BipedError,
+    BipedParameters,
+    ModelError,
+    ParameterError,
+    StateError,
+    ThreeLinkBiped,
+    shipped_urdf_path,
+    three_link_urdf,
+    write_three_link_urdf,
+)
+
+REPO_URDF = Path(__file__).resolve().parent.parent / "urdf" / "three_link_biped.urdf"
+
+# Pinocchio's joint models for a bounded revolute joint (nq = 1); the unbounded ("continuous")
+# ones are JointModelRUBX/Y/Z and JointModelRevoluteUnboundedUnaligned, with nq = 2.
+REVOLUTE_SHORTNAMES = {
+    "JointModelRX",
+    "JointModelRY",
+    "JointModelRZ",
+    "JointModelRevoluteUnaligned",
+}
+
+
+@pytest.fixture(scope="module")
+def shipped_text() -> str:
+    return REPO_URDF.read_text(encoding="utf-8")
+
+
+# ------------------------------------------------------------------------------ shipped file
+def test_shipped_file_is_generated_text():
+    assert REPO_URDF.is_file()
+    assert REPO_URDF.read_bytes() == three_link_urdf().encode("utf-8")
+    assert three_link_urdf(BipedParameters()) == three_link_urdf()
+
+
+def test_shipped_urdf_path_reads_the_same_text():
+    path = shipped_urdf_path()
+    assert path.is_file()
+    assert path.read_text(encoding="utf-8") == REPO_URDF.read_text(encoding="utf-8")
+    assert path.samefile(REPO_URDF)
+
+
+def test_generated_text_depends_on_parameters():
+    assert three_link_urdf(BipedParameters(leg_mass=6.0)) != three_link_urdf()
+
+
+# ----------------------------------------------------------------------- writing and reading
+def test_write_and_read_back(tmp_path):
+    params = BipedParameters(
+        leg_mass=3.5,
+        hip_mass=11.0,
+        torso_mass=8.25,
+        leg_length=0.9,
+        torso_length=0.35,
+        gravity=1.62,
+        max_torque=80.0,
+    )
+    dest = tmp_path / "x.urdf"
+    assert write_three_link_urdf(dest, params) == dest
+    assert dest.read_text(encoding="utf-8") == three_link_urdf(params)
+    # A URDF does not carry gravity: it is given again on loading.
+    got = ThreeLinkBiped.from_urdf(dest, gravity=1.62).params
+    for field in (f.name for f in dataclasses.fields(BipedParameters)):
+        assert getattr(got, field) == pytest.approx(getattr(params, field), rel=1e-14), field
+    assert [p.name for p in tmp_path.iterdir()] == ["x.urdf"]  # no temporary file left
+
+
+def test_write_overwrites_existing_file(tmp_path):
+    dest = tmp_path / "x.urdf"
+    dest.write_text("old", encoding="utf-8")
+    write_three_link_urdf(dest)
+    assert dest.read_text(encoding="utf-8") == three_link_urdf()
+
+
+def test_write_into_missing_folder(tmp_path):
+    dest = tmp_path / "missing" / "x.urdf"
+    with pytest.raises(ModelError, match="does not exist"):
+        write_three_link_urdf(dest, BipedParameters())
+    assert not dest.exists()
+    assert not dest.parent.exists()
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_failed_write_leaves_no_temporary_file(tmp_path):
+    dest = tmp_path / "existing_dir"
+    dest.mkdir()
+    with pytest.raises(ModelError, match="cannot write URDF"):
+        write_three_link_urdf(dest)
+    assert [p.name for p in tmp_path.iterdir()] == ["existing_dir"]
+
+
+def test_written_file_has_ordinary_permissions(tmp_path):
+    reference = tmp_path / "plain.txt"
+    reference.write_text("x", encoding="utf-8")
+    dest = write_three_link_urdf(tmp_path / "x.urdf")
+    assert dest.stat().st_mode & 0o777 == reference.stat().st_mode & 0o777
+
+
+# ------------------------------------------------------------------------ structure of the file
+def test_pinocchio_sees_three_revolute_joints():
+    model = pin.buildModelFromUrdf(str(REPO_URDF))
+    assert model.nq == 3 and model.nv == 3
+    assert list(model.names) == ["universe", "q1", "q2", "q3"]
+    for joint in list(model.joints)[1:]:
+        assert joint.shortname() in REVOLUTE_SHORTNAMES
+        assert joint.nq == 1 and joint.nv == 1
+
+
+def test_joint_sign_convention(biped):
+    """All joints about -y: a positive q1 tips the hip toward -x (CONVENTIONS.md)."""
+    assert biped.hip_position([0.1, 0.0, math.pi])[0] < 0.0
+    assert biped.swing_foot_position([0.0, 0.1, math.pi])[0] > 0.0
+    assert biped.torso_position([0.0, 0.0, math.pi + 0.1])[0] < 0.0  # torso leans back
+
+
+def test_links_and_joints(shipped_text):
+    root = ET.fromstring(shipped_text)
+    links = {link.get("name") for link in root.findall("link")}
+    assert {"stance_foot", "hip", "torso", "swing_foot"} <= links
+    joints = {j.get("name"): j for j in root.findall("joint")}
+    for name in ("q1", "q2", "q3"):
+        assert joints[name].get("type") == "revolute"
+        axis = [float(v) for v in joints[name].find("axis").get("xyz").split()]
+        assert axis == [0.0, -1.0, 0.0]
+    others = [j.get("type") for n, j in joints.items() if n not in ("q1", "q2", "q3")]
+    assert others and set(others) == {"fixed"}
+    # Torque limits: q1 is unactuated, q2 and q3 carry max_torque.
+    assert float(joints["q1"].find("limit").get("effort")) == 0.0
+    for name in ("q2", "q3"):
+        assert float(joints[name].find("limit").get("effort")) == BipedParameters().max_torque
+
+
+def test_visual_geometry_and_colours(shipped_text):
+    root = ET.fromstring(shipped_text)
+    visuals = root.findall("link/visual")
+    assert len(root.findall("link/visual/geometry/cylinder")) >= 3  # two legs and the torso
+    assert len(root.findall("link/visual/geometry/sphere")) >= 4  # the point masses
+    colours: dict[str, tuple[float, ...]] = {}
+    for visual in visuals:
+        material = visual.find("material")
+        assert material is not None
+        rgba = tuple(float(v) for v in material.find("color").get("rgba").split())
+        assert len(rgba) == 4
+        name = material.get("name")
+        # the same material name always has the same colour
+        assert colours.setdefault(name, rgba) == rgba
+    for name in ("stance_leg", "swing_leg", "torso"):
+        assert name in colours
+    picked = [colours[n] for n in ("stance_leg", "swing_leg", "torso")]
+    assert len(set(picked)) == 3
+
+
+# ------------------------------------------------------------------------------- bad URDFs
+def _edited(text: str, edit) -> str:
+    root = etree.fromstring(text.encode("utf-8"))
+    edit(root)
+    return etree.tostring(root, xml_declaration=True, encoding="UTF-8").decode()
+
+
+def _remove(xpath: str):
+    def edit(root):
+        found = root.xpath(xpath)
+        assert found, xpath
+        for element in found:
+            element.getparent().remove(element)
+
+    return edit
+
+
+def _set(xpath: str, attribute: str, value: str):
+    def edit(root):
+        found = root.xpath(xpath)
+        assert len(found) == 1, xpath
+        found[0].set(attribute, value)
+
+    return edit
+
+
+def _chain(*edits):
+    def edit(root):
+        for e in edits:
+            e(root)
+
+    return edit
+
+
+BAD_URDFS = {
+    "missing_q2": (_remove("joint[@name='q2']"), "joint 'q2' is missing"),
+    "missing_torso": (
+        _chain(_remove("link[@name='torso']"), _remove("joint[@name='torso_fixed']")),
+        "link (frame) 'torso' is missing",
+    ),
+    "q1_continuous": (
+        _set("joint[@name='q1']", "type", "continuous"),
+        "joint 'q1' has type 'continuous'",
+    ),
+    "q2_prismatic": (
+        _set("joint[@name='q2']", "type", "prismatic"),
+        "joint 'q2' has type 'prismatic'",
+    ),
+    "q3_axis_z": (
+        _set("joint[@name='q3']/axis", "xyz", "0 0 1"),
+        "joint 'q3' turns about axis",
+    ),
+    "asymmetric_legs": (
+        _set("link[@name='swing_leg']/inertial/mass", "value", "6.0"),
+        "differs from swing_leg mass",
+    ),
+    "extra_revolute": (
+        _set("joint[@name='torso_fixed']", "type", "revolute"),
+        "are not in the description",
+    ),
+}
+
+
+def test_edits_change_the_text(shipped_text):
+    """Each edit really changes the file, and the unedited copy loads."""
+    for edit, _ in BAD_URDFS.values():
+        assert _edited(shipped_text, edit) != _edited(shipped_text, lambda root: None)
+    ThreeLinkBiped.from_urdf(REPO_URDF)
+
+
+@pytest.mark.parametrize("case", sorted(BAD_URDFS))
+def test_bad_urdf_raises_model_error(tmp_path, shipped_text, case):
+    edit, message = BAD_URDFS[case]
+    path = tmp_path / f"{case}.urdf"
+    path.write_text(_edited(shipped_text, edit), encoding="utf-8")
+    with pytest.raises(ModelError) as info:
+        ThreeLinkBiped.from_urdf(path)
+    assert message in str(info.value)
+    assert str(path) in str(info.value)  # the message names the file
+
+
+def test_missing_file(tmp_path):
+    path = tmp_path / "nope.urdf"
+    with pytest.raises(ModelError, match="not found"):
+        ThreeLinkBiped.from_urdf(path)
+
+
+def test_directory(tmp_path):
+    with pytest.raises(ModelError, match="not a file"):
+        ThreeLinkBiped.from_urdf(tmp_path)
+
+
+def test_not_xml(tmp_path):
+    path = tmp_path / "junk.urdf"
+    path.write_text("this is not < xml at all", encoding="utf-8")
+    with pytest.raises(ModelError, match="not a valid URDF XML"):
+        ThreeLinkBiped(path)
+
+
+def test_not_utf8(tmp_path):
+    path = tmp_path / "binary.urdf"
+    path.write_bytes(b"\xff\xfe\x00\x81garbage")
+    with pytest.raises(ModelError, match="cannot read URDF file"):
+        ThreeLinkBiped(path)
+
+
+def test_xml_but_not_urdf(tmp_path):
+    path = tmp_path / "page.urdf"
+    path.write_text("<html><body><p>hello</p></body></html>", encoding="utf-8")
+    with pytest.raises(ModelError, match="not a valid URDF XML"):
+        ThreeLinkBiped(path)
+
+
+def test_from_parameters_wants_parameters():
+    with pytest.raises(ModelError, match="BipedParameters"):
+        ThreeLinkBiped.from_parameters({"leg_mass": 5.0})
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [
+        ({"leg_mass": -1}, "leg_mass"),
+        ({"leg_length": float("nan")}, "leg_length"),
+        ({"hip_mass": 0.0}, "hip_mass"),
+        ({"torso_length": float("inf")}, "torso_length"),
+        ({"gravity": "lots"}, "gravity"),
+    ],
+)
+def test_bad_parameters(kwargs, name):
+    with pytest.raises(ParameterError, match=name):
+        BipedParameters(**kwargs)
+
+
+def test_bad_gravity_for_model():
+    with pytest.raises(ParameterError, match="gravity"):
+        ThreeLinkBiped(gravity=-9.81)
+
+
+# ------------------------------------------------------------------------------ bad states
+Q = np.array([0.1, -0.2, 3.0])
+DQ = np.array([-0.5, 0.3, 0.2])
+U = np.array([1.0, -2.0])
+# A pre-impact state: swing foot on the ground ahead of the stance foot (q2 = -2 q1).
+X_MINUS = np.array([-0.2, 0.4, 3.0, -1.0, 2.0, 0.5])
+
+BAD_VALUES = {
+    "too_short": lambda good: good[:-1],
+    "two_d": lambda good: good.reshape(1, -1),
+    "column": lambda good: good.reshape(-1, 1),
+    "nan": lambda good: np.where(np.arange(good.size) == 1, np.nan, good),
+    "inf": lambda good: np.where(np.arange(good.size) == 0, np.inf, good),
+    "minus_inf": lambda good: np.where(np.arange(good.size) == good.size - 1, -np.inf, good),
+    "string": lambda good: "abc",
+    "strings": lambda good: ["a"] * good.size,
+    "none": lambda good: None,
+}
+
+# function name -> (arguments, names of the arguments in the error message)
+CALLS = {
+    "mass_matrix": ((Q,), ("q",)),
+    "coriolis_matrix": ((Q, DQ), ("q", "dq")),
+    "forward_dynamics": ((Q, DQ, U), ("q", "dq", "u")),
+    "impact_map": ((X_MINUS,), ("x_minus",)),
+}
+STATE_CASES = [
+    (func, position, bad)
+    for func, (args, _) in CALLS.items()
+    for position in range(len(args))
+    for bad in BAD_VALUES
+]
+
+
+@pytest.mark.parametrize(("func", "position", "bad"), STATE_CASES)
+def test_bad_state_raises_state_error(biped, func, position, bad):
+    args, names = CALLS[func]
+    args = list(args)
+    args[position] = BAD_VALUES[bad](args[position])
+    with pytest.raises(StateError) as info:
+        getattr(biped, func)(*args)
+    message = str(info.value)
+    assert message.startswith(names[position] + " ")
+    if bad in ("nan", "inf", "minus_inf"):
+        assert "non-finite" in message
+    elif bad in ("too_short", "two_d", "column"):
+        assert "shape" in message
+    assert isinstance(info.value, ValueError)
+
+
+def test_numeric_strings_rejected(biped):
+    with pytest.raises(StateError):
+        biped.mass_matrix(["0.1", "-0.2", "3.0"])
+
+
+@pytest.mark.parametrize("func", sorted(CALLS))
+def test_good_state_accepted_as_list(biped, func):
+    """The valid arguments of the bad-state test pass, as arrays and as plain lists."""
+    args, _ = CALLS[func]
+    a = getattr(biped, func)(*args)
+    b = getattr(biped, func)(*[x.tolist() for x in args])
+    if func == "impact_map":
+        a, b = a.x_plus, b.x_plus
+    np.testing.assert_array_equal(a, b)
+
+
+NO_MUTATION_CALLS = [
+    ("mass_matrix", (Q,)),
+    ("coriolis_matrix", (Q, DQ)),
+    ("gravity_vector", (Q,)),
+    ("nonlinear_effects", (Q, DQ)),
+    ("forward_dynamics", (Q, DQ, U)),
+    ("kinetic_energy", (Q, DQ)),
+    ("potential_energy", (Q,)),
+    ("total_energy", (X_MINUS,)),
+    ("hip_position", (Q,)),
+    ("torso_position", (Q,)),
+    ("swing_foot_position", (Q,)),
+    ("swing_foot_jacobian", (Q,)),
+    ("swing_foot_velocity", (Q, DQ)),
+    ("com_position", (Q,)),
+    ("impact_map", (X_MINUS,)),
+]
+
+
+@pytest.mark.parametrize(("func", "args"), NO_MUTATION_CALLS, ids=[c[0] for c in NO_MUTATION_CALLS])
+def test_inputs_not_mutated_and_outputs_not_aliased(biped, func, args):
+    inputs = [np.array(a) for a in args]
+    saved = [a.copy() for a in inputs]
+    first = getattr(biped, func)(*inputs)
+    for a, s in zip(inputs, saved, strict=True):
+        np.testing.assert_array_equal(a, s)
+    if func == "impact_map":
+        first = first.x_plus
+        assert np.shares_memory(first, inputs[0]) is False
+    first_copy = np.array(first, copy=True)
+    # A call at another state must not overwrite an earlier result (no views on Pinocchio data).
+    other = [a + 0.05 for a in inputs]
+    second = getattr(biped, func)(*other)
+    np.testing.assert_array_equal(first, first_copy)
+    if func != "impact_map":
+        assert not np.array_equal(np.asarray(second), first_copy)
+
+
+def test_impact_result_does_not_alias_input(biped):
+    x = X_MINUS.copy()
+    result = biped.impact_map(x)
+    np.testing.assert_array_equal(result.x_minus, X_MINUS)
+    x[0] = 5.0
+    assert result.x_minus[0] == X_MINUS[0]
+
+
+# ------------------------------------------------------------------------ exception hierarchy
+def test_exception_hierarchy():
+    for cls in (ModelError, ParameterError, StateError, biped_pin.GaitError):
+        assert issubclass(cls, BipedError)
+    for cls in (ParameterError, StateError, biped_pin.GaitError):
+        assert issubclass(cls, ValueError)
+    assert issubclass(BipedError, Exception)
+
+
+def test_every_package_exception_derives_from_biped_error():
+    found = []
+    for info in pkgutil.walk_packages(biped_pin.__path__, biped_pin.__name__ + "."):
+        if info.name.endswith(".__main__"):
+            continue  # importing it runs the command line
+        module = importlib.import_module(info.name)
+        for _, obj in inspect.getmembers(module, inspect.isclass):
+            if issubclass(obj, BaseException) and obj.__module__.startswith("biped_pin"):
+                found.append(obj)
+                assert issubclass(obj, BipedError), obj
+    assert {ModelError, ParameterError, StateError, biped_pin.GaitError} <= set(found)
