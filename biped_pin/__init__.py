@@ -5,29 +5,58 @@ The data flows one way: URDF -> model -> gait -> controller -> simulation -> ana
 
 from __future__ import annotations
 
+from . import bezier
 from .description import THREE_LINK_DESCRIPTION, PlanarBipedDescription
 from .exceptions import BipedError, GaitError, ModelError, ParameterError, StateError
+from .gait import REPORT_SEED_VECTOR, BezierGait, InvarianceResidual, impact_invariance_residual
+from .gait_io import default_gait, default_gait_path, load_gait, save_gait
 from .impact import ImpactResult
 from .model import PlanarBiped, ThreeLinkBiped
+from .optimization import (
+    ConstraintValue,
+    GaitOptimizationResult,
+    GaitProblem,
+    IterationReport,
+    evaluate_gait_constraints,
+    optimize_gait,
+)
 from .parameters import STANDARD_GRAVITY, BipedParameters
 from .urdf_io import shipped_urdf_path, three_link_urdf, write_three_link_urdf
+from .zero_dynamics import PeriodicOrbit, ZeroDynamics
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "REPORT_SEED_VECTOR",
     "STANDARD_GRAVITY",
     "THREE_LINK_DESCRIPTION",
+    "BezierGait",
     "BipedError",
     "BipedParameters",
+    "ConstraintValue",
     "GaitError",
+    "GaitOptimizationResult",
+    "GaitProblem",
     "ImpactResult",
+    "InvarianceResidual",
+    "IterationReport",
     "ModelError",
     "ParameterError",
+    "PeriodicOrbit",
     "PlanarBiped",
     "PlanarBipedDescription",
     "StateError",
     "ThreeLinkBiped",
+    "ZeroDynamics",
     "__version__",
+    "bezier",
+    "default_gait",
+    "default_gait_path",
+    "evaluate_gait_constraints",
+    "impact_invariance_residual",
+    "load_gait",
+    "optimize_gait",
+    "save_gait",
     "shipped_urdf_path",
     "three_link_urdf",
     "write_three_link_urdf",

@@ -1,0 +1,47 @@
+"""Bezier polynomials of the virtual constraints (CONVENTIONS.md).
+
+``h(s) = sum_k alpha_k C(M, k) s^k (1 - s)^(M - k)`` for ``s`` in [0, 1], with ``alpha`` of shape
+``(n_outputs, M + 1)``. All functions are vectorised over ``s`` and return arrays of shape
+``(n_outputs, len(s))`` for an array ``s`` (``(n_outputs,)`` for a scalar).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.special import comb
+
+__all__ = ["bernstein", "bezier", "bezier_derivative", "bezier_second_derivative"]
+
+
+def bernstein(order: int, s: np.ndarray) -> np.ndarray:
+    """Bernstein basis ``C(M, k) s^k (1 - s)^(M - k)``, shape ``(M + 1,) + s.shape``."""
+    s = np.asarray(s, dtype=float)
+    k = np.arange(order + 1).reshape((-1,) + (1,) * s.ndim)
+    return comb(order, k) * s**k * (1.0 - s) ** (order - k)
+
+
+def _evaluate(alpha: np.ndarray, s: np.ndarray) -> np.ndarray:
+    order = alpha.shape[1] - 1
+    if order < 0:
+        return np.zeros((alpha.shape[0], *np.shape(s)))
+    basis = bernstein(order, s)
+    return np.tensordot(alpha, basis, axes=(1, 0))
+
+
+def bezier(alpha: np.ndarray, s: np.ndarray | float) -> np.ndarray:
+    """Value of the Bezier polynomials with control points ``alpha`` at phase ``s``."""
+    return _evaluate(np.asarray(alpha, dtype=float), s)
+
+
+def bezier_derivative(alpha: np.ndarray, s: np.ndarray | float) -> np.ndarray:
+    """dh/ds: a Bezier polynomial of order M - 1 with points ``M (alpha_{k+1} - alpha_k)``."""
+    a = np.asarray(alpha, dtype=float)
+    order = a.shape[1] - 1
+    return _evaluate(order * np.diff(a, axis=1), s)
+
+
+def bezier_second_derivative(alpha: np.ndarray, s: np.ndarray | float) -> np.ndarray:
+    """d2h/ds2: order M - 2 with points ``M (M - 1) (alpha_{k+2} - 2 alpha_{k+1} + alpha_k)``."""
+    a = np.asarray(alpha, dtype=float)
+    order = a.shape[1] - 1
+    return _evaluate(order * (order - 1) * np.diff(a, n=2, axis=1), s)

@@ -1,0 +1,53 @@
+"""Regenerate the gait shipped with biped-pin (``biped_pin/data/default_gait.json``).
+
+Run: ``python scripts/make_default_gait.py [--check]``. It solves the default
+:class:`biped_pin.GaitProblem` (torque-squared cost per metre, stability margin |slope| <= 0.8,
+friction mu = 0.6, ...) for the shipped robot from the problem's built-in start and writes the
+result. With ``--check`` it writes nothing and exits non-zero when the fresh solution differs from
+the shipped file by more than ``COEFFICIENT_TOLERANCE`` in any coefficient or in q1-.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+import numpy as np
+
+import biped_pin
+
+#: Largest allowed difference [rad] between a fresh solution and the shipped coefficients.
+COEFFICIENT_TOLERANCE = 1e-6
+
+
+def solve() -> biped_pin.GaitOptimizationResult:
+    """Solve the default problem for the shipped robot."""
+    return biped_pin.optimize_gait(biped_pin.ThreeLinkBiped(), biped_pin.GaitProblem())
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--check", action="store_true", help="compare with the shipped gait only")
+    args = parser.parse_args(argv)
+    result = solve()
+    print(result.message)
+    print(f"cost {result.cost:.6g}, {result.iterations} iterations, {result.wall_time:.2f} s")
+    if not result.success:
+        print("the default problem did not solve; nothing written", file=sys.stderr)
+        return 1
+    if args.check:
+        shipped = biped_pin.default_gait()
+        diff = max(
+            float(np.abs(shipped.alpha - result.gait.alpha).max()),
+            abs(shipped.q1_minus - result.gait.q1_minus),
+        )
+        print(f"largest difference from the shipped gait: {diff:.3e} rad")
+        return 0 if diff <= COEFFICIENT_TOLERANCE else 1
+    path = biped_pin.default_gait_path()
+    biped_pin.save_gait(path, result.gait, biped_pin.ThreeLinkBiped())
+    print(f"wrote {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
