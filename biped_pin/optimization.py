@@ -36,6 +36,9 @@ __all__ = [
 
 OBJECTIVES = ("torque_squared", "cost_of_transport")
 _FAILED_COST = 1e6  # objective and constraint violation reported for a candidate that fails
+#: Uniform phase samples [-] of the swing-foot clearance constraint (kinematics only, cheap;
+#: the band edges, where the constraint is active, are added to them).
+CLEARANCE_SAMPLES = 101
 
 
 @dataclass(frozen=True)
@@ -86,7 +89,7 @@ class GaitProblem:
     speed_tolerance: float = 0.01
     nodes: int = DEFAULT_NODES
     max_iterations: int = 200
-    tolerance: float = 1e-9
+    tolerance: float = 1e-12
     start: tuple[float, ...] | None = None
 
     def __post_init__(self) -> None:
@@ -307,10 +310,23 @@ def _constraint_layout(p: GaitProblem, n: int) -> list[str]:
         "touchdown",
     ]
     names += ["no stall"] * n + ["normal force"] * n + ["friction +"] * n + ["friction -"] * n
-    names += ["torque"] * (4 * n) + ["clearance"] * n
+    names += ["torque"] * (4 * n) + ["clearance"] * len(_clearance_phases(p))
     if p.target_speed is not None:
         names += ["speed low", "speed high"]
     return names
+
+
+def _clearance_phases(p: GaitProblem) -> np.ndarray:
+    s = np.linspace(0.0, 1.0, CLEARANCE_SAMPLES)
+    s = np.union1d(s, p.scuff_band)
+    outside = (s <= p.scuff_band[0]) | (s >= p.scuff_band[1])
+    return s[outside & (s > 0.0) & (s < 1.0)]  # the ends are on the ground by construction
+
+
+def swing_heights(zd: ZeroDynamics, s: np.ndarray) -> np.ndarray:
+    """Swing-foot heights [m] of ``zd``'s gait at phases ``s``."""
+    q = zd.gait.configuration(zd.gait.q1_plus + np.asarray(s) * zd.gait.delta_q1)
+    return np.array([zd.biped.swing_foot_position(qi)[1] for qi in q])
 
 
 def evaluate_gait_constraints(
@@ -346,8 +362,7 @@ def evaluate_gait_constraints(
         zd.biped.swing_foot_jacobian(gait.configuration(gait.q1_minus))
         @ gait.velocity(gait.q1_minus, dq1m)
     )[1]
-    outside = (nodes < p.scuff_band[0]) | (nodes > p.scuff_band[1])
-    height = np.where(outside, terms.swing_foot[:, 1], 0.0)
+    height = swing_heights(zd, _clearance_phases(p))
     force_scale = zd.biped.total_mass * zd.biped.gravity
     g = [
         (p.max_slope**2 - lam**2),
@@ -424,7 +439,7 @@ def evaluate_gait_constraints(
         ConstraintValue("peak |u|", float(np.abs(u).max()), u_max, "<=", "N m"),
         ConstraintValue(
             f"min swing-foot height outside s in {list(p.scuff_band)}",
-            float(terms.swing_foot[outside, 1].min()),
+            float(height.min()),
             0.0,
             ">=",
             "m",
@@ -481,8 +496,10 @@ def optimize_gait(
                 )
             )
 
+    # Scale the objective to O(1) at the start, so that SLSQP's tolerance is relative.
+    scale = 1.0 / max(abs(evaluator(x0)[0]), 1e-12)
     res = minimize(
-        lambda x: evaluator(x)[0],
+        lambda x: evaluator(x)[0] * scale,
         x0,
         method="SLSQP",
         bounds=bounds,

@@ -1,0 +1,128 @@
+"""Gait optimization: the optimum checked by an independent evaluation of every constraint."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import biped_pin
+from biped_pin import GaitProblem, optimize_gait
+
+from hzd_reference import independent_orbit_check
+
+# Tolerances of the independent check (the optimizer imposes constraints at sample points):
+CLEARANCE_TOL = 2e-5  # m; clearance is sampled every 0.01 in s, the foot is ~1 cm high there
+RATIO_TOL = 1e-9  # closed form vs brute force agree to ~1e-8 for the slope, far below this use
+
+
+@pytest.fixture(scope="module")
+def result(biped):
+    return optimize_gait(biped)
+
+
+@pytest.fixture(scope="module")
+def check(biped, result):
+    return independent_orbit_check(biped, result.gait, result.orbit.dq1_minus)
+
+
+def test_default_optimization_succeeds(result):
+    assert result.success, result.message
+    assert result.is_feasible()
+    assert result.orbit.exists and result.orbit.stable
+    assert result.iterations > 0 and result.evaluations > result.iterations
+    assert result.wall_time > 0
+    names = {c.name for c in result.constraints}
+    for word in ("slope", "normal force", "F_T", "impact", "lift-off", "|u|", "height", "stall"):
+        assert any(word in n for n in names), word
+
+
+def test_every_constraint_holds_under_independent_evaluation(biped, result, check):
+    p = result.problem
+    u_max = biped.params.max_torque
+    assert abs(check["slope"]) <= p.max_slope + 1e-6
+    assert result.orbit.slope == pytest.approx(check["slope"], abs=1e-6)
+    assert result.orbit.dq1_minus == pytest.approx(check["dq1_minus"], abs=1e-6)
+    assert np.min(check["dq1"] ** 2) >= p.min_speed_squared - 1e-6
+    fn, ft = check["grf"][:, 1], check["grf"][:, 0]
+    assert fn.min() >= p.min_normal_force
+    assert np.max(np.abs(ft) / fn) <= p.mu
+    F_T, F_N = check["impulse"]
+    assert F_N > 0 and abs(F_T) <= p.mu * F_N
+    assert check["liftoff"] >= 0.0
+    assert -check["touchdown_vz"] >= p.min_touchdown_speed
+    assert np.abs(check["u"]).max() <= u_max
+    outside = (check["s"] < p.scuff_band[0]) | (check["s"] > p.scuff_band[1])
+    assert check["height"][outside].min() >= -CLEARANCE_TOL
+    # The reported figures are the independent ones.
+    assert result.orbit.period == pytest.approx(check["period"], abs=1e-6)
+    assert result.orbit.step_length == pytest.approx(check["step_length"], abs=1e-12)
+    assert result.cost == pytest.approx(check["cost"], rel=1e-5)
+    np.testing.assert_allclose(result.orbit.impact_impulse, check["impulse"], atol=1e-8)
+
+
+def test_shipped_default_gait_is_the_default_optimum(result):
+    shipped = biped_pin.default_gait()
+    # scripts/make_default_gait.py states this tolerance for a re-run.
+    assert np.abs(shipped.alpha - result.gait.alpha).max() <= 1e-6
+    assert shipped.q1_minus == pytest.approx(result.gait.q1_minus, abs=1e-6)
+
+
+def test_infeasible_problem_reports_the_violated_constraint(biped):
+    res = optimize_gait(biped, GaitProblem(max_torque=2.0, max_iterations=30))
+    assert not res.success
+    assert "peak |u|" in res.message
+    assert any("peak |u|" in c.name for c in res.violated())
+
+
+def test_target_speed(biped):
+    target = 0.6  # m/s, faster than the free optimum
+    res = optimize_gait(biped, GaitProblem(target_speed=target))
+    assert res.success, res.message
+    check = independent_orbit_check(biped, res.gait, res.orbit.dq1_minus)
+    speed = check["step_length"] / check["period"]
+    assert abs(speed - target) <= res.problem.speed_tolerance + 1e-6
+
+
+def test_each_objective_is_optimal_for_itself(biped, result):
+    cot = optimize_gait(biped, GaitProblem(objective="cost_of_transport"))
+    assert cot.success, cot.message
+    assert cot.orbit.cost_of_transport <= result.orbit.cost_of_transport * (1 + 1e-6)
+    assert result.orbit.cost <= cot.orbit.cost * (1 + 1e-6)
+
+
+def test_progress_callback(biped):
+    seen = []
+    res = optimize_gait(biped, GaitProblem(max_iterations=5), callback=seen.append)
+    assert [r.iteration for r in seen] == list(range(1, len(seen) + 1))
+    assert len(seen) == res.iterations
+    assert all(math.isfinite(r.cost) and r.worst_constraint for r in seen)
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        {"order": 2},
+        {"objective": "speed"},
+        {"q1_minus_bounds": (-0.2, 0.1)},
+        {"q1_minus_bounds": (-0.1, -0.2)},
+        {"scuff_band": (0.6, 0.4)},
+        {"mu": -0.1},
+        {"max_slope": 0.0},
+        {"max_torque": -5.0},
+        {"target_speed": float("nan")},
+        {"nodes": 4},
+        {"start": (0.0, 1.0)},
+    ],
+)
+def test_bad_problem_raises_parameter_error(kwargs):
+    with pytest.raises(biped_pin.ParameterError):
+        GaitProblem(**kwargs)
+
+
+def test_order_five(biped):
+    res = optimize_gait(biped, GaitProblem(order=5))
+    assert res.success, res.message
+    assert res.gait.order == 5
+    assert res.cost <= optimize_gait(biped).cost * (1 + 1e-6)  # more freedom cannot cost more
