@@ -21,6 +21,7 @@ from .optimization import (
     optimize_gait,
 )
 from .parameters import STANDARD_GRAVITY, BipedParameters
+from .seed import SeedGaitAnalysis, analyze_seed_gait
 from .urdf_io import shipped_urdf_path, three_link_urdf, write_three_link_urdf
 from .zero_dynamics import PeriodicOrbit, ZeroDynamics
 
@@ -45,10 +46,12 @@ __all__ = [
     "PeriodicOrbit",
     "PlanarBiped",
     "PlanarBipedDescription",
+    "SeedGaitAnalysis",
     "StateError",
     "ThreeLinkBiped",
     "ZeroDynamics",
     "__version__",
+    "analyze_seed_gait",
     "bezier",
     "default_gait",
     "default_gait_path",

@@ -30,6 +30,7 @@ __all__ = [
     "GaitOptimizationResult",
     "GaitProblem",
     "IterationReport",
+    "closed_form_orbit",
     "evaluate_gait_constraints",
     "optimize_gait",
 ]
@@ -284,10 +285,17 @@ class _Evaluator:
         if zd.singular:
             return self._failed()
         with np.errstate(all="ignore"):
-            cost, g, summary = evaluate_gait_constraints(zd, p, self.u_max)
+            orbit = self.orbit(zd)
+            if orbit is None:
+                return self._failed()
+            cost, g, summary = evaluate_gait_constraints(zd, p, self.u_max, orbit)
         if not (np.isfinite(cost) and np.isfinite(g).all()):
             return self._failed()
         return cost, g, summary
+
+    def orbit(self, zd: ZeroDynamics) -> tuple[float, float, np.ndarray] | None:
+        """The fixed point's figures (closed form here; a benchmark baseline overrides it)."""
+        return closed_form_orbit(zd)
 
     def _failed(self) -> tuple[float, np.ndarray, list[ConstraintValue]]:
         # A candidate without zero dynamics: a large cost and violated constraints, so that
@@ -329,25 +337,43 @@ def swing_heights(zd: ZeroDynamics, s: np.ndarray) -> np.ndarray:
     return np.array([zd.biped.swing_foot_position(qi)[1] for qi in q])
 
 
-def evaluate_gait_constraints(
-    zd: ZeroDynamics, problem: GaitProblem, u_max: float
-) -> tuple[float, np.ndarray, list[ConstraintValue]]:
-    """Objective, constraint vector (>= 0 when satisfied) and named summary of a gait.
+def closed_form_orbit(zd: ZeroDynamics) -> tuple[float, float, np.ndarray]:
+    """``(slope, w-, w at the Chebyshev nodes)`` of the restricted map's fixed point.
 
-    The constraints are evaluated at the Chebyshev nodes of ``zd``. They stay defined (and
-    continuous) when the orbit does not exist, so that an optimizer can recover from there.
+    In closed form from the affine step map (no integration, no root search).
+
+    Defined (and continuous in the gait) also where no orbit exists (then w- or w may be <= 0).
     """
-    p = problem
-    gait = zd.gait
-    terms = zd._node_terms
-    nodes = zd.grid.nodes
     A, c = zd.step_map
     k = zd.impact_gain
     lam = A * k**2
     den = 1.0 - lam
     w_minus = c / den if abs(den) > 1e-12 else -1.0
-    w_plus = k**2 * w_minus
-    w = zd.w_along_step(w_plus, nodes)
+    return lam, w_minus, zd.w_along_step(k**2 * w_minus, zd.grid.nodes)
+
+
+def evaluate_gait_constraints(
+    zd: ZeroDynamics,
+    problem: GaitProblem,
+    u_max: float,
+    orbit: tuple[float, float, np.ndarray] | None = None,
+) -> tuple[float, np.ndarray, list[ConstraintValue]]:
+    """Objective, constraint vector (>= 0 when satisfied) and named summary of a gait.
+
+    The constraints are evaluated at the Chebyshev nodes of ``zd``. They stay defined (and
+    continuous) when the orbit does not exist, so that an optimizer can recover from there.
+
+    Args:
+        zd: the gait's zero dynamics.
+        problem: the bounds.
+        u_max: torque limit [N m].
+        orbit: ``(slope, w-, w at the nodes)`` of the fixed point; ``None`` computes them in
+            closed form (:func:`closed_form_orbit`).
+    """
+    p = problem
+    gait = zd.gait
+    terms = zd._node_terms
+    lam, w_minus, w = orbit if orbit is not None else closed_form_orbit(zd)
     # Rates clipped at the stall margin keep the objective finite (and smooth) off the orbit.
     w_pos = np.maximum(w, p.min_speed_squared)
     u = terms.u0 + terms.u1 * w[:, None]
@@ -458,6 +484,8 @@ def optimize_gait(
     biped: ThreeLinkBiped,
     problem: GaitProblem | None = None,
     callback: Callable[[IterationReport], None] | None = None,
+    *,
+    _evaluator: type[_Evaluator] = _Evaluator,
 ) -> GaitOptimizationResult:
     """Find an energy-optimal, impact-invariant gait for ``biped`` with SciPy's SLSQP.
 
@@ -474,7 +502,7 @@ def optimize_gait(
     p = problem if problem is not None else GaitProblem()
     if not isinstance(p, GaitProblem):
         raise ParameterError(f"problem must be a GaitProblem, got {type(p).__name__}")
-    evaluator = _Evaluator(biped, p)
+    evaluator = _evaluator(biped, p)  # private hook: benchmarks swap in a brute-force orbit
     x0 = np.asarray(p.start, dtype=float) if p.start is not None else _default_start(p)
     bounds = _bounds(p)
     x0 = np.clip(x0, [b[0] for b in bounds], [b[1] for b in bounds])

@@ -205,14 +205,30 @@ class ZeroDynamics:
         f1 = np.empty((n, 2))
         foot = np.empty((n, 2))
         B = b.input_matrix
+        model, data = b.model, b.data
         model_e, data_e = b.extended_model, b.extended_data
-        idx_e = b._idx_e
-        zeros_e = np.zeros(b.nq + 2)
+        idx, idx_e = b._idx, b._idx_e
+        nq = b.nq
         foot_id = b._frame[b.description.swing_foot_frame]
+        qe = np.zeros(nq + 2)
+        ve = np.zeros(nq + 2)
+        ae0 = np.zeros(nq + 2)
+        ae1 = np.zeros(nq + 2)
+        zeros_e = np.zeros(nq + 2)
+        qp = np.empty(nq)
+        vp = np.empty(nq)
         for i in range(n):
-            D = b.mass_matrix(q[i])
-            G = b.gravity_vector(q[i])
-            quad = b.nonlinear_effects(q[i], d1[i]) - G  # C(q, Phi') Phi'
+            # Pinocchio is called directly here (inputs are built, not user given), in its own
+            # joint order; results are mapped back to the description's order.
+            qp[idx] = q[i]
+            vp[idx] = d1[i]
+            Mp = pin.crba(model, data, qp)
+            Mp = np.triu(Mp) + np.triu(Mp, 1).T
+            Gp = pin.computeGeneralizedGravity(model, data, qp).copy()
+            quad_p = pin.nonLinearEffects(model, data, qp, vp) - Gp  # C(q, Phi') Phi'
+            D = Mp[np.ix_(idx, idx)]
+            G = Gp[idx]
+            quad = quad_p[idx]
             den[i] = D[0] @ d1[i]
             a[i] = (D[0] @ d2[i] + quad[0]) / den[i]
             bb[i] = G[0] / den[i]
@@ -222,23 +238,47 @@ class ZeroDynamics:
             u0[i] = B.T @ tau0
             u1[i] = B.T @ tau1
             # Ground reaction: the root (stance-foot) rows of the extended model's RNEA with the
-            # foot held still.
-            qe = zeros_e.copy()
+            # foot held still; f0 at w = 0, f1 the part proportional to w.
             qe[idx_e] = q[i]
-            ve = zeros_e.copy()
-            ae0 = zeros_e.copy()
-            ae0[idx_e] = -d1[i] * bb[i]
             ve[idx_e] = d1[i]
-            ae1 = zeros_e.copy()
+            ae0[idx_e] = -d1[i] * bb[i]
             ae1[idx_e] = d2[i] - d1[i] * a[i]
-            r0 = pin.rnea(model_e, data_e, qe, zeros_e, ae0)[:2].copy()
-            r1 = pin.rnea(model_e, data_e, qe, ve, ae1)[:2].copy()
-            g_e = pin.computeGeneralizedGravity(model_e, data_e, qe)[:2]
-            f0[i] = r0
-            f1[i] = r1 - g_e
-            pin.framesForwardKinematics(b.model, b.data, q[i])
-            foot[i] = b.data.oMf[foot_id].translation[[0, 2]]
+            f0[i] = pin.rnea(model_e, data_e, qe, zeros_e, ae0)[:2]
+            g_root = pin.computeGeneralizedGravity(model_e, data_e, qe)[:2].copy()
+            f1[i] = pin.rnea(model_e, data_e, qe, ve, ae1)[:2] - g_root
+            pin.framesForwardKinematics(model, data, qp)
+            foot[i] = data.oMf[foot_id].translation[[0, 2]]
         return SurfaceTerms(s, q, d1, a, bb, u0, u1, f0, f1, den, foot)
+
+    def interpolated_terms(self, s: np.ndarray) -> SurfaceTerms:
+        """:meth:`surface_terms` at phases ``s``, interpolated from the Chebyshev nodes.
+
+        The terms are smooth in s, so the degree ``nodes - 1`` interpolant is accurate to
+        round-off; the configuration and its derivative come from the gait exactly.
+        """
+        s = np.atleast_1d(np.asarray(s, dtype=float))
+        nt = self._node_terms
+        g = self.gait
+
+        def interp(values: np.ndarray) -> np.ndarray:
+            coeffs = self.grid.coefficients(np.asarray(values).T)
+            return np.asarray(self.grid.evaluate(coeffs, s)).T
+
+        q = g.configuration(g.q1_plus + s * g.delta_q1).reshape(-1, 3)
+        d1 = np.column_stack([np.ones(s.size), (g.dh(s) / g.delta_q1).T])
+        return SurfaceTerms(
+            s=s,
+            q=q,
+            dq_dq1=d1,
+            a=interp(nt.a),
+            b=interp(nt.b),
+            u0=interp(nt.u0),
+            u1=interp(nt.u1),
+            f0=interp(nt.f0),
+            f1=interp(nt.f1),
+            denominator=interp(nt.denominator),
+            swing_foot=interp(nt.swing_foot),
+        )
 
     def acceleration(self, q1: float, dq1: float) -> float:
         """``ddq1`` [rad/s^2] of the zero dynamics at ``(q1, dq1)``."""
@@ -369,7 +409,7 @@ class ZeroDynamics:
         step_length = float(self.biped.swing_foot_position(x_minus[:3])[0])
         impact = self.biped.impact_map(x_minus)
         # Samples along the orbit.
-        st = sample_terms if sample_terms is not None else self.surface_terms(s_samples)
+        st = sample_terms if sample_terms is not None else self.interpolated_terms(s_samples)
         w_s = self.w_along_step(w_plus, st.s)
         rate = -np.sqrt(np.maximum(w_s, 0.0))
         u = st.u0 + st.u1 * w_s[:, None]

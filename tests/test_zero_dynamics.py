@@ -160,3 +160,13 @@ def test_report_gait_under_the_correct_zero_dynamics(biped):
     assert abs(zd.restricted_map(claimed) - claimed) > 1e-2
     if orbit.exists:
         assert zd.restricted_map(orbit.dq1_minus) == pytest.approx(orbit.dq1_minus, abs=1e-9)
+
+
+def test_interpolated_samples_equal_direct_evaluation(biped, gait_set):
+    zd = ZeroDynamics(biped, gait_set["order6"])
+    s = np.linspace(0.0, 1.0, 37)
+    direct, interp = zd.surface_terms(s), zd.interpolated_terms(s)
+    for name in ("q", "dq_dq1", "a", "b", "u0", "u1", "f0", "f1", "swing_foot"):
+        ref = getattr(direct, name)
+        scale = max(1.0, float(np.abs(ref).max()))
+        np.testing.assert_allclose(getattr(interp, name), ref, rtol=0, atol=1e-10 * scale)
