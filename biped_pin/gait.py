@@ -38,6 +38,8 @@ _GROUND_TOLERANCE = 1e-9
 
 
 def _finite(value: Any, name: str) -> float:
+    if isinstance(value, (str, bytes, bool, np.bool_)):
+        raise GaitError(f"{name} must be a number, got {value!r}")
     try:
         val = float(value)
     except (TypeError, ValueError) as exc:
@@ -45,6 +47,17 @@ def _finite(value: Any, name: str) -> float:
     if not math.isfinite(val):
         raise GaitError(f"{name} must be finite, got {value!r}")
     return val
+
+
+def _numeric_array(value: Any, name: str, expected: str) -> np.ndarray:
+    """``value`` as a new float array; only real numbers (no strings, booleans, objects)."""
+    try:
+        raw = np.asarray(value)
+    except (TypeError, ValueError) as exc:  # ragged nested sequences
+        raise GaitError(f"{name} must be {expected} of numbers, got {value!r}") from exc
+    if raw.dtype.kind not in "iuf":
+        raise GaitError(f"{name} must be {expected} of real numbers, got dtype {raw.dtype}")
+    return np.array(raw, dtype=float)
 
 
 def _frozen(array: np.ndarray) -> np.ndarray:
@@ -74,10 +87,7 @@ class BezierGait:
     metadata: dict = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        try:
-            alpha = np.array(self.alpha, dtype=float)
-        except (TypeError, ValueError) as exc:
-            raise GaitError(f"alpha must be a numeric (2, M+1) array, got {self.alpha!r}") from exc
+        alpha = _numeric_array(self.alpha, "alpha", "a (2, M+1) array")
         if alpha.ndim != 2 or alpha.shape[0] != 2:
             raise GaitError(
                 f"alpha must have shape (2, M+1) (row 0: q2, row 1: q3), got shape {alpha.shape}"
@@ -147,13 +157,11 @@ class BezierGait:
 
     def velocity(self, q1: object, dq1: object) -> np.ndarray:
         """Velocity ``dq1 [1, h'(s) / (q1- - q1+)]`` [rad/s] on the surface."""
-        q1a = np.asarray(q1, dtype=float)
-        dq1a = np.asarray(dq1, dtype=float)
+        q1a, dq1a = np.broadcast_arrays(np.asarray(q1, dtype=float), np.asarray(dq1, dtype=float))
         slope = self.dh(self.phase_of_q1(q1a)) / self.delta_q1
-        if q1a.ndim == 0 and dq1a.ndim == 0:
+        if q1a.ndim == 0:
             return float(dq1a) * np.r_[1.0, slope]
-        ones = np.ones_like(q1a * dq1a)
-        return (np.concatenate([ones[None, ...], slope * ones], axis=0) * dq1a).T
+        return (np.concatenate([np.ones_like(q1a)[None, ...], slope], axis=0) * dq1a).T
 
     def state(self, q1: float, dq1: float) -> np.ndarray:
         """State ``x = [q, dq]`` on the surface at ``(q1, dq1)``."""
@@ -202,13 +210,14 @@ class BezierGait:
                 post-impact velocity with dq1+ = 0 (no surface velocity to match).
         """
         q1m = _finite(q1_minus, "q1_minus")
-        try:
-            inner = np.array(interior, dtype=float).reshape(2, -1)
-            end = np.array(last, dtype=float).reshape(2)
-        except (TypeError, ValueError) as exc:
+        inner = _numeric_array(interior, "interior", "a (2, M-2) array")
+        end = _numeric_array(last, "last", "a pair [q2-, q3-]")
+        if inner.ndim != 2 or inner.shape[0] != 2 or inner.shape[1] < 1:
             raise GaitError(
-                "interior must be a (2, M-2) array and last a pair [q2-, q3-] of numbers"
-            ) from exc
+                f"interior must have shape (2, M-2) (row 0: q2, row 1: q3), got {inner.shape}"
+            )
+        if end.shape != (2,):
+            raise GaitError(f"last must be a pair [q2-, q3-], got shape {end.shape}")
         order = inner.shape[1] + 2
         if order < MIN_BEZIER_ORDER or not np.isfinite(inner).all() or not np.isfinite(end).all():
             raise GaitError(
@@ -252,7 +261,7 @@ class BezierGait:
         report's pre-impact ``dq1-``, kept in ``metadata["dq1_minus"]``. This gait is not impact
         invariant; see :func:`impact_invariance_residual`.
         """
-        fv = np.array(f, dtype=float)
+        fv = _numeric_array(f, "the seed vector f", "a vector of 8")
         if fv.shape != (8,) or not np.isfinite(fv).all():
             raise GaitError(f"the seed vector f must have 8 finite entries, got {f!r}")
         f1, f2, f3, f4, f5, f6, f7, f8 = fv

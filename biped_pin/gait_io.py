@@ -75,6 +75,17 @@ def gait_document(gait: BezierGait, biped: PlanarBiped) -> dict:
     }
 
 
+def _strict(value: Any) -> Any:
+    """A copy of a JSON-ready value with non-finite floats replaced by None (null)."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _strict(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_strict(v) for v in value]
+    return value
+
+
 def _jsonable(value: Any) -> Any:
     if isinstance(value, np.ndarray):
         return value.tolist()
@@ -92,7 +103,8 @@ def save_gait(path: str | os.PathLike, gait: BezierGait, biped: PlanarBiped) -> 
     """
     dest = Path(path)
     try:
-        text = json.dumps(gait_document(gait, biped), indent=2, allow_nan=True) + "\n"
+        # Strict JSON: the NaN figures of a gait without an orbit are written as null.
+        text = json.dumps(_strict(gait_document(gait, biped)), indent=2, allow_nan=False) + "\n"
     except TypeError as exc:
         raise GaitError(f"cannot save gait: {exc}") from exc
     if not dest.parent.is_dir():
@@ -177,9 +189,15 @@ def gait_from_document(doc: Any, where: str = "gait document") -> BezierGait:
     q1_plus = _number(phase, "q1_plus", f"{where}: phase")
     q1_minus = _number(phase, "q1_minus", f"{where}: phase")
     alpha_raw = _require(doc, "alpha", list, where)
+    rows_ok = all(isinstance(row, list) for row in alpha_raw)
+    entries = [v for row in alpha_raw for v in row] if rows_ok else []
+    if not rows_ok or not all(
+        isinstance(v, (int, float)) and not isinstance(v, bool) for v in entries
+    ):
+        raise GaitError(f"{where}: field 'alpha' must be a 2 x (M+1) array of numbers")
     try:
         alpha = np.array(alpha_raw, dtype=float)
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError) as exc:  # ragged rows
         raise GaitError(f"{where}: field 'alpha' must be a 2 x (M+1) array of numbers") from exc
     if alpha.shape != (2, order + 1):
         raise GaitError(
@@ -200,8 +218,13 @@ def gait_from_document(doc: Any, where: str = "gait document") -> BezierGait:
         except (TypeError, ValueError) as exc:
             raise GaitError(f"{where}: model field 'parameters' is invalid: {exc}") from exc
     orbit = _require(doc, "orbit", dict, where)
+    exists = orbit.get("exists", True)
+    if not isinstance(exists, bool):
+        raise GaitError(f"{where}: orbit field 'exists' must be true or false, got {exists!r}")
     for key in ("dq1_minus", "period", "step_length", "speed", "slope"):
         value = orbit.get(key)
+        if value is None and not exists:
+            continue  # no orbit: its figures are null
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise GaitError(f"{where}: orbit field '{key}' must be a number, got {value!r}")
     metadata = doc.get("metadata", {})
