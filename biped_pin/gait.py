@@ -60,6 +60,30 @@ def _numeric_array(value: Any, name: str, expected: str) -> np.ndarray:
     return np.array(raw, dtype=float)
 
 
+def _power_basis(alpha: np.ndarray) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    order = alpha.shape[1] - 1
+    # Value of each Bernstein polynomial B_k as a power series: sum_j c_kj s^j.
+    conv = np.zeros((order + 1, order + 1))
+    for k in range(order + 1):
+        for j in range(k, order + 1):
+            conv[k, j] = math.comb(order, k) * math.comb(order - k, j - k) * (-1) ** (j - k)
+    coeffs = alpha @ conv  # (2, M+1), ascending powers
+    # Plain Python floats, highest degree first: Horner on floats is the cheapest evaluation.
+    return tuple(tuple(float(c) for c in row[::-1]) for row in coeffs)
+
+
+def _horner3(coeffs: tuple[float, ...], s: float) -> tuple[float, float, float]:
+    """P(s), P'(s), P''(s) of a power series (highest degree first) in one Horner pass."""
+    p = coeffs[0]
+    d = 0.0
+    dd = 0.0
+    for c in coeffs[1:]:
+        dd = dd * s + d
+        d = d * s + p
+        p = p * s + c
+    return p, d, 2.0 * dd
+
+
 def _frozen(array: np.ndarray) -> np.ndarray:
     out = np.array(array, dtype=float)
     out.setflags(write=False)
@@ -108,6 +132,9 @@ class BezierGait:
         if not isinstance(self.metadata, dict):
             raise GaitError(f"metadata must be a dict, got {type(self.metadata).__name__}")
         object.__setattr__(self, "alpha", _frozen(alpha))
+        # Power-basis coefficients (highest degree first) of h, h', h'' for the scalar fast path
+        # of the controller; Bernstein -> power conversion is well conditioned for small M.
+        object.__setattr__(self, "_power", _power_basis(alpha))
         object.__setattr__(self, "q1_plus", q1p)
         object.__setattr__(self, "q1_minus", q1m)
         object.__setattr__(self, "metadata", dict(self.metadata))
@@ -147,6 +174,16 @@ class BezierGait:
     def ddh(self, s: object) -> np.ndarray:
         """d2h/ds2 [rad] at phase ``s``."""
         return bezier_second_derivative(self.alpha, s)
+
+    def evaluate(self, s: float) -> tuple[tuple[float, float], ...]:
+        """``(h, dh/ds, d2h/ds2)`` at one scalar phase ``s`` as pairs of floats (q2, q3).
+
+        The fast path of controllers and simulators; equal to :meth:`h`, :meth:`dh` and
+        :meth:`ddh` to round-off.
+        """
+        p2, d2, dd2 = _horner3(self._power[0], s)
+        p3, d3, dd3 = _horner3(self._power[1], s)
+        return (p2, p3), (d2, d3), (dd2, dd3)
 
     # ------------------------------------------------------------------- constraint surface
     def configuration(self, q1: object) -> np.ndarray:

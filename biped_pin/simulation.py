@@ -1,0 +1,604 @@
+"""Hybrid simulation of a walking biped: continuous phases, touchdown events, impacts.
+
+Each step integrates the closed-loop Pinocchio dynamics from a post-impact state with SciPy's
+Fortran DOP853 (``scipy.integrate.ode``), watches every accepted integrator step for touchdown
+and for the ways a walk can fail, locates the event by Newton's method on re-integrations from
+the last accepted step (to ``event_tolerance`` in time), applies the impact map, and starts the
+next step from the relabelled post-impact state.
+
+A walk that falls returns a :class:`WalkResult` whose ``status`` says how; nothing raises for a
+failed walk.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING
+
+import numpy as np
+import pinocchio as pin
+from scipy.integrate import ode
+
+from ._validation import as_vector
+from .exceptions import ParameterError
+from .impact import ImpactResult
+
+if TYPE_CHECKING:
+    from .controller import FeedbackLinearization
+    from .model import PlanarBiped
+
+__all__ = ["SimulationOptions", "Step", "WalkResult", "WalkStatus", "simulate"]
+
+GUARDS = ("foot", "phase")
+_MAX_INTEGRATOR_STEPS = 200_000  # per step; the time limit normally ends a stalled step first
+_NEWTON_ITERATIONS = 30  # event location; converges in 2-4 near a transversal crossing
+
+
+class WalkStatus(enum.Enum):
+    """How a walk ended."""
+
+    COMPLETED = "completed"
+    FELL = "fell"
+    STALLED = "stalled"
+    STANCE_FOOT_LIFTED = "stance foot lifted"
+    STANCE_FOOT_SLIPPED = "stance foot slipped"
+    IMPACT_INVALID = "impact invalid"
+    INTEGRATION_FAILED = "integration failed"
+
+
+@dataclass(frozen=True)
+class SimulationOptions:
+    """Tunables of :func:`simulate` (all validated).
+
+    Attributes:
+        guard: ``"foot"`` (the swing foot's height crosses zero from above, ahead of the stance
+            foot, past the mid-stance band) or ``"phase"`` (s reaches 1, the report's choice).
+        rtol: relative tolerance of the integrator [-].
+        atol: absolute tolerance of the integrator [rad, rad/s].
+        event_tolerance: touchdown time accuracy [s].
+        max_step_duration: a step with no touchdown within this time has stalled [s].
+        mu: friction coefficient of the stance foot and of the impact [-].
+        scuff_band: phases where the legs cross and the swing foot may brush the ground; the foot
+            guard is armed only past its upper end [-].
+        ground_tolerance: penetration of the swing foot before the band that is still not a
+            trip [m].
+        min_hip_height: the robot has fallen when the hip is lower [m].
+        max_torso_lean: ... or the torso leans further from vertical (either way) [rad].
+        max_stance_angle: ... or ``|q1|`` exceeds this [rad].
+        min_normal_force: the stance foot lifts when the normal force drops below this [N].
+    """
+
+    guard: str = "foot"
+    rtol: float = 1e-9
+    atol: float = 1e-10
+    event_tolerance: float = 1e-12
+    max_step_duration: float = 3.0
+    mu: float = 0.6
+    scuff_band: tuple[float, float] = (0.4, 0.6)
+    ground_tolerance: float = 1e-4
+    min_hip_height: float = 0.6
+    max_torso_lean: float = 1.2
+    max_stance_angle: float = 1.2
+    min_normal_force: float = 0.0
+
+    def __post_init__(self) -> None:
+        if self.guard not in GUARDS:
+            raise ParameterError(f"guard must be one of {GUARDS}, got {self.guard!r}")
+        for name in ("rtol", "atol", "event_tolerance", "max_step_duration", "mu"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise ParameterError(f"{name} must be a finite number > 0, got {value!r}")
+        for name in (
+            "ground_tolerance",
+            "min_hip_height",
+            "max_torso_lean",
+            "max_stance_angle",
+            "min_normal_force",
+        ):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+                raise ParameterError(f"{name} must be a finite number >= 0, got {value!r}")
+        lo, hi = self.scuff_band
+        if not 0.0 <= lo <= hi <= 1.0:
+            raise ParameterError(
+                f"scuff_band must satisfy 0 <= low <= high <= 1, got {self.scuff_band}"
+            )
+
+
+@dataclass(frozen=True)
+class Step:
+    """One step of a walk (continuous phase and the impact that ends it).
+
+    Arrays are sampled at the integrator's accepted steps (and at the touchdown event).
+
+    Attributes:
+        index: step number, from 0.
+        t: absolute time [s], shape (N,).
+        x: states ``[q, dq]``, shape (N, 6).
+        u: torques [N m], shape (N, 2).
+        y, dy: virtual-constraint errors [rad] and rates [rad/s], shape (N, 2).
+        grf: ground reaction ``[F_T, F_N]`` on the stance foot [N], shape (N, 2).
+        friction_ratio: ``|F_T| / F_N`` [-], shape (N,).
+        saturated: True where the torque limit acted, shape (N,).
+        stance_foot_x: world position of this step's stance foot [m].
+        period: duration of the continuous phase [s] (NaN when it did not end in touchdown).
+        x_minus: pre-impact state (None when the step did not end in touchdown).
+        x_plus: post-impact state after the leg swap (None likewise).
+        impact: the impact (impulse, lift-off velocity) or None.
+        step_length: horizontal distance from the stance foot to the touchdown point [m].
+        swing_height_at_touchdown: swing-foot height at the touchdown event [m].
+    """
+
+    index: int
+    t: np.ndarray
+    x: np.ndarray
+    u: np.ndarray
+    y: np.ndarray
+    dy: np.ndarray
+    grf: np.ndarray
+    friction_ratio: np.ndarray
+    saturated: np.ndarray
+    stance_foot_x: float
+    period: float = math.nan
+    x_minus: np.ndarray | None = None
+    x_plus: np.ndarray | None = None
+    impact: ImpactResult | None = None
+    step_length: float = math.nan
+    swing_height_at_touchdown: float = math.nan
+
+    @property
+    def impulse(self) -> np.ndarray:
+        """``[F_T, F_N]`` of the impact [N s] (NaN when there was none)."""
+        return self.impact.impulse if self.impact is not None else np.full(2, np.nan)
+
+    @property
+    def peak_torque(self) -> float:
+        """max |u| over the step [N m]."""
+        return float(np.abs(self.u).max()) if self.u.size else math.nan
+
+    @property
+    def dq1_minus(self) -> float:
+        """Stance-leg rate at touchdown [rad/s]."""
+        return float(self.x_minus[3]) if self.x_minus is not None else math.nan
+
+
+@dataclass(frozen=True)
+class WalkResult:
+    """The outcome of :func:`simulate`.
+
+    Attributes:
+        status: how the walk ended; :attr:`WalkStatus.COMPLETED` for all requested steps.
+        message: the same in words, with the step and time.
+        steps: the steps, the last one possibly unfinished.
+        failed_step: index of the step where the walk ended early (None when completed).
+        failed_time: time of the failure [s] (None when completed).
+        options: the options used.
+    """
+
+    status: WalkStatus
+    message: str
+    steps: list[Step]
+    failed_step: int | None
+    failed_time: float | None
+    options: SimulationOptions
+    robot_mass: float = field(default=math.nan, repr=False)
+    gravity: float = field(default=math.nan, repr=False)
+
+    @property
+    def completed(self) -> bool:
+        """True when every requested step was taken."""
+        return self.status is WalkStatus.COMPLETED
+
+    @property
+    def finished_steps(self) -> list[Step]:
+        """The steps that ended in a touchdown and a valid impact."""
+        return [s for s in self.steps if s.x_plus is not None]
+
+    @property
+    def distance(self) -> float:
+        """Distance walked: sum of the finished steps' lengths [m]."""
+        return float(sum(s.step_length for s in self.finished_steps))
+
+    @property
+    def total_time(self) -> float:
+        """Time from the start to the end of the walk [s]."""
+        return float(self.steps[-1].t[-1] - self.steps[0].t[0]) if self.steps else 0.0
+
+    @property
+    def average_speed(self) -> float:
+        """Distance over the time of the finished steps [m/s]."""
+        done = self.finished_steps
+        if not done:
+            return math.nan
+        return self.distance / float(sum(s.period for s in done))
+
+    @property
+    def cost_of_transport(self) -> float:
+        """Mechanical cost of transport ``int sum |u_i dq_i| dt / (m g distance)`` [-].
+
+        Trapezoidal rule on the steps' samples (the integrator's accepted steps).
+        """
+        done = self.finished_steps
+        if not done or self.distance <= 0:
+            return math.nan
+        work = 0.0
+        for s in done:
+            power = np.abs(s.u * s.x[:, 4:6]).sum(axis=1)
+            work += float(np.trapezoid(power, s.t))
+        return work / (self.robot_mass * self.gravity * self.distance)
+
+    def x_minus(self) -> np.ndarray:
+        """Pre-impact states of the finished steps, shape (n, 6)."""
+        return np.array([s.x_minus for s in self.finished_steps]).reshape(-1, 6)
+
+    def summary(self) -> str:
+        """A per-step table and the final status."""
+        header = ("step", "dq1- [rad/s]", "period [s]", "length [m]", "peak |u| [N m]")
+        widths = (4, 13, 11, 11, 15)
+        lines = [" ".join(f"{h:>{w}}" for h, w in zip(header, widths, strict=True))]
+        for s in self.steps:
+            lines.append(
+                f"{s.index:>4} {s.dq1_minus:>13.6f} {s.period:>11.6f} {s.step_length:>11.5f} "
+                f"{s.peak_torque:>15.3f}"
+            )
+        lines.append(f"status: {self.status.value}: {self.message}")
+        if self.finished_steps:
+            lines.append(
+                f"distance {self.distance:.4f} m, average speed {self.average_speed:.4f} m/s, "
+                f"cost of transport {self.cost_of_transport:.4f}"
+            )
+        return "\n".join(lines)
+
+
+class _IntegrationFailedError(Exception):
+    """Internal: DOP853 gave up (too many steps or a step size underflow)."""
+
+    def __init__(self, t: float) -> None:
+        super().__init__(f"the integrator failed at t = {t}")
+        self.t = t
+
+
+@dataclass(frozen=True)
+class _Ending:
+    """Internal: why and when a walk ended early."""
+
+    status: WalkStatus
+    reason: str
+    t: float
+
+
+class _StepRunner:
+    """Integrates one continuous phase; the watchers run at every accepted integrator step."""
+
+    def __init__(
+        self, biped: PlanarBiped, controller: FeedbackLinearization, opts: SimulationOptions
+    ):
+        self.biped = biped
+        self.controller = controller
+        self.gait = controller.gait
+        self.opts = opts
+        self.foot_id = biped._frame[biped.description.swing_foot_frame]
+        self.hip_id = biped._frame[biped.description.hip_frame]
+        self.rhs_fn = self._rhs
+
+    # -- dynamics ----------------------------------------------------------------------------
+    def _rhs(self, t: float, x: np.ndarray) -> np.ndarray:
+        return self.controller.closed_loop(x)[0]
+
+    def integrate_to(self, t0: float, x0: np.ndarray, t1: float) -> np.ndarray:
+        if t1 == t0:
+            return x0.copy()
+        r = ode(self.rhs_fn).set_integrator(
+            "dop853", rtol=self.opts.rtol, atol=self.opts.atol, nsteps=_MAX_INTEGRATOR_STEPS
+        )
+        r.set_initial_value(x0, t0)
+        x = r.integrate(t1)
+        if not r.successful():
+            raise _IntegrationFailedError(t1)
+        return np.array(x, dtype=float)
+
+    # -- one sample: everything the watchers and the step record need -----------------------
+    def sample(self, x: np.ndarray) -> tuple:
+        """(foot_x, foot_z, hip_z, grf_T, grf_N, u1, u2, saturated, y2, y3, dy2, dy3)."""
+        model, data = self.biped.model, self.biped.data
+        q = x[:3]
+        dx, u1, u2, sat = self.controller.closed_loop(x)
+        pin.centerOfMass(model, data, q, x[3:], dx[3:])  # also runs forward kinematics
+        pin.updateFramePlacements(model, data)
+        a = data.acom[0]
+        m = self.biped.total_mass
+        foot = data.oMf[self.foot_id].translation
+        hip_z = float(data.oMf[self.hip_id].translation[2])
+        g = self.gait
+        q1, q2, q3, dq1, dq2, dq3 = x.tolist()
+        (h2, h3), (d2, d3), _ = g.evaluate((q1 - g.q1_plus) / g.delta_q1)
+        rate = dq1 / g.delta_q1
+        return (
+            float(foot[0]),
+            float(foot[2]),
+            hip_z,
+            float(m * a[0]),
+            float(m * (a[2] + self.biped.gravity)),
+            u1,
+            u2,
+            sat,
+            q2 - h2,
+            q3 - h3,
+            dq2 - d2 * rate,
+            dq3 - d3 * rate,
+        )
+
+    def phase(self, x: np.ndarray) -> float:
+        return (x[0] - self.gait.q1_plus) / self.gait.delta_q1
+
+    def guard_value(self, x: np.ndarray, info: tuple) -> float:
+        """Positive before touchdown, zero at it."""
+        return 1.0 - self.phase(x) if self.opts.guard == "phase" else info[1]
+
+    def guard(self, x: np.ndarray) -> tuple[float, float]:
+        """Guard value and its time derivative (for Newton's method)."""
+        if self.opts.guard == "phase":
+            return 1.0 - self.phase(x), -x[3] / self.gait.delta_q1
+        model, data = self.biped.model, self.biped.data
+        J = pin.computeFrameJacobian(
+            model, data, x[:3], self.foot_id, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        )  # also places the frames
+        return float(data.oMf[self.foot_id].translation[2]), float(J[2] @ x[3:])
+
+    def armed(self, x: np.ndarray, info: tuple) -> bool:
+        if self.opts.guard == "phase":
+            return True
+        return info[0] > 0.0 and self.phase(x) > self.opts.scuff_band[1]
+
+    def failure(self, t: float, x: np.ndarray, info: tuple) -> _Ending | None:
+        """The failure the sample shows, if any."""
+        o = self.opts
+        q1, q3 = float(x[0]), float(x[2])
+        _, foot_z, hip_z, ft, fn = info[:5]
+        lean = math.pi - q1 - q3
+        if hip_z < o.min_hip_height:
+            return _Ending(WalkStatus.FELL, f"the hip dropped to {hip_z:.3f} m", t)
+        if abs(lean) > o.max_torso_lean:
+            return _Ending(WalkStatus.FELL, f"the torso leans {lean:+.3f} rad from vertical", t)
+        if abs(q1) > o.max_stance_angle:
+            return _Ending(WalkStatus.FELL, f"the stance leg is at q1 = {q1:+.3f} rad", t)
+        s = self.phase(x)
+        if o.guard == "foot" and s < o.scuff_band[0] and foot_z < -o.ground_tolerance:
+            return _Ending(
+                WalkStatus.FELL,
+                f"the swing foot struck the ground before mid-stance (s = {s:.3f}): tripped",
+                t,
+            )
+        if fn < o.min_normal_force:
+            return _Ending(
+                WalkStatus.STANCE_FOOT_LIFTED, f"the stance foot's normal force is {fn:.3f} N", t
+            )
+        if abs(ft) > o.mu * fn:
+            return _Ending(
+                WalkStatus.STANCE_FOOT_SLIPPED,
+                f"|F_T|/F_N = {abs(ft) / fn:.3f} exceeds mu = {o.mu}",
+                t,
+            )
+        return None
+
+    # -- one continuous phase ----------------------------------------------------------------
+    def run(self, t0: float, x0: np.ndarray):
+        """Integrate from (t0, x0) to touchdown or failure.
+
+        Returns (ts, xs, infos, event) with event = ("touchdown", t, x, info) or
+        ("failure", _Ending).
+        """
+        ts: list[float] = []
+        xs: list[np.ndarray] = []
+        infos: list[tuple] = []
+        guards: list[float] = []
+        outcome: list = []
+        t_limit = t0 + self.opts.max_step_duration
+
+        def solout(t: float, x: np.ndarray) -> int:
+            xc = np.array(x, dtype=float)
+            info = self.sample(xc)
+            failure = self.failure(t, xc, info)
+            if failure is not None:
+                ts.append(t)
+                xs.append(xc)
+                infos.append(info)
+                outcome.append(("failure", failure))
+                return -1
+            g_now = self.guard_value(xc, info)
+            if guards and guards[-1] > 0.0 >= g_now and self.armed(xc, info):
+                outcome.append(("crossing", ts[-1], xs[-1], t, xc))
+                return -1
+            ts.append(t)
+            xs.append(xc)
+            infos.append(info)
+            guards.append(g_now)
+            return 0
+
+        r = ode(self.rhs_fn).set_integrator(
+            "dop853", rtol=self.opts.rtol, atol=self.opts.atol, nsteps=_MAX_INTEGRATOR_STEPS
+        )
+        r.set_solout(solout)
+        r.set_initial_value(x0, t0)
+        r.integrate(t_limit)
+        if not outcome:
+            if not r.successful():
+                failed = _Ending(WalkStatus.INTEGRATION_FAILED, "the integrator failed", float(r.t))
+                return ts, xs, infos, ("failure", failed)
+            stalled = _Ending(
+                WalkStatus.STALLED,
+                f"no touchdown within {self.opts.max_step_duration} s (the robot stalled)",
+                t_limit,
+            )
+            return ts, xs, infos, ("failure", stalled)
+        if outcome[0][0] == "failure":
+            return ts, xs, infos, outcome[0]
+        _, ta, xa, tb, xb = outcome[0]
+        try:
+            t_event, x_event = self.locate(ta, xa, tb, xb)
+        except _IntegrationFailedError as exc:
+            failed = _Ending(WalkStatus.INTEGRATION_FAILED, "the integrator failed", exc.t)
+            return ts, xs, infos, ("failure", failed)
+        return ts, xs, infos, ("touchdown", t_event, x_event, self.sample(x_event))
+
+    def locate(
+        self, ta: float, xa: np.ndarray, tb: float, xb: np.ndarray
+    ) -> tuple[float, np.ndarray]:
+        """Touchdown time in (ta, tb]: Newton on g(x(t)) with re-integration from (ta, xa)."""
+        ga, _ = self.guard(xa)
+        gb, _ = self.guard(xb)
+        lo, hi = ta, tb
+        t = ta + (tb - ta) * ga / (ga - gb)  # secant start
+        x = self.integrate_to(ta, xa, t)
+        for _ in range(_NEWTON_ITERATIONS):
+            g, rate = self.guard(x)
+            if g > 0:
+                lo = t
+            else:
+                hi = t
+            step = -g / rate if rate != 0 else math.inf
+            t_new = t + step
+            if not lo < t_new < hi or not math.isfinite(t_new):
+                t_new = 0.5 * (lo + hi)  # keep the bracket
+            converged = abs(t_new - t) <= self.opts.event_tolerance
+            t = t_new
+            x = self.integrate_to(ta, xa, t)
+            if converged or hi - lo <= self.opts.event_tolerance:
+                break
+        return t, x
+
+
+def simulate(
+    biped: PlanarBiped,
+    controller: FeedbackLinearization,
+    x0: object,
+    steps: int = 10,
+    options: SimulationOptions | None = None,
+    perturbation: Callable[[int, np.ndarray], np.ndarray] | None = None,
+    **option_overrides: object,
+) -> WalkResult:
+    """Walk ``steps`` steps from the post-impact state ``x0``.
+
+    Args:
+        biped: the robot that is simulated (it may differ from the one the gait was designed
+            for: model mismatch).
+        controller: the feedback controller (its gait defines the phase and the guard).
+        x0: initial state ``[q, dq]`` right after an impact (rad, rad/s).
+        steps: number of steps to take (>= 1).
+        options: :class:`SimulationOptions`; keyword overrides (``guard="phase"``, ``rtol=...``)
+            are applied on top.
+        perturbation: optional ``f(step_index, x_plus) -> x_plus`` applied to each post-impact
+            state before the next step (velocity kicks, state perturbations).
+
+    Returns:
+        A :class:`WalkResult`; failures are reported in its status, never raised.
+
+    Raises:
+        StateError: for a malformed ``x0``.
+        ParameterError: for bad options or a bad number of steps.
+    """
+    x = as_vector(x0, 2 * biped.nq, "x0")
+    if not isinstance(steps, int) or isinstance(steps, bool) or steps < 1:
+        raise ParameterError(f"steps must be a positive integer, got {steps!r}")
+    opts = options if options is not None else SimulationOptions()
+    if option_overrides:
+        try:
+            opts = replace(opts, **option_overrides)
+        except TypeError as exc:
+            raise ParameterError(f"unknown simulation option: {exc}") from exc
+    runner = _StepRunner(biped, controller, opts)
+    done: list[Step] = []
+    t0 = 0.0
+    foot_x = 0.0
+
+    def record(index, ts, xs, infos, extra) -> Step:
+        info = np.array(infos, dtype=float).reshape(-1, 12)
+        grf = info[:, 3:5]
+        fn = grf[:, 1]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = np.where(fn > 0, np.abs(grf[:, 0]) / fn, np.inf)
+        return Step(
+            index=index,
+            t=np.array(ts, dtype=float),
+            x=np.array(xs, dtype=float).reshape(-1, 6),
+            u=info[:, 5:7].copy(),
+            y=info[:, 8:10].copy(),
+            dy=info[:, 10:12].copy(),
+            grf=grf.copy(),
+            friction_ratio=ratio,
+            saturated=info[:, 7].astype(bool),
+            stance_foot_x=foot_x,
+            **extra,
+        )
+
+    for k in range(steps):
+        info0 = runner.sample(x)
+        failure = runner.failure(t0, x, info0)
+        if failure is not None:
+            done.append(record(k, [t0], [x], [info0], {}))
+            return _ended(done, failure, k, opts, biped)
+        ts, xs, infos, event = runner.run(t0, x)
+        if event[0] == "failure":
+            if not ts:
+                ts, xs, infos = [t0], [x], [info0]
+            done.append(record(k, ts, xs, infos, {}))
+            return _ended(done, event[1], k, opts, biped)
+        _, t_event, x_minus, info_minus = event
+        ts.append(t_event)
+        xs.append(x_minus)
+        infos.append(info_minus)
+        impact = biped.impact_map(x_minus)
+        step = record(
+            k,
+            ts,
+            xs,
+            infos,
+            {
+                "period": t_event - t0,
+                "x_minus": x_minus,
+                "x_plus": impact.x_plus,
+                "impact": impact,
+                "step_length": info_minus[0],
+                "swing_height_at_touchdown": info_minus[1],
+            },
+        )
+        fn, ft = impact.normal_impulse, impact.tangential_impulse
+        if not (fn > 0 and abs(ft) <= opts.mu * fn and impact.lifts_off):
+            why = (
+                f"impulse F_N = {fn:.4g} N s, |F_T|/F_N = {impact.friction_ratio:.3f}"
+                f" (mu = {opts.mu}), new swing foot vz = {impact.swing_foot_velocity[1]:+.4f} m/s"
+            )
+            done.append(replace(step, x_plus=None))
+            return _ended(done, _Ending(WalkStatus.IMPACT_INVALID, why, t_event), k, opts, biped)
+        done.append(step)
+        foot_x += info_minus[0]
+        t0 = t_event
+        x = impact.x_plus
+        if perturbation is not None:
+            x = as_vector(perturbation(k, x.copy()), 2 * biped.nq, "perturbed state")
+    return WalkResult(
+        status=WalkStatus.COMPLETED,
+        message=f"walked {steps} steps",
+        steps=done,
+        failed_step=None,
+        failed_time=None,
+        options=opts,
+        robot_mass=biped.total_mass,
+        gravity=biped.gravity,
+    )
+
+
+def _ended(done, failure: _Ending, k: int, opts, biped) -> WalkResult:
+    return WalkResult(
+        status=failure.status,
+        message=f"step {k}, t = {failure.t:.4f} s: {failure.reason}",
+        steps=done,
+        failed_step=k,
+        failed_time=float(failure.t),
+        options=opts,
+        robot_mass=biped.total_mass,
+        gravity=biped.gravity,
+    )
