@@ -23,7 +23,7 @@ import pinocchio as pin
 from scipy.integrate import ode
 
 from ._validation import as_vector
-from .exceptions import ParameterError
+from .exceptions import BipedError, ParameterError
 from .impact import ImpactResult
 
 if TYPE_CHECKING:
@@ -253,7 +253,7 @@ class WalkResult:
         return "\n".join(lines)
 
 
-class _IntegrationFailedError(Exception):
+class _IntegrationFailedError(BipedError):
     """Internal: DOP853 gave up (too many steps or a step size underflow)."""
 
     def __init__(self, t: float) -> None:
