@@ -6,6 +6,7 @@ The data flows one way: URDF -> model -> gait -> controller -> simulation -> ana
 from __future__ import annotations
 
 from . import bezier
+from .controller import REPORT_GAINS, ControlOutput, FeedbackLinearization
 from .description import THREE_LINK_DESCRIPTION, PlanarBipedDescription
 from .exceptions import BipedError, GaitError, ModelError, ParameterError, StateError
 from .gait import REPORT_SEED_VECTOR, BezierGait, InvarianceResidual, impact_invariance_residual
@@ -21,46 +22,77 @@ from .optimization import (
     optimize_gait,
 )
 from .parameters import STANDARD_GRAVITY, BipedParameters
+from .poincare import PhasePortrait, PoincareResult, phase_portrait, poincare_analysis, return_map
+from .robustness import (
+    BasinResult,
+    MismatchStudy,
+    PerturbationStudy,
+    Trial,
+    basin_of_attraction,
+    kick_study,
+    mismatch_study,
+)
 from .seed import SeedGaitAnalysis, analyze_seed_gait
+from .simulation import SimulationOptions, Step, WalkResult, WalkStatus, simulate
 from .urdf_io import shipped_urdf_path, three_link_urdf, write_three_link_urdf
 from .zero_dynamics import PeriodicOrbit, ZeroDynamics
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "REPORT_GAINS",
     "REPORT_SEED_VECTOR",
     "STANDARD_GRAVITY",
     "THREE_LINK_DESCRIPTION",
+    "BasinResult",
     "BezierGait",
     "BipedError",
     "BipedParameters",
     "ConstraintValue",
+    "ControlOutput",
+    "FeedbackLinearization",
     "GaitError",
     "GaitOptimizationResult",
     "GaitProblem",
     "ImpactResult",
     "InvarianceResidual",
     "IterationReport",
+    "MismatchStudy",
     "ModelError",
     "ParameterError",
     "PeriodicOrbit",
+    "PerturbationStudy",
+    "PhasePortrait",
     "PlanarBiped",
     "PlanarBipedDescription",
+    "PoincareResult",
     "SeedGaitAnalysis",
+    "SimulationOptions",
     "StateError",
+    "Step",
     "ThreeLinkBiped",
+    "Trial",
+    "WalkResult",
+    "WalkStatus",
     "ZeroDynamics",
     "__version__",
     "analyze_seed_gait",
+    "basin_of_attraction",
     "bezier",
     "default_gait",
     "default_gait_path",
     "evaluate_gait_constraints",
     "impact_invariance_residual",
+    "kick_study",
     "load_gait",
+    "mismatch_study",
     "optimize_gait",
+    "phase_portrait",
+    "poincare_analysis",
+    "return_map",
     "save_gait",
     "shipped_urdf_path",
+    "simulate",
     "three_link_urdf",
     "write_three_link_urdf",
 ]

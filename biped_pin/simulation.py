@@ -69,6 +69,9 @@ class SimulationOptions:
         max_torso_lean: ... or the torso leans further from vertical (either way) [rad].
         max_stance_angle: ... or ``|q1|`` exceeds this [rad].
         min_normal_force: the stance foot lifts when the normal force drops below this [N].
+        contact_checks: end the walk when the stance foot lifts or slips or an impact is
+            invalid; ``False`` only records the forces (the report's code checked nothing, so
+            reproducing it needs this off).
     """
 
     guard: str = "foot"
@@ -83,6 +86,7 @@ class SimulationOptions:
     max_torso_lean: float = 1.2
     max_stance_angle: float = 1.2
     min_normal_force: float = 0.0
+    contact_checks: bool = True
 
     def __post_init__(self) -> None:
         if self.guard not in GUARDS:
@@ -101,6 +105,10 @@ class SimulationOptions:
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
                 raise ParameterError(f"{name} must be a finite number >= 0, got {value!r}")
+        if not isinstance(self.contact_checks, bool):
+            raise ParameterError(
+                f"contact_checks must be True or False, got {self.contact_checks!r}"
+            )
         lo, hi = self.scuff_band
         if not 0.0 <= lo <= hi <= 1.0:
             raise ParameterError(
@@ -366,12 +374,21 @@ class _StepRunner:
         if abs(q1) > o.max_stance_angle:
             return _Ending(WalkStatus.FELL, f"the stance leg is at q1 = {q1:+.3f} rad", t)
         s = self.phase(x)
+        if o.guard == "foot" and s < 0.0 and foot_z < -o.ground_tolerance:
+            return _Ending(
+                WalkStatus.FELL,
+                f"the robot rocked back past the start of the step (s = {s:.3f}) and its swing "
+                "foot struck the ground behind: it stalled and fell back",
+                t,
+            )
         if o.guard == "foot" and s < o.scuff_band[0] and foot_z < -o.ground_tolerance:
             return _Ending(
                 WalkStatus.FELL,
                 f"the swing foot struck the ground before mid-stance (s = {s:.3f}): tripped",
                 t,
             )
+        if not o.contact_checks:
+            return None
         if fn < o.min_normal_force:
             return _Ending(
                 WalkStatus.STANCE_FOOT_LIFTED, f"the stance foot's normal force is {fn:.3f} N", t
@@ -566,7 +583,8 @@ def simulate(
             },
         )
         fn, ft = impact.normal_impulse, impact.tangential_impulse
-        if not (fn > 0 and abs(ft) <= opts.mu * fn and impact.lifts_off):
+        valid = fn > 0 and abs(ft) <= opts.mu * fn and impact.lifts_off
+        if opts.contact_checks and not valid:
             why = (
                 f"impulse F_N = {fn:.4g} N s, |F_T|/F_N = {impact.friction_ratio:.3f}"
                 f" (mu = {opts.mu}), new swing foot vz = {impact.swing_foot_velocity[1]:+.4f} m/s"

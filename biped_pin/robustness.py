@@ -1,0 +1,407 @@
+"""Robustness of a closed-loop gait: kicks, model mismatch and the basin of attraction.
+
+Every study runs many independent walks, in parallel on all cores (``concurrent.futures``
+processes); a ``progress(done, total)`` callback reports as walks finish. Results are plain
+arrays a plot can use. Each walk is rebuilt in its worker from a picklable description (URDF
+text, gait coefficients, gains, options), so the studies work with any robot the package loads.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import multiprocessing
+import os
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._validation import as_vector
+from .controller import FeedbackLinearization
+from .exceptions import ParameterError
+from .gait import BezierGait
+from .model import PlanarBiped, ThreeLinkBiped
+from .parameters import BipedParameters
+from .simulation import SimulationOptions, simulate
+from .urdf_io import parse_urdf, three_link_urdf
+
+__all__ = [
+    "STATE_NAMES",
+    "BasinResult",
+    "MismatchStudy",
+    "PerturbationStudy",
+    "Trial",
+    "basin_of_attraction",
+    "kick_study",
+    "mismatch_study",
+]
+
+#: Names of the state components, for the axes of a basin study.
+STATE_NAMES = ("q1", "q2", "q3", "dq1", "dq2", "dq3")
+#: A walk has converged when successive touchdown rates differ by less than this [rad/s].
+CONVERGENCE_TOLERANCE = 1e-4
+
+
+@dataclass(frozen=True)
+class Trial:
+    """One perturbed walk.
+
+    Attributes:
+        perturbation: what was changed (a state offset, or a parameter set's label).
+        status: the walk's final status (a :class:`~biped_pin.WalkStatus` value string).
+        steps_completed: steps taken before the walk ended (the requested number if it did not).
+        dq1_minus: touchdown rate of each finished step [rad/s].
+        converged: the walk survived and its touchdown-rate error is below 1e-4 rad/s or shrinks
+            from step to step (estimated ratio < 1 and last error below the first).
+        rate: estimated convergence ratio of the touchdown-rate error per step [-] (NaN when it
+            cannot be estimated).
+        final_error: ``|dq1-_last - reference|`` [rad/s] (reference: the nominal fixed point, or
+            for a mismatch the walk's own last step-to-step change).
+    """
+
+    perturbation: object
+    status: str
+    steps_completed: int
+    dq1_minus: np.ndarray
+    converged: bool
+    rate: float
+    final_error: float
+
+    @property
+    def survived(self) -> bool:
+        """True when the walk took every requested step."""
+        return self.status == "completed"
+
+
+@dataclass(frozen=True)
+class PerturbationStudy:
+    """Walks from perturbed post-impact states (kicks).
+
+    Attributes:
+        kicks: the state offsets applied to the first post-impact state, shape (n, 6).
+        trials: one :class:`Trial` per kick.
+        reference_dq1_minus: the unperturbed fixed point's touchdown rate [rad/s].
+        steps: steps requested per walk.
+    """
+
+    kicks: np.ndarray
+    trials: list[Trial]
+    reference_dq1_minus: float
+    steps: int
+
+    @property
+    def steps_to_failure(self) -> np.ndarray:
+        """Steps completed per kick (== steps when the walk survived)."""
+        return np.array([t.steps_completed for t in self.trials])
+
+    @property
+    def survival_rate(self) -> float:
+        """Fraction of walks that took every step [-]."""
+        return float(np.mean([t.survived for t in self.trials]))
+
+
+@dataclass(frozen=True)
+class MismatchStudy:
+    """Walks of robots whose parameters differ from the design model.
+
+    Attributes:
+        labels: a name per variant.
+        parameters: the simulated robots' parameters.
+        trials: one :class:`Trial` per variant.
+        steps: steps requested per walk.
+    """
+
+    labels: list[str]
+    parameters: list[BipedParameters]
+    trials: list[Trial]
+    steps: int
+
+
+@dataclass(frozen=True)
+class BasinResult:
+    """A basin-of-attraction estimate on a 2-D grid of initial perturbations.
+
+    Attributes:
+        axes: names of the two perturbed state components.
+        values: the two grids of offsets (rad or rad/s).
+        survived: (len(values[1]), len(values[0])) booleans: the walk took every step.
+        converged: likewise: and its touchdown rate converges back to the reference.
+        steps_completed: steps before failure, same shape.
+        final_error: last touchdown-rate error [rad/s], same shape.
+        reference_dq1_minus: the unperturbed fixed point's touchdown rate [rad/s].
+    """
+
+    axes: tuple[str, str]
+    values: tuple[np.ndarray, np.ndarray]
+    survived: np.ndarray
+    converged: np.ndarray
+    steps_completed: np.ndarray
+    final_error: np.ndarray
+    reference_dq1_minus: float
+
+    @property
+    def fraction_converged(self) -> float:
+        """Fraction of the grid that converges back to the gait [-]."""
+        return float(self.converged.mean())
+
+
+# ------------------------------------------------------------------------------ the workers
+@dataclass(frozen=True)
+class _RobotSpec:
+    """A robot a worker can rebuild (picklable, hashable)."""
+
+    urdf: str
+    description: object
+    gravity: float
+
+
+@dataclass(frozen=True)
+class _WalkSpec:
+    """A walk: the simulated robot, the controller's design model, gait, gains and options."""
+
+    robot: _RobotSpec
+    design: _RobotSpec
+    alpha: tuple
+    q1_plus: float
+    q1_minus: float
+    gains: tuple
+    options: SimulationOptions
+
+
+def _robot_spec(biped: PlanarBiped) -> _RobotSpec:
+    return _RobotSpec(biped.urdf_xml, biped.description, biped.gravity)
+
+
+def _walk_spec(robot: _RobotSpec, design: PlanarBiped, controller, options) -> _WalkSpec:
+    g = controller.gait
+    return _WalkSpec(
+        robot=robot,
+        design=_robot_spec(design),
+        alpha=tuple(map(tuple, g.alpha.tolist())),
+        q1_plus=g.q1_plus,
+        q1_minus=g.q1_minus,
+        gains=(controller.kp, controller.kd, controller.epsilon, controller.u_max),
+        options=options,
+    )
+
+
+@functools.lru_cache(maxsize=16)
+def _build_robot(spec: _RobotSpec) -> PlanarBiped:
+    parsed = parse_urdf(spec.urdf, spec.description, "<robustness worker>")
+    if spec.description.name == "three_link_biped":
+        biped = ThreeLinkBiped.__new__(ThreeLinkBiped)
+        biped._init_parsed(parsed, spec.gravity)
+        return biped
+    return PlanarBiped(parsed, spec.description, spec.gravity)
+
+
+@functools.lru_cache(maxsize=16)
+def _build(spec: _WalkSpec) -> tuple[PlanarBiped, FeedbackLinearization]:
+    """The simulated robot, and the controller built on the design model."""
+    gait = BezierGait(np.array(spec.alpha), spec.q1_plus, spec.q1_minus)
+    kp, kd, eps, u_max = spec.gains
+    controller = FeedbackLinearization(_build_robot(spec.design), gait, kp, kd, eps, u_max)
+    return _build_robot(spec.robot), controller
+
+
+def _walk(spec: _WalkSpec, x0: tuple, steps: int, reference: float, label: object) -> Trial:
+    biped, controller = _build(spec)
+    walk = simulate(biped, controller, np.array(x0), steps=steps, options=spec.options)
+    rates = np.array([s.dq1_minus for s in walk.finished_steps])
+    completed = len(walk.finished_steps)
+    # A mismatched robot settles on its own cycle: measure its step-to-step changes instead.
+    errors = np.abs(rates - reference) if math.isfinite(reference) else np.abs(np.diff(rates))
+    ratios = errors[1:] / errors[:-1] if errors.size > 1 else np.zeros(0)
+    usable = ratios[errors[:-1] > 1e-9] if ratios.size else ratios
+    rate = float(np.median(usable[-5:])) if usable.size else math.nan
+    final = float(errors[-1]) if errors.size else math.inf
+    # Converging: the error is already below the tolerance, or it shrinks step by step.
+    shrinking = math.isfinite(rate) and rate < 1.0 and errors.size > 1 and errors[-1] < errors[0]
+    converged = bool(walk.completed and (final < CONVERGENCE_TOLERANCE or shrinking))
+    return Trial(
+        perturbation=label,
+        status=walk.status.value,
+        steps_completed=completed,
+        dq1_minus=rates,
+        converged=converged,
+        rate=rate,
+        final_error=final,
+    )
+
+
+def _run(
+    jobs: list[tuple],
+    workers: int | None,
+    progress: Callable[[int, int], None] | None,
+) -> list[Trial]:
+    """Run ``_walk(*job)`` for every job, in parallel, results in job order."""
+    n = len(jobs)
+    if n == 0:
+        return []
+    count = workers if workers is not None else (os.cpu_count() or 1)
+    if not isinstance(count, int) or count < 1:
+        raise ParameterError(f"workers must be a positive integer, got {workers!r}")
+    results: list[Trial | None] = [None] * n
+    if count == 1:
+        for i, job in enumerate(jobs):
+            results[i] = _walk(*job)
+            if progress is not None:
+                progress(i + 1, n)
+        return results  # type: ignore[return-value]
+    # fork: the workers inherit the imported package (no re-import per worker).
+    ctx = multiprocessing.get_context(
+        "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
+    )
+    with ProcessPoolExecutor(max_workers=min(count, n), mp_context=ctx) as pool:
+        futures = {pool.submit(_walk, *job): i for i, job in enumerate(jobs)}
+        for done, fut in enumerate(as_completed(futures), start=1):
+            results[futures[fut]] = fut.result()
+            if progress is not None:
+                progress(done, n)
+    return results  # type: ignore[return-value]
+
+
+def _reference(biped, controller, x0, options) -> tuple[np.ndarray, float]:
+    """The nominal post-impact start and touchdown rate (from the zero dynamics' orbit)."""
+    from .zero_dynamics import ZeroDynamics
+
+    gait = controller.gait
+    orbit = ZeroDynamics(biped, gait).periodic_orbit()
+    if x0 is None:
+        if not orbit.exists:
+            raise ParameterError(f"the gait has no periodic orbit to start from: {orbit.message}")
+        start = gait.state(gait.q1_plus, orbit.dq1_plus)
+        reference = orbit.dq1_minus
+    else:
+        start = as_vector(x0, 2 * biped.nq, "x0")
+        walk = simulate(biped, controller, start, steps=30, options=options)
+        reference = walk.steps[-1].dq1_minus if walk.completed else math.nan
+    return start, reference
+
+
+def _steps(steps: int) -> int:
+    if not isinstance(steps, int) or isinstance(steps, bool) or steps < 2:
+        raise ParameterError(f"steps must be an integer >= 2, got {steps!r}")
+    return steps
+
+
+# ------------------------------------------------------------------------------- the studies
+def kick_study(
+    biped: PlanarBiped,
+    controller: FeedbackLinearization,
+    kicks: object,
+    steps: int = 20,
+    x0: object | None = None,
+    options: SimulationOptions | None = None,
+    workers: int | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> PerturbationStudy:
+    """Steps-to-failure and convergence after state perturbations / velocity kicks at impact.
+
+    Args:
+        biped: the robot.
+        controller: the controller and its gait.
+        kicks: offsets added to the post-impact start state, shape (n, 6) [rad, rad/s]
+            (a velocity kick has zeros in the first three columns).
+        steps: steps per walk (>= 2).
+        x0: unperturbed post-impact start; ``None`` for the gait's periodic orbit.
+        options: simulator options.
+        workers: processes (``None``: all cores).
+        progress: called as ``progress(done, total)``.
+    """
+    k = np.atleast_2d(np.asarray(kicks, dtype=float))
+    if k.ndim != 2 or k.shape[1] != 2 * biped.nq or not np.isfinite(k).all():
+        raise ParameterError(
+            f"kicks must be a finite (n, {2 * biped.nq}) array, got shape {k.shape}"
+        )
+    opts = options or SimulationOptions()
+    start, reference = _reference(biped, controller, x0, opts)
+    spec = _walk_spec(_robot_spec(biped), biped, controller, opts)
+    n = _steps(steps)
+    jobs = [(spec, tuple(start + kick), n, reference, tuple(kick)) for kick in k]
+    return PerturbationStudy(k, _run(jobs, workers, progress), reference, n)
+
+
+def mismatch_study(
+    design: ThreeLinkBiped,
+    controller: FeedbackLinearization,
+    variants: dict[str, BipedParameters] | Sequence[BipedParameters],
+    steps: int = 20,
+    options: SimulationOptions | None = None,
+    workers: int | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> MismatchStudy:
+    """Walk robots whose masses or lengths differ from the design model ``design``.
+
+    The controller (model-based feedback linearization) and the gait stay those of the design
+    model; each variant robot starts from the design orbit's post-impact state.
+    """
+    if isinstance(variants, dict):
+        labels, params = list(variants), list(variants.values())
+    else:
+        params = list(variants)
+        labels = [f"variant {i}" for i in range(len(params))]
+    for p in params:
+        if not isinstance(p, BipedParameters):
+            raise ParameterError(f"variants must be BipedParameters, got {type(p).__name__}")
+    opts = options or SimulationOptions()
+    start, _ = _reference(design, controller, None, opts)
+    n = _steps(steps)
+    jobs = []
+    for label, p in zip(labels, params, strict=True):
+        robot = _RobotSpec(three_link_urdf(p), design.description, p.gravity)
+        spec = _walk_spec(robot, design, controller, opts)
+        jobs.append((spec, tuple(start), n, math.nan, label))
+    return MismatchStudy(labels, params, _run(jobs, workers, progress), n)
+
+
+def basin_of_attraction(
+    biped: PlanarBiped,
+    controller: FeedbackLinearization,
+    axes: tuple[str, str] = ("dq1", "q3"),
+    ranges: tuple[tuple[float, float], tuple[float, float]] = ((-0.4, 0.4), (-0.3, 0.3)),
+    points: tuple[int, int] = (11, 11),
+    steps: int = 15,
+    x0: object | None = None,
+    options: SimulationOptions | None = None,
+    workers: int | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> BasinResult:
+    """Estimate the basin of attraction on a 2-D grid of offsets of the post-impact start.
+
+    Args:
+        axes: the two perturbed state components (names from :data:`STATE_NAMES`).
+        ranges: offset range of each [rad or rad/s].
+        points: grid points per axis.
+        steps: steps per walk (>= 2).
+        Other arguments as in :func:`kick_study`.
+    """
+    for a in axes:
+        if a not in STATE_NAMES:
+            raise ParameterError(f"axes must be names from {STATE_NAMES}, got {a!r}")
+    if axes[0] == axes[1]:
+        raise ParameterError("the two axes must differ")
+    if len(points) != 2 or any(not isinstance(p, int) or p < 1 for p in points):
+        raise ParameterError(f"points must be two positive integers, got {points!r}")
+    grids = tuple(np.linspace(lo, hi, n) for (lo, hi), n in zip(ranges, points, strict=True))
+    i0, i1 = STATE_NAMES.index(axes[0]), STATE_NAMES.index(axes[1])
+    kicks = []
+    for b in grids[1]:
+        for a in grids[0]:
+            kick = np.zeros(2 * biped.nq)
+            kick[i0], kick[i1] = a, b
+            kicks.append(kick)
+    study = kick_study(biped, controller, np.array(kicks), steps, x0, options, workers, progress)
+    shape = (points[1], points[0])
+    trials = study.trials
+    return BasinResult(
+        axes=axes,
+        values=grids,  # type: ignore[arg-type]
+        survived=np.array([t.survived for t in trials]).reshape(shape),
+        converged=np.array([t.converged for t in trials]).reshape(shape),
+        steps_completed=np.array([t.steps_completed for t in trials]).reshape(shape),
+        final_error=np.array([t.final_error for t in trials]).reshape(shape),
+        reference_dq1_minus=study.reference_dq1_minus,
+    )
