@@ -32,7 +32,13 @@ from .robustness import (
     kick_study,
     mismatch_study,
 )
-from .seed import SeedGaitAnalysis, analyze_seed_gait
+from .seed import (
+    ReportWalk,
+    SeedGaitAnalysis,
+    analyze_seed_gait,
+    report_pre_impact_state,
+    report_walk,
+)
 from .simulation import SimulationOptions, Step, WalkResult, WalkStatus, simulate
 from .urdf_io import shipped_urdf_path, three_link_urdf, write_three_link_urdf
 from .zero_dynamics import PeriodicOrbit, ZeroDynamics
@@ -66,6 +72,7 @@ __all__ = [
     "PlanarBiped",
     "PlanarBipedDescription",
     "PoincareResult",
+    "ReportWalk",
     "SeedGaitAnalysis",
     "SimulationOptions",
     "StateError",
@@ -89,6 +96,8 @@ __all__ = [
     "optimize_gait",
     "phase_portrait",
     "poincare_analysis",
+    "report_pre_impact_state",
+    "report_walk",
     "return_map",
     "save_gait",
     "shipped_urdf_path",

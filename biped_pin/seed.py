@@ -13,12 +13,20 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .controller import REPORT_GAINS, FeedbackLinearization
 from .gait import REPORT_SEED_VECTOR, BezierGait, InvarianceResidual, impact_invariance_residual
 from .model import ThreeLinkBiped
 from .optimization import ConstraintValue, GaitProblem, evaluate_gait_constraints
+from .simulation import WalkResult, simulate
 from .zero_dynamics import PeriodicOrbit, ZeroDynamics
 
-__all__ = ["SeedGaitAnalysis", "analyze_seed_gait"]
+__all__ = [
+    "ReportWalk",
+    "SeedGaitAnalysis",
+    "analyze_seed_gait",
+    "report_pre_impact_state",
+    "report_walk",
+]
 
 _PROFILE_SAMPLES = 401  # phase samples [-] of the swing-foot height profile
 
@@ -111,3 +119,88 @@ def analyze_seed_gait(
         orbit=zd.periodic_orbit(),
         constraints=tuple(constraints),
     )
+
+
+def report_pre_impact_state(f: tuple[float, ...] = REPORT_SEED_VECTOR) -> np.ndarray:
+    """The report's pre-impact state x_minus (section V-B, equation 70).
+
+    ``q- = [f1, alpha2(5), alpha3(5)]``, ``dq1- = f2`` and ``dqi- = 4 (alpha_i(5) - alpha_i(4))
+    dq1- / delq`` with ``delq = x_max - x_min = 2 f1``.
+    """
+    gait = BezierGait.from_seed_vector(f)
+    a2, a3 = gait.alpha
+    f1, f2 = float(f[0]), float(f[1])
+    delq = 2.0 * f1
+    M = gait.order
+    return np.array(
+        [
+            f1,
+            a2[M],
+            a3[M],
+            f2,
+            M * (a2[M] - a2[M - 1]) * f2 / delq,
+            M * (a3[M] - a3[M - 1]) * f2 / delq,
+        ]
+    )
+
+
+@dataclass(frozen=True)
+class ReportWalk:
+    """The report's closed loop, reproduced.
+
+    Attributes:
+        gait: the gait as the report's code uses it: its f, with the phase measured from q1+ of
+            the first impact (``s = (q1 - x_plus0[0]) / (q1- - x_plus0[0])``).
+        controller: the report's controller (kp = 700, kd = 25, eps = 0.5).
+        x_minus: the report's pre-impact state (equation 70).
+        x_plus: its post-impact state, the start of the walk.
+        walk: the walk with the report's phase guard and no contact checks (as its code).
+        physical_walk: the same walk with the contact checks on (mu = 0.6, F_N > 0).
+    """
+
+    gait: BezierGait
+    controller: FeedbackLinearization
+    x_minus: np.ndarray
+    x_plus: np.ndarray
+    walk: WalkResult
+    physical_walk: WalkResult
+
+    def summary(self) -> str:
+        """Per-step figures and what the closed loop converges to."""
+        lines = ["The report's 10 steps (phase guard, kp = 700, kd = 25, eps = 0.5):"]
+        lines.append(
+            f"{'step':>4} {'dq1- [rad/s]':>13} {'period [s]':>11} {'peak |u| [N m]':>15}"
+            f" {'min F_N [N]':>12} {'max |y| [rad]':>14}"
+        )
+        for s in self.walk.steps:
+            lines.append(
+                f"{s.index:>4} {s.dq1_minus:>13.5f} {s.period:>11.5f} {s.peak_torque:>15.1f}"
+                f" {s.grf[:, 1].min():>12.1f} {np.abs(s.y).max():>14.4f}"
+            )
+        lines.append(f"status: {self.walk.status.value}: {self.walk.message}")
+        if self.walk.finished_steps:
+            lines.append(
+                f"speed {self.walk.average_speed:.4f} m/s, cost of transport "
+                f"{self.walk.cost_of_transport:.3f}"
+            )
+        lines.append(
+            f"with contact checks (mu = 0.6): {self.physical_walk.status.value}: "
+            f"{self.physical_walk.message}"
+        )
+        return "\n".join(lines)
+
+
+def report_walk(
+    biped: ThreeLinkBiped | None = None, f: tuple[float, ...] = REPORT_SEED_VECTOR, steps: int = 10
+) -> ReportWalk:
+    """Reproduce the report's walk: its f, controller values and phase guard, from the impact
+    of its pre-impact state (section V-B)."""
+    robot = biped if biped is not None else ThreeLinkBiped()
+    x_minus = report_pre_impact_state(f)
+    x_plus = robot.impact_map(x_minus).x_plus
+    seed = BezierGait.from_seed_vector(f)
+    gait = BezierGait(seed.alpha, x_plus[0], seed.q1_minus, metadata=seed.metadata)
+    controller = FeedbackLinearization(robot, gait, *REPORT_GAINS)
+    walk = simulate(robot, controller, x_plus, steps, guard="phase", contact_checks=False)
+    physical = simulate(robot, controller, x_plus, steps, guard="phase")
+    return ReportWalk(gait, controller, x_minus, x_plus, walk, physical)

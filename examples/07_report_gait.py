@@ -1,9 +1,10 @@
-"""Example 7: what the report's gait really does under the correct zero dynamics.
+"""Example 7: what the report's gait really does.
 
 Run: ``python examples/07_report_gait.py``. The report's f (section V-A, with f1 = -0.2819) is
 rebuilt with its own parametrization of the Bezier coefficients and analysed: impact-invariance
 residual, swing-foot penetration, violated constraints, and the correct restricted fixed point
-beside the report's claimed dq1- = -1.8221 rad/s.
+beside the report's claimed dq1- = -1.8221 rad/s. Then its 10 steps are reproduced: its
+controller values, its phase guard, from the impact of its pre-impact state (section V-B).
 """
 
 import biped_pin
@@ -21,3 +22,7 @@ print(
     f"  period {orbit.period:.4f} s, speed {orbit.speed:.4f} m/s, peak torque "
     f"{orbit.peak_torque:.2f} N m, cost {orbit.cost:.2f} N^2 m s"
 )
+
+print()
+reproduction = biped_pin.report_walk()
+print(reproduction.summary())

@@ -1,0 +1,45 @@
+"""Example 5: how robust is the shipped gait? Kicks, model mismatch, basin of attraction.
+
+Run: ``python examples/05_robustness.py``. All walks run in parallel on every core.
+"""
+
+import numpy as np
+
+import biped_pin
+
+biped = biped_pin.ThreeLinkBiped()
+gait = biped_pin.default_gait()
+controller = biped_pin.FeedbackLinearization(biped, gait)
+
+# (i) velocity kicks at impact: offsets of dq1 [rad/s] (negative is forward, faster).
+kicks = np.zeros((7, 6))
+kicks[:, 3] = np.linspace(-0.3, 0.3, 7)
+study = biped_pin.kick_study(biped, controller, kicks, steps=20)
+print("velocity kicks on dq1 at impact:")
+for kick, trial in zip(kicks[:, 3], study.trials, strict=True):
+    print(
+        f"  {kick:+.2f} rad/s: {trial.status:20s} steps {trial.steps_completed:2d}, "
+        f"convergence ratio {trial.rate:.3f}"
+    )
+
+# (ii) model mismatch: the controller keeps the design model, the robot differs.
+variants = {
+    "torso mass +20%": biped_pin.BipedParameters(torso_mass=12.0),
+    "torso mass -20%": biped_pin.BipedParameters(torso_mass=8.0),
+    "leg mass +20%": biped_pin.BipedParameters(leg_mass=6.0),
+    "torso length +20%": biped_pin.BipedParameters(torso_length=0.6),
+}
+mismatch = biped_pin.mismatch_study(biped, controller, variants, steps=20)
+print("model mismatch:")
+for label, trial in zip(mismatch.labels, mismatch.trials, strict=True):
+    last = trial.dq1_minus[-1] if trial.dq1_minus.size else float("nan")
+    print(f"  {label:18s}: {trial.status:20s} settles at dq1- = {last:.4f} rad/s")
+
+# (iii) basin of attraction on a grid of (dq1, q3) offsets of the post-impact state.
+done = []
+basin = biped_pin.basin_of_attraction(
+    biped, controller, points=(9, 7), steps=12, progress=lambda k, n: done.append(k)
+)
+print(f"basin: {basin.fraction_converged:.0%} of {basin.converged.size} starts converge")
+for row, q3 in zip(basin.converged, basin.values[1], strict=True):
+    print(f"  q3 {q3:+.2f}: " + "".join("#" if c else "." for c in row))
