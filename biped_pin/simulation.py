@@ -612,7 +612,7 @@ def simulate(
 def _ended(done, failure: _Ending, k: int, opts, biped) -> WalkResult:
     return WalkResult(
         status=failure.status,
-        message=f"step {k}, t = {failure.t:.4f} s: {failure.reason}",
+        message=f"{failure.status.value} at step {k}, t = {failure.t:.4f} s: {failure.reason}",
         steps=done,
         failed_step=k,
         failed_time=float(failure.t),
