@@ -65,6 +65,8 @@ class ControlOutput:
 
 
 def _gain(value: float, name: str) -> float:
+    if isinstance(value, (str, bytes, bool, np.bool_)):
+        raise ParameterError(f"{name} must be a number > 0, got {value!r}")
     try:
         val = float(value)
     except (TypeError, ValueError) as exc:

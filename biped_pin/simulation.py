@@ -109,7 +109,15 @@ class SimulationOptions:
             raise ParameterError(
                 f"contact_checks must be True or False, got {self.contact_checks!r}"
             )
-        lo, hi = self.scuff_band
+        band = self.scuff_band
+        if (
+            not isinstance(band, (tuple, list))
+            or len(band) != 2
+            or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in band)
+            or not all(math.isfinite(v) for v in band)
+        ):
+            raise ParameterError(f"scuff_band must be a pair (low, high) of numbers, got {band!r}")
+        lo, hi = band
         if not 0.0 <= lo <= hi <= 1.0:
             raise ParameterError(
                 f"scuff_band must satisfy 0 <= low <= high <= 1, got {self.scuff_band}"
@@ -291,10 +299,24 @@ class _StepRunner:
         self.foot_id = biped._frame[biped.description.swing_foot_frame]
         self.hip_id = biped._frame[biped.description.hip_frame]
         self.rhs_fn = self._rhs
+        self.same_model = controller.biped is biped
 
     # -- dynamics ----------------------------------------------------------------------------
     def _rhs(self, t: float, x: np.ndarray) -> np.ndarray:
-        return self.controller.closed_loop(x)[0]
+        return self.closed_loop(x)[0]
+
+    def closed_loop(self, x: np.ndarray) -> tuple[np.ndarray, float, float, bool]:
+        """(dx/dt, u1, u2, saturated) of the simulated robot under the controller.
+
+        When the simulated robot is the controller's own model, the controller's closed-loop
+        form is exact and cheapest. Otherwise (model mismatch) the controller computes u on its
+        model and the simulated robot's forward dynamics (ABA) move.
+        """
+        dx, u1, u2, sat = self.controller.closed_loop(x)
+        if self.same_model:
+            return dx, u1, u2, sat
+        ddq = pin.aba(self.biped.model, self.biped.data, x[:3], x[3:], np.array([0.0, u1, u2]))
+        return np.concatenate([x[3:], ddq]), u1, u2, sat
 
     def integrate_to(self, t0: float, x0: np.ndarray, t1: float) -> np.ndarray:
         if t1 == t0:
@@ -313,7 +335,7 @@ class _StepRunner:
         """(foot_x, foot_z, hip_z, grf_T, grf_N, u1, u2, saturated, y2, y3, dy2, dy3)."""
         model, data = self.biped.model, self.biped.data
         q = x[:3]
-        dx, u1, u2, sat = self.controller.closed_loop(x)
+        dx, u1, u2, sat = self.closed_loop(x)
         pin.centerOfMass(model, data, q, x[3:], dx[3:])  # also runs forward kinematics
         pin.updateFramePlacements(model, data)
         a = data.acom[0]
@@ -435,31 +457,43 @@ class _StepRunner:
             guards.append(g_now)
             return 0
 
-        r = ode(self.rhs_fn).set_integrator(
-            "dop853", rtol=self.opts.rtol, atol=self.opts.atol, nsteps=_MAX_INTEGRATOR_STEPS
-        )
-        r.set_solout(solout)
-        r.set_initial_value(x0, t0)
-        r.integrate(t_limit)
-        if not outcome:
-            if not r.successful():
-                failed = _Ending(WalkStatus.INTEGRATION_FAILED, "the integrator failed", float(r.t))
-                return ts, xs, infos, ("failure", failed)
-            stalled = _Ending(
-                WalkStatus.STALLED,
-                f"no touchdown within {self.opts.max_step_duration} s (the robot stalled)",
-                t_limit,
+        t_start, x_start = t0, x0
+        while True:
+            r = ode(self.rhs_fn).set_integrator(
+                "dop853", rtol=self.opts.rtol, atol=self.opts.atol, nsteps=_MAX_INTEGRATOR_STEPS
             )
-            return ts, xs, infos, ("failure", stalled)
-        if outcome[0][0] == "failure":
-            return ts, xs, infos, outcome[0]
-        _, ta, xa, tb, xb = outcome[0]
-        try:
-            t_event, x_event = self.locate(ta, xa, tb, xb)
-        except _IntegrationFailedError as exc:
-            failed = _Ending(WalkStatus.INTEGRATION_FAILED, "the integrator failed", exc.t)
-            return ts, xs, infos, ("failure", failed)
-        return ts, xs, infos, ("touchdown", t_event, x_event, self.sample(x_event))
+            r.set_solout(solout)
+            r.set_initial_value(x_start, t_start)
+            r.integrate(t_limit)
+            if not outcome:
+                if not r.successful():
+                    failed = _Ending(
+                        WalkStatus.INTEGRATION_FAILED, "the integrator failed", float(r.t)
+                    )
+                    return ts, xs, infos, ("failure", failed)
+                stalled = _Ending(
+                    WalkStatus.STALLED,
+                    f"no touchdown within {self.opts.max_step_duration} s (the robot stalled)",
+                    t_limit,
+                )
+                return ts, xs, infos, ("failure", stalled)
+            if outcome[0][0] == "failure":
+                return ts, xs, infos, outcome[0]
+            _, ta, xa, tb, xb = outcome.pop()
+            try:
+                t_event, x_event = self.locate(ta, xa, tb, xb)
+            except _IntegrationFailedError as exc:
+                failed = _Ending(WalkStatus.INTEGRATION_FAILED, "the integrator failed", exc.t)
+                return ts, xs, infos, ("failure", failed)
+            info_event = self.sample(x_event)
+            if self.armed(x_event, info_event):
+                break
+            # The zero lies inside the mid-stance band (legs crossing) or behind the stance
+            # foot: not a touchdown. Go on from the sample after it; the guard must be crossed
+            # from above again.
+            guards.clear()
+            t_start, x_start = tb, xb
+        return ts, xs, infos, ("touchdown", t_event, x_event, info_event)
 
     def locate(
         self, ta: float, xa: np.ndarray, tb: float, xb: np.ndarray
