@@ -1,0 +1,284 @@
+"""Meshcat replay of a walk in the browser, through Pinocchio's MeshcatVisualizer.
+
+The robot is drawn from the URDF's visual geometry (cylinders and spheres, the URDF colours).
+The model swaps stance and swing legs at every impact; the picture must not. So on steps where
+the model's stance leg is the *other* physical leg, the viewer shows the relabelled configuration
+``R q`` rooted at the swing foot: the same physical pose, with each physical leg keeping its
+colour for the whole walk. The stance foot advances along the ground from step to step, and
+every footprint is drawn in the colour of the leg that made it.
+
+:func:`export_walk_html` writes the animation as one self-contained HTML file (meshcat's viewer
+and the scene inline) that plays from ``file://`` without a server.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+import pinocchio as pin
+
+from .exceptions import BipedError, ParameterError
+from .urdf_io import COLORS
+
+if TYPE_CHECKING:
+    from .model import PlanarBiped
+    from .simulation import WalkResult
+
+__all__ = [
+    "DEFAULT_FPS",
+    "ReplayFrames",
+    "animate_walk",
+    "create_visualizer",
+    "export_walk_html",
+    "replay_frames",
+    "view_walk",
+]
+
+DEFAULT_FPS = 30  # frames per second of the replay
+SCENE_NODE = "walk"  # meshcat node holding robot, ground and footprints
+ROOT_NODE = f"{SCENE_NODE}/biped"  # meshcat node of the robot
+_GROUND_SIZE = (40.0, 2.0, 0.02)  # m: ground slab (x, y, thickness)
+_GROUND_COLOR = 0xB8B8B0
+_BACKGROUND = (0.97, 0.97, 0.97)  # RGB in [0, 1]
+_FOOTPRINT_SIZE = (0.12, 0.06, 0.004)  # m
+# Camera: a side view from -y. Meshcat's camera looks at the world origin, so the scene is shifted
+# to put the middle of the walk, at this height, there [m].
+_VIEW_HEIGHT = 0.6
+_CAMERA_MIN_DISTANCE = 2.5
+_VIEW_WIDTH_PER_DISTANCE = 2.4  # visible width / distance of meshcat's default camera
+
+
+class VisualizationError(BipedError):
+    """The viewer could not be built or the HTML could not be written."""
+
+
+@dataclass(frozen=True)
+class ReplayFrames:
+    """A walk resampled for display.
+
+    Attributes:
+        t: frame times [s], uniform at ``fps``.
+        q: configurations to display [rad], shape (N, nq) (relabelled on the other leg's steps).
+        root: world position ``[x, z]`` of the displayed model's root (a foot) [m], shape (N, 2).
+        first_leg_stance: True where the physical leg that started as stance leg is the stance leg.
+        footprints: ``(x, leg)`` of every stance-foot position, leg 0 or 1 [m].
+        fps: frames per second.
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    root: np.ndarray
+    first_leg_stance: np.ndarray
+    footprints: list[tuple[float, int]]
+    fps: int
+
+
+def replay_frames(biped: PlanarBiped, walk: WalkResult, fps: int = DEFAULT_FPS) -> ReplayFrames:
+    """Resample ``walk`` at ``fps`` and express each frame with the physical legs fixed."""
+    if not isinstance(fps, int) or fps < 1:
+        raise ParameterError(f"fps must be a positive integer, got {fps!r}")
+    if not walk.steps:
+        raise ParameterError("the walk has no steps to replay")
+    R = biped.relabel_matrix
+    n = biped.nq
+    ts, qs, roots, parity = [], [], [], []
+    footprints = []
+    for step in walk.steps:
+        leg = step.index % 2  # 0: the first stance leg is on the ground
+        footprints.append((float(step.stance_foot_x), leg))
+        t0, t1 = float(step.t[0]), float(step.t[-1])
+        count = max(int(np.floor((t1 - t0) * fps)), 1)
+        grid = t0 + np.arange(count) / fps
+        q = np.column_stack([np.interp(grid, step.t, step.x[:, i]) for i in range(n)])
+        for k in range(count):
+            if leg == 0:
+                qs.append(q[k])
+                roots.append((step.stance_foot_x, 0.0))
+            else:
+                foot = biped.swing_foot_position(q[k])
+                qs.append(R @ q[k])
+                roots.append((step.stance_foot_x + foot[0], foot[1]))
+            parity.append(leg == 0)
+        ts.extend(grid.tolist())
+    last = walk.steps[-1]
+    if last.x_plus is not None:  # the final touchdown: the new stance foot's print
+        footprints.append((float(last.stance_foot_x + last.step_length), (last.index + 1) % 2))
+    return ReplayFrames(
+        t=np.array(ts),
+        q=np.array(qs),
+        root=np.array(roots, dtype=float),
+        first_leg_stance=np.array(parity),
+        footprints=footprints,
+        fps=fps,
+    )
+
+
+def _color(rgba: tuple[float, ...]) -> int:
+    r, g, b = (round(255 * c) for c in rgba[:3])
+    return (r << 16) + (g << 8) + b
+
+
+def create_visualizer(
+    biped: PlanarBiped, viewer=None, zmq_url: str | None = None, open_browser: bool = False
+):
+    """A Pinocchio MeshcatVisualizer with the URDF's visual geometry loaded.
+
+    Args:
+        biped: the robot (its URDF gives the geometry and colours).
+        viewer: an existing ``meshcat.Visualizer``; ``None`` starts a local meshcat server
+            (loopback only) unless ``zmq_url`` names one.
+        zmq_url: address of a running meshcat server.
+        open_browser: open the viewer's page in a browser.
+
+    Raises:
+        VisualizationError: when the geometry cannot be built or meshcat cannot start.
+    """
+    import meshcat
+    from pinocchio.visualize import MeshcatVisualizer
+
+    try:
+        visual_model = pin.buildGeomFromUrdfString(
+            biped.model, biped.urdf_xml, pin.GeometryType.VISUAL
+        )
+    except Exception as exc:  # Pinocchio/coal raise RuntimeError with C++ text
+        raise VisualizationError(
+            f"cannot build the visual geometry of {biped.source}: {exc}"
+        ) from exc
+    viz = MeshcatVisualizer(biped.model, pin.GeometryModel(), visual_model)
+    try:
+        if viewer is None:
+            # meshcat prints its URL when it starts a server; keep stdout clean for the CLI.
+            with contextlib.redirect_stdout(io.StringIO()):
+                viewer = meshcat.Visualizer(zmq_url=zmq_url)
+        viz.initViewer(viewer=viewer, open=open_browser)
+        viz.loadViewerModel(rootNodeName=ROOT_NODE)
+    except Exception as exc:  # zmq and meshcat raise many types
+        raise VisualizationError(f"cannot start the meshcat viewer: {exc}") from exc
+    return viz
+
+
+def _scene(viz, biped: PlanarBiped, frames: ReplayFrames) -> None:
+    """Ground, footprints and camera."""
+    import meshcat.geometry as mg
+    import meshcat.transformations as tf
+
+    v = viz.viewer
+    scene = v[SCENE_NODE]
+    length, width, thickness = _GROUND_SIZE
+    x_lo = min(x for x, _ in frames.footprints)
+    x_hi = max(x for x, _ in frames.footprints)
+    x_mid = 0.5 * (x_lo + x_hi)
+    scene["ground"].set_object(
+        mg.Box([length, width, thickness]), mg.MeshLambertMaterial(color=_GROUND_COLOR)
+    )
+    scene["ground"].set_transform(tf.translation_matrix([x_mid, 0.0, -thickness / 2]))
+    legs = (COLORS["stance_leg"], COLORS["swing_leg"])  # first stance leg, other leg
+    for i, (x, leg) in enumerate(frames.footprints):
+        node = scene[f"footprints/{i}"]
+        node.set_object(
+            mg.Box(list(_FOOTPRINT_SIZE)), mg.MeshLambertMaterial(color=_color(legs[leg]))
+        )
+        node.set_transform(tf.translation_matrix([x, 0.0, _FOOTPRINT_SIZE[2] / 2]))
+    scene.set_transform(tf.translation_matrix([-x_mid, 0.0, -_VIEW_HEIGHT]))
+    distance = max(_CAMERA_MIN_DISTANCE, (x_hi - x_lo + 1.5) / _VIEW_WIDTH_PER_DISTANCE)
+    # The camera's position is in three.js's y-up frame: (x, z, -y) of the world.
+    v["/Cameras/default/rotated/<object>"].set_property("position", [0.0, 0.0, distance])
+    # A plain light background keeps the robot's colours unambiguous (and picture-friendly).
+    v["/Background"].set_property("top_color", list(_BACKGROUND))
+    v["/Background"].set_property("bottom_color", list(_BACKGROUND))
+    v["/Grid"].set_property("visible", False)
+    v["/Axes"].set_property("visible", False)
+
+
+def _placements(viz, q: np.ndarray, root: np.ndarray) -> list[tuple[str, np.ndarray]]:
+    pin.forwardKinematics(viz.model, viz.data, q)
+    pin.updateGeometryPlacements(viz.model, viz.data, viz.visual_model, viz.visual_data)
+    shift = np.eye(4)
+    shift[0, 3], shift[2, 3] = root
+    out = []
+    for obj in viz.visual_model.geometryObjects:
+        gid = viz.visual_model.getGeometryId(obj.name)
+        T = shift @ viz.visual_data.oMg[gid].homogeneous
+        out.append((viz.getViewerNodeName(obj, pin.GeometryType.VISUAL), T))
+    return out
+
+
+def animate_walk(
+    viz, biped: PlanarBiped, walk: WalkResult, fps: int = DEFAULT_FPS, repetitions: int = 1
+):
+    """Set the walk as the viewer's animation (meshcat's time slider plays it).
+
+    Returns:
+        The :class:`ReplayFrames` shown.
+    """
+    import meshcat.animation as ma
+
+    frames = replay_frames(biped, walk, fps)
+    _scene(viz, biped, frames)
+    anim = ma.Animation(default_framerate=fps)
+    for k, (q, root) in enumerate(zip(frames.q, frames.root, strict=True)):
+        with anim.at_frame(viz.viewer, k) as frame:
+            for name, T in _placements(viz, q, root):
+                frame[name].set_transform(T)
+    # The first frame also as the static pose (what a paused page shows).
+    for name, T in _placements(viz, frames.q[0], frames.root[0]):
+        viz.viewer[name].set_transform(T)
+    viz.viewer.set_animation(anim, play=True, repetitions=repetitions)
+    return frames
+
+
+def export_walk_html(
+    biped: PlanarBiped, walk: WalkResult, path: str | os.PathLike, fps: int = DEFAULT_FPS
+) -> Path:
+    """Write the walk as a self-contained HTML animation (plays from ``file://``).
+
+    Starts a private meshcat server on the loopback interface, builds the scene and animation,
+    and saves meshcat's static page atomically.
+
+    Raises:
+        VisualizationError: when meshcat fails or the file cannot be written.
+    """
+    dest = Path(path)
+    if not dest.parent.is_dir():
+        raise VisualizationError(f"cannot write {dest}: folder {dest.parent} does not exist")
+    viz = create_visualizer(biped)
+    try:
+        animate_walk(viz, biped, walk, fps)
+        html = viz.viewer.static_html()
+    except Exception as exc:
+        raise VisualizationError(f"meshcat could not export the animation: {exc}") from exc
+    finally:
+        with contextlib.suppress(Exception):
+            viz.viewer.window.close()  # stop the private server
+    tmp = None
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=".tmp", dir=dest.parent)
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(html)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
+        os.replace(tmp, dest)
+        tmp = None
+    except OSError as exc:
+        raise VisualizationError(f"cannot write {dest}: {exc}") from exc
+    finally:
+        if tmp is not None:
+            Path(tmp).unlink(missing_ok=True)
+    return dest
+
+
+def view_walk(
+    biped: PlanarBiped, walk: WalkResult, fps: int = DEFAULT_FPS, open_browser: bool = True
+):
+    """Play the walk in a live meshcat viewer; returns the visualizer (its ``viewer.url()``)."""
+    viz = create_visualizer(biped, open_browser=open_browser)
+    animate_walk(viz, biped, walk, fps)
+    return viz
