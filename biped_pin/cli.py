@@ -1,18 +1,40 @@
-"""The ``biped-pin`` command line."""
+"""The ``biped-pin`` command line.
+
+Subcommands: ``walk`` (the main job: simulate, write figures and an HTML replay), ``optimize``,
+``analyze``, ``view``, ``seed`` and ``info``. Every subcommand has ``--help`` and ``--json``.
+
+Exit codes: 0 success; 1 the job ran but did not succeed (a walk that fell, an infeasible
+optimization, an unstable gait); 2 bad input (missing or malformed file, bad option), with a
+one-line reason on stderr.
+"""
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
+import math
 import sys
 from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 
+from .controller import DEFAULT_EPSILON, DEFAULT_KD, DEFAULT_KP, FeedbackLinearization
 from .exceptions import BipedError
+from .gait import BezierGait
+from .gait_io import default_gait, load_gait, save_gait
 from .model import ThreeLinkBiped
+from .optimization import GaitProblem, IterationReport, optimize_gait
+from .simulation import SimulationOptions, WalkResult, simulate
+from .zero_dynamics import ZeroDynamics
 
-__all__ = ["main"]
+__all__ = ["build_parser", "main"]
+
+EXIT_OK = 0
+EXIT_FAILED = 1
+EXIT_BAD_INPUT = 2
 
 #: A sample configuration for ``biped-pin info``: stance leg back, swing leg forward, torso
 #: leaning forward by 0.1 rad [rad] (q1, q2, q3).
@@ -21,34 +43,130 @@ SAMPLE_DQ = (-1.0, 0.5, 0.3)  # rad/s
 #: A sample pre-impact state: swing foot on the ground ahead of the stance foot (q2 = -2 q1),
 #: torso upright (lean pi - q1 - q3 = 0), hip moving forward, swing leg swinging forward.
 SAMPLE_X_MINUS = (-0.25, 0.5, np.pi + 0.25, -1.2, 1.5, 1.2)
+DEFAULT_OUT = "biped-pin-walk"  # folder of `walk`'s figures and replay
+
+
+class UsageError(BipedError):
+    """A command-line option is malformed."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with a one-line error (and exit code 2) instead of usage plus message."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        print(
+            f"biped-pin: error: {message} (see biped-pin {self.prog.split()[-1]} --help)",
+            file=sys.stderr,
+        )
+        sys.exit(EXIT_BAD_INPUT)
 
 
 def _fmt(a: np.ndarray) -> str:
     return np.array2string(np.asarray(a), precision=5, suppress_small=True, max_line_width=100)
 
 
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return _jsonable(value.tolist())
+    if isinstance(value, (np.floating, float)):
+        v = float(value)
+        return v if math.isfinite(v) else None
+    if isinstance(value, (np.integer,)):
+        return int(value)
+    if isinstance(value, (np.bool_,)):
+        return bool(value)
+    if isinstance(value, complex):
+        return [value.real, value.imag]
+    return value
+
+
+def _emit(data: dict) -> None:
+    print(json.dumps(_jsonable(data), indent=2))
+
+
+def _robot(args: argparse.Namespace) -> ThreeLinkBiped:
+    return ThreeLinkBiped(args.urdf) if getattr(args, "urdf", None) else ThreeLinkBiped()
+
+
+def _gait(args: argparse.Namespace) -> BezierGait:
+    return load_gait(args.gait) if getattr(args, "gait", None) else default_gait()
+
+
+def _controller(args: argparse.Namespace, biped, gait) -> FeedbackLinearization:
+    return FeedbackLinearization(biped, gait, args.kp, args.kd, args.epsilon, args.u_max)
+
+
+def _vector(text: str, n: int, name: str) -> np.ndarray:
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError as exc:
+        raise UsageError(f"{name} must be {n} comma-separated numbers, got {text!r}") from exc
+    if len(values) != n or not all(math.isfinite(v) for v in values):
+        raise UsageError(f"{name} must be {n} comma-separated finite numbers, got {text!r}")
+    return np.array(values)
+
+
+def _kicks(specs: list[str]) -> dict[int, np.ndarray]:
+    kicks: dict[int, np.ndarray] = {}
+    for spec in specs or []:
+        step, sep, rest = spec.partition(":")
+        if not sep or not step.strip().isdigit():
+            raise UsageError(f"--kick must look like STEP:dq1,dq2,dq3, got {spec!r}")
+        kicks[int(step)] = np.r_[np.zeros(3), _vector(rest, 3, "--kick velocities")]
+    return kicks
+
+
+def _walk(args, biped, gait, controller) -> tuple[WalkResult, np.ndarray]:
+    orbit = ZeroDynamics(biped, gait).periodic_orbit()
+    if not orbit.exists:
+        raise UsageError(f"the gait has no periodic orbit to start on: {orbit.message}")
+    x0 = gait.state(gait.q1_plus, orbit.dq1_plus)
+    if args.perturb:
+        x0 = x0 + _vector(args.perturb, 6, "--perturb")
+    kicks = _kicks(args.kick)
+
+    def perturbation(k: int, x: np.ndarray) -> np.ndarray:
+        return x + kicks[k] if k in kicks else x
+
+    walk = simulate(
+        biped,
+        controller,
+        x0,
+        steps=args.steps,
+        guard=args.guard,
+        perturbation=perturbation if kicks else None,
+    )
+    return walk, x0
+
+
+# ------------------------------------------------------------------------------- subcommands
 def _info(args: argparse.Namespace) -> int:
-    biped = ThreeLinkBiped(args.urdf) if args.urdf else ThreeLinkBiped()
+    biped = _robot(args)
     q, dq = np.array(SAMPLE_Q), np.array(SAMPLE_DQ)
     x_minus = np.array(SAMPLE_X_MINUS)
     impact = biped.impact_map(x_minus)
     if args.json:
-        out = {
-            "model": {"source": biped.source, "params": biped.params.__dict__},
-            "q": q.tolist(),
-            "dq": dq.tolist(),
-            "mass_matrix": biped.mass_matrix(q).tolist(),
-            "gravity_vector": biped.gravity_vector(q).tolist(),
-            "impact": {
-                "x_minus": x_minus.tolist(),
-                "x_plus": impact.x_plus.tolist(),
-                "impulse": impact.impulse.tolist(),
-                "swing_foot_velocity": impact.swing_foot_velocity.tolist(),
-                "valid": impact.is_valid(),
-            },
-        }
-        print(json.dumps(out, indent=2))
-        return 0
+        _emit(
+            {
+                "model": {"source": biped.source, "params": dataclasses.asdict(biped.params)},
+                "q": q,
+                "dq": dq,
+                "mass_matrix": biped.mass_matrix(q),
+                "gravity_vector": biped.gravity_vector(q),
+                "impact": {
+                    "x_minus": x_minus,
+                    "x_plus": impact.x_plus,
+                    "impulse": impact.impulse,
+                    "swing_foot_velocity": impact.swing_foot_velocity,
+                    "valid": impact.is_valid(),
+                },
+            }
+        )
+        return EXIT_OK
     print(biped.summary())
     print(f"\nSample state q = {_fmt(q)} rad, dq = {_fmt(dq)} rad/s")
     print(f"Mass matrix D(q) [kg m^2] (CRBA):\n{_fmt(biped.mass_matrix(q))}")
@@ -63,19 +181,439 @@ def _info(args: argparse.Namespace) -> int:
     )
     print(f"  new swing foot velocity = {_fmt(impact.swing_foot_velocity)} m/s")
     print(f"  valid impact (F_N > 0, friction cone mu = 0.6, lift-off): {impact.is_valid(0.6)}")
-    return 0
+    return EXIT_OK
+
+
+def _walk_cmd(args: argparse.Namespace) -> int:
+    from .plots import save_walk_figures
+    from .poincare import poincare_analysis
+    from .visualization import export_walk_html
+
+    out = Path(args.out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UsageError(f"cannot create the output folder {out}: {exc}") from exc
+    biped = _robot(args)
+    gait = _gait(args)
+    controller = _controller(args, biped, gait)
+    walk, _ = _walk(args, biped, gait, controller)
+    files: dict[str, str] = {}
+    if not args.no_figures:
+        orbit = ZeroDynamics(biped, gait).periodic_orbit()
+        poincare = (
+            poincare_analysis(biped, controller, guard=args.guard) if walk.completed else None
+        )
+        figs = save_walk_figures(out, biped, walk, gait, poincare, orbit.slope, controller.u_max)
+        files.update({k: str(v) for k, v in figs.items()})
+    if not args.no_html:
+        files["replay"] = str(export_walk_html(biped, walk, out / "walk.html", fps=args.fps))
+    if args.json:
+        _emit(
+            {
+                "status": walk.status.value,
+                "message": walk.message,
+                "steps": [
+                    {
+                        "index": s.index,
+                        "dq1_minus": s.dq1_minus,
+                        "period": s.period,
+                        "step_length": s.step_length,
+                        "peak_torque": s.peak_torque,
+                        "max_friction_ratio": float(np.max(s.friction_ratio)),
+                        "impulse": s.impulse,
+                    }
+                    for s in walk.steps
+                ],
+                "distance": walk.distance,
+                "average_speed": walk.average_speed,
+                "cost_of_transport": walk.cost_of_transport,
+                "files": files,
+            }
+        )
+    else:
+        print(walk.summary())
+        for name, path in files.items():
+            print(f"wrote {name}: {path}")
+    return EXIT_OK if walk.completed else EXIT_FAILED
+
+
+def _load_problem(args: argparse.Namespace) -> GaitProblem:
+    fields: dict[str, Any] = {}
+    if args.config:
+        try:
+            import tomllib
+        except ModuleNotFoundError:  # Python 3.10
+            import tomli as tomllib  # type: ignore[no-redef]
+        path = Path(args.config)
+        if not path.is_file():
+            raise UsageError(f"config file not found: {path}")
+        try:
+            data = tomllib.loads(path.read_text(encoding="utf-8"))
+        except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+            raise UsageError(f"config file {path} is not valid TOML: {exc}") from exc
+        table = data.get("problem", data)
+        known = {f.name for f in dataclasses.fields(GaitProblem)}
+        unknown = sorted(set(table) - known)
+        if unknown:
+            raise UsageError(f"config file {path}: unknown GaitProblem fields {unknown}")
+        for key, value in table.items():
+            fields[key] = tuple(value) if isinstance(value, list) else value
+    for key in (
+        "order",
+        "objective",
+        "max_slope",
+        "mu",
+        "max_torque",
+        "target_speed",
+        "max_iterations",
+    ):
+        value = getattr(args, key)
+        if value is not None:
+            fields[key] = value
+    try:
+        return GaitProblem(**fields)
+    except TypeError as exc:
+        raise UsageError(f"bad gait problem: {exc}") from exc
+
+
+def _optimize(args: argparse.Namespace) -> int:
+    biped = _robot(args)
+    problem = _load_problem(args)
+    out = Path(args.out)
+    if not out.parent.is_dir():
+        raise UsageError(f"cannot write {out}: folder {out.parent} does not exist")
+    interactive = sys.stderr.isatty()
+
+    def progress(r: IterationReport) -> None:
+        width = 30
+        done = min(r.iteration / problem.max_iterations, 1.0)
+        bar = "#" * int(width * done) + "-" * (width - int(width * done))
+        line = (
+            f"[{bar}] iter {r.iteration:3d}  cost {r.cost:11.5g}  "
+            f"worst: {r.worst_constraint} ({r.worst_margin:+.2e})"
+        )
+        print(
+            ("\r" if interactive else "") + line,
+            end="" if interactive else "\n",
+            file=sys.stderr,
+            flush=True,
+        )
+
+    result = optimize_gait(biped, problem, callback=None if args.json else progress)
+    if interactive and not args.json:
+        print(file=sys.stderr)
+    if result.success:
+        save_gait(out, result.gait, biped)
+    if args.json:
+        _emit(
+            {
+                "success": result.success,
+                "message": result.message,
+                "cost": result.cost,
+                "iterations": result.iterations,
+                "evaluations": result.evaluations,
+                "wall_time": result.wall_time,
+                "constraints": [
+                    {
+                        "name": c.name,
+                        "value": c.value,
+                        "bound": c.bound,
+                        "kind": c.kind,
+                        "unit": c.unit,
+                        "margin": c.margin,
+                    }
+                    for c in result.constraints
+                ],
+                "orbit": result.orbit.figures(),
+                "gait_file": str(out) if result.success else None,
+            }
+        )
+    else:
+        print(result.message)
+        print(
+            f"cost {result.cost:.6g}; {result.iterations} iterations, "
+            f"{result.evaluations} evaluations, {result.wall_time:.2f} s"
+        )
+        print(f"{'constraint':50s} {'value':>12s} {'limit':>14s} {'margin':>12s}")
+        for c in result.constraints:
+            print(
+                f"{c.name:50s} {c.value:12.5g} {c.kind + ' ' + format(c.bound, '.4g'):>14s} "
+                f"{c.margin:+12.4g}  {c.unit}"
+            )
+        o = result.orbit
+        if o.exists:
+            print(
+                f"orbit: speed {o.speed:.4f} m/s, period {o.period:.4f} s, slope {o.slope:.4f}, "
+                f"peak torque {o.peak_torque:.2f} N m"
+            )
+        print(f"wrote {out}" if result.success else "no gait written (not feasible)")
+    return EXIT_OK if result.success else EXIT_FAILED
+
+
+def _analyze(args: argparse.Namespace) -> int:
+    from .poincare import poincare_analysis
+    from .robustness import basin_of_attraction, kick_study
+
+    biped = _robot(args)
+    gait = _gait(args)
+    controller = _controller(args, biped, gait)
+    orbit = ZeroDynamics(biped, gait).periodic_orbit()
+    poincare = poincare_analysis(biped, controller, guard=args.guard)
+    kicks = np.zeros((7, 6))
+    kicks[:, 3] = np.linspace(-0.3, 0.3, 7)
+    study = (
+        kick_study(biped, controller, kicks, steps=args.steps, workers=args.workers)
+        if orbit.exists
+        else None
+    )
+    basin = (
+        basin_of_attraction(
+            biped,
+            controller,
+            points=(args.basin_points, args.basin_points),
+            steps=args.steps,
+            workers=args.workers,
+        )
+        if orbit.exists and args.basin_points > 0
+        else None
+    )
+    verdict = "stable" if poincare.stable else "not stable"
+    if args.json:
+        _emit(
+            {
+                "restricted": orbit.figures(),
+                "poincare": {
+                    "converged": poincare.converged,
+                    "message": poincare.message,
+                    "fixed_point": poincare.fixed_point,
+                    "eigenvalues": [[e.real, e.imag] for e in poincare.eigenvalues],
+                    "spectral_radius": poincare.spectral_radius,
+                    "stable": poincare.stable,
+                    "history": poincare.history,
+                },
+                "verdict": verdict,
+                "kicks": None
+                if study is None
+                else [
+                    {
+                        "dq1_kick": float(k[3]),
+                        "status": t.status,
+                        "steps": t.steps_completed,
+                        "rate": t.rate,
+                    }
+                    for k, t in zip(kicks, study.trials, strict=True)
+                ],
+                "basin": None
+                if basin is None
+                else {
+                    "axes": basin.axes,
+                    "values": basin.values,
+                    "converged": basin.converged,
+                    "fraction_converged": basin.fraction_converged,
+                },
+            }
+        )
+    else:
+        print(f"restricted Poincare map (zero dynamics): {orbit.message}")
+        if orbit.exists:
+            print(
+                f"  dq1- = {orbit.dq1_minus:.6f} rad/s, period {orbit.period:.6f} s, "
+                f"speed {orbit.speed:.4f} m/s, slope {orbit.slope:.6f}"
+            )
+        print(f"full-order Poincare map: {poincare.message}")
+        print("  eigenvalue moduli: " + " ".join(f"{abs(e):.3e}" for e in poincare.eigenvalues))
+        print(f"verdict: {verdict}")
+        if study is not None:
+            print("velocity kicks on dq1 at impact:")
+            for k, t in zip(kicks[:, 3], study.trials, strict=True):
+                print(
+                    f"  {k:+.2f} rad/s: {t.status} after {t.steps_completed} steps, "
+                    f"convergence ratio {t.rate:.3f}"
+                )
+        if basin is not None:
+            print(
+                f"basin of attraction ({basin.axes[0]} x {basin.axes[1]}): "
+                f"{basin.fraction_converged:.0%} of the grid converges"
+            )
+    return EXIT_OK if poincare.stable else EXIT_FAILED
+
+
+def _view(args: argparse.Namespace) -> int:
+    import time
+
+    from .visualization import view_walk
+
+    biped = _robot(args)
+    gait = _gait(args)
+    controller = _controller(args, biped, gait)
+    walk, _ = _walk(args, biped, gait, controller)
+    viz = view_walk(biped, walk, fps=args.fps, open_browser=not args.no_browser)
+    url = viz.viewer.url()
+    if args.json:
+        _emit({"url": url, "status": walk.status.value, "message": walk.message})
+    else:
+        print(walk.summary())
+        print(f"meshcat viewer: {url} (the time slider is under 'Animations'; Ctrl+C to quit)")
+    try:
+        if args.hold is None:
+            while True:
+                time.sleep(1.0)
+        else:
+            time.sleep(args.hold)
+    except KeyboardInterrupt:
+        pass
+    return EXIT_OK
+
+
+def _seed(args: argparse.Namespace) -> int:
+    from .seed import analyze_seed_gait, report_walk
+
+    biped = _robot(args)
+    analysis = analyze_seed_gait(biped)
+    rep = report_walk(biped, steps=args.steps)
+    if args.json:
+        _emit(
+            {
+                "invariance_residual": dataclasses.asdict(analysis.residual),
+                "min_swing_height": analysis.min_swing_height,
+                "claimed_dq1_minus": analysis.claimed_dq1_minus,
+                "map_of_claimed": analysis.map_of_claimed,
+                "restricted_orbit": analysis.orbit.figures(),
+                "violated_constraints": [c.name for c in analysis.violated()],
+                "walk": {
+                    "status": rep.walk.status.value,
+                    "steps": [
+                        {
+                            "dq1_minus": s.dq1_minus,
+                            "period": s.period,
+                            "peak_torque": s.peak_torque,
+                            "min_normal_force": float(s.grf[:, 1].min()),
+                        }
+                        for s in rep.walk.steps
+                    ],
+                },
+                "physical_walk": {
+                    "status": rep.physical_walk.status.value,
+                    "message": rep.physical_walk.message,
+                },
+            }
+        )
+    else:
+        print(analysis.summary())
+        print()
+        print(rep.summary())
+    return EXIT_OK
+
+
+# ------------------------------------------------------------------------------------ parser
+def _add_common(p: argparse.ArgumentParser, gait: bool = True, control: bool = True) -> None:
+    p.add_argument("--urdf", help="URDF of a 3-link biped (default: the shipped one)")
+    p.add_argument("--json", action="store_true", help="machine-readable output on stdout")
+    if gait:
+        p.add_argument("--gait", help="gait JSON file (default: the shipped optimal gait)")
+    if control:
+        p.add_argument(
+            "--kp", type=float, default=DEFAULT_KP, help=f"proportional gain (default {DEFAULT_KP})"
+        )
+        p.add_argument(
+            "--kd", type=float, default=DEFAULT_KD, help=f"derivative gain (default {DEFAULT_KD})"
+        )
+        p.add_argument(
+            "--epsilon",
+            type=float,
+            default=DEFAULT_EPSILON,
+            help=f"time scale eps [s] (default {DEFAULT_EPSILON})",
+        )
+        p.add_argument(
+            "--u-max", type=float, default=None, help="torque limit [N m] (default: none)"
+        )
+        p.add_argument(
+            "--guard",
+            choices=("foot", "phase"),
+            default=SimulationOptions().guard,
+            help="touchdown guard (default foot)",
+        )
+
+
+def _add_walk_options(p: argparse.ArgumentParser, steps: int = 10) -> None:
+    p.add_argument("--steps", type=int, default=steps, help=f"steps to walk (default {steps})")
+    p.add_argument(
+        "--perturb",
+        metavar="Q1,Q2,Q3,DQ1,DQ2,DQ3",
+        help="offset of the initial post-impact state [rad, rad/s]",
+    )
+    p.add_argument(
+        "--kick",
+        action="append",
+        metavar="STEP:DQ1,DQ2,DQ3",
+        help="velocity kick after step STEP's impact (repeatable)",
+    )
+    p.add_argument(
+        "--fps", type=int, default=30, help="frames per second of the replay (default 30)"
+    )
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``biped-pin``."""
-    parser = argparse.ArgumentParser(
-        prog="biped-pin",
-        description="HZD walking for planar bipeds on Pinocchio.",
+    parser = _Parser(prog="biped-pin", description="HZD walking for planar bipeds on Pinocchio.")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+
+    walk = sub.add_parser(
+        "walk", help="simulate a gait, write figures and an HTML replay (the main job)"
     )
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    _add_common(walk)
+    _add_walk_options(walk)
+    walk.add_argument("--out", default=DEFAULT_OUT, help=f"output folder (default {DEFAULT_OUT})")
+    walk.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    walk.add_argument("--no-html", action="store_true", help="skip the HTML replay")
+    walk.set_defaults(func=_walk_cmd)
+
+    opt = sub.add_parser("optimize", help="design an energy-optimal, impact-invariant gait")
+    _add_common(opt, gait=False, control=False)
+    opt.add_argument(
+        "--config", help="TOML file with GaitProblem fields (optionally under [problem])"
+    )
+    opt.add_argument("--order", type=int, help="Bezier order M")
+    opt.add_argument("--objective", choices=("torque_squared", "cost_of_transport"))
+    opt.add_argument("--max-slope", type=float, help="stability margin on |slope|")
+    opt.add_argument("--mu", type=float, help="friction coefficient")
+    opt.add_argument("--max-torque", type=float, help="torque limit [N m]")
+    opt.add_argument("--target-speed", type=float, help="walking speed [m/s]")
+    opt.add_argument("--max-iterations", type=int, help="SLSQP iteration limit")
+    opt.add_argument("--out", default="gait.json", help="gait file to write (default gait.json)")
+    opt.set_defaults(func=_optimize)
+
+    ana = sub.add_parser("analyze", help="restricted and full-order Poincare analysis, robustness")
+    _add_common(ana)
+    ana.add_argument("--steps", type=int, default=15, help="steps per robustness walk (default 15)")
+    ana.add_argument(
+        "--basin-points", type=int, default=7, help="grid points per basin axis (0: skip)"
+    )
+    ana.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
+    ana.set_defaults(func=_analyze)
+
+    view = sub.add_parser("view", help="play the walk in the live meshcat viewer")
+    _add_common(view)
+    _add_walk_options(view)
+    view.add_argument("--no-browser", action="store_true", help="print the viewer URL only")
+    view.add_argument(
+        "--hold",
+        type=float,
+        default=None,
+        help="seconds to keep the viewer (default: until Ctrl+C)",
+    )
+    view.set_defaults(func=_view)
+
+    seed = sub.add_parser(
+        "seed", help="the report's gait and its 10 steps, and what is wrong with them"
+    )
+    _add_common(seed, gait=False, control=False)
+    seed.add_argument("--steps", type=int, default=10, help="steps to reproduce (default 10)")
+    seed.set_defaults(func=_seed)
+
     info = sub.add_parser("info", help="print the model, its mass matrix and a sample impact")
-    info.add_argument("--urdf", help="URDF of a 3-link biped (default: the shipped one)")
-    info.add_argument("--json", action="store_true", help="machine-readable output")
+    _add_common(info, gait=False, control=False)
     info.set_defaults(func=_info)
     return parser
 
@@ -85,12 +623,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command is None:
-        args = parser.parse_args(["info", *([] if argv is None else argv)])
+        parser.print_help()
+        return EXIT_OK
     try:
         return int(args.func(args))
     except BipedError as exc:
         print(f"biped-pin: error: {exc}", file=sys.stderr)
-        return 2
+        return EXIT_BAD_INPUT
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -1,0 +1,361 @@
+"""Publication-ready matplotlib figures of gaits, walks and their analysis.
+
+Every ``plot_*`` helper draws into a given ``matplotlib.axes.Axes`` and returns it, so figures
+can be composed freely; :func:`save_walk_figures` writes the standard set as PNG files. Figures
+are built with ``matplotlib.figure.Figure`` (no pyplot state), so saving works with any backend.
+Colours follow the URDF: the leg that starts as stance leg blue, the other orange, torso green.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from .exceptions import BipedError
+from .urdf_io import COLORS
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
+    from .gait import BezierGait
+    from .model import PlanarBiped
+    from .poincare import PoincareResult
+    from .simulation import WalkResult
+
+__all__ = [
+    "FIGURES",
+    "plot_bezier",
+    "plot_constraint_errors",
+    "plot_eigenvalues",
+    "plot_ground_reaction",
+    "plot_joint_angles",
+    "plot_joint_velocities",
+    "plot_phase_portrait",
+    "plot_poincare_convergence",
+    "plot_strobe",
+    "plot_torques",
+    "save_walk_figures",
+]
+
+LEG_COLORS = (COLORS["stance_leg"][:3], COLORS["swing_leg"][:3])
+TORSO_COLOR = COLORS["torso"][:3]
+JOINT_COLORS = ("tab:blue", "tab:orange", "tab:green")
+_DPI = 150  # PNG resolution [dots per inch]
+
+
+class PlotError(BipedError):
+    """A figure could not be drawn or written."""
+
+
+def _concat(walk: WalkResult, field: str) -> tuple[np.ndarray, np.ndarray]:
+    t = np.concatenate([s.t for s in walk.steps])
+    v = np.concatenate([getattr(s, field) for s in walk.steps])
+    return t, v
+
+
+def _step_lines(ax: Axes, walk: WalkResult) -> None:
+    for s in walk.steps[1:]:
+        ax.axvline(s.t[0], color="0.85", lw=0.6, zorder=0)
+
+
+def plot_joint_angles(ax: Axes, walk: WalkResult) -> Axes:
+    """q1, q2, q3 against time (the report's Fig. 4, left)."""
+    t, x = _concat(walk, "x")
+    for i in range(3):
+        ax.plot(t, x[:, i], color=JOINT_COLORS[i], lw=1.2, label=f"$q_{i + 1}$")
+    _step_lines(ax, walk)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("angle [rad]")
+    ax.set_title("Joint angles")
+    ax.legend(loc="best", fontsize="small")
+    return ax
+
+
+def plot_joint_velocities(ax: Axes, walk: WalkResult) -> Axes:
+    """dq1, dq2, dq3 against time (the report's Fig. 4, right)."""
+    t, x = _concat(walk, "x")
+    for i in range(3):
+        ax.plot(t, x[:, 3 + i], color=JOINT_COLORS[i], lw=1.2, label=rf"$\dot q_{i + 1}$")
+    _step_lines(ax, walk)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("velocity [rad/s]")
+    ax.set_title("Joint velocities")
+    ax.legend(loc="best", fontsize="small")
+    return ax
+
+
+def plot_phase_portrait(ax: Axes, walk: WalkResult, limit_cycle: WalkResult | None = None) -> Axes:
+    """q1 against dq1 over the walk, with the limit cycle (the report's Fig. 6)."""
+    n = len(walk.steps)
+    cmap = _cmap()
+    for k, s in enumerate(walk.steps):
+        ax.plot(s.x[:, 0], s.x[:, 3], color=cmap(k / max(n - 1, 1)), lw=1.0)
+        if s.x_minus is not None and s.x_plus is not None:  # the impact jump
+            ax.plot(
+                [s.x_minus[0], s.x_plus[0]],
+                [s.x_minus[3], s.x_plus[3]],
+                color="0.6",
+                lw=0.6,
+                ls=":",
+            )
+    if limit_cycle is not None and limit_cycle.steps:
+        c = limit_cycle.steps[0]
+        ax.plot(c.x[:, 0], c.x[:, 3], color="k", lw=2.0, ls="--", label="limit cycle")
+        ax.legend(loc="best", fontsize="small")
+    ax.set_xlabel("$q_1$ [rad]")
+    ax.set_ylabel(r"$\dot q_1$ [rad/s]")
+    ax.set_title("Phase portrait (early steps light, late dark)")
+    return ax
+
+
+def _cmap():
+    from matplotlib import colormaps
+
+    return colormaps["viridis_r"]
+
+
+def plot_torques(ax: Axes, walk: WalkResult, u_max: float | None = None) -> Axes:
+    """Hip torques u1 (swing leg) and u2 (torso) against time, with the limit."""
+    t, u = _concat(walk, "u")
+    ax.plot(t, u[:, 0], color=JOINT_COLORS[1], lw=1.2, label="$u_1$ (on $q_2$)")
+    ax.plot(t, u[:, 1], color=JOINT_COLORS[2], lw=1.2, label="$u_2$ (on $q_3$)")
+    if u_max is not None:
+        for sign in (-1, 1):
+            ax.axhline(sign * u_max, color="tab:red", lw=0.8, ls="--")
+    _step_lines(ax, walk)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("torque [N m]")
+    ax.set_title("Torques")
+    ax.legend(loc="best", fontsize="small")
+    return ax
+
+
+def plot_ground_reaction(ax: Axes, walk: WalkResult, mu: float | None = None) -> Axes:
+    """Stance-foot forces F_N, F_T and, on a twin axis, |F_T|/F_N against mu."""
+    t, f = _concat(walk, "grf")
+    _, ratio = _concat(walk, "friction_ratio")
+    ax.plot(t, f[:, 1], color="tab:purple", lw=1.2, label="$F_N$")
+    ax.plot(t, f[:, 0], color="tab:brown", lw=1.2, label="$F_T$")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("force [N]")
+    _step_lines(ax, walk)
+    twin = ax.twinx()
+    twin.plot(
+        t,
+        np.where(np.isfinite(ratio), ratio, np.nan),
+        color="tab:gray",
+        lw=1.0,
+        label="$|F_T|/F_N$",
+    )
+    limit = mu if mu is not None else walk.options.mu
+    twin.axhline(limit, color="tab:red", lw=0.8, ls="--", label=rf"$\mu$ = {limit:g}")
+    twin.set_ylabel("friction ratio [-]")
+    twin.set_ylim(
+        0, max(1.2 * limit, float(np.nanmax(np.where(np.isfinite(ratio), ratio, 0))) * 1.1)
+    )
+    lines = ax.get_legend_handles_labels()
+    lines2 = twin.get_legend_handles_labels()
+    ax.legend(lines[0] + lines2[0], lines[1] + lines2[1], loc="best", fontsize="small")
+    ax.set_title("Ground reaction on the stance foot")
+    return ax
+
+
+def plot_constraint_errors(ax: Axes, walk: WalkResult) -> Axes:
+    """|y| of both virtual constraints against time, log scale."""
+    t, y = _concat(walk, "y")
+    floor = 1e-16  # rad: keeps exact zeros on a log axis
+    ax.semilogy(
+        t,
+        np.maximum(np.abs(y[:, 0]), floor),
+        color=JOINT_COLORS[1],
+        lw=1.0,
+        label="$|y_1|$ ($q_2$)",
+    )
+    ax.semilogy(
+        t,
+        np.maximum(np.abs(y[:, 1]), floor),
+        color=JOINT_COLORS[2],
+        lw=1.0,
+        label="$|y_2|$ ($q_3$)",
+    )
+    _step_lines(ax, walk)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("error [rad]")
+    ax.set_title("Virtual-constraint errors")
+    ax.legend(loc="best", fontsize="small")
+    return ax
+
+
+def plot_poincare_convergence(ax: Axes, result: PoincareResult) -> Axes:
+    """|P(x) - x| at each Newton iterate."""
+    h = np.asarray(result.history, dtype=float)
+    ax.semilogy(np.arange(1, h.size + 1), np.maximum(h, 1e-18), "o-", color="tab:blue")
+    ax.set_xlabel("Newton iteration")
+    ax.set_ylabel(r"$\|P(x) - x\|$")
+    ax.set_title("Fixed point of the return map")
+    return ax
+
+
+def plot_eigenvalues(ax: Axes, result: PoincareResult, zd_slope: float | None = None) -> Axes:
+    """Eigenvalues of the return map's Jacobian against the unit circle."""
+    theta = np.linspace(0, 2 * np.pi, 400)
+    ax.plot(np.cos(theta), np.sin(theta), color="0.5", lw=1.0, label="unit circle")
+    e = result.eigenvalues
+    ax.plot(e.real, e.imag, "x", color="tab:red", ms=9, mew=2, label="eigenvalues")
+    if zd_slope is not None:
+        ax.plot(
+            [zd_slope],
+            [0.0],
+            "o",
+            mfc="none",
+            color="tab:green",
+            ms=12,
+            label="zero-dynamics slope",
+        )
+    ax.set_aspect("equal")
+    ax.set_xlim(-1.2, 1.2)
+    ax.set_ylim(-1.2, 1.2)
+    ax.axhline(0, color="0.85", lw=0.6)
+    ax.axvline(0, color="0.85", lw=0.6)
+    ax.set_xlabel("Re")
+    ax.set_ylabel("Im")
+    ax.set_title(f"Poincare eigenvalues ({'stable' if result.stable else 'not stable'})")
+    ax.legend(loc="lower left", fontsize="small")
+    return ax
+
+
+def plot_bezier(ax: Axes, gait: BezierGait) -> Axes:
+    """The gait's Bezier curves h2(s), h3(s) with their control points."""
+    s = np.linspace(0, 1, 301)
+    h = gait.h(s)
+    k = np.arange(gait.order + 1) / gait.order
+    for row, (name, color) in enumerate(
+        (("$h_2$ ($q_2$)", JOINT_COLORS[1]), ("$h_3$ ($q_3$)", JOINT_COLORS[2]))
+    ):
+        ax.plot(s, h[row], color=color, lw=1.5, label=name)
+        ax.plot(k, gait.alpha[row], "s--", color=color, lw=0.6, ms=5, mfc="white")
+    ax.set_xlabel("phase $s$ [-]")
+    ax.set_ylabel("angle [rad]")
+    ax.set_title(f"Virtual constraints (Bezier order {gait.order})")
+    ax.legend(loc="best", fontsize="small")
+    return ax
+
+
+def plot_strobe(ax: Axes, biped: PlanarBiped, walk: WalkResult, interval: float = 0.2) -> Axes:
+    """Stick figures every ``interval`` seconds, with footprints; each leg keeps its colour."""
+    for step in walk.steps:
+        leg = step.index % 2  # physical leg on the ground this step
+        times = np.arange(step.t[0], step.t[-1], interval)
+        for t in times:
+            q = np.array([np.interp(t, step.t, step.x[:, i]) for i in range(3)])
+            base = np.array([step.stance_foot_x, 0.0])
+            hip = base + biped.hip_position(q)
+            foot = base + biped.swing_foot_position(q)
+            torso = base + biped.torso_position(q)
+            ax.plot([base[0], hip[0]], [base[1], hip[1]], color=LEG_COLORS[leg], lw=1.0, alpha=0.8)
+            ax.plot(
+                [hip[0], foot[0]], [hip[1], foot[1]], color=LEG_COLORS[1 - leg], lw=1.0, alpha=0.8
+            )
+            ax.plot([hip[0], torso[0]], [hip[1], torso[1]], color=TORSO_COLOR, lw=1.0, alpha=0.8)
+        ax.plot([step.stance_foot_x], [0.0], "^", color=LEG_COLORS[leg], ms=7)
+    ax.axhline(0.0, color="0.3", lw=1.0)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("z [m]")
+    ax.set_title("Walk (stick figures and footprints)")
+    return ax
+
+
+#: The figures :func:`save_walk_figures` writes: file stem -> title.
+FIGURES = {
+    "joint_angles": "Joint angles and velocities",
+    "phase_portrait": "Phase portrait",
+    "torques": "Torques",
+    "ground_reaction": "Ground reaction forces",
+    "constraint_errors": "Virtual-constraint errors",
+    "poincare": "Poincare analysis",
+    "bezier": "Bezier virtual constraints",
+    "strobe": "Stick-figure strobe",
+}
+
+
+def _save(fig: Figure, path: Path) -> Path:
+    tmp = None
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".png", dir=path.parent)
+        os.close(fd)
+        fig.savefig(tmp, dpi=_DPI, bbox_inches="tight")
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
+        os.replace(tmp, path)
+        tmp = None
+    except OSError as exc:
+        raise PlotError(f"cannot write {path}: {exc}") from exc
+    finally:
+        if tmp is not None:
+            Path(tmp).unlink(missing_ok=True)
+    return path
+
+
+def save_walk_figures(
+    out_dir: str | os.PathLike,
+    biped: PlanarBiped,
+    walk: WalkResult,
+    gait: BezierGait,
+    poincare: PoincareResult | None = None,
+    zd_slope: float | None = None,
+    u_max: float | None = None,
+) -> dict[str, Path]:
+    """Write the standard figures of a walk as PNG files into ``out_dir``.
+
+    Args:
+        out_dir: existing folder for the PNG files.
+        biped: the simulated robot.
+        walk: the walk.
+        gait: its gait (Bezier curves).
+        poincare: the Poincare analysis (convergence, eigenvalues, limit cycle), if any.
+        zd_slope: the zero dynamics' restricted-map slope, marked among the eigenvalues.
+        u_max: torque limit drawn on the torque plot [N m].
+
+    Returns:
+        A map from figure name (see :data:`FIGURES`) to the file written. The Poincare figure
+        is written only when ``poincare`` is given.
+    """
+    out = Path(out_dir)
+    if not out.is_dir():
+        raise PlotError(f"output folder {out} does not exist")
+    files: dict[str, Path] = {}
+
+    def figure(name: str, draw, size=(7.0, 4.0), ncols=1) -> None:
+        fig = Figure(figsize=size)
+        axes = fig.subplots(1, ncols)
+        draw(axes)
+        fig.tight_layout()
+        files[name] = _save(fig, out / f"{name}.png")
+
+    def angles(axes):
+        plot_joint_angles(axes[0], walk)
+        plot_joint_velocities(axes[1], walk)
+
+    figure("joint_angles", angles, size=(11.0, 4.0), ncols=2)
+    limit = poincare.limit_cycle if poincare is not None else None
+    figure("phase_portrait", lambda ax: plot_phase_portrait(ax, walk, limit), size=(6.0, 4.5))
+    figure("torques", lambda ax: plot_torques(ax, walk, u_max))
+    figure("ground_reaction", lambda ax: plot_ground_reaction(ax, walk))
+    figure("constraint_errors", lambda ax: plot_constraint_errors(ax, walk))
+    if poincare is not None:
+
+        def pc(axes):
+            plot_poincare_convergence(axes[0], poincare)
+            plot_eigenvalues(axes[1], poincare, zd_slope)
+
+        figure("poincare", pc, size=(10.0, 4.5), ncols=2)
+    figure("bezier", lambda ax: plot_bezier(ax, gait))
+    figure("strobe", lambda ax: plot_strobe(ax, biped, walk), size=(12.0, 3.0))
+    return files
