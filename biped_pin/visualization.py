@@ -35,6 +35,7 @@ __all__ = [
     "DEFAULT_FPS",
     "ReplayFrames",
     "animate_walk",
+    "close_visualizer",
     "create_visualizer",
     "export_walk_html",
     "replay_frames",
@@ -164,6 +165,21 @@ def create_visualizer(
     return viz
 
 
+def close_visualizer(viz) -> None:
+    """Stop the meshcat server that :func:`create_visualizer` started, if any."""
+    window = getattr(viz.viewer, "window", None)
+    proc = getattr(window, "server_proc", None)
+    if proc is not None and proc.poll() is None:
+        proc.terminate()
+        try:
+            proc.wait(timeout=5)
+        except Exception:  # still alive: do not leave it behind
+            proc.kill()
+            proc.wait(timeout=5)
+    with contextlib.suppress(Exception):
+        window.zmq_socket.close(linger=0)
+
+
 def _scene(viz, biped: PlanarBiped, frames: ReplayFrames) -> None:
     """Ground, footprints and camera."""
     import meshcat.geometry as mg
@@ -255,8 +271,7 @@ def export_walk_html(
     except Exception as exc:
         raise VisualizationError(f"meshcat could not export the animation: {exc}") from exc
     finally:
-        with contextlib.suppress(Exception):
-            viz.viewer.window.close()  # stop the private server
+        close_visualizer(viz)
     tmp = None
     try:
         fd, tmp = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=".tmp", dir=dest.parent)

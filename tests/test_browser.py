@@ -1,0 +1,103 @@
+"""The exported HTML replay in headless Chromium: it draws the robot and the robot walks.
+
+Needs Debian's ``chromium`` (``.ci/run`` installs it) and the ``playwright`` Python package (test
+extra), which drives the system browser; no browser is downloaded. Outside CI the test skips when
+Chromium is missing; in CI (``CI`` set) it fails instead.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import shutil
+import time
+
+import numpy as np
+import pytest
+
+import biped_pin
+from biped_pin.urdf_io import COLORS
+from biped_pin.visualization import export_walk_html
+
+CHROMIUM_ARGS = [
+    "--headless=new",
+    "--no-sandbox",  # CI runs as root
+    "--disable-gpu",
+    "--use-gl=angle",
+    "--use-angle=swiftshader",  # software WebGL
+    "--enable-unsafe-swiftshader",
+    "--disable-background-networking",  # this machine's network is closed
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+]
+VIEWPORT = {"width": 960, "height": 540}
+FIRST_SHOT_S = 1.0  # s after load
+SECOND_SHOT_S = 2.5
+COLOUR_TOLERANCE = 60  # Lambert shading darkens and lightens the material colour
+MIN_PIXELS = 150  # the robot's legs and torso each cover at least this many pixels
+MIN_SHIFT_PX = 20  # the torso must move at least this far between the shots
+
+
+def require(what: str, hint: str) -> None:
+    if os.environ.get("CI"):
+        pytest.fail(f"{what} is missing in CI: {hint}")
+    pytest.skip(f"{what} is missing: {hint}")
+
+
+def chromium() -> str:
+    path = os.environ.get("BIPED_PIN_CHROMIUM") or shutil.which("chromium")
+    if path is None:
+        require("chromium", "apt-get install chromium (.ci/run does)")
+    return path
+
+
+def colour_mask(image: np.ndarray, rgba) -> np.ndarray:
+    target = np.array(rgba[:3]) * 255
+    return np.abs(image[..., :3].astype(float) - target).max(axis=-1) < COLOUR_TOLERANCE
+
+
+@pytest.fixture(scope="module")
+def html(biped, tmp_path_factory):
+    gait = biped_pin.default_gait()
+    controller = biped_pin.FeedbackLinearization(biped, gait)
+    orbit = biped_pin.ZeroDynamics(biped, gait).periodic_orbit()
+    walk = biped_pin.simulate(biped, controller, gait.state(gait.q1_plus, orbit.dq1_plus), 6)
+    return export_walk_html(biped, walk, tmp_path_factory.mktemp("html") / "walk.html")
+
+
+def test_replay_plays_in_headless_chromium(html):
+    exe = chromium()
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        require("playwright", "pip install -e '.[test]'")
+    from PIL import Image
+
+    errors: list[str] = []
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=exe, args=CHROMIUM_ARGS)
+        try:
+            page = browser.new_page(viewport=VIEWPORT)
+            page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+            page.on("pageerror", lambda e: errors.append(str(e)))
+            page.goto(html.as_uri())  # file:// and no server
+            page.wait_for_selector("canvas", timeout=20_000)
+            start = time.monotonic()
+            time.sleep(FIRST_SHOT_S)
+            first = page.screenshot()
+            time.sleep(max(0.0, SECOND_SHOT_S - (time.monotonic() - start)))
+            second = page.screenshot()
+        finally:
+            browser.close()
+    shots = [np.asarray(Image.open(io.BytesIO(png)).convert("RGB")) for png in (first, second)]
+    centroids = []
+    for image in shots:
+        legs = [colour_mask(image, COLORS[name]) for name in ("stance_leg", "swing_leg")]
+        torso = colour_mask(image, COLORS["torso"])
+        for mask in (*legs, torso):
+            assert mask.sum() >= MIN_PIXELS, "the robot (both leg colours and the torso) is drawn"
+        _, xs = np.nonzero(torso)
+        centroids.append(xs.mean())
+    assert centroids[1] - centroids[0] >= MIN_SHIFT_PX, f"the robot moved forward: {centroids}"
+    assert not errors, f"the page logged errors: {errors}"

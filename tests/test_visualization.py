@@ -1,0 +1,109 @@
+"""The meshcat replay: physical legs keep their identity, the scene and the HTML export."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import biped_pin
+from biped_pin.urdf_io import COLORS
+from biped_pin.visualization import (
+    close_visualizer,
+    create_visualizer,
+    export_walk_html,
+    replay_frames,
+)
+
+
+@pytest.fixture(scope="module")
+def walk(biped):
+    gait = biped_pin.default_gait()
+    controller = biped_pin.FeedbackLinearization(biped, gait)
+    orbit = biped_pin.ZeroDynamics(biped, gait).periodic_orbit()
+    return biped_pin.simulate(biped, controller, gait.state(gait.q1_plus, orbit.dq1_plus), 4)
+
+
+def true_points(biped, walk, t):
+    """World hip, torso and both physical feet at time t, from the walk itself."""
+    for step in walk.steps:
+        if step.t[0] <= t <= step.t[-1]:
+            q = np.array([np.interp(t, step.t, step.x[:, i]) for i in range(3)])
+            base = np.array([step.stance_foot_x, 0.0])
+            stance, swing = base, base + biped.swing_foot_position(q)
+            feet = (stance, swing) if step.index % 2 == 0 else (swing, stance)
+            return base + biped.hip_position(q), base + biped.torso_position(q), feet
+    raise AssertionError(t)
+
+
+def test_displayed_pose_is_the_physical_pose_with_fixed_legs(biped, walk):
+    frames = replay_frames(biped, walk, fps=30)
+    assert frames.q.shape == (len(frames.t), 3)
+    for k in range(0, len(frames.t), 3):
+        q, root = frames.q[k], frames.root[k]
+        hip, torso, (foot_a, foot_b) = true_points(biped, walk, frames.t[k])
+        np.testing.assert_allclose(root + biped.hip_position(q), hip, atol=1e-12)
+        np.testing.assert_allclose(root + biped.torso_position(q), torso, atol=1e-12)
+        # The displayed root is always the first physical leg's foot (blue in the URDF) ...
+        np.testing.assert_allclose(root, foot_a, atol=1e-12)
+        # ... and the displayed swing foot always the other physical leg's (orange).
+        np.testing.assert_allclose(root + biped.swing_foot_position(q), foot_b, atol=1e-12)
+
+
+def test_parity_and_footprints(biped, walk):
+    frames = replay_frames(biped, walk, fps=20)
+    steps_of_frames = np.searchsorted([s.t[0] for s in walk.steps], frames.t, side="right") - 1
+    np.testing.assert_array_equal(frames.first_leg_stance, steps_of_frames % 2 == 0)
+    xs = [x for x, _ in frames.footprints]
+    legs = [leg for _, leg in frames.footprints]
+    np.testing.assert_allclose(np.diff(xs), [s.step_length for s in walk.steps], atol=1e-12)
+    assert legs == [k % 2 for k in range(len(walk.steps) + 1)]
+    # The feet never jump between frames (no teleporting leg at a step change).
+    feet = np.array([frames.root[k] + (0, 0) for k in range(len(frames.t))])
+    assert np.abs(np.diff(feet[:, 0])).max() < 0.1  # m per frame, far above walking speed / fps
+    assert np.all(np.diff(frames.t) > 0)
+
+
+def test_visualizer_loads_the_urdf_geometry_and_colours(biped):
+    viz = create_visualizer(biped)
+    try:
+        names = [g.name for g in viz.visual_model.geometryObjects]
+        kinds = {type(g.geometry).__name__ for g in viz.visual_model.geometryObjects}
+        assert {"Cylinder", "Sphere"} <= kinds
+        # Pinocchio names visuals <link>_<k>: each leg and the torso has a coloured cylinder.
+        for link, colour in (
+            ("stance_leg", "stance_leg"),
+            ("swing_leg", "swing_leg"),
+            ("torso_link", "torso"),
+        ):
+            rods = [
+                g
+                for g in viz.visual_model.geometryObjects
+                if g.name.startswith(f"{link}_") and type(g.geometry).__name__ == "Cylinder"
+            ]
+            assert len(rods) == 1, link
+            np.testing.assert_allclose(rods[0].meshColor, COLORS[colour], atol=1e-6)
+        assert viz.visual_model.ngeoms == len(names) >= 8
+        assert isinstance(viz.visual_data, pin.GeometryData)
+    finally:
+        close_visualizer(viz)
+    assert viz.viewer.window.server_proc.poll() is not None  # the server is gone
+
+
+def test_html_export(biped, walk, tmp_path):
+    path = export_walk_html(biped, walk, tmp_path / "walk.html")
+    html = path.read_text(encoding="utf-8")
+    assert len(html) > 100_000 and "<html" in html.lower()
+    assert "set_animation" in html  # the animation travels inside the page
+    assert "http://" not in html.split("<script", 1)[0]  # no server or CDN needed to load it
+    assert [p.name for p in tmp_path.iterdir()] == ["walk.html"]  # nothing half-written left
+
+
+def test_html_export_to_a_missing_folder_raises(biped, walk, tmp_path):
+    with pytest.raises(biped_pin.BipedError, match="does not exist"):
+        export_walk_html(biped, walk, tmp_path / "nope" / "walk.html")
+
+
+def test_bad_fps_raises(biped, walk):
+    with pytest.raises(biped_pin.ParameterError):
+        replay_frames(biped, walk, fps=0)
