@@ -25,10 +25,12 @@ if TYPE_CHECKING:
     from .gait import BezierGait
     from .model import PlanarBiped
     from .poincare import PoincareResult
+    from .robustness import BasinResult
     from .simulation import WalkResult
 
 __all__ = [
     "FIGURES",
+    "plot_basin",
     "plot_bezier",
     "plot_constraint_errors",
     "plot_eigenvalues",
@@ -268,6 +270,22 @@ def plot_strobe(ax: Axes, biped: PlanarBiped, walk: WalkResult, interval: float 
     ax.set_xlabel("x [m]")
     ax.set_ylabel("z [m]")
     ax.set_title("Walk (stick figures and footprints)")
+    return ax
+
+
+def plot_basin(ax: Axes, basin: BasinResult) -> Axes:
+    """Basin of attraction: steps survived on the grid of offsets; converging starts marked."""
+    a, b = basin.values
+    mesh = ax.pcolormesh(a, b, basin.steps_completed, shading="nearest", cmap="Greens", vmin=0)
+    ax.figure.colorbar(mesh, ax=ax, label="steps before failure")
+    ys, xs = np.nonzero(basin.converged)
+    ax.plot(a[xs], b[ys], "o", color="k", ms=4, label="converges back")
+    ax.plot([0.0], [0.0], "*", color="tab:red", ms=12, label="nominal start")
+    units = {"q": "rad", "d": "rad/s"}
+    ax.set_xlabel(f"offset of {basin.axes[0]} [{units[basin.axes[0][0]]}]")
+    ax.set_ylabel(f"offset of {basin.axes[1]} [{units[basin.axes[1][0]]}]")
+    ax.set_title(f"Basin of attraction ({basin.fraction_converged:.0%} converge)")
+    ax.legend(loc="upper right", fontsize="small")
     return ax
 
 

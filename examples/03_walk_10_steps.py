@@ -1,13 +1,22 @@
 """Example 3: walk the shipped gait for 10 steps under the feedback-linearizing controller.
 
-Run: ``python examples/03_walk_10_steps.py``. The hybrid simulator integrates the full closed-loop
-Pinocchio dynamics, finds each touchdown as an event, applies the impact map and checks the
-contact (friction cone, normal force) and the posture at every integrator step.
+Run: ``python examples/03_walk_10_steps.py``. Writes the walk's figures (PNG) into
+``example_output/`` (``BIPED_PIN_EXAMPLE_OUT`` overrides the folder). The hybrid simulator
+integrates the full closed-loop Pinocchio dynamics, finds each touchdown as an event, applies the
+impact map and checks the contact (friction cone, normal force) and the posture at every
+integrator step.
 """
+
+import os
+from pathlib import Path
 
 import numpy as np
 
 import biped_pin
+from biped_pin.plots import save_walk_figures
+
+OUT = Path(os.environ.get("BIPED_PIN_EXAMPLE_OUT", "example_output"))
+OUT.mkdir(parents=True, exist_ok=True)
 
 biped = biped_pin.ThreeLinkBiped()
 gait = biped_pin.default_gait()
@@ -35,3 +44,9 @@ print(f"touchdown heights {max(abs(s.swing_height_at_touchdown) for s in steps):
 kicked = biped_pin.simulate(biped, controller, x0 + np.array([0, 0, 0, -0.1, 0.3, -0.2]), 10)
 errors = [abs(s.dq1_minus - orbit.dq1_minus) for s in kicked.finished_steps]
 print("kicked start, |dq1- - fixed point| per step:", " ".join(f"{e:.1e}" for e in errors))
+
+# Figures: joint angles and velocities, phase portrait with the limit cycle, torques, ground
+# reaction forces, constraint errors, Poincare analysis, Bezier curves, stick-figure strobe.
+poincare = biped_pin.poincare_analysis(biped, controller)
+files = save_walk_figures(OUT, biped, kicked, gait, poincare, orbit.slope)
+print("wrote", ", ".join(sorted(p.name for p in files.values())), "to", OUT)

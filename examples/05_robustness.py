@@ -1,11 +1,20 @@
 """Example 5: how robust is the shipped gait? Kicks, model mismatch, basin of attraction.
 
-Run: ``python examples/05_robustness.py``. All walks run in parallel on every core.
+Run: ``python examples/05_robustness.py``. All walks run in parallel on every core; the basin
+figure goes to ``example_output/basin.png``.
 """
 
+import os
+from pathlib import Path
+
 import numpy as np
+from matplotlib.figure import Figure
 
 import biped_pin
+from biped_pin.plots import plot_basin
+
+OUT = Path(os.environ.get("BIPED_PIN_EXAMPLE_OUT", "example_output"))
+OUT.mkdir(parents=True, exist_ok=True)
 
 biped = biped_pin.ThreeLinkBiped()
 gait = biped_pin.default_gait()
@@ -43,3 +52,8 @@ basin = biped_pin.basin_of_attraction(
 print(f"basin: {basin.fraction_converged:.0%} of {basin.converged.size} starts converge")
 for row, q3 in zip(basin.converged, basin.values[1], strict=True):
     print(f"  q3 {q3:+.2f}: " + "".join("#" if c else "." for c in row))
+fig = Figure(figsize=(6.5, 4.5))
+plot_basin(fig.subplots(), basin)
+fig.tight_layout()
+fig.savefig(OUT / "basin.png", dpi=150)
+print("wrote", OUT / "basin.png")
