@@ -55,7 +55,7 @@ class _Parser(argparse.ArgumentParser):
 
     def error(self, message: str) -> None:  # type: ignore[override]
         print(
-            f"biped-pin: error: {message} (see biped-pin {self.prog.split()[-1]} --help)",
+            f"biped-pin: error: {message} (see {self.prog} --help)",
             file=sys.stderr,
         )
         sys.exit(EXIT_BAD_INPUT)
@@ -110,24 +110,31 @@ def _vector(text: str, n: int, name: str) -> np.ndarray:
     return np.array(values)
 
 
-def _kicks(specs: list[str]) -> dict[int, np.ndarray]:
+def _kicks(specs: list[str] | None, steps: int) -> dict[int, np.ndarray]:
     kicks: dict[int, np.ndarray] = {}
     for spec in specs or []:
         step, sep, rest = spec.partition(":")
-        if not sep or not step.strip().isdigit():
+        if not sep or not step.strip().isdecimal() or not step.strip().isascii():
             raise UsageError(f"--kick must look like STEP:dq1,dq2,dq3, got {spec!r}")
-        kicks[int(step)] = np.r_[np.zeros(3), _vector(rest, 3, "--kick velocities")]
+        k = int(step)
+        if k >= steps - 1:
+            raise UsageError(
+                f"--kick {spec!r}: step {k} has no next step to kick (the walk has {steps} steps, "
+                f"kicks apply after steps 0 to {steps - 2})"
+            )
+        if k in kicks:
+            raise UsageError(f"--kick: step {k} is kicked twice")
+        kicks[k] = np.r_[np.zeros(3), _vector(rest, 3, "--kick velocities")]
     return kicks
 
 
-def _walk(args, biped, gait, controller) -> tuple[WalkResult, np.ndarray]:
+def _walk(args, biped, gait, controller, kicks) -> tuple[WalkResult, np.ndarray]:
     orbit = ZeroDynamics(biped, gait).periodic_orbit()
     if not orbit.exists:
         raise UsageError(f"the gait has no periodic orbit to start on: {orbit.message}")
     x0 = gait.state(gait.q1_plus, orbit.dq1_plus)
     if args.perturb:
         x0 = x0 + _vector(args.perturb, 6, "--perturb")
-    kicks = _kicks(args.kick)
 
     def perturbation(k: int, x: np.ndarray) -> np.ndarray:
         return x + kicks[k] if k in kicks else x
@@ -190,14 +197,15 @@ def _walk_cmd(args: argparse.Namespace) -> int:
     from .visualization import export_walk_html
 
     out = Path(args.out)
+    biped = _robot(args)  # inputs first: a bad one leaves nothing behind
+    gait = _gait(args)
+    controller = _controller(args, biped, gait)
+    kicks = _kicks(args.kick, args.steps)
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise UsageError(f"cannot create the output folder {out}: {exc}") from exc
-    biped = _robot(args)
-    gait = _gait(args)
-    controller = _controller(args, biped, gait)
-    walk, _ = _walk(args, biped, gait, controller)
+    walk, _ = _walk(args, biped, gait, controller, kicks)
     files: dict[str, str] = {}
     if not args.no_figures:
         orbit = ZeroDynamics(biped, gait).periodic_orbit()
@@ -253,6 +261,8 @@ def _load_problem(args: argparse.Namespace) -> GaitProblem:
         except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
             raise UsageError(f"config file {path} is not valid TOML: {exc}") from exc
         table = data.get("problem", data)
+        if not isinstance(table, dict):
+            raise UsageError(f"config file {path}: [problem] must be a table of GaitProblem fields")
         known = {f.name for f in dataclasses.fields(GaitProblem)}
         unknown = sorted(set(table) - known)
         if unknown:
@@ -274,7 +284,7 @@ def _load_problem(args: argparse.Namespace) -> GaitProblem:
     try:
         return GaitProblem(**fields)
     except TypeError as exc:
-        raise UsageError(f"bad gait problem: {exc}") from exc
+        raise UsageError(f"bad gait problem ({', '.join(sorted(fields))}): {exc}") from exc
 
 
 def _optimize(args: argparse.Namespace) -> int:
@@ -442,12 +452,12 @@ def _analyze(args: argparse.Namespace) -> int:
 def _view(args: argparse.Namespace) -> int:
     import time
 
-    from .visualization import view_walk
+    from .visualization import close_visualizer, view_walk
 
     biped = _robot(args)
     gait = _gait(args)
     controller = _controller(args, biped, gait)
-    walk, _ = _walk(args, biped, gait, controller)
+    walk, _ = _walk(args, biped, gait, controller, _kicks(args.kick, args.steps))
     viz = view_walk(biped, walk, fps=args.fps, open_browser=not args.no_browser)
     url = viz.viewer.url()
     if args.json:
@@ -463,7 +473,9 @@ def _view(args: argparse.Namespace) -> int:
             time.sleep(args.hold)
     except KeyboardInterrupt:
         pass
-    return EXIT_OK
+    finally:
+        close_visualizer(viz)  # the meshcat server dies with the command
+    return EXIT_OK if walk.completed else EXIT_FAILED
 
 
 def _seed(args: argparse.Namespace) -> int:
@@ -536,8 +548,30 @@ def _add_common(p: argparse.ArgumentParser, gait: bool = True, control: bool = T
         )
 
 
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text!r}")
+    return value
+
+
+def _nonnegative_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 0, got {text!r}")
+    return value
+
+
 def _add_walk_options(p: argparse.ArgumentParser, steps: int = 10) -> None:
-    p.add_argument("--steps", type=int, default=steps, help=f"steps to walk (default {steps})")
+    p.add_argument(
+        "--steps", type=_positive_int, default=steps, help=f"steps to walk (default {steps})"
+    )
     p.add_argument(
         "--perturb",
         metavar="Q1,Q2,Q3,DQ1,DQ2,DQ3",
@@ -550,7 +584,7 @@ def _add_walk_options(p: argparse.ArgumentParser, steps: int = 10) -> None:
         help="velocity kick after step STEP's impact (repeatable)",
     )
     p.add_argument(
-        "--fps", type=int, default=30, help="frames per second of the replay (default 30)"
+        "--fps", type=_positive_int, default=30, help="frames per second of the replay (default 30)"
     )
 
 
@@ -588,7 +622,10 @@ def build_parser() -> argparse.ArgumentParser:
     _add_common(ana)
     ana.add_argument("--steps", type=int, default=15, help="steps per robustness walk (default 15)")
     ana.add_argument(
-        "--basin-points", type=int, default=7, help="grid points per basin axis (0: skip)"
+        "--basin-points",
+        type=_nonnegative_int,
+        default=7,
+        help="grid points per basin axis (0: skip)",
     )
     ana.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
     ana.set_defaults(func=_analyze)
@@ -615,13 +652,24 @@ def build_parser() -> argparse.ArgumentParser:
     info = sub.add_parser("info", help="print the model, its mass matrix and a sample impact")
     _add_common(info, gait=False, control=False)
     info.set_defaults(func=_info)
+    parser.commands = {  # type: ignore[attr-defined]
+        "walk": walk,
+        "optimize": opt,
+        "analyze": ana,
+        "view": view,
+        "seed": seed,
+        "info": info,
+    }
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``biped-pin``; returns the exit code."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args, extra = parser.parse_known_args(argv)
+    if extra:  # report unknown arguments against the subcommand's own help
+        commands = getattr(parser, "commands", {})
+        (commands.get(args.command) or parser).error(f"unrecognized arguments: {' '.join(extra)}")
     if args.command is None:
         parser.print_help()
         return EXIT_OK

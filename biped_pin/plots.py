@@ -220,8 +220,10 @@ def plot_eigenvalues(ax: Axes, result: PoincareResult, zd_slope: float | None = 
             label="zero-dynamics slope",
         )
     ax.set_aspect("equal")
-    ax.set_xlim(-1.2, 1.2)
-    ax.set_ylim(-1.2, 1.2)
+    # Wide enough for the unit circle and for unstable eigenvalues outside it.
+    r = max(1.2, 1.1 * max(float(np.abs(e).max(initial=0.0)), abs(zd_slope or 0.0)))
+    ax.set_xlim(-r, r)
+    ax.set_ylim(-r, r)
     ax.axhline(0, color="0.85", lw=0.6)
     ax.axvline(0, color="0.85", lw=0.6)
     ax.set_xlabel("Re")

@@ -633,7 +633,7 @@ def simulate(
             x = as_vector(perturbation(k, x.copy()), 2 * biped.nq, "perturbed state")
     return WalkResult(
         status=WalkStatus.COMPLETED,
-        message=f"walked {steps} steps",
+        message=f"walked {steps} step{'s' if steps != 1 else ''}",
         steps=done,
         failed_step=None,
         failed_time=None,

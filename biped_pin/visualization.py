@@ -295,5 +295,9 @@ def view_walk(
 ):
     """Play the walk in a live meshcat viewer; returns the visualizer (its ``viewer.url()``)."""
     viz = create_visualizer(biped, open_browser=open_browser)
-    animate_walk(viz, biped, walk, fps)
+    try:
+        animate_walk(viz, biped, walk, fps)
+    except BaseException:
+        close_visualizer(viz)
+        raise
     return viz

@@ -1,37 +1,638 @@
-"""The command line: exit codes, text and JSON output."""
+"""The ``biped-pin`` command line: every subcommand's output, files and exit codes.
+
+Exit codes: 0 success, 1 the job ran but did not succeed, 2 bad input with a one-line reason
+on stderr. The slow calls (walk with figures, optimize) run once per module.
+"""
 
 from __future__ import annotations
 
+import contextlib
+import io
 import json
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
+import pytest
 
+import biped_pin
 from biped_pin.cli import SAMPLE_X_MINUS, main
+from biped_pin.plots import FIGURES
+
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+ROW = re.compile(r"^\s*(\d+)\s+-?\d+\.\d+\s")  # a row of the per-step table
 
 
-def test_info_prints_model_mass_matrix_and_impact(capsys, biped):
-    assert main(["info"]) == 0
-    out = capsys.readouterr().out
+# ----------------------------------------------------------------------------------- helpers
+def run(capsys, *argv: str) -> tuple[int, str, str]:
+    """``main(argv)`` -> (exit code, stdout, stderr); argparse's SystemExit counts as a code."""
+    try:
+        code = main(list(argv))
+    except SystemExit as exc:
+        code = exc.code
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def run_captured(*argv: str) -> tuple[int, str, str]:
+    """The same for module-scoped fixtures (no capsys there)."""
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            code = main(list(argv))
+        except SystemExit as exc:
+            code = exc.code
+    return code, out.getvalue(), err.getvalue()
+
+
+def strict_json(text: str):
+    """Parse JSON, rejecting NaN and Infinity (not JSON)."""
+
+    def reject(name):
+        raise ValueError(f"non-standard JSON constant {name}")
+
+    return json.loads(text, parse_constant=reject)
+
+
+def one_line_error(err: str) -> str:
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert lines[0].startswith("biped-pin: error: "), err
+    assert "Traceback" not in err
+    return lines[0]
+
+
+def orbit_start(biped, gait) -> np.ndarray:
+    orbit = biped_pin.ZeroDynamics(biped, gait).periodic_orbit()
+    return gait.state(gait.q1_plus, orbit.dq1_plus)
+
+
+def _meshcat_servers() -> set[int]:
+    """Process ids of meshcat servers that are children of this process (Linux /proc)."""
+    pids = set()
+    me = os.getpid()
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            text = stat.read_text()
+            cmd = (stat.parent / "cmdline").read_bytes()
+        except OSError:
+            continue
+        fields = text.rsplit(")", 1)[1].split()
+        if int(fields[1]) == me and fields[0] != "Z" and b"meshcat.servers.zmqserver" in cmd:
+            pids.add(int(stat.parent.name))
+    return pids
+
+
+@pytest.fixture
+def new_meshcat_servers():
+    """Lists the meshcat servers the test leaves behind, and stops them afterwards."""
+    if not Path("/proc/self/stat").exists():
+        pytest.skip("needs /proc to list child processes")
+    before = _meshcat_servers()
+    yield lambda: _meshcat_servers() - before
+    for pid in _meshcat_servers() - before:
+        with contextlib.suppress(ProcessLookupError):
+            os.kill(pid, signal.SIGTERM)
+
+
+# ---------------------------------------------------------------------------------- fixtures
+@pytest.fixture(scope="module")
+def gait():
+    return biped_pin.default_gait()
+
+
+@pytest.fixture(scope="module")
+def controller(biped, gait):
+    return biped_pin.FeedbackLinearization(biped, gait)
+
+
+@pytest.fixture(scope="module")
+def walk_text(tmp_path_factory):
+    """``walk --out DIR --steps 3 --no-html``: (exit code, stdout, stderr, DIR)."""
+    out = tmp_path_factory.mktemp("walk") / "figures"
+    code, stdout, stderr = run_captured("walk", "--out", str(out), "--steps", "3", "--no-html")
+    return code, stdout, stderr, out
+
+
+@pytest.fixture(scope="module")
+def optimal(biped):
+    return biped_pin.optimize_gait(biped)
+
+
+@pytest.fixture(scope="module")
+def optimize_text(tmp_path_factory):
+    """``optimize --out FILE``: (exit code, stdout, stderr, FILE)."""
+    path = tmp_path_factory.mktemp("optimize") / "gait.json"
+    code, stdout, stderr = run_captured("optimize", "--out", str(path))
+    return code, stdout, stderr, path
+
+
+def walk_json(capsys, tmp_path, *extra: str) -> tuple[int, dict]:
+    code, out, err = run(
+        capsys,
+        "walk",
+        "--out",
+        str(tmp_path / "w"),
+        "--no-html",
+        "--no-figures",
+        "--json",
+        *extra,
+    )
+    assert err == ""
+    return code, strict_json(out)
+
+
+# -------------------------------------------------------------------------------------- walk
+def test_walk_prints_a_table_with_one_row_per_step_and_the_status(walk_text):
+    code, out, err, _ = walk_text
+    assert code == 0, err
+    rows = [int(m.group(1)) for line in out.splitlines() if (m := ROW.match(line))]
+    assert rows == [0, 1, 2]
+    assert "status: completed: walked 3 steps" in out
+    assert "Traceback" not in err
+
+
+def test_walk_writes_every_figure_as_a_png(walk_text):
+    code, out, _, folder = walk_text
+    assert code == 0
+    assert "poincare" in FIGURES
+    for name in FIGURES:
+        path = folder / f"{name}.png"
+        assert path.is_file(), name
+        data = path.read_bytes()
+        assert len(data) > 1000, name
+        assert data.startswith(PNG_SIGNATURE), name
+        assert f"wrote {name}: {path}" in out
+    assert {p.name for p in folder.iterdir()} == {f"{n}.png" for n in FIGURES}  # no HTML
+
+
+def test_walk_json_agrees_with_a_direct_simulation(capsys, tmp_path, biped, gait, controller):
+    code, data = walk_json(capsys, tmp_path, "--steps", "3")
+    assert code == 0
+    assert data["status"] == "completed"
+    direct = biped_pin.simulate(biped, controller, orbit_start(biped, gait), steps=3)
+    assert [s["index"] for s in data["steps"]] == [0, 1, 2]
+    np.testing.assert_allclose(
+        [s["dq1_minus"] for s in data["steps"]], [s.dq1_minus for s in direct.steps], atol=1e-12
+    )
+    np.testing.assert_allclose(
+        [s["period"] for s in data["steps"]], [s.period for s in direct.steps], atol=1e-12
+    )
+    assert data["distance"] == pytest.approx(direct.distance, abs=1e-12)
+    assert data["files"] == {}  # --no-figures --no-html
+
+
+def test_walk_perturb_offsets_the_initial_state(capsys, tmp_path, biped, gait, controller):
+    offset = np.array([0.0, 0.0, 0.0, -0.1, 0.1, -0.05])
+    code, data = walk_json(
+        capsys, tmp_path, "--steps", "4", "--perturb", ",".join(map(str, offset))
+    )
+    assert code == 0
+    direct = biped_pin.simulate(biped, controller, orbit_start(biped, gait) + offset, steps=4)
+    plain = biped_pin.simulate(biped, controller, orbit_start(biped, gait), steps=4)
+    got = [s["dq1_minus"] for s in data["steps"]]
+    np.testing.assert_allclose(got, [s.dq1_minus for s in direct.steps], atol=1e-12)
+    assert abs(got[0] - plain.steps[0].dq1_minus) > 1e-3  # the perturbation really acted
+
+
+def test_walk_kicks_add_velocity_after_the_given_steps(capsys, tmp_path, biped, gait, controller):
+    code, data = walk_json(
+        capsys, tmp_path, "--steps", "4", "--kick", "0:-0.1,0,0", "--kick", "2:0,0.2,-0.1"
+    )
+    assert code == 0
+    kicks = {0: np.array([0, 0, 0, -0.1, 0, 0]), 2: np.array([0, 0, 0, 0, 0.2, -0.1])}
+    direct = biped_pin.simulate(
+        biped,
+        controller,
+        orbit_start(biped, gait),
+        steps=4,
+        perturbation=lambda k, x: x + kicks[k] if k in kicks else x,
+    )
+    plain = biped_pin.simulate(biped, controller, orbit_start(biped, gait), steps=4)
+    got = [s["dq1_minus"] for s in data["steps"]]
+    np.testing.assert_allclose(got, [s.dq1_minus for s in direct.steps], atol=1e-12)
+    assert got[0] == pytest.approx(plain.steps[0].dq1_minus, abs=1e-12)  # kicks come later
+    assert abs(got[1] - plain.steps[1].dq1_minus) > 1e-3
+
+
+def test_a_walk_that_falls_exits_1_and_reports_its_status(capsys, tmp_path):
+    out_dir = tmp_path / "fall"
+    code, out, err = run(
+        capsys, "walk", "--out", str(out_dir), "--no-html", "--perturb", "0,0,0,0.6,0,0"
+    )
+    assert code == 1
+    assert err == ""
+    assert "status: fell: fell at step 0" in out
+    # The figures of what happened are still written; there is no limit cycle to analyse.
+    written = {p.stem for p in out_dir.iterdir()}
+    assert written == set(FIGURES) - {"poincare"}
+
+
+def test_a_walk_that_falls_reports_its_status_in_json(capsys, tmp_path):
+    code, data = walk_json(capsys, tmp_path, "--perturb", "0,0,0,0.6,0,0")
+    assert code == 1
+    assert data["status"] == "fell"
+    assert "step 0" in data["message"]
+    assert data["steps"][0]["dq1_minus"] is None  # NaN becomes null, the JSON stays valid
+
+
+def test_walk_html_replay(capsys, tmp_path, new_meshcat_servers):
+    code, out, err = run(
+        capsys, "walk", "--out", str(tmp_path), "--steps", "1", "--no-figures", "--json"
+    )
+    assert code == 0, err
+    html = tmp_path / "walk.html"
+    assert strict_json(out)["files"] == {"replay": str(html)}
+    assert html.stat().st_size > 100_000
+    assert "meshcat" in html.read_text(encoding="utf-8")
+    assert {p.name for p in tmp_path.iterdir()} == {"walk.html"}  # no temporary file left
+    assert new_meshcat_servers() == set()  # the export stops its server
+
+
+# ---------------------------------------------------------------------------------- optimize
+def test_optimize_writes_the_optimal_gait(optimize_text, optimal):
+    code, out, err, path = optimize_text
+    assert code == 0, err
+    assert path.is_file()
+    assert f"wrote {path}" in out
+    assert "Traceback" not in err
+    assert optimal.success
+    np.testing.assert_allclose(biped_pin.load_gait(path).alpha, optimal.gait.alpha, atol=1e-9)
+
+
+def test_optimize_json(capsys, tmp_path, optimal):
+    path = tmp_path / "g.json"
+    code, out, _ = run(capsys, "optimize", "--out", str(path), "--json")
+    assert code == 0
+    data = strict_json(out)
+    assert data["success"] is True
+    assert data["cost"] == pytest.approx(optimal.cost, rel=1e-9)
+    assert [c["name"] for c in data["constraints"]] == [c.name for c in optimal.constraints]
+    assert all({"value", "bound", "kind", "unit", "margin"} <= set(c) for c in data["constraints"])
+    assert data["gait_file"] == str(path)
+    assert path.is_file()
+
+
+@pytest.mark.parametrize("table", ["[problem]\n", ""], ids=["problem-table", "top-level"])
+def test_optimize_honours_a_toml_config(capsys, tmp_path, biped, table):
+    config = tmp_path / "problem.toml"
+    config.write_text(f"{table}target_speed = 0.6\n", encoding="utf-8")
+    path = tmp_path / "g.json"
+    code, _, err = run(capsys, "optimize", "--config", str(config), "--out", str(path), "--json")
+    assert code == 0, err
+    orbit = biped_pin.ZeroDynamics(biped, biped_pin.load_gait(path)).periodic_orbit()
+    assert orbit.exists
+    assert abs(orbit.speed - 0.6) <= 0.01 + 1e-9  # GaitProblem.speed_tolerance
+
+
+def test_optimize_options_override_the_config(capsys, tmp_path, biped):
+    config = tmp_path / "problem.toml"
+    config.write_text("[problem]\ntarget_speed = 0.6\n", encoding="utf-8")
+    path = tmp_path / "g.json"
+    code, *_ = run(
+        capsys,
+        "optimize",
+        "--config",
+        str(config),
+        "--target-speed",
+        "0.45",
+        "--out",
+        str(path),
+        "--json",
+    )
+    assert code == 0
+    orbit = biped_pin.ZeroDynamics(biped, biped_pin.load_gait(path)).periodic_orbit()
+    assert abs(orbit.speed - 0.45) <= 0.01 + 1e-9
+
+
+def test_infeasible_optimization_exits_1_and_writes_nothing(capsys, tmp_path):
+    path = tmp_path / "g.json"
+    code, out, err = run(
+        capsys,
+        "optimize",
+        "--max-torque",
+        "2",
+        "--max-iterations",
+        "20",
+        "--out",
+        str(path),
+        "--json",
+    )
+    assert code == 1
+    assert "Traceback" not in err
+    data = strict_json(out)
+    assert data["success"] is False
+    assert data["gait_file"] is None
+    assert not path.exists()
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_infeasible_optimization_says_so_in_text(capsys, tmp_path):
+    path = tmp_path / "g.json"
+    code, out, _ = run(
+        capsys, "optimize", "--max-torque", "2", "--max-iterations", "20", "--out", str(path)
+    )
+    assert code == 1
+    assert "no gait written (not feasible)" in out
+    assert not path.exists()
+
+
+@pytest.mark.parametrize(
+    ("text", "needle"),
+    [
+        ("[problem]\ntarget_speed = 0.6\nwarp_drive = 1\n", "warp_drive"),
+        ("[problem\ntarget_speed = ", "not valid TOML"),
+        ('[problem]\ntarget_speed = "fast"\n', "bad gait problem"),
+    ],
+    ids=["unknown-key", "invalid-toml", "wrong-type"],
+)
+def test_bad_config_exits_2_with_one_line(capsys, tmp_path, text, needle):
+    config = tmp_path / "problem.toml"
+    config.write_text(text, encoding="utf-8")
+    code, out, err = run(
+        capsys, "optimize", "--config", str(config), "--out", str(tmp_path / "g.json")
+    )
+    assert code == 2
+    assert out == ""
+    line = one_line_error(err)
+    assert needle in line
+    assert not (tmp_path / "g.json").exists()
+
+
+def test_missing_config_exits_2_with_one_line(capsys, tmp_path):
+    config = tmp_path / "nope.toml"
+    code, out, err = run(capsys, "optimize", "--config", str(config))
+    assert code == 2
+    assert out == ""
+    line = one_line_error(err)
+    assert "config file not found" in line and str(config) in line
+
+
+def test_config_whose_problem_is_not_a_table_exits_2(capsys, tmp_path):
+    config = tmp_path / "problem.toml"
+    config.write_text("problem = 3\n", encoding="utf-8")
+    code, out, err = run(
+        capsys, "optimize", "--config", str(config), "--out", str(tmp_path / "g.json")
+    )
+    assert code == 2
+    assert out == ""
+    assert "problem" in one_line_error(err)
+
+
+def test_bad_fps_is_rejected_before_any_work(capsys, tmp_path):
+    code, out, err = run(capsys, "walk", "--out", str(tmp_path), "--steps", "1", "--fps", "0")
+    assert code == 2
+    assert out == ""
+    assert "fps" in one_line_error(err)
+    assert list(tmp_path.iterdir()) == []
+
+
+# ----------------------------------------------------------------------------------- analyze
+def test_analyze_json_is_stable_with_the_zero_dynamics_eigenvalue(capsys, biped, gait):
+    code, out, err = run(
+        capsys, "analyze", "--basin-points", "3", "--steps", "6", "--workers", "2", "--json"
+    )
+    assert code == 0, err
+    data = strict_json(out)
+    assert data["verdict"] == "stable"
+    assert data["poincare"]["stable"] is True
+    orbit = biped_pin.ZeroDynamics(biped, gait).periodic_orbit()
+    assert data["restricted"]["slope"] == pytest.approx(orbit.slope, abs=1e-12)
+    moduli = [abs(complex(re_, im)) for re_, im in data["poincare"]["eigenvalues"]]
+    assert max(moduli) == pytest.approx(abs(orbit.slope), abs=1e-5)
+    assert data["poincare"]["spectral_radius"] == pytest.approx(max(moduli), abs=1e-12)
+    assert len(data["kicks"]) == 7
+    assert np.asarray(data["basin"]["values"][0]).size == 3
+    assert np.asarray(data["basin"]["converged"]).shape == (3, 3)
+
+
+# ------------------------------------------------------------------------------ seed, view
+def test_seed_json(capsys):
+    code, out, err = run(capsys, "seed", "--json")
+    assert code == 0, err
+    data = strict_json(out)
+    assert data["walk"]["status"] == "completed"
+    assert len(data["walk"]["steps"]) == 10
+    assert data["physical_walk"]["status"] == "stance foot slipped"
+
+
+def test_view_prints_the_viewer_url(capsys, new_meshcat_servers):
+    code, out, err = run(capsys, "view", "--no-browser", "--hold", "0", "--steps", "2", "--json")
+    assert code == 0, err
+    data = strict_json(out)
+    assert data["url"].startswith("http://127.0.0.1")
+    assert data["status"] == "completed"
+
+
+@pytest.mark.parametrize(
+    ("extra", "expected"), [([], 0), (["--fps", "0"], 2)], ids=["success", "bad-fps"]
+)
+def test_view_stops_its_meshcat_server_when_done(capsys, new_meshcat_servers, extra, expected):
+    code, *_ = run(capsys, "view", "--no-browser", "--hold", "0", "--steps", "1", "--json", *extra)
+    assert code == expected
+    assert new_meshcat_servers() == set()
+
+
+# -------------------------------------------------------------------------------------- info
+def test_info_prints_model_mass_matrix_and_impact(capsys):
+    code, out, _ = run(capsys, "info")
+    assert code == 0
     assert "three_link_biped" in out
     assert "Mass matrix" in out
     assert "impulse" in out
 
 
-def test_default_command_is_info(capsys):
-    assert main([]) == 0
-    assert "Mass matrix" in capsys.readouterr().out
-
-
 def test_info_json_is_consistent_with_the_model(capsys, biped):
-    assert main(["info", "--json"]) == 0
-    data = json.loads(capsys.readouterr().out)
-    np.testing.assert_allclose(data["mass_matrix"], biped.mass_matrix(data["q"]))
+    code, out, _ = run(capsys, "info", "--json")
+    assert code == 0
+    data = strict_json(out)
+    np.testing.assert_allclose(data["mass_matrix"], biped.mass_matrix(np.array(data["q"])))
+    np.testing.assert_allclose(data["gravity_vector"], biped.gravity_vector(np.array(data["q"])))
     np.testing.assert_allclose(
         data["impact"]["x_plus"], biped.impact_map(np.array(SAMPLE_X_MINUS)).x_plus
     )
 
 
-def test_missing_urdf_gives_exit_code_2_and_one_line(capsys, tmp_path):
-    assert main(["info", "--urdf", str(tmp_path / "nope.urdf")]) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "not found" in err[0]
+def test_no_subcommand_prints_help_and_exits_0(capsys):
+    code, out, err = run(capsys)
+    assert code == 0
+    assert err == ""
+    for command in ("walk", "optimize", "analyze", "view", "seed", "info"):
+        assert command in out
+
+
+def test_console_script_runs():
+    exe = shutil.which("biped-pin")
+    assert exe is not None, "the biped-pin console script is not installed"
+    proc = subprocess.run(
+        [exe, "info", "--json"], capture_output=True, text=True, timeout=120, check=False
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert "mass_matrix" in strict_json(proc.stdout)
+
+
+def test_module_entry_point_reports_bad_input_with_exit_2():
+    proc = subprocess.run(
+        [sys.executable, "-m", "biped_pin", "walk", "--steps", "x"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    assert proc.returncode == 2
+    assert proc.stdout == ""
+    assert "--steps" in one_line_error(proc.stderr)
+
+
+# --------------------------------------------------------------------------------- bad input
+def _garbage(tmp_path: Path) -> Path:
+    path = tmp_path / "garbage.json"
+    path.write_text('{"format": "biped-pin gait", alpha: [1, 2', encoding="utf-8")
+    return path
+
+
+def _not_a_gait(tmp_path: Path) -> Path:
+    path = tmp_path / "list.json"
+    path.write_text("[1, 2, 3]", encoding="utf-8")
+    return path
+
+
+@pytest.mark.parametrize(
+    ("argv", "needles"),
+    [
+        (["walk", "--gait", "{tmp}/missing.json"], ["gait file not found", "missing.json"]),
+        (["analyze", "--gait", "{tmp}/missing.json"], ["gait file not found"]),
+        (["walk", "--gait", "{garbage}"], ["not valid JSON", "garbage.json"]),
+        (["view", "--no-browser", "--hold", "0", "--gait", "{garbage}"], ["not valid JSON"]),
+        (["walk", "--gait", "{list}"], ["list.json", "JSON object"]),
+        (["walk", "--kick", "1:0.1,0"], ["--kick"]),
+        (["walk", "--kick", "one:0.1,0,0"], ["--kick", "STEP:dq1,dq2,dq3"]),
+        (["walk", "--kick", "0.1,0,0"], ["--kick"]),
+        (["walk", "--kick", "1:a,b,c"], ["--kick"]),
+        (["walk", "--kick", "1:nan,0,0"], ["--kick"]),
+        (["walk", "--perturb", "0,0,0,0.1,0"], ["--perturb", "6"]),
+        (["walk", "--perturb", "0,0,0,0.1,0,0,0"], ["--perturb", "6"]),
+        (["walk", "--perturb", "0,0,0,x,0,0"], ["--perturb"]),
+        (["walk", "--steps", "0"], ["steps"]),
+        (["info", "--urdf", "{tmp}/nope.urdf"], ["URDF file not found", "nope.urdf"]),
+        (["walk", "--urdf", "{tmp}/nope.urdf"], ["URDF file not found"]),
+        (["optimize", "--out", "{tmp}/no/such/folder/g.json"], ["does not exist"]),
+        (["optimize", "--order", "2", "--out", "{tmp}/g.json"], ["order"]),
+        (["analyze", "--workers", "0", "--basin-points", "0", "--steps", "2"], ["workers"]),
+    ],
+)
+def test_bad_input_exits_2_with_one_line(capsys, tmp_path, argv, needles):
+    subs = {
+        "{tmp}": str(tmp_path),
+        "{garbage}": str(_garbage(tmp_path)),
+        "{list}": str(_not_a_gait(tmp_path)),
+    }
+    args = []
+    for a in argv:
+        for key, value in subs.items():
+            a = a.replace(key, value)
+        args.append(a)
+    if args[0] == "walk":
+        args += ["--out", str(tmp_path / "out"), "--no-html", "--no-figures"]
+    code, out, err = run(capsys, *args, "--json")
+    assert code == 2
+    assert out == ""
+    line = one_line_error(err)
+    for needle in needles:
+        assert needle in line
+
+
+@pytest.mark.parametrize(
+    ("argv", "needle"),
+    [
+        (["walk", "--steps", "x"], "--steps"),
+        (["walk", "--guard", "sideways"], "--guard"),
+        (["analyze", "--guard", "sideways"], "--guard"),
+        (["view", "--hold", "soon"], "--hold"),
+        (["optimize", "--objective", "speed"], "--objective"),
+        (["optimize", "--max-torque", "lots"], "--max-torque"),
+        (["seed", "--steps", "1.5"], "--steps"),
+        (["walk", "--kick"], "--kick"),
+    ],
+)
+def test_bad_option_values_exit_2_with_one_line_and_no_stdout(capsys, argv, needle):
+    code, out, err = run(capsys, *argv)
+    assert code == 2
+    assert out == ""
+    line = one_line_error(err)
+    assert needle in line
+    assert f"see biped-pin {argv[0]} --help" in line
+
+
+@pytest.mark.parametrize(
+    ("argv", "needle", "hint"),
+    [
+        (["bogus"], "bogus", "(see biped-pin --help)"),
+        (["info", "--frobnicate"], "--frobnicate", "(see biped-pin info --help)"),
+        (["walk", "--steps", "2", "extra"], "extra", "(see biped-pin walk --help)"),
+    ],
+    ids=["unknown-command", "unknown-option", "extra-argument"],
+)
+def test_usage_errors_point_to_the_right_help(capsys, argv, needle, hint):
+    code, out, err = run(capsys, *argv)
+    assert code == 2
+    assert out == ""
+    line = one_line_error(err)
+    assert needle in line
+    assert hint in line
+
+
+def test_kick_with_a_non_decimal_digit_exits_2(capsys, tmp_path):
+    code, out, err = run(
+        capsys,
+        "walk",
+        "--out",
+        str(tmp_path),
+        "--no-html",
+        "--no-figures",
+        "--kick",
+        "\u00b2:0.1,0,0",
+    )
+    assert code == 2
+    assert out == ""
+    assert "--kick" in one_line_error(err)
+
+
+# -------------------------------------------------------------------------------------- help
+@pytest.mark.parametrize(
+    ("command", "options"),
+    [
+        (
+            "walk",
+            ["--steps", "--perturb", "--kick", "--out", "--no-html", "--no-figures", "--gait"],
+        ),
+        ("optimize", ["--config", "--target-speed", "--max-torque", "--max-iterations", "--out"]),
+        ("analyze", ["--basin-points", "--steps", "--workers", "--guard", "--json"]),
+        ("view", ["--no-browser", "--hold", "--steps", "--kick", "--fps"]),
+        ("seed", ["--steps", "--json", "--urdf"]),
+        ("info", ["--json", "--urdf"]),
+    ],
+)
+def test_every_subcommand_has_help(capsys, command, options):
+    with pytest.raises(SystemExit) as exc:
+        main([command, "--help"])
+    assert exc.value.code == 0
+    out, err = capsys.readouterr()
+    assert err == ""
+    assert f"usage: biped-pin {command}" in out
+    for option in options:
+        assert option in out
+
+
+def test_top_level_help(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["--help"])
+    assert exc.value.code == 0
+    out = capsys.readouterr().out
+    assert "usage: biped-pin" in out
+    assert "walk" in out and "optimize" in out
