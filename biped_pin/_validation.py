@@ -37,23 +37,25 @@ def as_vector(value: object, size: int, name: str) -> np.ndarray:
     return vec
 
 
-def positive(value: float, name: str, unit: str) -> float:
-    """Check that ``value`` is a finite number > 0 and return it as float."""
+def _number(value: float, name: str, unit: str, strict: bool) -> float:
+    """``value`` as a finite float, > 0 when ``strict`` else >= 0."""
+    bound = ">" if strict else ">="
+    if isinstance(value, (str, bytes, bool)):
+        raise ParameterError(f"{name} must be a finite number {bound} 0 {unit}, got {value!r}")
     try:
         val = float(value)
     except (TypeError, ValueError) as exc:
         raise ParameterError(f"{name} must be a number in {unit}, got {value!r}") from exc
-    if not math.isfinite(val) or val <= 0.0:
-        raise ParameterError(f"{name} must be a finite number > 0 {unit}, got {value!r}")
+    if not math.isfinite(val) or val < 0.0 or (strict and val == 0.0):
+        raise ParameterError(f"{name} must be a finite number {bound} 0 {unit}, got {value!r}")
     return val
+
+
+def positive(value: float, name: str, unit: str) -> float:
+    """Check that ``value`` is a finite number > 0 and return it as float."""
+    return _number(value, name, unit, strict=True)
 
 
 def nonnegative(value: float, name: str, unit: str) -> float:
     """Check that ``value`` is a finite number >= 0 and return it as float."""
-    try:
-        val = float(value)
-    except (TypeError, ValueError) as exc:
-        raise ParameterError(f"{name} must be a number in {unit}, got {value!r}") from exc
-    if not math.isfinite(val) or val < 0.0:
-        raise ParameterError(f"{name} must be a finite number >= 0 {unit}, got {value!r}")
-    return val
+    return _number(value, name, unit, strict=False)

@@ -12,13 +12,13 @@ from __future__ import annotations
 import json
 import math
 import os
-import tempfile
 from importlib import resources
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ._io import atomic_write_text
 from .exceptions import GaitError
 from .gait import MIN_BEZIER_ORDER, BezierGait
 from .parameters import BipedParameters
@@ -107,24 +107,7 @@ def save_gait(path: str | os.PathLike, gait: BezierGait, biped: PlanarBiped) -> 
         text = json.dumps(_strict(gait_document(gait, biped)), indent=2, allow_nan=False) + "\n"
     except TypeError as exc:
         raise GaitError(f"cannot save gait: {exc}") from exc
-    if not dest.parent.is_dir():
-        raise GaitError(f"cannot write gait to {dest}: folder {dest.parent} does not exist")
-    tmp = None
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=".tmp", dir=dest.parent)
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, dest)
-        tmp = None
-    except OSError as exc:
-        raise GaitError(f"cannot write gait to {dest}: {exc}") from exc
-    finally:
-        if tmp is not None:
-            Path(tmp).unlink(missing_ok=True)
-    return dest
+    return atomic_write_text(dest, text, GaitError, "gait")
 
 
 def _require(doc: dict, key: str, kind: type | tuple[type, ...], where: str) -> Any:

@@ -9,13 +9,13 @@ Colours follow the URDF: the leg that starts as stance leg blue, the other orang
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 from matplotlib.figure import Figure
 
+from ._io import atomic_write
 from .exceptions import BipedError
 from .urdf_io import COLORS
 
@@ -305,22 +305,14 @@ FIGURES = {
 
 
 def _save(fig: Figure, path: Path) -> Path:
-    tmp = None
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".png", dir=path.parent)
-        os.close(fd)
-        fig.savefig(tmp, dpi=_DPI, bbox_inches="tight")
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-        tmp = None
-    except OSError as exc:
-        raise PlotError(f"cannot write {path}: {exc}") from exc
-    finally:
-        if tmp is not None:
-            Path(tmp).unlink(missing_ok=True)
-    return path
+    # PNG by name: matplotlib picks the format from the temporary file's suffix.
+    return atomic_write(
+        path,
+        lambda tmp: fig.savefig(tmp, dpi=_DPI, bbox_inches="tight"),
+        PlotError,
+        "figure",
+        ".png",
+    )
 
 
 def save_walk_figures(

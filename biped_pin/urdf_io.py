@@ -18,7 +18,6 @@ from __future__ import annotations
 import io
 import math
 import os
-import tempfile
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -27,6 +26,7 @@ import numpy as np
 import yourdfpy
 from lxml import etree
 
+from ._io import atomic_write_text
 from .description import THREE_LINK_DESCRIPTION, PlanarBipedDescription
 from .exceptions import ModelError
 from .parameters import BipedParameters
@@ -195,27 +195,7 @@ def write_three_link_urdf(path: str | os.PathLike, params: BipedParameters | Non
     Raises:
         ModelError: when the folder does not exist or is not writable.
     """
-    dest = Path(path)
-    text = three_link_urdf(params)
-    if not dest.parent.is_dir():
-        raise ModelError(f"cannot write URDF to {dest}: folder {dest.parent} does not exist")
-    tmp = None
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=".tmp", dir=dest.parent)
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        # mkstemp creates 0600 files; give the URDF the usual permissions of a new file.
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, dest)
-        tmp = None
-    except OSError as exc:
-        raise ModelError(f"cannot write URDF to {dest}: {exc}") from exc
-    finally:
-        if tmp is not None:  # never leave a half-written temporary file behind
-            Path(tmp).unlink(missing_ok=True)
-    return dest
+    return atomic_write_text(path, three_link_urdf(params), ModelError, "URDF")
 
 
 def shipped_urdf_path() -> Path:

@@ -16,7 +16,6 @@ from __future__ import annotations
 import contextlib
 import io
 import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -24,6 +23,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
+from ._io import atomic_write_text
 from .exceptions import BipedError, ParameterError
 from .urdf_io import COLORS
 
@@ -272,22 +272,7 @@ def export_walk_html(
         raise VisualizationError(f"meshcat could not export the animation: {exc}") from exc
     finally:
         close_visualizer(viz)
-    tmp = None
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=".tmp", dir=dest.parent)
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(html)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, dest)
-        tmp = None
-    except OSError as exc:
-        raise VisualizationError(f"cannot write {dest}: {exc}") from exc
-    finally:
-        if tmp is not None:
-            Path(tmp).unlink(missing_ok=True)
-    return dest
+    return atomic_write_text(dest, html, VisualizationError, "the HTML replay")
 
 
 def view_walk(

@@ -1,0 +1,72 @@
+"""Atomic file writing shared by every writer of the package (internal).
+
+A file is written to a temporary name in its destination folder and renamed over the
+destination only when complete, so a crash or a full disk never leaves a half-written file; the
+temporary file is removed on any failure. The result gets the permissions of an ordinary new file
+(``0o666`` less the umask), which ``mkstemp``'s 0600 would not give.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+
+from .exceptions import BipedError
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def atomic_write(
+    path: str | os.PathLike,
+    write: Callable[[str], None],
+    error: type[BipedError],
+    what: str = "file",
+    suffix: str = ".tmp",
+) -> Path:
+    """Call ``write(temporary_path)`` and move the result to ``path`` atomically.
+
+    Args:
+        path: destination; its folder must exist.
+        write: writes the complete file at the temporary path it is given.
+        error: the package exception to raise on failure.
+        what: what is written, for the message.
+        suffix: suffix of the temporary file (some writers choose the format by it).
+
+    Raises:
+        error: when the folder does not exist or the file cannot be written.
+    """
+    dest = Path(path)
+    if not dest.parent.is_dir():
+        raise error(f"cannot write {what} to {dest}: folder {dest.parent} does not exist")
+    tmp = None
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=suffix, dir=dest.parent)
+        os.close(fd)
+        write(tmp)
+        os.chmod(tmp, 0o666 & ~_umask())
+        os.replace(tmp, dest)
+        tmp = None
+    except OSError as exc:
+        raise error(f"cannot write {what} to {dest}: {exc}") from exc
+    finally:
+        if tmp is not None:  # never leave a half-written temporary file behind
+            Path(tmp).unlink(missing_ok=True)
+    return dest
+
+
+def atomic_write_text(
+    path: str | os.PathLike, text: str, error: type[BipedError], what: str = "file"
+) -> Path:
+    """Write ``text`` (UTF-8) to ``path`` atomically; see :func:`atomic_write`."""
+
+    def write(tmp: str) -> None:
+        with open(tmp, "w", encoding="utf-8") as fh:
+            fh.write(text)
+
+    return atomic_write(path, write, error, what)
