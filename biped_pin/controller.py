@@ -12,15 +12,14 @@ so that, unsaturated, ``ddy + (kd/eps) dy + (kp/eps^2) y = 0``. An optional torq
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
 
-from ._validation import as_vector
-from .exceptions import GaitError, ParameterError
+from ._validation import as_vector, positive
+from .exceptions import GaitError
 
 if TYPE_CHECKING:
     from .gait import BezierGait
@@ -65,15 +64,7 @@ class ControlOutput:
 
 
 def _gain(value: float, name: str) -> float:
-    if isinstance(value, (str, bytes, bool, np.bool_)):
-        raise ParameterError(f"{name} must be a number > 0, got {value!r}")
-    try:
-        val = float(value)
-    except (TypeError, ValueError) as exc:
-        raise ParameterError(f"{name} must be a number > 0, got {value!r}") from exc
-    if not (math.isfinite(val) and val > 0):
-        raise ParameterError(f"{name} must be a finite number > 0, got {value!r}")
-    return val
+    return positive(value, name, "(a gain)")
 
 
 class FeedbackLinearization:
