@@ -280,9 +280,14 @@ class ZeroDynamics:
             swing_foot=interp(nt.swing_foot),
         )
 
+    def _point(self, q1: float, dq1: float) -> tuple[SurfaceTerms, float]:
+        """Validated (q1, dq1) and the surface terms there."""
+        q1v, dq1v = as_vector([q1, dq1], 2, "(q1, dq1)")
+        return self.surface_terms(np.array([self.gait.phase_of_q1(q1v)])), float(dq1v)
+
     def acceleration(self, q1: float, dq1: float) -> float:
         """``ddq1`` [rad/s^2] of the zero dynamics at ``(q1, dq1)``."""
-        terms = self.surface_terms(np.array([self.gait.phase_of_q1(q1)]))
+        terms, dq1 = self._point(q1, dq1)
         return float(-terms.a[0] * dq1**2 - terms.b[0])
 
     def rhs(self, t: float, z: np.ndarray) -> np.ndarray:
@@ -295,12 +300,12 @@ class ZeroDynamics:
 
     def torque(self, q1: float, dq1: float) -> np.ndarray:
         """Torque u [N m] that holds the robot on the surface at ``(q1, dq1)``."""
-        terms = self.surface_terms(np.array([self.gait.phase_of_q1(q1)]))
+        terms, dq1 = self._point(q1, dq1)
         return terms.u0[0] + terms.u1[0] * dq1**2
 
     def ground_reaction(self, q1: float, dq1: float) -> np.ndarray:
         """Ground reaction ``[F_T, F_N]`` [N] on the stance foot at ``(q1, dq1)``."""
-        terms = self.surface_terms(np.array([self.gait.phase_of_q1(q1)]))
+        terms, dq1 = self._point(q1, dq1)
         return terms.f0[0] + terms.f1[0] * dq1**2
 
     # -------------------------------------------------------------------------- the step map
@@ -456,7 +461,3 @@ class ZeroDynamics:
 
     def __repr__(self) -> str:
         return f"ZeroDynamics(gait={self.gait!r})"
-
-
-def _check_state(x: object) -> np.ndarray:  # pragma: no cover - kept for symmetry
-    return as_vector(x, 6, "x")
