@@ -287,7 +287,11 @@ class BezierGait:
             )
         # Post-impact tangent must be dq+ = dq1+ [1, h'(0)/delta], h'(0) = M (alpha_1 - alpha_0).
         alpha[:, 1] = alpha[:, 0] + delta / order * dq_plus[1:] / dq_plus[0]
-        return cls(alpha=alpha, q1_plus=q1p, q1_minus=q1m, metadata=metadata or {})
+        meta = dict(metadata or {})
+        params = getattr(biped, "params", None)
+        if params is not None and "model" not in meta:  # remember the design model
+            meta["model"] = {"name": biped.description.name, "parameters": params}
+        return cls(alpha=alpha, q1_plus=q1p, q1_minus=q1m, metadata=meta)
 
     @classmethod
     def from_seed_vector(cls, f: object = REPORT_SEED_VECTOR) -> BezierGait:
@@ -314,17 +318,26 @@ class BezierGait:
         """A copy with ``items`` added to the metadata."""
         return BezierGait(self.alpha, self.q1_plus, self.q1_minus, {**self.metadata, **items})
 
-    def save(self, path: str | os.PathLike, biped: PlanarBiped) -> None:
+    def save(self, path: str | os.PathLike, biped: PlanarBiped | None = None) -> None:
         """Write the gait as a self-describing JSON file (see :mod:`biped_pin.gait_io`).
 
         Args:
             path: destination file (written atomically).
             biped: the model the gait was designed for; its parameters and the figures of the
-                gait's periodic orbit on it are stored with the coefficients.
+                gait's periodic orbit on it are stored with the coefficients. ``None`` takes the
+                model recorded in the gait (``metadata["model"]``: set by
+                :meth:`impact_invariant`, :func:`~biped_pin.optimize_gait` and
+                :func:`~biped_pin.load_gait`), else the shipped robot.
         """
         from .gait_io import save_gait  # deferred: gait_io needs the zero dynamics of this gait
 
         save_gait(path, self, biped)
+
+    @property
+    def designed_for(self):
+        """The :class:`~biped_pin.BipedParameters` recorded for this gait, or None."""
+        model = self.metadata.get("model")
+        return model.get("parameters") if isinstance(model, dict) else None
 
     def __repr__(self) -> str:
         return (

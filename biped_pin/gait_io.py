@@ -94,14 +94,28 @@ def _jsonable(value: Any) -> Any:
     raise TypeError(f"metadata value {value!r} is not JSON serialisable")
 
 
-def save_gait(path: str | os.PathLike, gait: BezierGait, biped: PlanarBiped) -> Path:
+def _design_model(gait: BezierGait) -> PlanarBiped:
+    """The model recorded in the gait, else the shipped robot."""
+    from .model import ThreeLinkBiped
+
+    params = gait.designed_for
+    if isinstance(params, BipedParameters):
+        return ThreeLinkBiped.from_parameters(params)
+    return ThreeLinkBiped()
+
+
+def save_gait(path: str | os.PathLike, gait: BezierGait, biped: PlanarBiped | None = None) -> Path:
     """Write ``gait`` (designed for ``biped``) to ``path`` as JSON, atomically.
+
+    ``biped=None`` takes the model recorded in ``gait.metadata["model"]``, else the shipped robot.
 
     Raises:
         GaitError: when the folder does not exist or cannot be written, or the metadata is not
             JSON serialisable.
     """
     dest = Path(path)
+    if biped is None:
+        biped = _design_model(gait)
     try:
         # Strict JSON: the NaN figures of a gait without an orbit are written as null.
         text = json.dumps(_strict(gait_document(gait, biped)), indent=2, allow_nan=False) + "\n"

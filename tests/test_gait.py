@@ -279,7 +279,10 @@ def test_impact_invariant_gait(biped, order, seed):
     q1m, interior, last = random_invariant_inputs(order, seed)
     gait = BezierGait.impact_invariant(biped, q1m, interior, last, metadata={"seed": seed})
     assert gait.order == order
-    assert gait.metadata == {"seed": seed}
+    assert gait.metadata["seed"] == seed
+    # The builder records its design model, so that gait.save(path) knows it.
+    assert gait.designed_for == biped.params
+    assert set(gait.metadata) == {"seed", "model"}
     q_minus = np.r_[q1m, last]
     q_plus = R @ q_minus
     # The construction keeps the given coefficients and relabels the touchdown posture.

@@ -431,3 +431,18 @@ def test_unserialisable_metadata(biped, tmp_path):
     with pytest.raises(GaitError, match="cannot save gait"):
         biped_pin.save_gait(tmp_path / "g.json", gait, biped)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_save_without_a_model_uses_the_recorded_design_model(tmp_path):
+    """gait.save(path): the model comes from the gait's record, else the shipped robot."""
+    heavy = biped_pin.BipedParameters(torso_mass=12.0)
+    robot = biped_pin.ThreeLinkBiped.from_parameters(heavy)
+    gait = biped_pin.BezierGait.impact_invariant(robot, -0.25, [[0.0, 0.3], [3.0, 3.1]], [0.5, 3.2])
+    gait.save(tmp_path / "heavy.json")
+    loaded = biped_pin.load_gait(tmp_path / "heavy.json")
+    assert loaded.designed_for == heavy
+    expected = biped_pin.ZeroDynamics(robot, gait).periodic_orbit().figures()
+    assert loaded.metadata["orbit"]["dq1_minus"] == expected["dq1_minus"]
+    seed = biped_pin.BezierGait.from_seed_vector()  # no model recorded: the shipped robot
+    seed.save(tmp_path / "seed.json")
+    assert biped_pin.load_gait(tmp_path / "seed.json").designed_for == biped_pin.BipedParameters()
