@@ -160,10 +160,11 @@ def main() -> int:
     )
     print(f"  whole loop ratio {t_opt_base / t_opt:.1f}x; coefficient difference {diff:.1e} rad")
     if not base.success:
+        violated = ", ".join(c.name for c in base.violated())
         print(
-            "  the baseline loop did not converge: "
-            f"{base.message[:160]} (its finite-difference gradients of integrated, root-searched "
-            "quantities are noisy)"
+            "  the baseline loop did not converge (its finite-difference gradients of integrated, "
+            "root-searched quantities are too noisy for the line search); it stopped with: "
+            f"{violated or base.message}"
         )
     met = t_opt <= TARGET_OPTIMIZATION_S
     print(f"  target <= {TARGET_OPTIMIZATION_S} s: {'met' if met else 'NOT met'}")
