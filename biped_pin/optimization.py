@@ -60,6 +60,10 @@ class GaitProblem:
             away from stalling.
         scuff_band: the phase interval where the straight point-foot legs cross and the swing
             foot may touch the ground [-]; outside it the swing foot must be above ground.
+        min_clearance: clearance margin [m]: outside the band the swing foot must be at least
+            this high at the band's edges, with the requirement ramping linearly down to zero
+            at s = 0 and s = 1 (where the feet are on the ground). Default 2 mm: with 0 the optimum
+            touches the ground at the band edge and a robot with 20 % heavier legs trips.
         min_normal_force: lower bound of the stance foot's normal force [N].
         mu: Coulomb friction coefficient for the stance force and the impact impulse [-].
         max_torque: torque limit [N m]; ``None`` takes the URDF's effort limit.
@@ -82,6 +86,7 @@ class GaitProblem:
     max_slope: float = 0.8
     min_speed_squared: float = 0.05
     scuff_band: tuple[float, float] = (0.4, 0.6)
+    min_clearance: float = 0.002
     min_normal_force: float = 50.0
     mu: float = 0.6
     max_torque: float | None = None
@@ -116,7 +121,7 @@ class GaitProblem:
         for name, value in positive.items():
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise ParameterError(f"{name} must be a finite number > 0, got {value!r}")
-        for name in ("min_normal_force", "min_touchdown_speed"):
+        for name in ("min_normal_force", "min_touchdown_speed", "min_clearance"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0):
                 raise ParameterError(f"{name} must be a finite number >= 0, got {value!r}")
@@ -331,6 +336,14 @@ def _clearance_phases(p: GaitProblem) -> np.ndarray:
     return s[outside & (s > 0.0) & (s < 1.0)]  # the ends are on the ground by construction
 
 
+def required_clearance(p: GaitProblem, s: np.ndarray) -> np.ndarray:
+    """The clearance the problem asks for at phases ``s`` outside the band [m]."""
+    lo, hi = p.scuff_band
+    s = np.asarray(s, dtype=float)
+    ramp = np.where(s <= lo, s / lo if lo > 0 else 1.0, (1.0 - s) / (1.0 - hi) if hi < 1 else 1.0)
+    return p.min_clearance * np.clip(ramp, 0.0, 1.0)
+
+
 def swing_heights(zd: ZeroDynamics, s: np.ndarray) -> np.ndarray:
     """Swing-foot heights [m] of ``zd``'s gait at phases ``s``."""
     q = zd.gait.configuration(zd.gait.q1_plus + np.asarray(s) * zd.gait.delta_q1)
@@ -388,7 +401,9 @@ def evaluate_gait_constraints(
         zd.biped.swing_foot_jacobian(gait.configuration(gait.q1_minus))
         @ gait.velocity(gait.q1_minus, dq1m)
     )[1]
-    height = swing_heights(zd, _clearance_phases(p))
+    phases = _clearance_phases(p)
+    height = swing_heights(zd, phases)
+    clearance_margin = height - required_clearance(p, phases)
     force_scale = zd.biped.total_mass * zd.biped.gravity
     g = [
         (p.max_slope**2 - lam**2),
@@ -410,7 +425,7 @@ def evaluate_gait_constraints(
             (u_max + u[:, 0]) / u_max,
             (u_max - u[:, 1]) / u_max,
             (u_max + u[:, 1]) / u_max,
-            height * 10.0,
+            clearance_margin * 10.0,
         ]
     )
     # Objective on the clipped rates (defined even without an orbit).
@@ -464,8 +479,9 @@ def evaluate_gait_constraints(
         ),
         ConstraintValue("peak |u|", float(np.abs(u).max()), u_max, "<=", "N m"),
         ConstraintValue(
-            f"min swing-foot height outside s in {list(p.scuff_band)}",
-            float(height.min()),
+            f"min swing-foot height over {1e3 * p.min_clearance:g} mm clearance outside s in "
+            f"{list(p.scuff_band)}",
+            float(clearance_margin.min()),
             0.0,
             ">=",
             "m",

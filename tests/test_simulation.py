@@ -460,12 +460,12 @@ def test_stance_foot_slipped_mid_step(biped, ctrl, x0, orbit):
 
 
 def test_impact_invalid_impulse_outside_the_friction_cone(biped, ctrl):
-    # A gait whose impact needs more friction (0.50) than its stance phase (<= 0.46): with
-    # mu in between, the walk reaches touchdown and the impulse leaves the cone.
-    gait = variant_gait(biped, [-0.1, 0.1])
+    # A gait whose impact needs more friction than its stance phase: with mu in between, the
+    # walk reaches touchdown and the impulse leaves the cone.
+    gait = variant_gait(biped, [-0.2, 0.1])  # stance needs ~0.45, the impact ~0.50
     x, orbit = on_orbit_start(biped, gait)
-    mu = 0.475
-    assert orbit.max_friction_ratio < mu < orbit.impact_friction_ratio
+    mu = 0.5 * (orbit.max_friction_ratio + orbit.impact_friction_ratio)
+    assert orbit.max_friction_ratio + 0.005 < mu < orbit.impact_friction_ratio - 0.005
     result = simulate(biped, ctrl.with_gait(gait), x, 5, guard="phase", mu=mu)
     last = check_failure(result, WalkStatus.IMPACT_INVALID, 0)
     assert np.all(last.friction_ratio <= mu)
