@@ -17,3 +17,29 @@ REPO_ROOT = Path(__file__).resolve().parents[1]
 @pytest.fixture(scope="session")
 def biped() -> biped_pin.ThreeLinkBiped:
     return biped_pin.ThreeLinkBiped()
+
+
+@pytest.fixture(scope="session")
+def gait() -> biped_pin.BezierGait:
+    """The shipped gait."""
+    return biped_pin.default_gait()
+
+
+@pytest.fixture(scope="session")
+def controller(biped, gait) -> biped_pin.FeedbackLinearization:
+    """The default controller on the shipped gait."""
+    return biped_pin.FeedbackLinearization(biped, gait)
+
+
+@pytest.fixture(scope="session")
+def orbit(biped, gait) -> biped_pin.PeriodicOrbit:
+    """The shipped gait's periodic orbit (it exists and is stable)."""
+    orbit = biped_pin.ZeroDynamics(biped, gait).periodic_orbit()
+    assert orbit.exists and orbit.stable, orbit.message
+    return orbit
+
+
+@pytest.fixture(scope="session")
+def setup(gait, controller, orbit):
+    """(gait, controller, orbit) of the shipped gait."""
+    return gait, controller, orbit

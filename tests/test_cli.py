@@ -102,16 +102,6 @@ def new_meshcat_servers():
 
 # ---------------------------------------------------------------------------------- fixtures
 @pytest.fixture(scope="module")
-def gait():
-    return biped_pin.default_gait()
-
-
-@pytest.fixture(scope="module")
-def controller(biped, gait):
-    return biped_pin.FeedbackLinearization(biped, gait)
-
-
-@pytest.fixture(scope="module")
 def walk_text(tmp_path_factory):
     """``walk --out DIR --steps 3 --no-html``: (exit code, stdout, stderr, DIR)."""
     out = tmp_path_factory.mktemp("walk") / "figures"

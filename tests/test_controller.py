@@ -41,18 +41,6 @@ SEEDS = {
 
 
 @pytest.fixture(scope="module")
-def gait():
-    return default_gait()
-
-
-@pytest.fixture(scope="module")
-def orbit(biped, gait):
-    orbit = ZeroDynamics(biped, gait).periodic_orbit()
-    assert orbit.exists, orbit.message
-    return orbit
-
-
-@pytest.fixture(scope="module")
 def gaits():
     # The shipped impact-invariant gait and the report's (non-invariant) gait.
     return {"default": default_gait(), "report": BezierGait.from_seed_vector()}

@@ -18,21 +18,6 @@ PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 
 @pytest.fixture(scope="module")
-def gait():
-    return biped_pin.default_gait()
-
-
-@pytest.fixture(scope="module")
-def controller(biped, gait):
-    return biped_pin.FeedbackLinearization(biped, gait)
-
-
-@pytest.fixture(scope="module")
-def orbit(biped, gait):
-    return biped_pin.ZeroDynamics(biped, gait).periodic_orbit()
-
-
-@pytest.fixture(scope="module")
 def walk(biped, gait, controller, orbit):
     return biped_pin.simulate(biped, controller, gait.state(gait.q1_plus, orbit.dq1_plus), steps=4)
 

@@ -8,15 +8,7 @@ import numpy as np
 import pytest
 
 import biped_pin
-from biped_pin import FeedbackLinearization, ZeroDynamics, poincare_analysis, return_map
-
-
-@pytest.fixture(scope="module")
-def setup(biped):
-    gait = biped_pin.default_gait()
-    controller = FeedbackLinearization(biped, gait)
-    orbit = ZeroDynamics(biped, gait).periodic_orbit()
-    return gait, controller, orbit
+from biped_pin import FeedbackLinearization, poincare_analysis, return_map
 
 
 @pytest.fixture(scope="module")

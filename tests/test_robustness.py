@@ -6,16 +6,6 @@ import numpy as np
 import pytest
 
 import biped_pin
-from biped_pin import FeedbackLinearization, ZeroDynamics
-
-
-@pytest.fixture(scope="module")
-def setup(biped):
-    gait = biped_pin.default_gait()
-    controller = FeedbackLinearization(biped, gait)
-    orbit = ZeroDynamics(biped, gait).periodic_orbit()
-    return gait, controller, orbit
-
 
 KICKS = np.array(
     [

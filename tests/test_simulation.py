@@ -80,18 +80,6 @@ def newton_grf(q, dq, ddq, p: BipedParameters):
 
 # --------------------------------------------------------------------------- fixtures
 @pytest.fixture(scope="module")
-def gait():
-    return default_gait()
-
-
-@pytest.fixture(scope="module")
-def orbit(biped, gait):
-    orbit = ZeroDynamics(biped, gait).periodic_orbit()
-    assert orbit.exists and orbit.stable, orbit.message
-    return orbit
-
-
-@pytest.fixture(scope="module")
 def ctrl(biped, gait):
     return FeedbackLinearization(biped, gait)
 
