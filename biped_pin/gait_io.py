@@ -136,6 +136,13 @@ def _require(doc: dict, key: str, kind: type | tuple[type, ...], where: str) -> 
     return value
 
 
+def _expect(doc: dict, key: str, kind: type, expected: Any, where: str) -> None:
+    """``doc[key]`` must exist, be of ``kind`` and equal ``expected``."""
+    value = _require(doc, key, kind, where)
+    if value != expected:
+        raise GaitError(f"{where}: field '{key}' is {value!r}, expected {expected!r}")
+
+
 def _number(doc: dict, key: str, where: str) -> float:
     value = _require(doc, key, (int, float), where)
     if not math.isfinite(float(value)):
@@ -151,9 +158,7 @@ def gait_from_document(doc: Any, where: str = "gait document") -> BezierGait:
     """
     if not isinstance(doc, dict):
         raise GaitError(f"{where}: the top level must be a JSON object")
-    fmt = _require(doc, "format", str, where)
-    if fmt != FORMAT_NAME:
-        raise GaitError(f"{where}: field 'format' is {fmt!r}, expected {FORMAT_NAME!r}")
+    _expect(doc, "format", str, FORMAT_NAME, where)
     version = _require(doc, "format_version", int, where)
     if version != FORMAT_VERSION:
         raise GaitError(
@@ -167,14 +172,8 @@ def gait_from_document(doc: Any, where: str = "gait document") -> BezierGait:
                 f"{where}: convention field '{key}' is {convention.get(key)!r}; biped-pin's "
                 f"convention is {CONVENTION[key]!r}"
             )
-    joints = _require(doc, "joint_order", list, where)
-    if joints != JOINT_ORDER:
-        raise GaitError(f"{where}: field 'joint_order' is {joints}, expected {JOINT_ORDER}")
-    layout = _require(doc, "coefficient_layout", str, where)
-    if layout != COEFFICIENT_LAYOUT:
-        raise GaitError(
-            f"{where}: field 'coefficient_layout' is {layout!r}, expected {COEFFICIENT_LAYOUT!r}"
-        )
+    _expect(doc, "joint_order", list, JOINT_ORDER, where)
+    _expect(doc, "coefficient_layout", str, COEFFICIENT_LAYOUT, where)
     order = _require(doc, "bezier_order", int, where)
     if order < MIN_BEZIER_ORDER:
         raise GaitError(f"{where}: field 'bezier_order' must be an integer >= {MIN_BEZIER_ORDER}")
