@@ -26,7 +26,7 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 import biped_pin
-from biped_pin.optimization import _Evaluator
+from biped_pin.hzd.optimization import _Evaluator
 
 REPEATS = 5
 RTOL = 1e-10  # relative tolerance of the baseline's integrations

@@ -5,15 +5,11 @@ The data flows one way: URDF -> model -> gait -> controller -> simulation -> ana
 
 from __future__ import annotations
 
-from . import bezier
-from .controller import REPORT_GAINS, ControlOutput, FeedbackLinearization
-from .description import THREE_LINK_DESCRIPTION, PlanarBipedDescription
 from .exceptions import BipedError, GaitError, ModelError, ParameterError, StateError
-from .gait import REPORT_SEED_VECTOR, BezierGait, InvarianceResidual, impact_invariance_residual
-from .gait_io import default_gait, default_gait_path, load_gait, save_gait
-from .impact import ImpactResult
-from .model import PlanarBiped, ThreeLinkBiped
-from .optimization import (
+from .hzd import bezier
+from .hzd.gait import REPORT_SEED_VECTOR, BezierGait, InvarianceResidual, impact_invariance_residual
+from .hzd.gait_io import default_gait, default_gait_path, load_gait, save_gait
+from .hzd.optimization import (
     ConstraintValue,
     GaitOptimizationResult,
     GaitProblem,
@@ -21,9 +17,21 @@ from .optimization import (
     evaluate_gait_constraints,
     optimize_gait,
 )
-from .parameters import STANDARD_GRAVITY, BipedParameters
-from .poincare import PhasePortrait, PoincareResult, phase_portrait, poincare_analysis, return_map
-from .robustness import (
+from .hzd.zero_dynamics import PeriodicOrbit, ZeroDynamics
+from .robot.description import THREE_LINK_DESCRIPTION, PlanarBipedDescription
+from .robot.impact import ImpactResult
+from .robot.model import PlanarBiped, ThreeLinkBiped
+from .robot.parameters import STANDARD_GRAVITY, BipedParameters
+from .robot.urdf import shipped_urdf_path, three_link_urdf, write_three_link_urdf
+from .walking.controller import REPORT_GAINS, ControlOutput, FeedbackLinearization
+from .walking.poincare import (
+    PhasePortrait,
+    PoincareResult,
+    phase_portrait,
+    poincare_analysis,
+    return_map,
+)
+from .walking.robustness import (
     BasinResult,
     MismatchStudy,
     PerturbationStudy,
@@ -32,16 +40,14 @@ from .robustness import (
     kick_study,
     mismatch_study,
 )
-from .seed import (
+from .walking.seed import (
     ReportWalk,
     SeedGaitAnalysis,
     analyze_seed_gait,
     report_pre_impact_state,
     report_walk,
 )
-from .simulation import SimulationOptions, Step, WalkResult, WalkStatus, simulate
-from .urdf_io import shipped_urdf_path, three_link_urdf, write_three_link_urdf
-from .zero_dynamics import PeriodicOrbit, ZeroDynamics
+from .walking.simulation import SimulationOptions, Step, WalkResult, WalkStatus, simulate
 
 __version__ = "0.1.0"
 

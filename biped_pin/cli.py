@@ -21,14 +21,14 @@ from typing import Any
 
 import numpy as np
 
-from .controller import DEFAULT_EPSILON, DEFAULT_KD, DEFAULT_KP, FeedbackLinearization
 from .exceptions import BipedError
-from .gait import BezierGait
-from .gait_io import default_gait, load_gait, save_gait
-from .model import ThreeLinkBiped
-from .optimization import GaitProblem, IterationReport, optimize_gait
-from .simulation import SimulationOptions, WalkResult, simulate
-from .zero_dynamics import ZeroDynamics
+from .hzd.gait import BezierGait
+from .hzd.gait_io import default_gait, load_gait, save_gait
+from .hzd.optimization import GaitProblem, IterationReport, optimize_gait
+from .hzd.zero_dynamics import ZeroDynamics
+from .robot.model import ThreeLinkBiped
+from .walking.controller import DEFAULT_EPSILON, DEFAULT_KD, DEFAULT_KP, FeedbackLinearization
+from .walking.simulation import SimulationOptions, WalkResult, simulate
 
 __all__ = ["build_parser", "main"]
 
@@ -192,9 +192,9 @@ def _info(args: argparse.Namespace) -> int:
 
 
 def _walk_cmd(args: argparse.Namespace) -> int:
-    from .plots import save_walk_figures
-    from .poincare import poincare_analysis
-    from .visualization import export_walk_html
+    from .views.plots import save_walk_figures
+    from .views.visualization import export_walk_html
+    from .walking.poincare import poincare_analysis
 
     out = Path(args.out)
     biped = _robot(args)  # inputs first: a bad one leaves nothing behind
@@ -362,8 +362,8 @@ def _optimize(args: argparse.Namespace) -> int:
 
 
 def _analyze(args: argparse.Namespace) -> int:
-    from .poincare import poincare_analysis
-    from .robustness import basin_of_attraction, kick_study
+    from .walking.poincare import poincare_analysis
+    from .walking.robustness import basin_of_attraction, kick_study
 
     biped = _robot(args)
     gait = _gait(args)
@@ -452,7 +452,7 @@ def _analyze(args: argparse.Namespace) -> int:
 def _view(args: argparse.Namespace) -> int:
     import time
 
-    from .visualization import close_visualizer, view_walk
+    from .views.visualization import close_visualizer, view_walk
 
     biped = _robot(args)
     gait = _gait(args)
@@ -479,7 +479,7 @@ def _view(args: argparse.Namespace) -> int:
 
 
 def _seed(args: argparse.Namespace) -> int:
-    from .seed import analyze_seed_gait, report_walk
+    from .walking.seed import analyze_seed_gait, report_walk
 
     biped = _robot(args)
     analysis = analyze_seed_gait(biped)

@@ -42,7 +42,7 @@ print(f"impact invariance residual: {residual.max_abs:.2e}")
 
 out = Path(os.environ.get("BIPED_PIN_EXAMPLE_OUT", "."))
 path = out / "optimized_gait.json"
-result.gait.save(path, biped)
+biped_pin.save_gait(path, result.gait, biped)
 again = biped_pin.load_gait(path)
 print(
     f"saved {path} and read it back; same coefficients: {(again.alpha == result.gait.alpha).all()}"

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 import biped_pin
-from biped_pin.plots import save_walk_figures
+from biped_pin.views.plots import save_walk_figures
 
 OUT = Path(os.environ.get("BIPED_PIN_EXAMPLE_OUT", "example_output"))
 OUT.mkdir(parents=True, exist_ok=True)

@@ -14,7 +14,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 import biped_pin
-from biped_pin.plots import plot_eigenvalues, plot_poincare_convergence
+from biped_pin.views.plots import plot_eigenvalues, plot_poincare_convergence
 
 OUT = Path(os.environ.get("BIPED_PIN_EXAMPLE_OUT", "example_output"))
 OUT.mkdir(parents=True, exist_ok=True)

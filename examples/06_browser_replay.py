@@ -14,7 +14,7 @@ import time
 from pathlib import Path
 
 import biped_pin
-from biped_pin.visualization import export_walk_html
+from biped_pin.views.visualization import export_walk_html
 
 OUT = Path(os.environ.get("BIPED_PIN_EXAMPLE_OUT", "example_output"))
 OUT.mkdir(parents=True, exist_ok=True)

@@ -16,7 +16,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from biped_pin.bezier import bernstein, bezier, bezier_derivative, bezier_second_derivative
+from biped_pin.hzd.bezier import bernstein, bezier, bezier_derivative, bezier_second_derivative
 
 ORDERS = range(1, 9)
 EPS = np.finfo(float).eps

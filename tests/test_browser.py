@@ -16,8 +16,8 @@ import numpy as np
 import pytest
 
 import biped_pin
-from biped_pin.urdf_io import COLORS
-from biped_pin.visualization import export_walk_html
+from biped_pin.robot.urdf import COLORS
+from biped_pin.views.visualization import export_walk_html
 
 CHROMIUM_ARGS = [
     "--headless=new",

@@ -22,7 +22,7 @@ import pytest
 
 import biped_pin
 from biped_pin.cli import SAMPLE_X_MINUS, main
-from biped_pin.plots import FIGURES
+from biped_pin.views.plots import FIGURES
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 ROW = re.compile(r"^\s*(\d+)\s+-?\d+\.\d+\s")  # a row of the per-step table

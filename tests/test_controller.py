@@ -14,7 +14,10 @@ import numpy as np
 import pytest
 
 import biped_pin
-from biped_pin.controller import (
+from biped_pin.hzd.gait import BezierGait
+from biped_pin.hzd.gait_io import default_gait
+from biped_pin.hzd.zero_dynamics import ZeroDynamics
+from biped_pin.walking.controller import (
     DEFAULT_EPSILON,
     DEFAULT_KD,
     DEFAULT_KP,
@@ -22,9 +25,6 @@ from biped_pin.controller import (
     ControlOutput,
     FeedbackLinearization,
 )
-from biped_pin.gait import BezierGait
-from biped_pin.gait_io import default_gait
-from biped_pin.zero_dynamics import ZeroDynamics
 
 from hzd_reference import surface_solve
 

@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 
 import biped_pin
-from biped_pin import BezierGait, BipedParameters, GaitError, ZeroDynamics, gait_io
+from biped_pin import BezierGait, BipedParameters, GaitError, ZeroDynamics, save_gait
+from biped_pin.hzd import gait_io
 
 REQUIRED_FIELDS = (
     "format",
@@ -124,7 +125,7 @@ def test_round_trip(biped, tmp_path, make):
     assert loaded.metadata["scale"] == 2.0
     # A second save of the loaded gait writes the same document.
     again = tmp_path / "again.json"
-    loaded.save(again, biped)
+    save_gait(again, loaded, biped)
     first, second = json.loads(path.read_text()), json.loads(again.read_text())
     figures_equal(first.pop("orbit"), second.pop("orbit"))
     assert first == second
@@ -133,7 +134,7 @@ def test_round_trip(biped, tmp_path, make):
 def test_file_is_self_describing_json(biped, tmp_path):
     gait = invariant_gait(biped, 5, 3)
     path = tmp_path / "g.json"
-    gait.save(path, biped)
+    save_gait(path, gait, biped)
     doc = strict_json(path.read_text(encoding="utf-8"))
     assert set(REQUIRED_FIELDS) <= set(doc)
     assert doc["format"] == "biped-pin gait"
@@ -169,7 +170,7 @@ def test_file_without_orbit_is_strict_json(biped, tmp_path):
 
 def test_save_method_equals_save_gait(biped, tmp_path):
     gait = invariant_gait(biped, 4, 5)
-    gait.save(tmp_path / "a.json", biped)
+    save_gait(tmp_path / "a.json", gait, biped)
     biped_pin.save_gait(tmp_path / "b.json", gait, biped)
     assert (tmp_path / "a.json").read_text() == (tmp_path / "b.json").read_text()
 
@@ -434,15 +435,15 @@ def test_unserialisable_metadata(biped, tmp_path):
 
 
 def test_save_without_a_model_uses_the_recorded_design_model(tmp_path):
-    """gait.save(path): the model comes from the gait's record, else the shipped robot."""
+    """save_gait(path, gait): the model comes from the gait's record, else the shipped robot."""
     heavy = biped_pin.BipedParameters(torso_mass=12.0)
     robot = biped_pin.ThreeLinkBiped.from_parameters(heavy)
     gait = biped_pin.BezierGait.impact_invariant(robot, -0.25, [[0.0, 0.3], [3.0, 3.1]], [0.5, 3.2])
-    gait.save(tmp_path / "heavy.json")
+    save_gait(tmp_path / "heavy.json", gait)
     loaded = biped_pin.load_gait(tmp_path / "heavy.json")
     assert loaded.designed_for == heavy
     expected = biped_pin.ZeroDynamics(robot, gait).periodic_orbit().figures()
     assert loaded.metadata["orbit"]["dq1_minus"] == expected["dq1_minus"]
     seed = biped_pin.BezierGait.from_seed_vector()  # no model recorded: the shipped robot
-    seed.save(tmp_path / "seed.json")
+    save_gait(tmp_path / "seed.json", seed)
     assert biped_pin.load_gait(tmp_path / "seed.json").designed_for == biped_pin.BipedParameters()

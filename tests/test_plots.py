@@ -11,8 +11,8 @@ from matplotlib.colors import to_rgb
 from matplotlib.figure import Figure
 
 import biped_pin
-from biped_pin import plots
-from biped_pin.plots import FIGURES, LEG_COLORS, PlotError, save_walk_figures
+from biped_pin.views import plots
+from biped_pin.views.plots import FIGURES, LEG_COLORS, PlotError, save_walk_figures
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 

@@ -18,13 +18,13 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import biped_pin
-from biped_pin.controller import REPORT_GAINS, FeedbackLinearization
-from biped_pin.gait import BezierGait
-from biped_pin.gait_io import default_gait
-from biped_pin.model import ThreeLinkBiped
-from biped_pin.parameters import BipedParameters
-from biped_pin.simulation import SimulationOptions, Step, WalkResult, WalkStatus, simulate
-from biped_pin.zero_dynamics import ZeroDynamics
+from biped_pin.hzd.gait import BezierGait
+from biped_pin.hzd.gait_io import default_gait
+from biped_pin.hzd.zero_dynamics import ZeroDynamics
+from biped_pin.robot.model import ThreeLinkBiped
+from biped_pin.robot.parameters import BipedParameters
+from biped_pin.walking.controller import REPORT_GAINS, FeedbackLinearization
+from biped_pin.walking.simulation import SimulationOptions, Step, WalkResult, WalkStatus, simulate
 
 from hzd_reference import brute_force_map
 

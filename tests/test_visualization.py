@@ -7,8 +7,8 @@ import pinocchio as pin
 import pytest
 
 import biped_pin
-from biped_pin.urdf_io import COLORS
-from biped_pin.visualization import (
+from biped_pin.robot.urdf import COLORS
+from biped_pin.views.visualization import (
     close_visualizer,
     create_visualizer,
     export_walk_html,

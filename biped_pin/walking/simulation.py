@@ -22,13 +22,13 @@ import numpy as np
 import pinocchio as pin
 from scipy.integrate import ode
 
-from ._validation import as_vector
-from .exceptions import BipedError, ParameterError
-from .impact import ImpactResult
+from .._validation import as_vector
+from ..exceptions import BipedError, ParameterError
+from ..robot.impact import ImpactResult
 
 if TYPE_CHECKING:
+    from ..robot.model import PlanarBiped
     from .controller import FeedbackLinearization
-    from .model import PlanarBiped
 
 __all__ = ["SimulationOptions", "Step", "WalkResult", "WalkStatus", "simulate"]
 

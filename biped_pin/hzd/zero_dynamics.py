@@ -29,13 +29,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
-from ._chebyshev import ChebyshevGrid
-from ._validation import as_vector
-from .exceptions import GaitError, ParameterError
+from .._chebyshev import ChebyshevGrid
+from .._validation import as_vector
+from ..exceptions import GaitError, ParameterError
 
 if TYPE_CHECKING:
+    from ..robot.model import PlanarBiped
     from .gait import BezierGait
-    from .model import PlanarBiped
 
 __all__ = ["DEFAULT_NODES", "PeriodicOrbit", "SurfaceTerms", "ZeroDynamics"]
 

@@ -8,18 +8,17 @@ shape (2, M + 1), row 0 for q2, row 1 for q3.
 from __future__ import annotations
 
 import math
-import os
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ._validation import as_vector
+from .._validation import as_vector
+from ..exceptions import GaitError, StateError
 from .bezier import bezier, bezier_derivative, bezier_second_derivative
-from .exceptions import GaitError, StateError
 
 if TYPE_CHECKING:
-    from .model import PlanarBiped
+    from ..robot.model import PlanarBiped
 
 __all__ = [
     "MIN_BEZIER_ORDER",
@@ -317,21 +316,6 @@ class BezierGait:
     def with_metadata(self, **items: Any) -> BezierGait:
         """A copy with ``items`` added to the metadata."""
         return BezierGait(self.alpha, self.q1_plus, self.q1_minus, {**self.metadata, **items})
-
-    def save(self, path: str | os.PathLike, biped: PlanarBiped | None = None) -> None:
-        """Write the gait as a self-describing JSON file (see :mod:`biped_pin.gait_io`).
-
-        Args:
-            path: destination file (written atomically).
-            biped: the model the gait was designed for; its parameters and the figures of the
-                gait's periodic orbit on it are stored with the coefficients. ``None`` takes the
-                model recorded in the gait (``metadata["model"]``: set by
-                :meth:`impact_invariant`, :func:`~biped_pin.optimize_gait` and
-                :func:`~biped_pin.load_gait`), else the shipped robot.
-        """
-        from .gait_io import save_gait  # deferred: gait_io needs the zero dynamics of this gait
-
-        save_gait(path, self, biped)
 
     @property
     def designed_for(self):

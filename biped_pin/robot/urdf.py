@@ -26,9 +26,9 @@ import numpy as np
 import yourdfpy
 from lxml import etree
 
-from ._io import atomic_write_text
+from .._io import atomic_write_text
+from ..exceptions import ModelError
 from .description import THREE_LINK_DESCRIPTION, PlanarBipedDescription
-from .exceptions import ModelError
 from .parameters import BipedParameters
 
 __all__ = [

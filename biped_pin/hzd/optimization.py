@@ -20,9 +20,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import minimize
 
-from .exceptions import BipedError, ParameterError
+from ..exceptions import BipedError, ParameterError
+from ..robot.model import ThreeLinkBiped
 from .gait import BezierGait
-from .model import ThreeLinkBiped
 from .zero_dynamics import DEFAULT_NODES, PeriodicOrbit, ZeroDynamics
 
 __all__ = [

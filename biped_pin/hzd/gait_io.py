@@ -18,13 +18,13 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ._io import atomic_write_text
-from .exceptions import GaitError
+from .._io import atomic_write_text
+from ..exceptions import GaitError
+from ..robot.parameters import BipedParameters
 from .gait import MIN_BEZIER_ORDER, BezierGait
-from .parameters import BipedParameters
 
 if TYPE_CHECKING:
-    from .model import PlanarBiped
+    from ..robot.model import PlanarBiped
 
 __all__ = ["FORMAT_NAME", "FORMAT_VERSION", "default_gait", "load_gait", "save_gait"]
 
@@ -96,7 +96,7 @@ def _jsonable(value: Any) -> Any:
 
 def _design_model(gait: BezierGait) -> PlanarBiped:
     """The model recorded in the gait, else the shipped robot."""
-    from .model import ThreeLinkBiped
+    from ..robot.model import ThreeLinkBiped
 
     params = gait.designed_for
     if isinstance(params, BipedParameters):

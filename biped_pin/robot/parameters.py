@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ._validation import positive
+from .._validation import positive
 
 __all__ = ["STANDARD_GRAVITY", "BipedParameters"]
 

@@ -23,13 +23,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
-from ._io import atomic_write_text
-from .exceptions import BipedError, ParameterError
-from .urdf_io import COLORS
+from .._io import atomic_write_text
+from ..exceptions import BipedError, ParameterError
+from ..robot.urdf import COLORS
 
 if TYPE_CHECKING:
-    from .model import PlanarBiped
-    from .simulation import WalkResult
+    from ..robot.model import PlanarBiped
+    from ..walking.simulation import WalkResult
 
 __all__ = [
     "DEFAULT_FPS",

@@ -16,13 +16,13 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ._validation import as_vector
-from .exceptions import ParameterError
+from .._validation import as_vector
+from ..exceptions import ParameterError
 from .simulation import SimulationOptions, WalkResult, simulate
 
 if TYPE_CHECKING:
+    from ..robot.model import PlanarBiped
     from .controller import FeedbackLinearization
-    from .model import PlanarBiped
 
 __all__ = ["PhasePortrait", "PoincareResult", "phase_portrait", "poincare_analysis", "return_map"]
 
@@ -218,7 +218,7 @@ def poincare_analysis(
         )
 
     if x_minus is None:
-        from .zero_dynamics import ZeroDynamics  # the guess only; the analysis is full order
+        from ..hzd.zero_dynamics import ZeroDynamics  # the guess only; the analysis is full order
 
         gait = controller.gait
         orbit = ZeroDynamics(biped, gait).periodic_orbit()

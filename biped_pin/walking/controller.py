@@ -18,12 +18,12 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
-from ._validation import as_vector, positive
-from .exceptions import GaitError
+from .._validation import as_vector, positive
+from ..exceptions import GaitError
 
 if TYPE_CHECKING:
-    from .gait import BezierGait
-    from .model import PlanarBiped
+    from ..hzd.gait import BezierGait
+    from ..robot.model import PlanarBiped
 
 __all__ = [
     "DEFAULT_EPSILON",

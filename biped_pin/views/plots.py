@@ -15,18 +15,18 @@ from typing import TYPE_CHECKING
 import numpy as np
 from matplotlib.figure import Figure
 
-from ._io import atomic_write
-from .exceptions import BipedError
-from .urdf_io import COLORS
+from .._io import atomic_write
+from ..exceptions import BipedError
+from ..robot.urdf import COLORS
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
-    from .gait import BezierGait
-    from .model import PlanarBiped
-    from .poincare import PoincareResult
-    from .robustness import BasinResult
-    from .simulation import WalkResult
+    from ..hzd.gait import BezierGait
+    from ..robot.model import PlanarBiped
+    from ..walking.poincare import PoincareResult
+    from ..walking.robustness import BasinResult
+    from ..walking.simulation import WalkResult
 
 __all__ = [
     "FIGURES",

@@ -18,8 +18,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
+from ..exceptions import ParameterError
 from . import kinematics
-from .exceptions import ParameterError
 
 if TYPE_CHECKING:
     from .model import PlanarBiped

@@ -18,14 +18,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validation import as_vector
+from .._validation import as_vector
+from ..exceptions import ParameterError
+from ..hzd.gait import BezierGait
+from ..robot.model import PlanarBiped, ThreeLinkBiped
+from ..robot.parameters import BipedParameters
+from ..robot.urdf import parse_urdf, three_link_urdf
 from .controller import FeedbackLinearization
-from .exceptions import ParameterError
-from .gait import BezierGait
-from .model import PlanarBiped, ThreeLinkBiped
-from .parameters import BipedParameters
 from .simulation import SimulationOptions, simulate
-from .urdf_io import parse_urdf, three_link_urdf
 
 __all__ = [
     "STATE_NAMES",
@@ -265,7 +265,7 @@ def _run(
 
 def _reference(biped, controller, x0, options) -> tuple[np.ndarray, float]:
     """The nominal post-impact start and touchdown rate (from the zero dynamics' orbit)."""
-    from .zero_dynamics import ZeroDynamics
+    from ..hzd.zero_dynamics import ZeroDynamics
 
     gait = controller.gait
     orbit = ZeroDynamics(biped, gait).periodic_orbit()

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .exceptions import ModelError
+from ..exceptions import ModelError
 
 __all__ = ["THREE_LINK_DESCRIPTION", "PlanarBipedDescription"]
 

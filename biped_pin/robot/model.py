@@ -17,13 +17,13 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from .._validation import as_vector, positive
+from ..exceptions import ModelError
 from . import kinematics
-from ._validation import as_vector, positive
 from .description import THREE_LINK_DESCRIPTION, PlanarBipedDescription
-from .exceptions import ModelError
 from .impact import ImpactResult, compute_impact
 from .parameters import STANDARD_GRAVITY, BipedParameters
-from .urdf_io import ParsedURDF, parse_urdf, read_urdf_text, shipped_urdf_path, three_link_urdf
+from .urdf import ParsedURDF, parse_urdf, read_urdf_text, shipped_urdf_path, three_link_urdf
 
 __all__ = ["PlanarBiped", "ThreeLinkBiped"]
 

@@ -13,12 +13,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..hzd.gait import (
+    REPORT_SEED_VECTOR,
+    BezierGait,
+    InvarianceResidual,
+    impact_invariance_residual,
+)
+from ..hzd.optimization import ConstraintValue, GaitProblem, evaluate_gait_constraints
+from ..hzd.zero_dynamics import PeriodicOrbit, ZeroDynamics
+from ..robot.model import ThreeLinkBiped
 from .controller import REPORT_GAINS, FeedbackLinearization
-from .gait import REPORT_SEED_VECTOR, BezierGait, InvarianceResidual, impact_invariance_residual
-from .model import ThreeLinkBiped
-from .optimization import ConstraintValue, GaitProblem, evaluate_gait_constraints
 from .simulation import WalkResult, simulate
-from .zero_dynamics import PeriodicOrbit, ZeroDynamics
 
 __all__ = [
     "ReportWalk",
