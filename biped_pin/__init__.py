@@ -18,11 +18,22 @@ from .hzd.optimization import (
     optimize_gait,
 )
 from .hzd.zero_dynamics import PeriodicOrbit, ZeroDynamics
-from .robot.description import THREE_LINK_DESCRIPTION, PlanarBipedDescription
+from .robot.description import Chart, FootPoint, JointLimit, Leg, PhaseVariable, RobotDescription
 from .robot.impact import ImpactResult
-from .robot.model import PlanarBiped, ThreeLinkBiped
+from .robot.model import PlanarBiped, StanceDynamics, load_robot
 from .robot.parameters import STANDARD_GRAVITY, BipedParameters
-from .robot.urdf import shipped_urdf_path, three_link_urdf, write_three_link_urdf
+from .robot.robots import ROBOTS, ThreeLinkBiped, rabbit, shipped_robot
+from .robot.writers import (
+    RabbitParameters,
+    rabbit_description,
+    rabbit_urdf,
+    shipped_robot_files,
+    shipped_urdf_path,
+    three_link_description,
+    three_link_urdf,
+    write_robot,
+    write_three_link_urdf,
+)
 from .walking.controller import REPORT_GAINS, ControlOutput, FeedbackLinearization
 from .walking.poincare import (
     PhasePortrait,
@@ -54,33 +65,40 @@ __version__ = "0.1.0"
 __all__ = [
     "REPORT_GAINS",
     "REPORT_SEED_VECTOR",
+    "ROBOTS",
     "STANDARD_GRAVITY",
-    "THREE_LINK_DESCRIPTION",
     "BasinResult",
     "BezierGait",
     "BipedError",
     "BipedParameters",
+    "Chart",
     "ConstraintValue",
     "ControlOutput",
     "FeedbackLinearization",
+    "FootPoint",
     "GaitError",
     "GaitOptimizationResult",
     "GaitProblem",
     "ImpactResult",
     "InvarianceResidual",
     "IterationReport",
+    "JointLimit",
+    "Leg",
     "MismatchStudy",
     "ModelError",
     "ParameterError",
     "PeriodicOrbit",
     "PerturbationStudy",
     "PhasePortrait",
+    "PhaseVariable",
     "PlanarBiped",
-    "PlanarBipedDescription",
     "PoincareResult",
+    "RabbitParameters",
     "ReportWalk",
+    "RobotDescription",
     "SeedGaitAnalysis",
     "SimulationOptions",
+    "StanceDynamics",
     "StateError",
     "Step",
     "ThreeLinkBiped",
@@ -98,16 +116,24 @@ __all__ = [
     "impact_invariance_residual",
     "kick_study",
     "load_gait",
+    "load_robot",
     "mismatch_study",
     "optimize_gait",
     "phase_portrait",
     "poincare_analysis",
+    "rabbit",
+    "rabbit_description",
+    "rabbit_urdf",
     "report_pre_impact_state",
     "report_walk",
     "return_map",
     "save_gait",
+    "shipped_robot",
+    "shipped_robot_files",
     "shipped_urdf_path",
     "simulate",
+    "three_link_description",
     "three_link_urdf",
+    "write_robot",
     "write_three_link_urdf",
 ]

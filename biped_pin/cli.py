@@ -26,7 +26,7 @@ from .hzd.gait import BezierGait
 from .hzd.gait_io import default_gait, load_gait, save_gait
 from .hzd.optimization import GaitProblem, IterationReport, optimize_gait
 from .hzd.zero_dynamics import ZeroDynamics
-from .robot.model import ThreeLinkBiped
+from .robot.robots import ThreeLinkBiped
 from .walking.controller import DEFAULT_EPSILON, DEFAULT_KD, DEFAULT_KP, FeedbackLinearization
 from .walking.simulation import SimulationOptions, WalkResult, simulate
 

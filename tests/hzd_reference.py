@@ -121,7 +121,7 @@ def independent_orbit_check(biped, gait, guess, n_times=1501):
     for i in range(n_times):
         _, ui, q, dq, ddq = surface_solve(biped, gait, z[0, i], z[1, i])
         u[i] = ui
-        pin.centerOfMass(biped.model, biped.data, q, dq, ddq)
+        pin.centerOfMass(biped.model, biped.data, *biped.floating_state(q, dq, ddq))
         acom = biped.data.acom[0][[0, 2]]
         grf[i] = biped.total_mass * (acom + np.array([0.0, biped.gravity]))
         height[i] = r * math.cos(q[0]) - r * math.cos(q[0] + q[1])

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 import biped_pin
-from biped_pin.robot.urdf import COLORS
+from biped_pin.robot.writers import COLORS
 from biped_pin.views.visualization import export_walk_html
 
 CHROMIUM_ARGS = [

@@ -22,7 +22,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import biped_pin
-from biped_pin import BipedParameters, PlanarBiped, PlanarBipedDescription, ThreeLinkBiped
+from biped_pin import BipedParameters, PlanarBiped, ThreeLinkBiped
 
 N_STATES = 100
 SEED = 20240611
@@ -500,40 +500,3 @@ def test_double_pendulum_pinocchio_matches_closed_form(pendulum_urdf):
         np.testing.assert_allclose(g, G_ref(q), rtol=0, atol=1e-10)
 
 
-def pendulum_description(**overrides) -> PlanarBipedDescription:
-    """A description of the double pendulum's chain for the generic PlanarBiped."""
-    fields = {
-        "name": "double_pendulum",
-        "joint_names": ("joint1", "joint2"),
-        "actuated_joints": ("joint2",),
-        "stance_foot_frame": "base_link",
-        "swing_foot_frame": "link3",
-        "hip_frame": "link1",
-        "torso_frame": "link2",
-        "relabel": ((1.0, 0.0), (0.0, 1.0)),
-    }
-    return PlanarBipedDescription(**{**fields, **overrides})
-
-
-def test_double_pendulum_through_planar_biped(pendulum_urdf):
-    """The generic PlanarBiped loads any chain given a description: here the pendulum, whose
-    joints turn about +x (so only the dynamics, not the x-z kinematics, are meaningful)."""
-    description = pendulum_description(joint_axis=(1.0, 0.0, 0.0))
-    robot = PlanarBiped.from_urdf(pendulum_urdf, description, gravity=9.81)
-    assert robot.nq == 2 and robot.nu == 1
-    np.testing.assert_array_equal(robot.input_matrix, [[0.0], [1.0]])
-    D_ref, G_ref = _pendulum_closed_form(_pendulum_parameters(pendulum_urdf), 9.81)
-    rng = np.random.default_rng(SEED + 3)
-    for q in _pendulum_states():
-        np.testing.assert_allclose(robot.mass_matrix(q), D_ref(q), rtol=0, atol=1e-10)
-        np.testing.assert_allclose(robot.gravity_vector(q), G_ref(q), rtol=0, atol=1e-10)
-        dq = rng.uniform(-3, 3, size=2)
-        N = _dD_dt(robot, q, dq) - 2.0 * robot.coriolis_matrix(q, dq)
-        np.testing.assert_allclose(N, -N.T, rtol=0, atol=1e-10)
-
-
-def test_double_pendulum_wrong_axis_rejected(pendulum_urdf):
-    """The same pendulum with the three-link description's axis (0, -1, 0) is refused."""
-    description = pendulum_description()  # the default sagittal axis (0, -1, 0)
-    with pytest.raises(biped_pin.ModelError, match="turns about axis"):
-        PlanarBiped.from_urdf(pendulum_urdf, description)

@@ -7,7 +7,7 @@ import pinocchio as pin
 import pytest
 
 import biped_pin
-from biped_pin.robot.urdf import COLORS
+from biped_pin.robot.writers import COLORS
 from biped_pin.views.visualization import (
     close_visualizer,
     create_visualizer,

@@ -91,7 +91,7 @@ def test_ground_reaction_is_newtons_law_on_the_centre_of_mass(biped, gait_set):
     for q1 in np.linspace(gait.q1_plus, gait.q1_minus, 9):
         dq1 = -1.1
         _, _, q, dq, ddq = surface_solve(biped, gait, q1, dq1)
-        pin.centerOfMass(biped.model, biped.data, q, dq, ddq)
+        pin.centerOfMass(biped.model, biped.data, *biped.floating_state(q, dq, ddq))
         acom = biped.data.acom[0][[0, 2]]  # subtree 0: the whole robot
         expected = total * (acom + np.array([0.0, biped.gravity]))
         np.testing.assert_allclose(zd.ground_reaction(q1, dq1), expected, atol=1e-9)

@@ -96,7 +96,7 @@ def _jsonable(value: Any) -> Any:
 
 def _design_model(gait: BezierGait) -> PlanarBiped:
     """The model recorded in the gait, else the shipped robot."""
-    from ..robot.model import ThreeLinkBiped
+    from ..robot.robots import ThreeLinkBiped
 
     params = gait.designed_for
     if isinstance(params, BipedParameters):

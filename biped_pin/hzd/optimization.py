@@ -21,7 +21,7 @@ import numpy as np
 from scipy.optimize import minimize
 
 from ..exceptions import BipedError, ParameterError
-from ..robot.model import ThreeLinkBiped
+from ..robot.robots import ThreeLinkBiped
 from .gait import BezierGait
 from .zero_dynamics import DEFAULT_NODES, PeriodicOrbit, ZeroDynamics
 

@@ -27,7 +27,6 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
-import pinocchio as pin
 
 from .._chebyshev import ChebyshevGrid
 from .._validation import as_vector
@@ -205,30 +204,13 @@ class ZeroDynamics:
         f1 = np.empty((n, 2))
         foot = np.empty((n, 2))
         B = b.input_matrix
-        model, data = b.model, b.data
-        model_e, data_e = b.extended_model, b.extended_data
-        idx, idx_e = b._idx, b._idx_e
-        nq = b.nq
-        foot_id = b._frame[b.description.swing_foot_frame]
-        qe = np.zeros(nq + 2)
-        ve = np.zeros(nq + 2)
-        ae0 = np.zeros(nq + 2)
-        ae1 = np.zeros(nq + 2)
-        zeros_e = np.zeros(nq + 2)
-        qp = np.empty(nq)
-        vp = np.empty(nq)
+        zero = np.zeros(b.nq)
         for i in range(n):
-            # Pinocchio is called directly here (inputs are built, not user given), in its own
-            # joint order; results are mapped back to the description's order.
-            qp[idx] = q[i]
-            vp[idx] = d1[i]
-            Mp = pin.crba(model, data, qp)
-            Mp = np.triu(Mp) + np.triu(Mp, 1).T
-            Gp = pin.computeGeneralizedGravity(model, data, qp).copy()
-            quad_p = pin.nonLinearEffects(model, data, qp, vp) - Gp  # C(q, Phi') Phi'
-            D = Mp[np.ix_(idx, idx)]
-            G = Gp[idx]
-            quad = quad_p[idx]
+            # Stance dynamics at rest (gravity only) and moving along the surface at unit rate.
+            rest = b._stance_terms(q[i], zero)
+            moving = b._stance_terms(q[i], d1[i])
+            D, G = rest.D, rest.h
+            quad = moving.h - G  # C(q, Phi') Phi'
             den[i] = D[0] @ d1[i]
             a[i] = (D[0] @ d2[i] + quad[0]) / den[i]
             bb[i] = G[0] / den[i]
@@ -237,17 +219,11 @@ class ZeroDynamics:
             tau1 = D @ (d2[i] - d1[i] * a[i]) + quad
             u0[i] = B.T @ tau0
             u1[i] = B.T @ tau1
-            # Ground reaction: the root (stance-foot) rows of the extended model's RNEA with the
-            # foot held still; f0 at w = 0, f1 the part proportional to w.
-            qe[idx_e] = q[i]
-            ve[idx_e] = d1[i]
-            ae0[idx_e] = -d1[i] * bb[i]
-            ae1[idx_e] = d2[i] - d1[i] * a[i]
-            f0[i] = pin.rnea(model_e, data_e, qe, zeros_e, ae0)[:2]
-            g_root = pin.computeGeneralizedGravity(model_e, data_e, qe)[:2].copy()
-            f1[i] = pin.rnea(model_e, data_e, qe, ve, ae1)[:2] - g_root
-            pin.framesForwardKinematics(model, data, qp)
-            foot[i] = data.oMf[foot_id].translation[[0, 2]]
+            # Ground reaction = the stance constraint's force, affine in w as well: f0 at w = 0
+            # (ddq = -Phi' b), f1 the part proportional to w (its velocity part is quadratic).
+            f0[i] = rest.grf_matrix @ (-d1[i] * bb[i]) + rest.grf_bias
+            f1[i] = rest.grf_matrix @ (d2[i] - d1[i] * a[i]) + moving.grf_bias - rest.grf_bias
+            foot[i] = b.swing_foot_position(q[i])
         return SurfaceTerms(s, q, d1, a, bb, u0, u1, f0, f1, den, foot)
 
     def interpolated_terms(self, s: np.ndarray) -> SurfaceTerms:

@@ -1,106 +1,545 @@
-"""What is specific to one planar biped: joint names, actuation, frames and the relabel map.
+"""What is specific to one planar biped, beside its URDF: legs, feet, motors, torso, phase.
 
-The dynamics code (:mod:`biped_pin.model`) is generic over planar, fixed-base chains rooted at
-the stance foot; everything that ties it to a particular robot lives in a
-:class:`PlanarBipedDescription`. A second biped (for example the 5-link RABBIT with knees) is
-added by a URDF and one such description, without touching the dynamics.
+A :class:`RobotDescription` is a frozen, validated dataclass; the same facts live in a TOML file
+beside the URDF (:meth:`RobotDescription.from_toml`), so a user's robot needs no Python::
+
+    name = "rabbit"
+    torso = "torso"
+    actuated = ["q1_right", "q2_right", "q1_left", "q2_left"]
+
+    [[legs]]
+    name = "right"
+    joints = ["q1_right", "q2_right"]        # hip to foot
+    foot = { link = "right_shin", offset = [0.0, 0.0, 0.4] }   # m, in the link frame
+
+    [[legs]]
+    name = "left"
+    joints = ["q1_left", "q2_left"]
+    foot = { link = "left_shin", offset = [0.0, 0.0, 0.4] }
+
+    [phase]                                  # used by the HZD layer
+    coefficients = { pitch = 1.0, q1_right = 1.0, q2_right = 0.5 }
+
+    [limits.q1_right]                        # only where the URDF has none
+    effort = 150.0                           # N m
+
+Coordinates. The package adds a planar floating base (x, z, pitch) at the URDF's root link. The
+robot's *generic* coordinates are the root link's pitch [rad] followed by the joint angles [rad]
+under their URDF names, in the order ``legs[0].joints + legs[1].joints + other_joints``. In the
+stance phase the foot of ``legs[0]`` is on the ground: the impact swaps the two legs' joint
+values (the left/right mirror), so the first leg's slots always hold the stance leg.
+
+An optional :class:`Chart` gives the robot's own coordinates as an affine function of the generic
+ones (the 3-link biped keeps the report's q1, q2, q3 this way); all of the model's public
+quantities are then expressed in the chart.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+import os
+import sys
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from ..exceptions import ModelError
 
-__all__ = ["THREE_LINK_DESCRIPTION", "PlanarBipedDescription"]
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - Python 3.10
+    import tomli as tomllib
 
-# Every joint of a sagittal-plane biped turns about -y, so that a positive angle tips the link's
-# +z axis toward -x: this gives the CONVENTIONS.md sign of q1 (hip at [-r sin q1, r cos q1]).
-SAGITTAL_AXIS = (0.0, -1.0, 0.0)
+__all__ = [
+    "Chart",
+    "FootPoint",
+    "JointLimit",
+    "Leg",
+    "PhaseVariable",
+    "RobotDescription",
+]
+
+#: Name of the floating base's pitch coordinate among the generic coordinates.
+PITCH = "pitch"
+
+
+def _fail(source: str, field_name: str, message: str) -> ModelError:
+    return ModelError(f"{source}: description field '{field_name}': {message}")
+
+
+def _name(value: object, source: str, field_name: str) -> str:
+    if not isinstance(value, str) or not value.strip():
+        raise _fail(source, field_name, f"must be a non-empty string, got {value!r}")
+    return value
+
+
+def _names(value: object, source: str, field_name: str, allow_empty: bool = False) -> tuple:
+    if isinstance(value, (str, bytes)) or not isinstance(value, (list, tuple)):
+        raise _fail(source, field_name, f"must be a list of names, got {value!r}")
+    names = tuple(_name(v, source, f"{field_name}[{i}]") for i, v in enumerate(value))
+    if not names and not allow_empty:
+        raise _fail(source, field_name, "must not be empty")
+    duplicates = sorted({n for n in names if names.count(n) > 1})
+    if duplicates:
+        raise _fail(source, field_name, f"names {duplicates} appear more than once")
+    return names
+
+
+def _real(value: object, source: str, field_name: str) -> float:
+    if isinstance(value, (bool, str, bytes)) or not isinstance(value, (int, float)):
+        raise _fail(source, field_name, f"must be a number, got {value!r}")
+    val = float(value)
+    if not math.isfinite(val):
+        raise _fail(source, field_name, f"must be finite, got {value!r}")
+    return val
+
+
+def _reals(value: object, size: int | None, source: str, field_name: str) -> tuple[float, ...]:
+    if isinstance(value, (str, bytes)) or not isinstance(value, (list, tuple)):
+        raise _fail(source, field_name, f"must be a list of numbers, got {value!r}")
+    if size is not None and len(value) != size:
+        raise _fail(source, field_name, f"must have {size} numbers, got {len(value)}")
+    return tuple(_real(v, source, f"{field_name}[{i}]") for i, v in enumerate(value))
 
 
 @dataclass(frozen=True)
-class PlanarBipedDescription:
-    """The robot-specific facts the generic planar-biped model needs.
+class FootPoint:
+    """The contact point of a foot: a point fixed in a URDF link.
 
     Attributes:
-        name: human-readable robot name.
-        joint_names: URDF joint names in the order of the generalized coordinates q.
-        actuated_joints: the joints with a motor, in the order of the input vector u.
-        stance_foot_frame: frame at the stance foot (the URDF root link).
-        swing_foot_frame: frame at the tip of the swing leg (the contact point at touchdown).
-        hip_frame: frame at the hip.
-        torso_frame: frame at the torso's point mass (or a torso reference point).
-        relabel: the leg-swap map R as a tuple of rows: ``q+ = R q-`` (an involution, R R = I).
-        joint_axis: the rotation axis every joint must have in the URDF (unit vector).
+        link: name of the URDF link that carries the foot (often the shin).
+        offset: position of the contact point in that link's frame, ``[x, y, z]`` [m].
+    """
+
+    link: str
+    offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        _name(self.link, "FootPoint", "foot.link")
+        object.__setattr__(self, "offset", _reals(self.offset, 3, "FootPoint", "foot.offset"))
+
+
+@dataclass(frozen=True)
+class Leg:
+    """One leg: its joints from the hip to the foot, and its foot's contact point.
+
+    Attributes:
+        name: the leg's name ("right", "left").
+        joints: URDF joint names from the hip to the foot; the i-th joint of one leg is the
+            mirror of the i-th joint of the other.
+        foot: the contact point.
     """
 
     name: str
-    joint_names: tuple[str, ...]
-    actuated_joints: tuple[str, ...]
-    stance_foot_frame: str
-    swing_foot_frame: str
-    hip_frame: str
-    torso_frame: str
-    relabel: tuple[tuple[float, ...], ...]
-    joint_axis: tuple[float, float, float] = SAGITTAL_AXIS
+    joints: tuple[str, ...]
+    foot: FootPoint
 
     def __post_init__(self) -> None:
-        n = len(self.joint_names)
-        if n == 0 or len(set(self.joint_names)) != n:
-            raise ModelError(f"joint_names must be non-empty and unique, got {self.joint_names}")
-        unknown = [j for j in self.actuated_joints if j not in self.joint_names]
-        if unknown or len(set(self.actuated_joints)) != len(self.actuated_joints):
-            raise ModelError(
-                f"actuated_joints {self.actuated_joints} must be distinct names from "
-                f"joint_names {self.joint_names}; unknown: {unknown}"
+        _name(self.name, "Leg", "legs.name")
+        object.__setattr__(self, "joints", _names(self.joints, "Leg", f"legs[{self.name}].joints"))
+        if not isinstance(self.foot, FootPoint):
+            raise _fail("Leg", f"legs[{self.name}].foot", f"must be a FootPoint, got {self.foot!r}")
+
+
+@dataclass(frozen=True)
+class JointLimit:
+    """Limits of one joint; None leaves the URDF's value.
+
+    Attributes:
+        lower: lowest angle [rad].
+        upper: highest angle [rad].
+        effort: largest motor torque [N m].
+        velocity: largest joint speed [rad/s].
+    """
+
+    lower: float | None = None
+    upper: float | None = None
+    effort: float | None = None
+    velocity: float | None = None
+
+    def __post_init__(self) -> None:
+        for key in ("lower", "upper", "effort", "velocity"):
+            value = getattr(self, key)
+            if value is not None:
+                object.__setattr__(self, key, _real(value, "JointLimit", f"limits.{key}"))
+        if self.lower is not None and self.upper is not None and self.lower > self.upper:
+            raise _fail("JointLimit", "limits", f"lower {self.lower} > upper {self.upper}")
+        for key in ("effort", "velocity"):
+            value = getattr(self, key)
+            if value is not None and value <= 0:
+                raise _fail("JointLimit", f"limits.{key}", f"must be > 0, got {value}")
+
+
+@dataclass(frozen=True)
+class PhaseVariable:
+    """A phase variable linear in the coordinates: ``theta(q) = sum_k c_k q_k + offset`` [rad].
+
+    Attributes:
+        coefficients: ``(coordinate name, coefficient)`` pairs.
+        offset: constant term [rad].
+    """
+
+    coefficients: tuple[tuple[str, float], ...]
+    offset: float = 0.0
+
+    def __post_init__(self) -> None:
+        pairs = self.coefficients
+        if isinstance(pairs, Mapping):
+            pairs = tuple(pairs.items())
+        if not isinstance(pairs, (list, tuple)) or not pairs:
+            raise _fail("PhaseVariable", "phase.coefficients", "must name at least one coordinate")
+        clean = []
+        for item in pairs:
+            if not isinstance(item, (list, tuple)) or len(item) != 2:
+                raise _fail("PhaseVariable", "phase.coefficients", f"bad entry {item!r}")
+            name = _name(item[0], "PhaseVariable", "phase.coefficients")
+            clean.append((name, _real(item[1], "PhaseVariable", f"phase.coefficients.{name}")))
+        if all(c == 0.0 for _, c in clean):
+            raise _fail("PhaseVariable", "phase.coefficients", "are all zero")
+        object.__setattr__(self, "coefficients", tuple(clean))
+        object.__setattr__(self, "offset", _real(self.offset, "PhaseVariable", "phase.offset"))
+
+
+@dataclass(frozen=True)
+class Chart:
+    """The robot's own coordinates: ``q = matrix @ g + offset`` with g the generic coordinates.
+
+    Attributes:
+        names: names of the chart's coordinates.
+        matrix: rows of the (square, invertible) matrix, one per chart coordinate, columns in
+            the order of the generic coordinates (pitch, then the joints).
+        offset: constant term [rad].
+        inputs: the chart coordinates the motor inputs act on: input k is the generalized force
+            on ``inputs[k]`` [N m]; they must span exactly the actuated joints.
+    """
+
+    names: tuple[str, ...]
+    matrix: tuple[tuple[float, ...], ...]
+    offset: tuple[float, ...]
+    inputs: tuple[str, ...]
+
+    def __post_init__(self) -> None:
+        src = "Chart"
+        names = _names(self.names, src, "chart.names")
+        n = len(names)
+        if isinstance(self.matrix, (str, bytes)) or not isinstance(self.matrix, (list, tuple)):
+            raise _fail(src, "chart.matrix", f"must be a list of {n} rows")
+        if len(self.matrix) != n:
+            raise _fail(
+                src, "chart.matrix", f"must have {n} rows (one per name), got {len(self.matrix)}"
             )
-        R = np.array(self.relabel, dtype=float)
-        if R.shape != (n, n):
-            raise ModelError(
-                f"relabel must be a {n}x{n} matrix for {n} joints, got shape {R.shape}"
+        rows = tuple(_reals(r, n, src, f"chart.matrix[{i}]") for i, r in enumerate(self.matrix))
+        if abs(np.linalg.det(np.array(rows))) < 1e-12:
+            raise _fail(src, "chart.matrix", "is singular: the chart must be invertible")
+        object.__setattr__(self, "names", names)
+        object.__setattr__(self, "matrix", rows)
+        object.__setattr__(self, "offset", _reals(self.offset, n, src, "chart.offset"))
+        inputs = _names(self.inputs, src, "chart.inputs")
+        unknown = [i for i in inputs if i not in names]
+        if unknown:
+            raise _fail(src, "chart.inputs", f"{unknown} are not chart coordinates {list(names)}")
+        object.__setattr__(self, "inputs", inputs)
+
+
+@dataclass(frozen=True)
+class RobotDescription:
+    """The robot-specific facts the generic planar-biped model needs beside the URDF.
+
+    Attributes:
+        name: the robot's name.
+        legs: the two legs; in the model's coordinates the first one is the stance leg.
+        actuated: the joints with a motor, in the order of the motor torques.
+        torso: the URDF link of the torso (its centre of mass is the torso point).
+        other_joints: movable URDF joints in neither leg (a waist, say), in coordinate order.
+        phase: the phase variable of the HZD layer (None: none given).
+        limits: ``(joint name, JointLimit)`` pairs that fill in or override the URDF's limits.
+        chart: the robot's own coordinates (None: the generic ones).
+
+    Raises:
+        ModelError: naming the description field that is wrong.
+    """
+
+    name: str
+    legs: tuple[Leg, Leg]
+    actuated: tuple[str, ...]
+    torso: str
+    other_joints: tuple[str, ...] = ()
+    phase: PhaseVariable | None = None
+    limits: tuple[tuple[str, JointLimit], ...] = ()
+    chart: Chart | None = None
+    source: str = field(default="<RobotDescription>", compare=False)
+
+    def __post_init__(self) -> None:
+        src = self.source
+        _name(self.name, src, "name")
+        _name(self.torso, src, "torso")
+        if not isinstance(self.legs, (list, tuple)) or len(self.legs) != 2:
+            raise _fail(src, "legs", f"must hold exactly two legs, got {self.legs!r}")
+        if not all(isinstance(leg, Leg) for leg in self.legs):
+            raise _fail(src, "legs", "entries must be Leg objects")
+        object.__setattr__(self, "legs", tuple(self.legs))
+        a, b = self.legs
+        if a.name == b.name:
+            raise _fail(src, "legs", f"both legs are named '{a.name}'")
+        if len(a.joints) != len(b.joints):
+            raise _fail(
+                src,
+                "legs",
+                f"leg '{a.name}' has {len(a.joints)} joints {list(a.joints)} but leg '{b.name}' "
+                f"has {len(b.joints)} {list(b.joints)}; the leg swap pairs them one to one",
             )
-        if not np.allclose(R @ R, np.eye(n), atol=1e-12):
-            raise ModelError("relabel R must be an involution (R @ R == I): swapping legs twice")
-        axis = np.array(self.joint_axis, dtype=float)
-        if axis.shape != (3,) or not np.isclose(np.linalg.norm(axis), 1.0):
-            raise ModelError(f"joint_axis must be a unit 3-vector, got {self.joint_axis}")
+        other = _names(self.other_joints, src, "other_joints", allow_empty=True)
+        object.__setattr__(self, "other_joints", other)
+        joints = (*a.joints, *b.joints, *other)
+        dup = sorted({j for j in joints if joints.count(j) > 1})
+        if dup:
+            raise _fail(src, "legs", f"joints {dup} are listed more than once")
+        actuated = _names(self.actuated, src, "actuated")
+        unknown = [j for j in actuated if j not in joints]
+        if unknown:
+            raise _fail(
+                src, "actuated", f"{unknown} are not joints of the legs or other_joints {joints}"
+            )
+        object.__setattr__(self, "actuated", actuated)
+        limits = self.limits
+        if isinstance(limits, Mapping):
+            limits = tuple(limits.items())
+        for item in limits:
+            if (
+                not isinstance(item, (list, tuple))
+                or len(item) != 2
+                or not isinstance(item[1], JointLimit)
+            ):
+                raise _fail(src, "limits", f"entries must be (joint, JointLimit), got {item!r}")
+            if item[0] not in joints:
+                raise _fail(src, "limits", f"'{item[0]}' is not a joint of the description")
+        object.__setattr__(self, "limits", tuple(tuple(i) for i in limits))
+        if self.chart is not None:
+            if not isinstance(self.chart, Chart):
+                raise _fail(src, "chart", f"must be a Chart, got {self.chart!r}")
+            if len(self.chart.names) != 1 + len(joints):
+                raise _fail(
+                    src,
+                    "chart",
+                    f"has {len(self.chart.names)} coordinates; the robot has {1 + len(joints)} "
+                    f"(pitch and {len(joints)} joints)",
+                )
+            if len(self.chart.inputs) != len(actuated):
+                raise _fail(
+                    src,
+                    "chart.inputs",
+                    f"names {len(self.chart.inputs)} inputs for {len(actuated)} motors",
+                )
+        if self.phase is not None:
+            if not isinstance(self.phase, PhaseVariable):
+                raise _fail(src, "phase", f"must be a PhaseVariable, got {self.phase!r}")
+            names = self.coordinate_names
+            unknown = [n for n, _ in self.phase.coefficients if n not in names]
+            if unknown:
+                raise _fail(
+                    src, "phase.coefficients", f"{unknown} are not coordinates {list(names)}"
+                )
+
+    # ------------------------------------------------------------------------------ derived
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        """The joints in coordinate order: both legs, then the other joints."""
+        return (*self.legs[0].joints, *self.legs[1].joints, *self.other_joints)
+
+    @property
+    def generic_names(self) -> tuple[str, ...]:
+        """Names of the generic coordinates: pitch, then the joints."""
+        return (PITCH, *self.joint_names)
+
+    @property
+    def coordinate_names(self) -> tuple[str, ...]:
+        """Names of the model's coordinates (the chart's, else the generic ones)."""
+        return self.chart.names if self.chart is not None else self.generic_names
+
+    @property
+    def input_names(self) -> tuple[str, ...]:
+        """Names of the model's inputs (the chart's inputs, else the actuated joints)."""
+        return self.chart.inputs if self.chart is not None else self.actuated
 
     @property
     def nq(self) -> int:
-        """Number of generalized coordinates."""
-        return len(self.joint_names)
+        """Number of coordinates of the stance-phase (pinned) model."""
+        return 1 + len(self.joint_names)
 
     @property
-    def relabel_matrix(self) -> np.ndarray:
-        """The relabel map R as a new (nq, nq) array."""
-        return np.array(self.relabel, dtype=float)
+    def mirror_permutation(self) -> np.ndarray:
+        """Index array p with ``g_swapped = g[p]`` on the generic coordinates."""
+        n_leg = len(self.legs[0].joints)
+        perm = np.arange(self.nq)
+        perm[1 : 1 + n_leg] = np.arange(1 + n_leg, 1 + 2 * n_leg)
+        perm[1 + n_leg : 1 + 2 * n_leg] = np.arange(1, 1 + n_leg)
+        return perm
 
-    @property
-    def input_matrix(self) -> np.ndarray:
-        """The input matrix B (nq x nu): column k selects ``actuated_joints[k]``."""
-        B = np.zeros((self.nq, len(self.actuated_joints)))
-        for k, joint in enumerate(self.actuated_joints):
-            B[self.joint_names.index(joint), k] = 1.0
-        return B
+    def limit(self, joint: str) -> JointLimit | None:
+        """The description's limits of ``joint`` (None when it gives none)."""
+        for name, lim in self.limits:
+            if name == joint:
+                return lim
+        return None
 
-    @property
-    def frames(self) -> tuple[str, ...]:
-        """The frames the URDF must define."""
-        return (self.stance_foot_frame, self.hip_frame, self.torso_frame, self.swing_foot_frame)
+    # ------------------------------------------------------------------------------ TOML
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any], source: str = "<dict>") -> RobotDescription:
+        """Build a description from the TOML file's table.
 
+        Raises:
+            ModelError: naming the field that is missing or wrong.
+        """
+        if not isinstance(data, Mapping):
+            raise ModelError(f"{source}: a robot description must be a table, got {data!r}")
+        known = {"name", "legs", "actuated", "torso", "other_joints", "phase", "limits", "chart"}
+        extra = sorted(set(data) - known)
+        if extra:
+            raise ModelError(
+                f"{source}: unknown description fields {extra}; known: {sorted(known)}"
+            )
+        for key in ("name", "legs", "actuated", "torso"):
+            if key not in data:
+                raise _fail(source, key, "is missing")
+        legs_raw = data["legs"]
+        if not isinstance(legs_raw, list) or len(legs_raw) != 2:
+            raise _fail(source, "legs", f"must be two [[legs]] tables, got {legs_raw!r}")
+        legs = []
+        for i, leg in enumerate(legs_raw):
+            where = f"legs[{i}]"
+            if not isinstance(leg, Mapping):
+                raise _fail(source, where, "must be a table")
+            for key in ("name", "joints", "foot"):
+                if key not in leg:
+                    raise _fail(source, f"{where}.{key}", "is missing")
+            foot = leg["foot"]
+            if not isinstance(foot, Mapping) or "link" not in foot:
+                raise _fail(source, f"{where}.foot", "must be a table with 'link' (and 'offset')")
+            try:
+                legs.append(
+                    Leg(
+                        name=leg["name"],
+                        joints=leg["joints"],
+                        foot=FootPoint(foot["link"], foot.get("offset", (0.0, 0.0, 0.0))),
+                    )
+                )
+            except ModelError as exc:
+                raise ModelError(f"{source}: {where}: {exc}") from exc
+        phase = None
+        if "phase" in data:
+            raw = data["phase"]
+            if not isinstance(raw, Mapping) or "coefficients" not in raw:
+                raise _fail(source, "phase", "must be a table with 'coefficients'")
+            coeffs = raw["coefficients"]
+            if not isinstance(coeffs, Mapping):
+                raise _fail(source, "phase.coefficients", "must be a table name = coefficient")
+            phase = PhaseVariable(tuple(coeffs.items()), raw.get("offset", 0.0))
+        limits = []
+        raw_limits = data.get("limits", {})
+        if not isinstance(raw_limits, Mapping):
+            raise _fail(source, "limits", "must be a table of joint tables")
+        for joint, lim in raw_limits.items():
+            if not isinstance(lim, Mapping):
+                raise _fail(source, f"limits.{joint}", "must be a table")
+            bad = sorted(set(lim) - {"lower", "upper", "effort", "velocity"})
+            if bad:
+                raise _fail(source, f"limits.{joint}", f"unknown keys {bad}")
+            limits.append((joint, JointLimit(**lim)))
+        chart = None
+        if "chart" in data:
+            raw = data["chart"]
+            if not isinstance(raw, Mapping):
+                raise _fail(source, "chart", "must be a table")
+            for key in ("names", "matrix", "inputs"):
+                if key not in raw:
+                    raise _fail(source, f"chart.{key}", "is missing")
+            names = raw["names"]
+            chart = Chart(
+                names=names,
+                matrix=raw["matrix"],
+                offset=raw.get("offset", [0.0] * len(names) if isinstance(names, list) else ()),
+                inputs=raw["inputs"],
+            )
+        return cls(
+            name=data["name"],
+            legs=tuple(legs),
+            actuated=data["actuated"],
+            torso=data["torso"],
+            other_joints=data.get("other_joints", ()),
+            phase=phase,
+            limits=tuple(limits),
+            chart=chart,
+            source=source,
+        )
 
-#: The planar 3-link biped of CONVENTIONS.md: q1 stance leg (absolute), q2 swing leg and q3 torso
-#: (both relative to the stance leg); torques on q2 and q3.
-THREE_LINK_DESCRIPTION = PlanarBipedDescription(
-    name="three_link_biped",
-    joint_names=("q1", "q2", "q3"),
-    actuated_joints=("q2", "q3"),
-    stance_foot_frame="stance_foot",
-    swing_foot_frame="swing_foot",
-    hip_frame="hip",
-    torso_frame="torso",
-    relabel=((1.0, 1.0, 0.0), (0.0, -1.0, 0.0), (0.0, -1.0, 1.0)),
-)
+    @classmethod
+    def from_toml(cls, path: str | os.PathLike) -> RobotDescription:
+        """Read a description from a TOML file.
+
+        Raises:
+            ModelError: for a missing or unreadable file, bad TOML, or a wrong field.
+        """
+        p = Path(path)
+        if not p.is_file():
+            raise ModelError(f"robot description file not found: {p}")
+        try:
+            data = tomllib.loads(p.read_text(encoding="utf-8"))
+        except (OSError, UnicodeDecodeError) as exc:
+            raise ModelError(f"cannot read robot description {p}: {exc}") from exc
+        except tomllib.TOMLDecodeError as exc:
+            raise ModelError(f"{p} is not valid TOML: {exc}") from exc
+        return cls.from_dict(data, str(p))
+
+    def to_toml(self) -> str:
+        """The description as TOML text (:meth:`from_toml` reads it back to an equal object)."""
+
+        def num(v: float) -> str:
+            return repr(float(v))
+
+        def arr(values) -> str:
+            return "[" + ", ".join(num(v) for v in values) + "]"
+
+        def strs(values) -> str:
+            return "[" + ", ".join(f'"{v}"' for v in values) + "]"
+
+        lines = [
+            f"# Robot description of {self.name} for biped-pin (beside its URDF).",
+            f'name = "{self.name}"',
+            f'torso = "{self.torso}"',
+            f"actuated = {strs(self.actuated)}",
+        ]
+        if self.other_joints:
+            lines.append(f"other_joints = {strs(self.other_joints)}")
+        for leg in self.legs:
+            lines += [
+                "",
+                "[[legs]]",
+                f'name = "{leg.name}"',
+                f"joints = {strs(leg.joints)}",
+                f'foot = {{ link = "{leg.foot.link}", offset = {arr(leg.foot.offset)} }}',
+            ]
+        if self.phase is not None:
+            coeffs = ", ".join(f"{n} = {num(c)}" for n, c in self.phase.coefficients)
+            lines += ["", "[phase]", f"coefficients = {{ {coeffs} }}"]
+            if self.phase.offset != 0.0:
+                lines.append(f"offset = {num(self.phase.offset)}")
+        if self.chart is not None:
+            c = self.chart
+            rows = ", ".join(arr(r) for r in c.matrix)
+            lines += [
+                "",
+                "[chart]",
+                f"names = {strs(c.names)}",
+                f"matrix = [{rows}]",
+                f"offset = {arr(c.offset)}",
+                f"inputs = {strs(c.inputs)}",
+            ]
+        for joint, lim in self.limits:
+            lines += ["", f"[limits.{joint}]"]
+            for key in ("lower", "upper", "effort", "velocity"):
+                if getattr(lim, key) is not None:
+                    lines.append(f"{key} = {num(getattr(lim, key))}")
+        return "\n".join(lines) + "\n"

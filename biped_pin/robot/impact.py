@@ -6,28 +6,19 @@ CONVENTIONS.md: on the extended (unpinned) model with generalized coordinates
     De (dqe+ - dqe-) = E^T F,    E dqe+ = 0,
 
 where E is the swing foot's contact Jacobian (rows x and z) and ``F = [F_T, F_N]`` the impulse
-[N s] on the new stance foot. Pinocchio's ``impulseDynamics`` solves this with restitution 0.
-Then the legs swap: ``q+ = R q-``, ``dq+ = R dq(after impact)``.
+[N s] on the new stance foot. :meth:`~biped_pin.PlanarBiped.impact_map` solves this with Pinocchio's ``impulseDynamics`` on
+the floating model (restitution 0). Then the legs swap: ``q+ = R q-``, ``dq+ = R dq(after)``.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
-import pinocchio as pin
 
 from ..exceptions import ParameterError
-from . import kinematics
 
-if TYPE_CHECKING:
-    from .model import PlanarBiped
-
-__all__ = ["ImpactResult", "compute_impact"]
-
-_RESTITUTION = 0.0  # perfectly inelastic contact (CONVENTIONS.md)
-_DAMPING = 0.0  # no regularisation of the contact KKT system
+__all__ = ["ImpactResult"]
 
 
 @dataclass(frozen=True)
@@ -80,35 +71,3 @@ class ImpactResult:
         if not mu >= 0.0:
             raise ParameterError(f"friction coefficient mu must be >= 0, got {mu!r}")
         return self.normal_impulse > 0.0 and self.friction_ratio <= mu and self.lifts_off
-
-
-def compute_impact(biped: PlanarBiped, x_minus: np.ndarray) -> ImpactResult:
-    """Impact map of ``biped`` at the (validated) pre-impact state ``x_minus``.
-
-    Internal: use :meth:`PlanarBiped.impact_map`, which validates its input.
-    """
-    n = biped.nq
-    model, data = biped.extended_model, biped.extended_data
-    q, dq = x_minus[:n], x_minus[n:]
-    # Extended coordinates: stance foot at the origin and at rest before the impact.
-    qe = np.zeros(n + 2)
-    ve = np.zeros(n + 2)
-    qe[biped._idx_e] = q
-    ve[biped._idx_e] = dq
-    frame = biped._frame_e[biped.description.swing_foot_frame]
-    E = kinematics.frame_jacobian_xz(model, data, frame, qe)
-    ve_plus = pin.impulseDynamics(model, data, qe, ve, E, _RESTITUTION, _DAMPING).copy()
-    impulse = np.array(data.impulse_c, dtype=float).copy()
-    # The root joint's velocity is the old stance foot's velocity: it becomes the new swing foot.
-    foot_velocity = ve_plus[:2].copy()
-    dq_after = ve_plus[biped._idx_e]
-    R = biped._R
-    x_plus = np.concatenate([R @ q, R @ dq_after])
-    dqe_conv = np.concatenate([foot_velocity, dq_after])
-    return ImpactResult(
-        x_minus=x_minus.copy(),
-        x_plus=x_plus,
-        impulse=impulse,
-        swing_foot_velocity=foot_velocity,
-        dqe_plus=dqe_conv,
-    )

@@ -1,261 +1,515 @@
-"""Planar biped dynamics on Pinocchio: the pinned model and the extended (unpinned) model.
+"""One model path for every planar biped: Pinocchio's floating model with the stance foot held.
 
-:class:`PlanarBiped` is generic over fixed-base planar chains rooted at the stance foot; the
-robot-specific facts come from a :class:`~biped_pin.PlanarBipedDescription`.
-:class:`ThreeLinkBiped` is the 3-link robot of CONVENTIONS.md with its
-:class:`~biped_pin.BipedParameters`.
+The package adds a planar floating base (translation along world x and z, then pitch about the
+robot's sagittal axis) at the URDF's root link. In the stance phase the foot of the description's
+first leg is held at the origin; the stance-phase model is the floating model *projected* onto
+that constraint. With the generic coordinates g (pitch, then the joints) the floating velocity
+is ``v = T(g) dg``, where T maps dg to the joint velocities and sets the base's velocity so that
+the stance foot stays still (``T[base] = -J_foot``). Then, exactly (d'Alembert: the contact force
+does no work on motions that keep the foot still):
 
-Equations of motion (CONVENTIONS.md): ``D(q) ddq + C(q, dq) dq + G(q) = B u`` with D from CRBA,
-C the Christoffel-symbol Coriolis matrix and G the gravity vector, all in SI units.
+    D(g) = T^T M T,    h(g, dg) = T^T rnea(v, a0),    a0 = dT/dt dg (the base's acceleration
+    that keeps the foot still when ddg = 0),
+
+with M from Pinocchio's CRBA and the RNEA. The ground reaction force on the stance foot is the
+constraint force: the base-translation rows of ``M (T ddg + a0) + nle``. The impact is
+Pinocchio's ``impulseDynamics`` on the floating model at the new stance foot, and the leg swap
+mirrors the two legs' joint values: no re-rooted URDF, no second model.
+
+Why the projection rather than Pinocchio's constrained dynamics in every sample: the HZD layer
+needs D, h and the input matrix in the stance coordinates (the zero dynamics and the feedback
+linearization are written in them), and the projection gives them directly; the constraint is
+satisfied exactly by construction instead of through Baumgarte stabilisation. The tests check it
+against Pinocchio's constrained forward dynamics on the floating model.
+
+A robot's :class:`~biped_pin.robot.description.Chart` (the 3-link biped keeps the report's q1, q2,
+q3) is an affine change of coordinates ``q = P g + p``: D, h, B, Jacobians and the relabel map are
+expressed in it exactly.
 """
 
 from __future__ import annotations
 
 import os
-from pathlib import Path
+from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
 
 from .._validation import as_vector, positive
 from ..exceptions import ModelError
-from . import kinematics
-from .description import THREE_LINK_DESCRIPTION, PlanarBipedDescription
-from .impact import ImpactResult, compute_impact
-from .parameters import STANDARD_GRAVITY, BipedParameters
-from .urdf import ParsedURDF, parse_urdf, read_urdf_text, shipped_urdf_path, three_link_urdf
+from .description import RobotDescription
+from .impact import ImpactResult
+from .parameters import STANDARD_GRAVITY
+from .urdf import URDFInfo, check_urdf, parse_urdf, read_urdf_text
 
-__all__ = ["PlanarBiped", "ThreeLinkBiped"]
+__all__ = ["PlanarBiped", "StanceDynamics", "load_robot"]
+
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+_XZ = [0, 2]  # rows x and z of a 3-D vector
+_RESTITUTION = 0.0  # perfectly inelastic impact (CONVENTIONS.md)
+_IMPULSE_DAMPING = 0.0  # no regularisation of the impact's KKT system
+_SYMMETRY_TOLERANCE = 1e-9  # relative: mirrored legs must give the same dynamics
+_SYMMETRY_SAMPLES = 3  # random configurations of the symmetry check
+#: Names of the model's special points, usable with :meth:`PlanarBiped.frame_position`.
+POINTS = ("hip", "stance_foot", "swing_foot", "torso")
 
 
-def _planar_root() -> pin.JointModel:
-    """Root joint of the extended model: translation along world x, then along world z."""
-    root = pin.JointModelComposite(2)
+@dataclass(frozen=True)
+class StanceDynamics:
+    """Stance-phase dynamics at one state, in the model's coordinates.
+
+    ``D ddq + h = B u`` and the ground reaction force on the stance foot is
+    ``grf_matrix @ ddq + grf_bias`` ``[F_T, F_N]`` [N].
+
+    Attributes:
+        D: mass matrix [kg m^2] (nq x nq).
+        h: Coriolis, centrifugal and gravity terms ``C dq + G`` [N m].
+        grf_matrix: (2 x nq) [N s^2/rad].
+        grf_bias: (2,) [N].
+    """
+
+    D: np.ndarray
+    h: np.ndarray
+    grf_matrix: np.ndarray
+    grf_bias: np.ndarray
+
+
+def _root_joint(sign: float) -> pin.JointModel:
+    """Planar floating base: translation along world x, along world z, then pitch about y."""
+    root = pin.JointModelComposite(3)
     root.addJoint(pin.JointModelPX())
     root.addJoint(pin.JointModelPZ())
+    root.addJoint(pin.JointModelRY())
+    del sign  # the pitch's sign is applied in the coordinate map (see _vsign)
     return root
 
 
-def _build(xml: str, source: str, root: pin.JointModel | None) -> pin.Model:
-    try:
-        if root is None:
-            return pin.buildModelFromXML(xml)
-        return pin.buildModelFromXML(xml, root)
-    except Exception as exc:  # Pinocchio raises ValueError/RuntimeError with C++ messages
-        raise ModelError(f"Pinocchio could not build a model from {source}: {exc}") from exc
-
-
 class PlanarBiped:
-    """A planar biped rooted at its stance foot, with dynamics computed by Pinocchio.
+    """A planar biped from its URDF and description, with dynamics computed by Pinocchio.
 
-    Two Pinocchio models are built from the same URDF: the pinned model (stance foot fixed at the
-    origin, nq = number of joints) for the swing phase, and the extended model (a planar x-z
-    translation at the stance foot, nq + 2) for the impact.
+    Coordinates: the description's chart if it has one, else the generic ones (pitch [rad], then
+    the joint angles [rad] under their URDF names; ``coordinate_names`` lists them). The first
+    leg is the stance leg; its foot is at the origin. Inputs u [N m]: the motor torques of the
+    actuated joints (or the chart's generalized forces).
 
     Args:
-        urdf: a URDF checked by :func:`biped_pin.urdf.parse_urdf`.
-        description: what is specific to this robot (joints, frames, relabel map).
+        urdf: a parsed URDF (:func:`~biped_pin.robot.urdf.parse_urdf`).
+        description: what the URDF does not say (legs, feet, motors, torso, phase).
         gravity: gravitational acceleration along -z [m/s^2].
 
     Raises:
-        ModelError: when the URDF does not give the described degrees of freedom or frames.
+        ModelError: when the URDF does not fit the description, or the legs are not mirror
+            images of each other.
     """
 
     def __init__(
         self,
-        urdf: ParsedURDF,
-        description: PlanarBipedDescription,
+        urdf: URDFInfo,
+        description: RobotDescription,
         gravity: float = STANDARD_GRAVITY,
     ) -> None:
+        if not isinstance(urdf, URDFInfo):
+            raise ModelError(f"urdf must be a parsed URDF (URDFInfo), got {type(urdf).__name__}")
+        if not isinstance(description, RobotDescription):
+            raise ModelError(
+                f"description must be a RobotDescription, got {type(description).__name__}"
+            )
+        self.urdf = urdf
         self.description = description
         self.urdf_xml = urdf.xml
         self.source = urdf.source
         self.gravity = positive(gravity, "gravity", "m/s^2")
+        self.axis_sign = check_urdf(urdf, description)
+        try:
+            self.model = pin.buildModelFromXML(urdf.xml, _root_joint(self.axis_sign))
+        except Exception as exc:  # Pinocchio raises ValueError/RuntimeError with C++ messages
+            raise ModelError(
+                f"Pinocchio could not build a model from {urdf.source}: {exc}"
+            ) from exc
+        self.model.gravity = pin.Motion(np.array([0.0, 0.0, -self.gravity]), np.zeros(3))
         n = description.nq
         self.nq = n
-        self.model = _build(urdf.xml, urdf.source, None)
-        self.extended_model = _build(urdf.xml, urdf.source, _planar_root())
-        for m in (self.model, self.extended_model):
-            m.gravity = pin.Motion(np.array([0.0, 0.0, -self.gravity]), np.zeros(3))
-        if self.model.nq != n or self.model.nv != n:
-            raise ModelError(
-                f"{urdf.source}: Pinocchio sees nq = {self.model.nq}, nv = {self.model.nv}; the "
-                f"description has {n} joints {list(description.joint_names)}"
-            )
+        self._map_coordinates()
+        self._add_frames()
         self.data = self.model.createData()
-        self.extended_data = self.extended_model.createData()
-        # Map the description's coordinate order onto Pinocchio's (tree) order.
-        self._idx = np.array([self._joint_index(self.model, j) for j in description.joint_names])
-        self._idx_e = np.array(
-            [self._joint_index(self.extended_model, j) for j in description.joint_names]
-        )
-        self._lower = np.tril_indices(n, -1)
-        self._identity = bool(np.array_equal(self._idx, np.arange(n)))
-        self._frame = {f: self._frame_id(self.model, f) for f in description.frames}
-        self._frame_e = {f: self._frame_id(self.extended_model, f) for f in description.frames}
-        self._B = description.input_matrix
-        self._R = description.relabel_matrix
-        self.nu = self._B.shape[1]
+        self._perm = description.mirror_permutation
+        self._setup_chart()
+        self._total_mass = float(sum(inertia.mass for inertia in self.model.inertias))
+        self._check_symmetry()
 
     # ----------------------------------------------------------------- construction helpers
-    def _joint_index(self, model: pin.Model, name: str) -> int:
-        if not model.existJointName(name):
-            raise ModelError(f"{self.source}: Pinocchio model has no joint '{name}'")
-        joint = model.joints[model.getJointId(name)]
-        if joint.nq != 1 or joint.nv != 1:
-            raise ModelError(f"{self.source}: joint '{name}' has nq = {joint.nq}; expected 1")
-        return joint.idx_q
+    def _map_coordinates(self) -> None:
+        """Where each generic coordinate sits in Pinocchio's configuration and velocity."""
+        model = self.model
+        n = self.nq
+        self._vsel = np.empty(n, dtype=int)
+        self._vsign = np.ones(n)
+        self._vsel[0], self._vsign[0] = 2, self.axis_sign  # pitch: the root joint's 3rd dof
+        rev_q, rev_g, cont_q, cont_g = [], [], [], []
+        for k, name in enumerate(self.description.joint_names, start=1):
+            joint = model.joints[model.getJointId(name)]
+            self._vsel[k] = joint.idx_v
+            if joint.nq == 1:
+                rev_q.append(joint.idx_q)
+                rev_g.append(k)
+            elif joint.nq == 2:  # continuous: (cos, sin)
+                cont_q.append(joint.idx_q)
+                cont_g.append(k)
+            else:
+                raise ModelError(f"{self.source}: joint '{name}' has nq = {joint.nq}")
+        self._rev_q, self._rev_g = np.array(rev_q, dtype=int), np.array(rev_g, dtype=int)
+        self._cont_q, self._cont_g = np.array(cont_q, dtype=int), np.array(cont_g, dtype=int)
+        self._q_neutral = pin.neutral(model)
+        # T0: dg -> v with the base translation still to be filled in.
+        self._T0 = np.zeros((model.nv, n))
+        self._T0[self._vsel, np.arange(n)] = self._vsign
 
-    def _frame_id(self, model: pin.Model, name: str) -> int:
-        if not model.existFrame(name):
-            raise ModelError(f"{self.source}: Pinocchio model has no frame '{name}'")
-        return model.getFrameId(name)
+    def _add_frames(self) -> None:
+        model = self.model
+        d = self.description
+        self._fid = {}
+        for role, leg in (("stance_foot", d.legs[0]), ("swing_foot", d.legs[1])):
+            self._fid[role] = self._point_frame(f"biped_pin/{role}", leg.foot.link, leg.foot.offset)
+        inertial = self.urdf.inertials.get(d.torso)
+        com = inertial.position if inertial is not None else (0.0, 0.0, 0.0)
+        self._fid["torso"] = self._point_frame("biped_pin/torso", d.torso, com)
+        self._fid["hip"] = model.getFrameId(self.urdf.root, pin.BODY)
 
-    @classmethod
-    def from_urdf(
-        cls,
-        path: str | os.PathLike,
-        description: PlanarBipedDescription,
-        gravity: float = STANDARD_GRAVITY,
-    ) -> PlanarBiped:
-        """Load any planar biped from a URDF file and its description.
+    def _point_frame(self, name: str, link: str, offset) -> int:
+        model = self.model
+        body = model.frames[model.getFrameId(link, pin.BODY)]
+        placement = body.placement * pin.SE3(np.eye(3), np.array(offset, dtype=float))
+        return model.addFrame(
+            pin.Frame(name, body.parentJoint, body.parentFrame, placement, pin.FrameType.OP_FRAME)
+        )
 
-        Raises:
-            ModelError: for a missing or malformed file, or one that does not fit ``description``.
-        """
-        xml = read_urdf_text(path)
-        return cls(parse_urdf(xml, description, str(path)), description, gravity)
+    def _setup_chart(self) -> None:
+        d = self.description
+        n = self.nq
+        actuated = [d.joint_names.index(j) + 1 for j in d.actuated]
+        self.nu = len(actuated)
+        S = np.zeros((n, self.nu))  # generic generalized force of the motor torques
+        S[actuated, np.arange(self.nu)] = 1.0
+        self._motor_rows = np.array(actuated)
+        if d.chart is None:
+            self._P = np.eye(n)
+            self._p = np.zeros(n)
+            self._Q = np.eye(n)
+            self._identity = True
+            self._B = S
+            self._K = np.eye(self.nu)
+        else:
+            self._P = np.array(d.chart.matrix, dtype=float)
+            self._p = np.array(d.chart.offset, dtype=float)
+            self._Q = np.linalg.inv(self._P)
+            self._identity = False
+            B = np.zeros((n, self.nu))
+            B[[d.chart.names.index(c) for c in d.chart.inputs], np.arange(self.nu)] = 1.0
+            # Virtual work: the chart's generalized force tau_c acts as P^T tau_c on g.
+            tau_g = self._P.T @ B
+            passive = [k for k in range(n) if k not in actuated]
+            scale = max(1.0, float(np.abs(tau_g).max()))
+            if np.abs(tau_g[passive]).max(initial=0.0) > 1e-12 * scale:
+                raise ModelError(
+                    f"{self.source}: description field 'chart.inputs': generalized forces on "
+                    f"{list(d.chart.inputs)} would need torque on unactuated coordinates "
+                    f"{[d.generic_names[k] for k in passive]}"
+                )
+            self._K = tau_g[actuated]  # motor torques = K u
+            if abs(np.linalg.det(self._K)) < 1e-12:
+                raise ModelError(
+                    f"{self.source}: description field 'chart.inputs': the inputs do not drive "
+                    "every motor independently"
+                )
+            self._B = B
+        M = np.eye(n)[self._perm]
+        self._R = self._P @ M @ self._Q
+        self._r = self._p - self._R @ self._p
+
+    def _check_symmetry(self) -> None:
+        """The leg swap must be a symmetry: mirrored legs give the same floating dynamics."""
+        rng = np.random.default_rng(0)
+        d = self.description
+        for _ in range(_SYMMETRY_SAMPLES):
+            g = rng.uniform(-1.0, 1.0, self.nq)
+            Ma = self._floating_mass_matrix(g)
+            Mb = self._floating_mass_matrix(g[self._perm])
+            Pv = np.zeros((self.model.nv, self.model.nv))  # the mirror on velocities
+            Pv[:2, :2] = np.eye(2)
+            Pv[self._vsel, self._vsel[self._perm]] = 1.0
+            a = self._stance_relative(g)
+            b = self._stance_relative(g[self._perm])
+            scale = max(1.0, float(np.abs(Ma).max()))
+            if (
+                np.abs(Pv @ Ma @ Pv.T - Mb).max() > _SYMMETRY_TOLERANCE * scale
+                or np.abs(a[::-1] - b).max() > _SYMMETRY_TOLERANCE
+            ):
+                raise ModelError(
+                    f"{self.source}: description field 'legs': legs '{d.legs[0].name}' and "
+                    f"'{d.legs[1].name}' are not mirror images of each other (masses, lengths or "
+                    "foot points differ); the leg swap at impact needs identical legs"
+                )
+
+    def _floating_mass_matrix(self, g: np.ndarray) -> np.ndarray:
+        M = pin.crba(self.model, self.data, self._config(g))
+        return np.triu(M) + np.triu(M, 1).T
+
+    def _stance_relative(self, g: np.ndarray) -> np.ndarray:
+        """Both feet relative to the root, stacked (for the symmetry check)."""
+        pin.framesForwardKinematics(self.model, self.data, self._config(g))
+        return np.array(
+            [self.data.oMf[self._fid[f]].translation[_XZ] for f in ("stance_foot", "swing_foot")]
+        )
+
+    # ------------------------------------------------------------------ coordinate maps
+    def _config(self, g: np.ndarray, base: tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
+        """Pinocchio configuration for generic coordinates g and the root at ``base``."""
+        qf = self._q_neutral.copy()
+        qf[0], qf[1] = base
+        qf[2] = self.axis_sign * g[0]
+        qf[self._rev_q] = g[self._rev_g]
+        angles = g[self._cont_g]
+        qf[self._cont_q] = np.cos(angles)
+        qf[self._cont_q + 1] = np.sin(angles)
+        return qf
+
+    def _generic(self, q: np.ndarray) -> np.ndarray:
+        return q if self._identity else self._Q @ (q - self._p)
+
+    def _generic_rate(self, dq: np.ndarray) -> np.ndarray:
+        return dq if self._identity else self._Q @ dq
+
+    def _chart(self, g: np.ndarray) -> np.ndarray:
+        return g if self._identity else self._P @ g + self._p
+
+    def _chart_rate(self, dg: np.ndarray) -> np.ndarray:
+        return dg if self._identity else self._P @ dg
+
+    def to_generic(self, q: object) -> np.ndarray:
+        """The generic coordinates (pitch, joints) [rad] of a configuration in the model's."""
+        return self._generic(as_vector(q, self.nq, "q")).copy()
+
+    def from_generic(self, g: object) -> np.ndarray:
+        """The model's coordinates of generic coordinates g (pitch, joints) [rad]."""
+        return np.array(self._chart(as_vector(g, self.nq, "g")), dtype=float)
+
+    def _anchored(self, g: np.ndarray, foot: str = "stance_foot", at=(0.0, 0.0)) -> np.ndarray:
+        """Configuration with the given foot at the world point ``at``."""
+        qf = self._config(g)
+        pin.framesForwardKinematics(self.model, self.data, qf)
+        rel = self.data.oMf[self._fid[foot]].translation[_XZ]
+        qf[0], qf[1] = at[0] - rel[0], at[1] - rel[1]
+        return qf
+
+    # ------------------------------------------------------------------ the projection
+    def _projection(self, qf: np.ndarray) -> np.ndarray:
+        """T(g): dg -> floating velocity with the stance foot still (frames placed)."""
+        J = pin.computeFrameJacobian(self.model, self.data, qf, self._fid["stance_foot"], _LWA)
+        T = self._T0.copy()
+        T[:2] = -(J[_XZ][:, self._vsel] * self._vsign)
+        return T
+
+    def _stance(self, g: np.ndarray, dg: np.ndarray) -> tuple:
+        """(D, h, T, M, rnea) in generic coordinates (internal; g, dg validated)."""
+        model, data = self.model, self.data
+        qf = self._config(g)
+        T = self._projection(qf)
+        v = T @ dg
+        pin.forwardKinematics(model, data, qf, v, np.zeros(model.nv))
+        drift = pin.getFrameClassicalAcceleration(model, data, self._fid["stance_foot"], _LWA)
+        a0 = np.zeros(model.nv)
+        a0[:2] = -drift.linear[_XZ]  # the base acceleration that keeps the foot still
+        M = pin.crba(model, data, qf)
+        M = np.triu(M) + np.triu(M, 1).T  # CRBA fills only the upper triangle
+        f = pin.rnea(model, data, qf, v, a0).copy()
+        return T.T @ M @ T, T.T @ f, T, M, f
 
     # ------------------------------------------------------------------ coordinates and checks
-    def _q(self, q: object, name: str = "q") -> np.ndarray:
-        """Validated configuration in Pinocchio's order."""
-        vec = as_vector(q, self.nq, name)
-        if self._identity:
-            return vec
-        out = np.empty(self.nq)
-        out[self._idx] = vec
-        return out
+    def _state(self, q: object, dq: object) -> tuple[np.ndarray, np.ndarray]:
+        return (
+            self._generic(as_vector(q, self.nq, "q")),
+            self._generic_rate(as_vector(dq, self.nq, "dq")),
+        )
 
-    def _to_conv_vec(self, v: np.ndarray) -> np.ndarray:
-        return v.copy() if self._identity else v[self._idx]
+    @property
+    def coordinate_names(self) -> tuple[str, ...]:
+        """Names of the model's coordinates."""
+        return self.description.coordinate_names
 
-    def _to_conv_mat(self, M: np.ndarray) -> np.ndarray:
-        return M.copy() if self._identity else M[np.ix_(self._idx, self._idx)]
+    @property
+    def input_names(self) -> tuple[str, ...]:
+        """Names of the model's inputs."""
+        return self.description.input_names
 
     @property
     def input_matrix(self) -> np.ndarray:
-        """Input matrix B (nq x nu): generalized force ``B u`` of the motor torques u [N m]."""
+        """Input matrix B (nq x nu): generalized force ``B u`` of the inputs u [N m]."""
         return self._B.copy()
 
     @property
     def relabel_matrix(self) -> np.ndarray:
-        """Leg-swap map R (nq x nq): ``q+ = R q-``, ``dq+ = R dq-``."""
+        """Leg-swap map R (nq x nq): ``q+ = R q- + r``, ``dq+ = R dq-``."""
         return self._R.copy()
+
+    @property
+    def relabel_offset(self) -> np.ndarray:
+        """Constant term r of the leg swap [rad] (zero for the shipped robots)."""
+        return self._r.copy()
+
+    def relabel(self, x: object) -> np.ndarray:
+        """The state ``[q, dq]`` with the legs swapped (the left/right mirror)."""
+        xv = as_vector(x, 2 * self.nq, "x")
+        n = self.nq
+        return np.concatenate([self._R @ xv[:n] + self._r, self._R @ xv[n:]])
+
+    def motor_torques(self, u: object) -> np.ndarray:
+        """Torques of the actuated joints [N m] (in ``description.actuated`` order) for inputs u."""
+        return self._K @ as_vector(u, self.nu, "u")
 
     @property
     def total_mass(self) -> float:
         """Total mass of the robot [kg]."""
-        return float(sum(inertia.mass for inertia in self.model.inertias))
+        return self._total_mass
+
+    def effort_limits(self) -> np.ndarray:
+        """Motor torque limits of the actuated joints [N m] (URDF, or the description's limits).
+
+        Raises:
+            ModelError: when neither gives a positive limit for an actuated joint.
+        """
+        out = []
+        for joint in self.description.actuated:
+            lim = self.description.limit(joint)
+            value = lim.effort if lim is not None and lim.effort is not None else None
+            if value is None:
+                value = self.urdf.joints[joint].effort
+            if value is None or not value > 0:
+                raise ModelError(
+                    f"{self.source}: joint '{joint}' has no effort limit; give one in the URDF "
+                    "or in the description's [limits]"
+                )
+            out.append(value)
+        return np.array(out)
 
     # ------------------------------------------------------------------------------ dynamics
+    def stance_dynamics(self, q: object, dq: object) -> StanceDynamics:
+        """D, h and the ground-reaction map at one state, from one Pinocchio pass."""
+        return self._stance_terms(as_vector(q, self.nq, "q"), as_vector(dq, self.nq, "dq"))
+
+    def _stance_terms(self, q: np.ndarray, dq: np.ndarray) -> StanceDynamics:
+        """:meth:`stance_dynamics` without input checks (for the package's own arrays)."""
+        D, h, T, M, f = self._stance(self._generic(q), self._generic_rate(dq))
+        W = M[:2] @ T
+        if not self._identity:
+            D, h, W = self._Q.T @ D @ self._Q, self._Q.T @ h, W @ self._Q
+        return StanceDynamics(D, h, W, f[:2].copy())
+
     def mass_matrix(self, q: object) -> np.ndarray:
-        """Mass matrix D(q) [kg m^2] from Pinocchio's CRBA (symmetric, positive definite)."""
-        qp = self._q(q)
-        M = pin.crba(self.model, self.data, qp).copy()
-        M[self._lower] = M.T[self._lower]  # CRBA guarantees only the upper triangle
-        return self._to_conv_mat(M)
+        """Mass matrix D(q) [kg m^2] of the stance phase (symmetric, positive definite)."""
+        g = self._generic(as_vector(q, self.nq, "q"))
+        D = self._stance(g, np.zeros(self.nq))[0]
+        return D if self._identity else self._Q.T @ D @ self._Q
+
+    def nonlinear_effects(self, q: object, dq: object) -> np.ndarray:
+        """``C(q, dq) dq + G(q)`` [N m] of the stance phase."""
+        g, dg = self._state(q, dq)
+        h = self._stance(g, dg)[1]
+        return h if self._identity else self._Q.T @ h
+
+    def gravity_vector(self, q: object) -> np.ndarray:
+        """Gravity vector G(q) = dV/dq [N m]."""
+        return self.nonlinear_effects(q, np.zeros(self.nq))
 
     def coriolis_matrix(self, q: object, dq: object) -> np.ndarray:
         """Christoffel-form Coriolis matrix C(q, dq) [kg m^2/s].
 
-        Built from Pinocchio's nonlinear effects: ``n(v) = C(q, v) v`` is a quadratic form whose
-        symmetric bilinear form is ``b(v, w) = C(q, v) w`` exactly when C is the Christoffel
-        matrix, so column j is ``(n(v + e_j) - n(v - e_j)) / 4`` (polarization, exact for a
-        quadratic; gravity cancels in the difference, so nonLinearEffects serves as n). With
-        this C, dD/dt - 2C is skew-symmetric.
+        ``n(v) = C(q, v) v`` is a quadratic form whose symmetric bilinear form is
+        ``C(q, v) w`` exactly when C is the Christoffel matrix, so column j is
+        ``(n(v + e_j) - n(v - e_j)) / 4`` (polarization, exact for a quadratic; gravity cancels
+        in the difference). With this C, dD/dt - 2C is skew-symmetric.
         """
-        qp = self._q(q)
-        v = self._q(dq, "dq")
+        qv = as_vector(q, self.nq, "q")
+        v = as_vector(dq, self.nq, "dq")
         C = np.empty((self.nq, self.nq))
         e = np.zeros(self.nq)
         for j in range(self.nq):
             e[j] = 1.0
-            # Gravity is the same in both terms and cancels in the difference.
-            plus = pin.nonLinearEffects(self.model, self.data, qp, v + e)
-            minus = pin.nonLinearEffects(self.model, self.data, qp, v - e)
-            C[:, j] = (plus - minus) / 4.0
+            C[:, j] = (self.nonlinear_effects(qv, v + e) - self.nonlinear_effects(qv, v - e)) / 4
             e[j] = 0.0
-        return self._to_conv_mat(C)
-
-    def gravity_vector(self, q: object) -> np.ndarray:
-        """Gravity vector G(q) = dV/dq [N m]."""
-        qp = self._q(q)
-        return self._to_conv_vec(pin.computeGeneralizedGravity(self.model, self.data, qp))
-
-    def nonlinear_effects(self, q: object, dq: object) -> np.ndarray:
-        """``C(q, dq) dq + G(q)`` [N m] from one RNEA call."""
-        qp = self._q(q)
-        v = self._q(dq, "dq")
-        return self._to_conv_vec(pin.nonLinearEffects(self.model, self.data, qp, v))
+        return C
 
     def forward_dynamics(self, q: object, dq: object, u: object) -> np.ndarray:
-        """Joint accelerations ddq [rad/s^2] for torques u [N m] (Pinocchio's ABA).
+        """Accelerations ddq [rad/s^2] under inputs u [N m]: ``D ddq + C dq + G = B u``."""
+        st = self.stance_dynamics(q, dq)
+        return np.linalg.solve(st.D, self._B @ as_vector(u, self.nu, "u") - st.h)
 
-        Solves ``D ddq + C dq + G = B u`` for ddq.
-        """
-        qp = self._q(q)
-        v = self._q(dq, "dq")
-        tau = self._B @ as_vector(u, self.nu, "u")
-        if not self._identity:
-            tau = self._q(tau, "B u")
-        return self._to_conv_vec(pin.aba(self.model, self.data, qp, v, tau))
+    def ground_reaction(self, q: object, dq: object, u: object) -> np.ndarray:
+        """Force ``[F_T, F_N]`` [N] of the ground on the stance foot under inputs u [N m]."""
+        st = self.stance_dynamics(q, dq)
+        ddq = np.linalg.solve(st.D, self._B @ as_vector(u, self.nu, "u") - st.h)
+        return st.grf_matrix @ ddq + st.grf_bias
 
     def kinetic_energy(self, q: object, dq: object) -> float:
         """Kinetic energy ``dq^T D dq / 2`` [J]."""
-        qp = self._q(q)
-        v = self._q(dq, "dq")
-        return float(pin.computeKineticEnergy(self.model, self.data, qp, v))
+        v = as_vector(dq, self.nq, "dq")
+        return float(0.5 * v @ self.mass_matrix(q) @ v)
 
     def potential_energy(self, q: object) -> float:
         """Potential energy ``sum m_i g z_i`` [J] (zero at ground height z = 0)."""
-        return float(pin.computePotentialEnergy(self.model, self.data, self._q(q)))
+        qf = self._anchored(self._generic(as_vector(q, self.nq, "q")))
+        return float(pin.computePotentialEnergy(self.model, self.data, qf))
 
     def total_energy(self, x: object) -> float:
         """Kinetic plus potential energy [J] of the state ``x = [q, dq]``."""
         xv = as_vector(x, 2 * self.nq, "x")
-        return self.kinetic_energy(xv[: self.nq], xv[self.nq :]) + self.potential_energy(
-            xv[: self.nq]
-        )
+        n = self.nq
+        return self.kinetic_energy(xv[:n], xv[n:]) + self.potential_energy(xv[:n])
 
     # ---------------------------------------------------------------------------- kinematics
+    def _frame_id(self, frame: str) -> int:
+        if frame in self._fid:
+            return self._fid[frame]
+        if isinstance(frame, str) and self.model.existFrame(frame):
+            return self.model.getFrameId(frame)
+        raise ModelError(
+            f"unknown frame {frame!r}; use one of {list(POINTS)} or a URDF link or joint name"
+        )
+
     def frame_position(self, frame: str, q: object) -> np.ndarray:
-        """Position ``[x, z]`` [m] of one of the description's frames."""
-        if frame not in self._frame:
-            raise ModelError(f"unknown frame '{frame}'; known: {sorted(self._frame)}")
-        return kinematics.frame_xz(self.model, self.data, self._frame[frame], self._q(q))
+        """Position ``[x, z]`` [m] of a point (``hip``, ``stance_foot``, ``swing_foot``,
+        ``torso``) or a URDF link frame, with the stance foot at the origin."""
+        fid = self._frame_id(frame)
+        g = self._generic(as_vector(q, self.nq, "q"))
+        pin.framesForwardKinematics(self.model, self.data, self._config(g))
+        oMf = self.data.oMf
+        return oMf[fid].translation[_XZ] - oMf[self._fid["stance_foot"]].translation[_XZ]
 
     def frame_jacobian(self, frame: str, q: object) -> np.ndarray:
-        """Jacobian (2 x nq) [m/rad] of a frame's ``[x, z]`` position."""
-        if frame not in self._frame:
-            raise ModelError(f"unknown frame '{frame}'; known: {sorted(self._frame)}")
-        J = kinematics.frame_jacobian_xz(self.model, self.data, self._frame[frame], self._q(q))
-        return J if self._identity else J[:, self._idx]
+        """Jacobian (2 x nq) [m/rad] of a point's ``[x, z]`` position."""
+        fid = self._frame_id(frame)
+        g = self._generic(as_vector(q, self.nq, "q"))
+        pin.computeJointJacobians(self.model, self.data, self._config(g))
+        pin.updateFramePlacements(self.model, self.data)
+        J = pin.getFrameJacobian(self.model, self.data, fid, _LWA)[_XZ]
+        Js = pin.getFrameJacobian(self.model, self.data, self._fid["stance_foot"], _LWA)[_XZ]
+        Jg = (J - Js)[:, self._vsel] * self._vsign
+        return Jg if self._identity else Jg @ self._Q
 
     def hip_position(self, q: object) -> np.ndarray:
-        """Hip position ``[x, z]`` [m]."""
-        return self.frame_position(self.description.hip_frame, q)
+        """Hip (root link origin) position ``[x, z]`` [m]."""
+        return self.frame_position("hip", q)
 
     def torso_position(self, q: object) -> np.ndarray:
-        """Torso (point mass) position ``[x, z]`` [m]."""
-        return self.frame_position(self.description.torso_frame, q)
+        """Torso centre-of-mass position ``[x, z]`` [m]."""
+        return self.frame_position("torso", q)
 
     def swing_foot_position(self, q: object) -> np.ndarray:
         """Swing-foot position ``[x, z]`` [m]; z is the height above the ground."""
-        return self.frame_position(self.description.swing_foot_frame, q)
+        return self.frame_position("swing_foot", q)
 
     def swing_foot_jacobian(self, q: object) -> np.ndarray:
         """Jacobian (2 x nq) [m/rad] of the swing-foot position."""
-        return self.frame_jacobian(self.description.swing_foot_frame, q)
+        return self.frame_jacobian("swing_foot", q)
 
     def swing_foot_velocity(self, q: object, dq: object) -> np.ndarray:
         """Swing-foot velocity ``[vx, vz]`` [m/s]."""
@@ -263,11 +517,65 @@ class PlanarBiped:
 
     def com_position(self, q: object) -> np.ndarray:
         """Centre of mass ``[x, z]`` [m] of the whole robot."""
-        return kinematics.com_xz(self.model, self.data, self._q(q))
+        qf = self._anchored(self._generic(as_vector(q, self.nq, "q")))
+        return pin.centerOfMass(self.model, self.data, qf)[_XZ].copy()
+
+    def floating_configuration(
+        self, q: object, foot_at: tuple[float, float] = (0.0, 0.0), mirrored: bool = False
+    ) -> np.ndarray:
+        """The Pinocchio configuration of the floating model for display or export.
+
+        Args:
+            q: configuration in the model's coordinates [rad].
+            foot_at: world position ``[x, z]`` [m] of the stance foot.
+            mirrored: show the legs swapped (the other physical leg in stance): after an odd
+                number of steps the model's first-leg slots hold the other physical leg.
+
+        Returns:
+            A configuration of :attr:`model` (nq of Pinocchio's model).
+        """
+        g = self._generic(as_vector(q, self.nq, "q"))
+        at = as_vector(foot_at, 2, "foot_at")
+        if mirrored:
+            return self._anchored(g[self._perm], "swing_foot", at)
+        return self._anchored(g, "stance_foot", at)
+
+    def floating_state(
+        self, q: object, dq: object, ddq: object | None = None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Configuration, velocity and acceleration of the floating model with the stance foot
+        held at the origin (for Pinocchio's own algorithms, a MuJoCo model or an export).
+
+        Args:
+            q: configuration [rad]; dq: velocity [rad/s]; ddq: acceleration [rad/s^2] (None:
+                zero), all in the model's coordinates.
+
+        Returns:
+            ``(q_pin, v_pin, a_pin)`` of :attr:`model`; the stance foot's velocity and
+            acceleration are zero.
+        """
+        g, dg = self._state(q, dq)
+        ddg = self._generic_rate(
+            np.zeros(self.nq) if ddq is None else as_vector(ddq, self.nq, "ddq")
+        )
+        qf = self._anchored(g)
+        T = self._projection(qf)
+        v = T @ dg
+        pin.forwardKinematics(self.model, self.data, qf, v, np.zeros(self.model.nv))
+        drift = pin.getFrameClassicalAcceleration(
+            self.model, self.data, self._fid["stance_foot"], _LWA
+        )
+        a = T @ ddg
+        a[:2] -= drift.linear[_XZ]
+        return qf, v, a
 
     # -------------------------------------------------------------------------------- impact
     def impact_map(self, x_minus: object) -> ImpactResult:
         """Rigid, inelastic swing-foot impact followed by the leg swap (CONVENTIONS.md).
+
+        Pinocchio's ``impulseDynamics`` on the floating model solves
+        ``M (v+ - v-) = E^T F``, ``E v+ = 0`` with E the swing foot's contact Jacobian (rows x
+        and z), from the pre-impact velocity with the stance foot at rest.
 
         Args:
             x_minus: pre-impact state ``[q, dq]`` (rad, rad/s).
@@ -277,109 +585,70 @@ class PlanarBiped:
             ``[F_T, F_N]`` [N s] on the new stance foot, velocity of the new swing foot).
         """
         x = as_vector(x_minus, 2 * self.nq, "x_minus")
-        return compute_impact(self, x)
+        n = self.nq
+        g, dg = self._generic(x[:n]), self._generic_rate(x[n:])
+        model, data = self.model, self.data
+        qf = self._anchored(g)
+        T = self._projection(qf)
+        E = pin.computeFrameJacobian(model, data, qf, self._fid["swing_foot"], _LWA)[_XZ]
+        v_plus = pin.impulseDynamics(
+            model, data, qf, T @ dg, E, _RESTITUTION, _IMPULSE_DAMPING
+        ).copy()
+        impulse = np.array(data.impulse_c, dtype=float).copy()
+        Js = pin.computeFrameJacobian(model, data, qf, self._fid["stance_foot"], _LWA)[_XZ]
+        foot_velocity = Js @ v_plus  # the old stance foot: the new swing foot
+        dg_after = v_plus[self._vsel] * self._vsign
+        dq_after = self._chart_rate(dg_after)
+        x_plus = np.concatenate(
+            [self._chart(g[self._perm]), self._chart_rate(dg_after[self._perm])]
+        )
+        return ImpactResult(
+            x_minus=x.copy(),
+            x_plus=np.array(x_plus, dtype=float),
+            impulse=impulse,
+            swing_foot_velocity=foot_velocity,
+            dqe_plus=np.concatenate([foot_velocity, dq_after]),
+        )
 
     def summary(self) -> str:
         """A few lines that describe the model (for printing)."""
-        names = ", ".join(self.description.joint_names)
-        act = ", ".join(self.description.actuated_joints)
+        d = self.description
         return (
-            f"{self.description.name}: {self.nq} joints ({names}), actuated: {act}\n"
+            f"{d.name}: {self.nq} coordinates ({', '.join(self.coordinate_names)}), "
+            f"{self.nu} motors ({', '.join(d.actuated)})\n"
+            f"  legs: {d.legs[0].name} {list(d.legs[0].joints)} (stance), "
+            f"{d.legs[1].name} {list(d.legs[1].joints)}; torso link '{d.torso}'\n"
             f"  total mass {self.total_mass:.6g} kg, gravity {self.gravity:.6g} m/s^2\n"
             f"  source: {self.source}"
         )
 
     def __repr__(self) -> str:
-        return f"{type(self).__name__}(source={self.source!r}, nq={self.nq})"
+        return f"{type(self).__name__}(name={self.description.name!r}, nq={self.nq})"
 
 
-class ThreeLinkBiped(PlanarBiped):
-    """The planar 3-link biped of CONVENTIONS.md (two legs and a torso, point masses).
-
-    ``ThreeLinkBiped()`` loads the URDF shipped with the package; ``ThreeLinkBiped(path)`` or
-    :meth:`from_urdf` any URDF of the same structure; :meth:`from_parameters` writes a URDF for
-    other masses and lengths. The physical parameters are read back from the URDF into
-    :attr:`params`.
+def load_robot(
+    urdf: str | os.PathLike,
+    description: str | os.PathLike | RobotDescription,
+    gravity: float = STANDARD_GRAVITY,
+) -> PlanarBiped:
+    """Load a user's planar biped from its URDF and its description.
 
     Args:
-        urdf: path of a URDF file; ``None`` for the shipped one.
-        gravity: gravitational acceleration [m/s^2] (a URDF does not carry gravity).
+        urdf: path of the URDF file.
+        description: path of the TOML description, or a :class:`RobotDescription`.
+        gravity: gravitational acceleration along -z [m/s^2].
+
+    Raises:
+        ModelError: for a missing or malformed file, or a URDF that does not fit the description.
     """
-
-    def __init__(self, urdf: str | os.PathLike | None = None, gravity: float = STANDARD_GRAVITY):
-        path = Path(urdf) if urdf is not None else shipped_urdf_path()
-        parsed = parse_urdf(read_urdf_text(path), THREE_LINK_DESCRIPTION, str(path))
-        self._init_parsed(parsed, gravity)
-
-    def _init_parsed(self, parsed: ParsedURDF, gravity: float) -> None:
-        super().__init__(parsed, THREE_LINK_DESCRIPTION, gravity)
-        self.params = self._read_parameters(parsed)
-
-    @classmethod
-    def from_urdf(  # type: ignore[override]
-        cls, path: str | os.PathLike, gravity: float = STANDARD_GRAVITY
-    ) -> ThreeLinkBiped:
-        """Load a 3-link biped from any URDF of the shipped structure."""
-        return cls(path, gravity)
-
-    @classmethod
-    def from_parameters(cls, params: BipedParameters) -> ThreeLinkBiped:
-        """Build the biped for ``params`` (the URDF is generated in memory)."""
-        if not isinstance(params, BipedParameters):
-            raise ModelError(f"params must be a BipedParameters, got {type(params).__name__}")
-        xml = three_link_urdf(params)
-        self = cls.__new__(cls)
-        self._init_parsed(
-            parse_urdf(xml, THREE_LINK_DESCRIPTION, "<BipedParameters>"), params.gravity
-        )
-        return self
-
-    def _read_parameters(self, parsed: ParsedURDF) -> BipedParameters:
-        """Physical parameters read back from the URDF and the built model."""
-        src = parsed.source
-        for link in ("stance_leg", "swing_leg", "hip", "torso"):
-            if link not in parsed.masses:
-                raise ModelError(f"{src}: link '{link}' has no <inertial> mass")
-        m1 = parsed.masses["stance_leg"].mass
-        m2 = parsed.masses["swing_leg"].mass
-        if not np.isclose(m1, m2, rtol=1e-12, atol=0.0):
+    if not isinstance(description, RobotDescription):
+        if not isinstance(description, (str, os.PathLike)):
             raise ModelError(
-                f"{src}: stance_leg mass {m1} kg differs from swing_leg mass {m2} kg; the leg swap "
-                "of the impact map needs identical legs"
+                "description must be a TOML path or a RobotDescription, got "
+                f"{type(description).__name__}"
             )
-        q0 = np.zeros(3)
-        r = float(self.hip_position(q0)[1])
-        l = r - float(self.torso_position(q0)[1])
-        foot = self.swing_foot_position(q0)
-        if not np.allclose(foot, 0.0, atol=1e-12):
-            raise ModelError(
-                f"{src}: with q = 0 the swing foot is at {foot.tolist()}, not at the stance foot; "
-                "both legs must have the same length"
-            )
-        effort = float(self.model.effortLimit[self._idx[1]])
-        try:
-            params = BipedParameters(
-                leg_mass=m1,
-                hip_mass=parsed.masses["hip"].mass,
-                torso_mass=parsed.masses["torso"].mass,
-                leg_length=r,
-                torso_length=l,
-                gravity=self.gravity,
-                max_torque=effort,
-            )
-        except ValueError as exc:
-            raise ModelError(f"{src}: physical parameters out of range: {exc}") from exc
-        if not np.isclose(params.total_mass, self.total_mass, rtol=1e-12):
-            raise ModelError(
-                f"{src}: links other than stance_leg, swing_leg, hip and torso carry mass "
-                f"(total {self.total_mass} kg, the 3-link model has {params.total_mass} kg)"
-            )
-        return params
-
-    def summary(self) -> str:
-        p = self.params
-        return super().summary() + (
-            f"\n  legs m = {p.leg_mass:g} kg, r = {p.leg_length:g} m; hip Mh = {p.hip_mass:g} kg;"
-            f" torso Mt = {p.torso_mass:g} kg, l = {p.torso_length:g} m;"
-            f" torque limit {p.max_torque:g} N m"
-        )
+        description = RobotDescription.from_toml(description)
+    if not isinstance(urdf, (str, os.PathLike)):
+        raise ModelError(f"urdf must be a file path, got {type(urdf).__name__}")
+    info = parse_urdf(read_urdf_text(urdf), str(urdf))
+    return PlanarBiped(info, description, gravity)

@@ -17,7 +17,7 @@ from matplotlib.figure import Figure
 
 from .._io import atomic_write
 from ..exceptions import BipedError
-from ..robot.urdf import COLORS
+from ..robot.writers import COLORS
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes

@@ -25,7 +25,7 @@ import pinocchio as pin
 
 from .._io import atomic_write_text
 from ..exceptions import BipedError, ParameterError
-from ..robot.urdf import COLORS
+from ..robot.writers import COLORS
 
 if TYPE_CHECKING:
     from ..robot.model import PlanarBiped
@@ -39,6 +39,7 @@ __all__ = [
     "create_visualizer",
     "export_walk_html",
     "replay_frames",
+    "show_configuration",
     "view_walk",
 ]
 
@@ -66,30 +67,29 @@ class ReplayFrames:
 
     Attributes:
         t: frame times [s], uniform at ``fps``.
-        q: configurations to display [rad], shape (N, nq) (relabelled on the other leg's steps).
-        root: world position ``[x, z]`` of the displayed model's root (a foot) [m], shape (N, 2).
+        configurations: Pinocchio configurations of the floating model, one per frame (the
+            physical pose: the first physical leg always in the first leg's joints, the base
+            placed so that the stance foot is where it stands on the ground).
         first_leg_stance: True where the physical leg that started as stance leg is the stance leg.
         footprints: ``(x, leg)`` of every stance-foot position, leg 0 or 1 [m].
         fps: frames per second.
     """
 
     t: np.ndarray
-    q: np.ndarray
-    root: np.ndarray
+    configurations: np.ndarray
     first_leg_stance: np.ndarray
     footprints: list[tuple[float, int]]
     fps: int
 
 
 def replay_frames(biped: PlanarBiped, walk: WalkResult, fps: int = DEFAULT_FPS) -> ReplayFrames:
-    """Resample ``walk`` at ``fps`` and express each frame with the physical legs fixed."""
+    """Resample ``walk`` at ``fps`` and express each frame as the physical pose."""
     if not isinstance(fps, int) or fps < 1:
         raise ParameterError(f"fps must be a positive integer, got {fps!r}")
     if not walk.steps:
         raise ParameterError("the walk has no steps to replay")
-    R = biped.relabel_matrix
     n = biped.nq
-    ts, qs, roots, parity = [], [], [], []
+    ts, configs, parity = [], [], []
     footprints = []
     for step in walk.steps:
         leg = step.index % 2  # 0: the first stance leg is on the ground
@@ -99,13 +99,13 @@ def replay_frames(biped: PlanarBiped, walk: WalkResult, fps: int = DEFAULT_FPS) 
         grid = t0 + np.arange(count) / fps
         q = np.column_stack([np.interp(grid, step.t, step.x[:, i]) for i in range(n)])
         for k in range(count):
-            if leg == 0:
-                qs.append(q[k])
-                roots.append((step.stance_foot_x, 0.0))
-            else:
-                foot = biped.swing_foot_position(q[k])
-                qs.append(R @ q[k])
-                roots.append((step.stance_foot_x + foot[0], foot[1]))
+            # On the other leg's steps the model's first-leg slots hold the other physical leg:
+            # show the mirrored joint values, rooted at the same stance foot.
+            configs.append(
+                biped.floating_configuration(
+                    q[k], foot_at=(step.stance_foot_x, 0.0), mirrored=leg == 1
+                )
+            )
             parity.append(leg == 0)
         ts.extend(grid.tolist())
     last = walk.steps[-1]
@@ -113,8 +113,7 @@ def replay_frames(biped: PlanarBiped, walk: WalkResult, fps: int = DEFAULT_FPS) 
         footprints.append((float(last.stance_foot_x + last.step_length), (last.index + 1) % 2))
     return ReplayFrames(
         t=np.array(ts),
-        q=np.array(qs),
-        root=np.array(roots, dtype=float),
+        configurations=np.array(configs),
         first_leg_stance=np.array(parity),
         footprints=footprints,
         fps=fps,
@@ -213,17 +212,28 @@ def _scene(viz, biped: PlanarBiped, frames: ReplayFrames) -> None:
     v["/Axes"].set_property("visible", False)
 
 
-def _placements(viz, q: np.ndarray, root: np.ndarray) -> list[tuple[str, np.ndarray]]:
-    pin.forwardKinematics(viz.model, viz.data, q)
+def _placements(viz, configuration: np.ndarray) -> list[tuple[str, np.ndarray]]:
+    pin.forwardKinematics(viz.model, viz.data, configuration)
     pin.updateGeometryPlacements(viz.model, viz.data, viz.visual_model, viz.visual_data)
-    shift = np.eye(4)
-    shift[0, 3], shift[2, 3] = root
     out = []
     for obj in viz.visual_model.geometryObjects:
         gid = viz.visual_model.getGeometryId(obj.name)
-        T = shift @ viz.visual_data.oMg[gid].homogeneous
+        T = viz.visual_data.oMg[gid].homogeneous
         out.append((viz.getViewerNodeName(obj, pin.GeometryType.VISUAL), T))
     return out
+
+
+def show_configuration(viz, biped: PlanarBiped, q: object, foot_at=(0.0, 0.0)) -> None:
+    """Show any loaded robot in one posture ``q`` (model coordinates [rad]) in the viewer.
+
+    Args:
+        viz: a visualizer from :func:`create_visualizer` for ``biped``.
+        biped: the robot.
+        q: the configuration, in the model's coordinates.
+        foot_at: world position ``[x, z]`` of the stance foot [m].
+    """
+    for name, T in _placements(viz, biped.floating_configuration(q, foot_at)):
+        viz.viewer[name].set_transform(T)
 
 
 def animate_walk(
@@ -239,12 +249,12 @@ def animate_walk(
     frames = replay_frames(biped, walk, fps)
     _scene(viz, biped, frames)
     anim = ma.Animation(default_framerate=fps)
-    for k, (q, root) in enumerate(zip(frames.q, frames.root, strict=True)):
+    for k, configuration in enumerate(frames.configurations):
         with anim.at_frame(viz.viewer, k) as frame:
-            for name, T in _placements(viz, q, root):
+            for name, T in _placements(viz, configuration):
                 frame[name].set_transform(T)
     # The first frame also as the static pose (what a paused page shows).
-    for name, T in _placements(viz, frames.q[0], frames.root[0]):
+    for name, T in _placements(viz, frames.configurations[0]):
         viz.viewer[name].set_transform(T)
     viz.viewer.set_animation(anim, play=True, repetitions=repetitions)
     return frames

@@ -16,7 +16,6 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
-import pinocchio as pin
 
 from .._validation import as_vector, positive
 from ..exceptions import GaitError
@@ -93,8 +92,6 @@ class FeedbackLinearization:
     ) -> None:
         if biped.nq != 3 or biped.nu != 2:
             raise GaitError("the Bezier-gait controller needs a 3-joint biped with two motors")
-        if not biped._identity:
-            raise GaitError("the controller needs Pinocchio's joint order to be q1, q2, q3")
         self.biped = biped
         self.gait = gait
         self.kp = _gain(kp, "kp")
@@ -120,13 +117,11 @@ class FeedbackLinearization:
         y = q[1:] - h
         dy = dq[1:] - dh * self._inv_delta * dq[0]
         J = np.column_stack([-dh * self._inv_delta, np.eye(2)])  # dy/dq
-        model, data = self.biped.model, self.biped.data
-        Minv = pin.computeMinverse(model, data, q).copy()
-        Minv = np.triu(Minv) + np.triu(Minv, 1).T
-        nle = pin.nonLinearEffects(model, data, q, dq)
+        st = self.biped.stance_dynamics(q, dq)
+        Minv = np.linalg.inv(st.D)
         B = self.biped.input_matrix
         LgLfh = J @ Minv @ B
-        L2fh = -J @ Minv @ nle - ddh * self._inv_delta**2 * dq[0] ** 2
+        L2fh = -J @ Minv @ st.h - ddh * self._inv_delta**2 * dq[0] ** 2
         v = -self._kp_eff * y - self._kd_eff * dy
         u_req = np.linalg.solve(LgLfh, v - L2fh)
         u = u_req if self.u_max is None else np.clip(u_req, -self.u_max, self.u_max)
@@ -161,11 +156,9 @@ class FeedbackLinearization:
         c2, c3 = ddh2 * inv_d * inv_d * w, ddh3 * inv_d * inv_d * w
         v2 = -self._kp_eff * (q2 - h2) - self._kd_eff * (dq2 - a2 * dq1)
         v3 = -self._kp_eff * (q3 - h3) - self._kd_eff * (dq3 - a3 * dq1)
-        model, data = self.biped.model, self.biped.data
-        q, dq = x[:3], x[3:]
-        # Only the upper triangle of CRBA is guaranteed; read it alone.
-        (m00, m01, m02), (_, m11, m12), (_, _, m22) = pin.crba(model, data, q).tolist()
-        n0, n1, n2 = pin.nonLinearEffects(model, data, q, dq).tolist()
+        st = self.biped._stance_terms(x[:3], x[3:])
+        (m00, m01, m02), (_, m11, m12), (_, _, m22) = st.D.tolist()
+        n0, n1, n2 = st.h.tolist()
         b2, b3 = c2 + v2, c3 + v3  # ddq_b = a ddq1 + b
         ddq1 = -(m01 * b2 + m02 * b3 + n0) / (m00 + m01 * a2 + m02 * a3)
         ddq2 = a2 * ddq1 + b2
@@ -176,7 +169,7 @@ class FeedbackLinearization:
         if self.u_max is not None and (abs(u1) > self.u_max or abs(u2) > self.u_max):
             u1 = min(max(u1, -self.u_max), self.u_max)
             u2 = min(max(u2, -self.u_max), self.u_max)
-            ddq = pin.aba(model, data, q, dq, np.array([0.0, u1, u2]))
+            ddq = np.linalg.solve(st.D, self.biped.input_matrix @ np.array([u1, u2]) - st.h)
             ddq1, ddq2, ddq3 = ddq.tolist()
             saturated = True
         return np.array([dq1, dq2, dq3, ddq1, ddq2, ddq3]), u1, u2, saturated

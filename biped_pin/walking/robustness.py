@@ -21,9 +21,11 @@ import numpy as np
 from .._validation import as_vector
 from ..exceptions import ParameterError
 from ..hzd.gait import BezierGait
-from ..robot.model import PlanarBiped, ThreeLinkBiped
+from ..robot.model import PlanarBiped
 from ..robot.parameters import BipedParameters
-from ..robot.urdf import parse_urdf, three_link_urdf
+from ..robot.robots import ThreeLinkBiped
+from ..robot.urdf import parse_urdf
+from ..robot.writers import three_link_urdf
 from .controller import FeedbackLinearization
 from .simulation import SimulationOptions, simulate
 
@@ -155,6 +157,7 @@ class _RobotSpec:
     urdf: str
     description: object
     gravity: float
+    three_link: bool = False  # rebuilt as a ThreeLinkBiped (with its params)
 
 
 @dataclass(frozen=True)
@@ -171,7 +174,9 @@ class _WalkSpec:
 
 
 def _robot_spec(biped: PlanarBiped) -> _RobotSpec:
-    return _RobotSpec(biped.urdf_xml, biped.description, biped.gravity)
+    return _RobotSpec(
+        biped.urdf_xml, biped.description, biped.gravity, isinstance(biped, ThreeLinkBiped)
+    )
 
 
 def _walk_spec(robot: _RobotSpec, design: PlanarBiped, controller, options) -> _WalkSpec:
@@ -189,12 +194,12 @@ def _walk_spec(robot: _RobotSpec, design: PlanarBiped, controller, options) -> _
 
 @functools.lru_cache(maxsize=16)
 def _build_robot(spec: _RobotSpec) -> PlanarBiped:
-    parsed = parse_urdf(spec.urdf, spec.description, "<robustness worker>")
-    if spec.description.name == "three_link_biped":
+    info = parse_urdf(spec.urdf, "<robustness worker>")
+    if spec.three_link:
         biped = ThreeLinkBiped.__new__(ThreeLinkBiped)
-        biped._init_parsed(parsed, spec.gravity)
+        biped._init_info(info, spec.gravity)
         return biped
-    return PlanarBiped(parsed, spec.description, spec.gravity)
+    return PlanarBiped(info, spec.description, spec.gravity)
 
 
 @functools.lru_cache(maxsize=16)
@@ -351,7 +356,7 @@ def mismatch_study(
     n = _steps(steps)
     jobs = []
     for label, p in zip(labels, params, strict=True):
-        robot = _RobotSpec(three_link_urdf(p), design.description, p.gravity)
+        robot = _RobotSpec(three_link_urdf(p), design.description, p.gravity, True)
         spec = _walk_spec(robot, design, controller, opts)
         jobs.append((spec, tuple(start), n, math.nan, label))
     return MismatchStudy(labels, params, _run(jobs, workers, progress), n)

@@ -21,7 +21,7 @@ from ..hzd.gait import (
 )
 from ..hzd.optimization import ConstraintValue, GaitProblem, evaluate_gait_constraints
 from ..hzd.zero_dynamics import PeriodicOrbit, ZeroDynamics
-from ..robot.model import ThreeLinkBiped
+from ..robot.robots import ThreeLinkBiped
 from .controller import REPORT_GAINS, FeedbackLinearization
 from .simulation import WalkResult, simulate
 

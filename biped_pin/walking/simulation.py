@@ -19,7 +19,6 @@ from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
-import pinocchio as pin
 from scipy.integrate import ode
 
 from .._validation import as_vector
@@ -296,8 +295,6 @@ class _StepRunner:
         self.controller = controller
         self.gait = controller.gait
         self.opts = opts
-        self.foot_id = biped._frame[biped.description.swing_foot_frame]
-        self.hip_id = biped._frame[biped.description.hip_frame]
         self.rhs_fn = self._rhs
         self.same_model = controller.biped is biped
 
@@ -315,7 +312,8 @@ class _StepRunner:
         dx, u1, u2, sat = self.controller.closed_loop(x)
         if self.same_model:
             return dx, u1, u2, sat
-        ddq = pin.aba(self.biped.model, self.biped.data, x[:3], x[3:], np.array([0.0, u1, u2]))
+        st = self.biped._stance_terms(x[:3], x[3:])
+        ddq = np.linalg.solve(st.D, self.biped.input_matrix @ np.array([u1, u2]) - st.h)
         return np.concatenate([x[3:], ddq]), u1, u2, sat
 
     def integrate_to(self, t0: float, x0: np.ndarray, t1: float) -> np.ndarray:
@@ -333,25 +331,24 @@ class _StepRunner:
     # -- one sample: everything the watchers and the step record need -----------------------
     def sample(self, x: np.ndarray) -> tuple:
         """(foot_x, foot_z, hip_z, grf_T, grf_N, u1, u2, saturated, y2, y3, dy2, dy3)."""
-        model, data = self.biped.model, self.biped.data
+        b = self.biped
         q = x[:3]
         dx, u1, u2, sat = self.closed_loop(x)
-        pin.centerOfMass(model, data, q, x[3:], dx[3:])  # also runs forward kinematics
-        pin.updateFramePlacements(model, data)
-        a = data.acom[0]
-        m = self.biped.total_mass
-        foot = data.oMf[self.foot_id].translation
-        hip_z = float(data.oMf[self.hip_id].translation[2])
+        # The ground reaction is the stance constraint's force on the simulated robot.
+        st = b._stance_terms(q, x[3:])
+        grf_t, grf_n = (st.grf_matrix @ dx[3:] + st.grf_bias).tolist()
+        foot = b.swing_foot_position(q)
+        hip_z = float(b.hip_position(q)[1])
         g = self.gait
         q1, q2, q3, dq1, dq2, dq3 = x.tolist()
         (h2, h3), (d2, d3), _ = g.evaluate((q1 - g.q1_plus) / g.delta_q1)
         rate = dq1 / g.delta_q1
         return (
             float(foot[0]),
-            float(foot[2]),
+            float(foot[1]),
             hip_z,
-            float(m * a[0]),
-            float(m * (a[2] + self.biped.gravity)),
+            grf_t,
+            grf_n,
             u1,
             u2,
             sat,
@@ -372,11 +369,9 @@ class _StepRunner:
         """Guard value and its time derivative (for Newton's method)."""
         if self.opts.guard == "phase":
             return 1.0 - self.phase(x), -x[3] / self.gait.delta_q1
-        model, data = self.biped.model, self.biped.data
-        J = pin.computeFrameJacobian(
-            model, data, x[:3], self.foot_id, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-        )  # also places the frames
-        return float(data.oMf[self.foot_id].translation[2]), float(J[2] @ x[3:])
+        b = self.biped
+        height = float(b.swing_foot_position(x[:3])[1])
+        return height, float(b.swing_foot_jacobian(x[:3])[1] @ x[3:])
 
     def armed(self, x: np.ndarray, info: tuple) -> bool:
         if self.opts.guard == "phase":

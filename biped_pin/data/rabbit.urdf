@@ -1,0 +1,1 @@
+../../urdf/rabbit.urdf
