@@ -116,10 +116,11 @@ def test_written_file_has_ordinary_permissions(tmp_path):
 
 
 # ------------------------------------------------------------------------ structure of the file
-def test_pinocchio_sees_three_revolute_joints():
+def test_pinocchio_sees_two_revolute_hip_joints():
+    """Rooted at the hip (torso), as a real robot's URDF is: two joints, the legs' hips."""
     model = pin.buildModelFromUrdf(str(REPO_URDF))
-    assert model.nq == 3 and model.nv == 3
-    assert list(model.names) == ["universe", "q1", "q2", "q3"]
+    assert model.nq == 2 and model.nv == 2
+    assert sorted(model.names[1:]) == ["left_hip", "right_hip"]
     for joint in list(model.joints)[1:]:
         assert joint.shortname() in REVOLUTE_SHORTNAMES
         assert joint.nq == 1 and joint.nv == 1
@@ -135,18 +136,17 @@ def test_joint_sign_convention(biped):
 def test_links_and_joints(shipped_text):
     root = ET.fromstring(shipped_text)
     links = {link.get("name") for link in root.findall("link")}
-    assert {"stance_foot", "hip", "torso", "swing_foot"} <= links
+    assert links == {"torso", "hip", "right_leg", "left_leg", "right_foot", "left_foot"}
+    # The root link is the torso (no joint has it as child).
+    assert "torso" not in {j.find("child").get("link") for j in root.findall("joint")}
     joints = {j.get("name"): j for j in root.findall("joint")}
-    for name in ("q1", "q2", "q3"):
+    for name in ("right_hip", "left_hip"):
         assert joints[name].get("type") == "revolute"
         axis = [float(v) for v in joints[name].find("axis").get("xyz").split()]
         assert axis == [0.0, -1.0, 0.0]
-    others = [j.get("type") for n, j in joints.items() if n not in ("q1", "q2", "q3")]
-    assert others and set(others) == {"fixed"}
-    # Torque limits: q1 is unactuated, q2 and q3 carry max_torque.
-    assert float(joints["q1"].find("limit").get("effort")) == 0.0
-    for name in ("q2", "q3"):
         assert float(joints[name].find("limit").get("effort")) == BipedParameters().max_torque
+    others = [j.get("type") for n, j in joints.items() if n not in ("right_hip", "left_hip")]
+    assert others and set(others) == {"fixed"}
 
 
 def test_visual_geometry_and_colours(shipped_text):
@@ -204,30 +204,46 @@ def _chain(*edits):
 
 
 BAD_URDFS = {
-    "missing_q2": (_remove("joint[@name='q2']"), "joint 'q2' is missing"),
-    "missing_torso": (
-        _chain(_remove("link[@name='torso']"), _remove("joint[@name='torso_fixed']")),
-        "link (frame) 'torso' is missing",
+    "missing_left_hip": (
+        _chain(
+            _remove("joint[@name='left_hip']"),
+            _remove("link[@name='left_leg']"),
+            _remove("joint[@name='left_foot_fixed']"),
+            _remove("link[@name='left_foot']"),
+        ),
+        "joint 'left_hip' is not in the URDF",
     ),
-    "q1_continuous": (
-        _set("joint[@name='q1']", "type", "continuous"),
-        "joint 'q1' has type 'continuous'",
+    "dangling_joint": (
+        _remove("link[@name='left_foot']"),
+        "refers to a missing link 'left_foot'",
     ),
-    "q2_prismatic": (
-        _set("joint[@name='q2']", "type", "prismatic"),
-        "joint 'q2' has type 'prismatic'",
+    "left_hip_prismatic": (
+        _set("joint[@name='left_hip']", "type", "prismatic"),
+        "joint 'left_hip' has type 'prismatic'",
     ),
-    "q3_axis_z": (
-        _set("joint[@name='q3']/axis", "xyz", "0 0 1"),
-        "joint 'q3' turns about axis",
+    "right_hip_axis_z": (
+        _set("joint[@name='right_hip']/axis", "xyz", "0 0 1"),
+        "joint 'right_hip' turns about axis",
+    ),
+    "axes_of_both_signs": (
+        _set("joint[@name='right_hip']/axis", "xyz", "0 1 0"),
+        "turn about different axes",
     ),
     "asymmetric_legs": (
-        _set("link[@name='swing_leg']/inertial/mass", "value", "6.0"),
-        "differs from swing_leg mass",
+        _set("link[@name='left_leg']/inertial/mass", "value", "6.0"),
+        "are not mirror images",
+    ),
+    "shorter_left_leg": (
+        _set("joint[@name='left_foot_fixed']/origin", "xyz", "0 0 -0.9"),
+        "are not mirror images",
     ),
     "extra_revolute": (
-        _set("joint[@name='torso_fixed']", "type", "revolute"),
-        "are not in the description",
+        _set("joint[@name='hip_fixed']", "type", "revolute"),
+        "are in no leg of the description",
+    ),
+    "two_roots": (
+        _remove("joint[@name='hip_fixed']"),
+        "one root link",
     ),
 }
 

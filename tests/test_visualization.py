@@ -36,18 +36,29 @@ def true_points(biped, walk, t):
     raise AssertionError(t)
 
 
+def displayed_points(biped, configuration):
+    """Hip, torso and the two physical legs' feet of a displayed floating configuration."""
+    model, data = biped.model, biped.data
+    pin.framesForwardKinematics(model, data, configuration)
+
+    def at(name):
+        return data.oMf[model.getFrameId(name)].translation[[0, 2]].copy()
+
+    return at("torso"), at("biped_pin/torso"), at("right_foot"), at("left_foot")
+
+
 def test_displayed_pose_is_the_physical_pose_with_fixed_legs(biped, walk):
     frames = replay_frames(biped, walk, fps=30)
-    assert frames.q.shape == (len(frames.t), 3)
+    assert frames.configurations.shape == (len(frames.t), biped.model.nq)
     for k in range(0, len(frames.t), 3):
-        q, root = frames.q[k], frames.root[k]
-        hip, torso, (foot_a, foot_b) = true_points(biped, walk, frames.t[k])
-        np.testing.assert_allclose(root + biped.hip_position(q), hip, atol=1e-12)
-        np.testing.assert_allclose(root + biped.torso_position(q), torso, atol=1e-12)
-        # The displayed root is always the first physical leg's foot (blue in the URDF) ...
-        np.testing.assert_allclose(root, foot_a, atol=1e-12)
-        # ... and the displayed swing foot always the other physical leg's (orange).
-        np.testing.assert_allclose(root + biped.swing_foot_position(q), foot_b, atol=1e-12)
+        hip, torso, right, left = displayed_points(biped, frames.configurations[k])
+        hip_ref, torso_ref, (foot_a, foot_b) = true_points(biped, walk, frames.t[k])
+        np.testing.assert_allclose(hip, hip_ref, atol=1e-12)
+        np.testing.assert_allclose(torso, torso_ref, atol=1e-12)
+        # The right leg (blue in the URDF) is always the first physical leg ...
+        np.testing.assert_allclose(right, foot_a, atol=1e-12)
+        # ... and the left leg (orange) always the other physical leg.
+        np.testing.assert_allclose(left, foot_b, atol=1e-12)
 
 
 def test_parity_and_footprints(biped, walk):
@@ -59,7 +70,7 @@ def test_parity_and_footprints(biped, walk):
     np.testing.assert_allclose(np.diff(xs), [s.step_length for s in walk.steps], atol=1e-12)
     assert legs == [k % 2 for k in range(len(walk.steps) + 1)]
     # The feet never jump between frames (no teleporting leg at a step change).
-    feet = np.array([frames.root[k] + (0, 0) for k in range(len(frames.t))])
+    feet = np.array([displayed_points(biped, c)[2] for c in frames.configurations])
     assert np.abs(np.diff(feet[:, 0])).max() < 0.1  # m per frame, far above walking speed / fps
     assert np.all(np.diff(frames.t) > 0)
 
@@ -72,9 +83,9 @@ def test_visualizer_loads_the_urdf_geometry_and_colours(biped):
         assert {"Cylinder", "Sphere"} <= kinds
         # Pinocchio names visuals <link>_<k>: each leg and the torso has a coloured cylinder.
         for link, colour in (
-            ("stance_leg", "stance_leg"),
-            ("swing_leg", "swing_leg"),
-            ("torso_link", "torso"),
+            ("right_leg", "stance_leg"),
+            ("left_leg", "swing_leg"),
+            ("torso", "torso"),
         ):
             rods = [
                 g

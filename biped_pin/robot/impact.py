@@ -6,8 +6,9 @@ CONVENTIONS.md: on the extended (unpinned) model with generalized coordinates
     De (dqe+ - dqe-) = E^T F,    E dqe+ = 0,
 
 where E is the swing foot's contact Jacobian (rows x and z) and ``F = [F_T, F_N]`` the impulse
-[N s] on the new stance foot. :meth:`~biped_pin.PlanarBiped.impact_map` solves this with Pinocchio's ``impulseDynamics`` on
-the floating model (restitution 0). Then the legs swap: ``q+ = R q-``, ``dq+ = R dq(after)``.
+[N s] on the new stance foot. :meth:`~biped_pin.PlanarBiped.impact_map` solves this with
+Pinocchio's ``impulseDynamics`` on the floating model (restitution 0). Then the legs swap:
+``q+ = R q-``, ``dq+ = R dq(after)``.
 """
 
 from __future__ import annotations

@@ -599,9 +599,8 @@ class PlanarBiped:
         foot_velocity = Js @ v_plus  # the old stance foot: the new swing foot
         dg_after = v_plus[self._vsel] * self._vsign
         dq_after = self._chart_rate(dg_after)
-        x_plus = np.concatenate(
-            [self._chart(g[self._perm]), self._chart_rate(dg_after[self._perm])]
-        )
+        # R and r are the mirror in the model's coordinates (exact for an integer chart).
+        x_plus = np.concatenate([self._R @ x[:n] + self._r, self._R @ dq_after])
         return ImpactResult(
             x_minus=x.copy(),
             x_plus=np.array(x_plus, dtype=float),

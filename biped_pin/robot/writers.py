@@ -7,8 +7,8 @@ what the writers here produce for the default parameters (a test regenerates and
   a real robot would be: root link ``torso`` (origin at the hip, torso point mass at ``l`` along
   +z), a ``hip`` link (fixed) with the hip mass, and two legs ``right_leg`` and ``left_leg`` on
   ``revolute`` joints ``right_hip`` and ``left_hip`` about -y, each a massless rod along -z with
-  a point mass at ``r/2`` and a ``*_foot`` link (fixed) at ``r``. Its description keeps the report's q1, q2, q3
-  (CONVENTIONS.md) as the model's chart.
+  a point mass at ``r/2`` and a ``*_foot`` link (fixed) at ``r``. Its description keeps the
+  report's q1, q2, q3 (CONVENTIONS.md) as the model's chart.
 * **RABBIT** (:class:`RabbitParameters`), the 5-link walker of Chevallereau et al. (2003), in the
   layout of FROST's ``five_link_walker.urdf``: root link ``torso`` (origin at the hip), legs along
   their links' +z axes, joints ``q1_right``, ``q2_right``, ``q1_left``, ``q2_left`` (hip, knee)
