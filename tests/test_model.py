@@ -21,8 +21,7 @@ import pinocchio as pin
 import pytest
 from scipy.integrate import solve_ivp
 
-import biped_pin
-from biped_pin import BipedParameters, PlanarBiped, ThreeLinkBiped
+from biped_pin import BipedParameters, ThreeLinkBiped
 
 N_STATES = 100
 SEED = 20240611
@@ -498,5 +497,3 @@ def test_double_pendulum_pinocchio_matches_closed_form(pendulum_urdf):
         np.testing.assert_allclose(M, D_ref(q), rtol=0, atol=1e-10)
         g = pin.computeGeneralizedGravity(model, data, q)
         np.testing.assert_allclose(g, G_ref(q), rtol=0, atol=1e-10)
-
-

@@ -21,8 +21,8 @@ import biped_pin
 from biped_pin.hzd.gait import BezierGait
 from biped_pin.hzd.gait_io import default_gait
 from biped_pin.hzd.zero_dynamics import ZeroDynamics
-from biped_pin.robot.model import ThreeLinkBiped
 from biped_pin.robot.parameters import BipedParameters
+from biped_pin.robot.robots import ThreeLinkBiped
 from biped_pin.walking.controller import REPORT_GAINS, FeedbackLinearization
 from biped_pin.walking.simulation import SimulationOptions, Step, WalkResult, WalkStatus, simulate
 
