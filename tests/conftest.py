@@ -43,3 +43,9 @@ def orbit(biped, gait) -> biped_pin.PeriodicOrbit:
 def setup(gait, controller, orbit):
     """(gait, controller, orbit) of the shipped gait."""
     return gait, controller, orbit
+
+
+@pytest.fixture(scope="session")
+def rabbit() -> biped_pin.PlanarBiped:
+    """The shipped RABBIT (5 links, knees, 4 motors)."""
+    return biped_pin.rabbit()

@@ -322,7 +322,8 @@ class PlanarBiped:
         M = pin.crba(model, data, qf)
         M = np.triu(M) + np.triu(M, 1).T  # CRBA fills only the upper triangle
         f = pin.rnea(model, data, qf, v, a0).copy()
-        return T.T @ M @ T, T.T @ f, T, M, f
+        D = T.T @ M @ T
+        return 0.5 * (D + D.T), T.T @ f, T, M, f  # exactly symmetric, not just to round-off
 
     # ------------------------------------------------------------------ coordinates and checks
     def _state(self, q: object, dq: object) -> tuple[np.ndarray, np.ndarray]:
@@ -402,13 +403,12 @@ class PlanarBiped:
         W = M[:2] @ T
         if not self._identity:
             D, h, W = self._Q.T @ D @ self._Q, self._Q.T @ h, W @ self._Q
+            D = 0.5 * (D + D.T)
         return StanceDynamics(D, h, W, f[:2].copy())
 
     def mass_matrix(self, q: object) -> np.ndarray:
         """Mass matrix D(q) [kg m^2] of the stance phase (symmetric, positive definite)."""
-        g = self._generic(as_vector(q, self.nq, "q"))
-        D = self._stance(g, np.zeros(self.nq))[0]
-        return D if self._identity else self._Q.T @ D @ self._Q
+        return self._stance_terms(as_vector(q, self.nq, "q"), np.zeros(self.nq)).D
 
     def nonlinear_effects(self, q: object, dq: object) -> np.ndarray:
         """``C(q, dq) dq + G(q)`` [N m] of the stance phase."""
