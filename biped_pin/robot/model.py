@@ -157,7 +157,9 @@ class PlanarBiped:
                 cont_g.append(k)
             else:
                 raise ModelError(f"{self.source}: joint '{name}' has nq = {joint.nq}")
-        self._rev_q, self._rev_g = np.array(rev_q, dtype=int), np.array(rev_g, dtype=int)
+        self._lin_q = np.array([2, *rev_q], dtype=int)  # the pitch is the root joint's 3rd q
+        self._lin_g = np.array([0, *rev_g], dtype=int)
+        self._lin_sign = np.array([self.axis_sign] + [1.0] * len(rev_g))
         self._cont_q, self._cont_g = np.array(cont_q, dtype=int), np.array(cont_g, dtype=int)
         self._q_neutral = pin.neutral(model)
         # T0: dg -> v with the base translation still to be filled in.
@@ -222,6 +224,10 @@ class PlanarBiped:
                     "every motor independently"
                 )
             self._B = B
+        # dq (model coordinates) -> floating velocity, base translation still to be filled in.
+        self._T0Q = self._T0 @ self._Q
+        self._zero_v = np.zeros(self.model.nv)
+        self._lower = np.tril_indices(self.model.nv, -1)
         M = np.eye(n)[self._perm]
         self._R = self._P @ M @ self._Q
         self._r = self._p - self._R @ self._p
@@ -266,11 +272,11 @@ class PlanarBiped:
         """Pinocchio configuration for generic coordinates g and the root at ``base``."""
         qf = self._q_neutral.copy()
         qf[0], qf[1] = base
-        qf[2] = self.axis_sign * g[0]
-        qf[self._rev_q] = g[self._rev_g]
-        angles = g[self._cont_g]
-        qf[self._cont_q] = np.cos(angles)
-        qf[self._cont_q + 1] = np.sin(angles)
+        qf[self._lin_q] = g[self._lin_g] * self._lin_sign  # pitch and revolute joints
+        if self._cont_g.size:
+            angles = g[self._cont_g]
+            qf[self._cont_q] = np.cos(angles)
+            qf[self._cont_q + 1] = np.sin(angles)
         return qf
 
     def _generic(self, q: np.ndarray) -> np.ndarray:
@@ -309,21 +315,29 @@ class PlanarBiped:
         T[:2] = -(J[_XZ][:, self._vsel] * self._vsign)
         return T
 
-    def _stance(self, g: np.ndarray, dg: np.ndarray) -> tuple:
-        """(D, h, T, M, rnea) in generic coordinates (internal; g, dg validated)."""
+    def _stance(self, q: np.ndarray, dq: np.ndarray) -> tuple:
+        """(D, h, grf_matrix, grf_bias) in the model's coordinates (internal; not validated).
+
+        This is the simulator's hot path: the chart is folded into the projection (T_c = T Q),
+        and D is exactly symmetric only after :meth:`_stance_terms` (the fast paths read its
+        upper triangle).
+        """
         model, data = self.model, self.data
-        qf = self._config(g)
-        T = self._projection(qf)
-        v = T @ dg
-        pin.forwardKinematics(model, data, qf, v, np.zeros(model.nv))
-        drift = pin.getFrameClassicalAcceleration(model, data, self._fid["stance_foot"], _LWA)
-        a0 = np.zeros(model.nv)
-        a0[:2] = -drift.linear[_XZ]  # the base acceleration that keeps the foot still
-        M = pin.crba(model, data, qf)
-        M = np.triu(M) + np.triu(M, 1).T  # CRBA fills only the upper triangle
-        f = pin.rnea(model, data, qf, v, a0).copy()
-        D = T.T @ M @ T
-        return 0.5 * (D + D.T), T.T @ f, T, M, f  # exactly symmetric, not just to round-off
+        fid = self._fid["stance_foot"]
+        qf = self._config(q if self._identity else self._Q @ (q - self._p))
+        J = pin.computeFrameJacobian(model, data, qf, fid, _LWA)
+        T = self._T0Q.copy()
+        T[:2] = -(J[0:3:2] @ self._T0Q)  # the base moves so that the stance foot stays still
+        v = T @ dq
+        pin.forwardKinematics(model, data, qf, v, self._zero_v)
+        drift = pin.getFrameClassicalAcceleration(model, data, fid, _LWA).linear
+        a0 = self._zero_v.copy()
+        a0[0], a0[1] = -drift[0], -drift[2]  # the base acceleration that keeps the foot still
+        M = pin.crba(model, data, qf).copy()
+        M[self._lower] = M.T[self._lower]  # CRBA fills only the upper triangle
+        f = pin.rnea(model, data, qf, v, a0)
+        MT = M @ T
+        return T.T @ MT, T.T @ f, MT[:2], f[:2].copy()
 
     # ------------------------------------------------------------------ coordinates and checks
     def _state(self, q: object, dq: object) -> tuple[np.ndarray, np.ndarray]:
@@ -399,12 +413,8 @@ class PlanarBiped:
 
     def _stance_terms(self, q: np.ndarray, dq: np.ndarray) -> StanceDynamics:
         """:meth:`stance_dynamics` without input checks (for the package's own arrays)."""
-        D, h, T, M, f = self._stance(self._generic(q), self._generic_rate(dq))
-        W = M[:2] @ T
-        if not self._identity:
-            D, h, W = self._Q.T @ D @ self._Q, self._Q.T @ h, W @ self._Q
-            D = 0.5 * (D + D.T)
-        return StanceDynamics(D, h, W, f[:2].copy())
+        D, h, W, w = self._stance(q, dq)
+        return StanceDynamics(0.5 * (D + D.T), h, W, w)
 
     def mass_matrix(self, q: object) -> np.ndarray:
         """Mass matrix D(q) [kg m^2] of the stance phase (symmetric, positive definite)."""
@@ -412,9 +422,7 @@ class PlanarBiped:
 
     def nonlinear_effects(self, q: object, dq: object) -> np.ndarray:
         """``C(q, dq) dq + G(q)`` [N m] of the stance phase."""
-        g, dg = self._state(q, dq)
-        h = self._stance(g, dg)[1]
-        return h if self._identity else self._Q.T @ h
+        return self._stance(as_vector(q, self.nq, "q"), as_vector(dq, self.nq, "dq"))[1]
 
     def gravity_vector(self, q: object) -> np.ndarray:
         """Gravity vector G(q) = dV/dq [N m]."""
@@ -494,6 +502,27 @@ class PlanarBiped:
         Js = pin.getFrameJacobian(self.model, self.data, self._fid["stance_foot"], _LWA)[_XZ]
         Jg = (J - Js)[:, self._vsel] * self._vsign
         return Jg if self._identity else Jg @ self._Q
+
+    def _swing_foot_state(self, q: np.ndarray, dq: np.ndarray) -> tuple[float, float, float, float]:
+        """(foot x, foot z, foot dz/dt, hip z) in one kinematics pass (internal; the
+        simulator's guard and watchers)."""
+        model, data = self.model, self.data
+        qf = self._config(q if self._identity else self._Q @ (q - self._p))
+        pin.computeJointJacobians(model, data, qf)
+        pin.updateFramePlacements(model, data)
+        fs, fw = self._fid["stance_foot"], self._fid["swing_foot"]
+        stance, swing = data.oMf[fs].translation, data.oMf[fw].translation
+        Jz = (
+            pin.getFrameJacobian(model, data, fw, _LWA)[2]
+            - pin.getFrameJacobian(model, data, fs, _LWA)[2]
+        )
+        hip_z = data.oMf[self._fid["hip"]].translation[2] - stance[2]
+        return (
+            float(swing[0] - stance[0]),
+            float(swing[2] - stance[2]),
+            float(Jz @ (self._T0Q @ dq)),
+            float(hip_z),
+        )
 
     def hip_position(self, q: object) -> np.ndarray:
         """Hip (root link origin) position ``[x, z]`` [m]."""

@@ -156,9 +156,10 @@ class FeedbackLinearization:
         c2, c3 = ddh2 * inv_d * inv_d * w, ddh3 * inv_d * inv_d * w
         v2 = -self._kp_eff * (q2 - h2) - self._kd_eff * (dq2 - a2 * dq1)
         v3 = -self._kp_eff * (q3 - h3) - self._kd_eff * (dq3 - a3 * dq1)
-        st = self.biped._stance_terms(x[:3], x[3:])
-        (m00, m01, m02), (_, m11, m12), (_, _, m22) = st.D.tolist()
-        n0, n1, n2 = st.h.tolist()
+        D, h, _, _ = self.biped._stance(x[:3], x[3:])
+        # Only the upper triangle is read (the projection is symmetric to round-off).
+        (m00, m01, m02), (_, m11, m12), (_, _, m22) = D.tolist()
+        n0, n1, n2 = h.tolist()
         b2, b3 = c2 + v2, c3 + v3  # ddq_b = a ddq1 + b
         ddq1 = -(m01 * b2 + m02 * b3 + n0) / (m00 + m01 * a2 + m02 * a3)
         ddq2 = a2 * ddq1 + b2
@@ -169,7 +170,7 @@ class FeedbackLinearization:
         if self.u_max is not None and (abs(u1) > self.u_max or abs(u2) > self.u_max):
             u1 = min(max(u1, -self.u_max), self.u_max)
             u2 = min(max(u2, -self.u_max), self.u_max)
-            ddq = np.linalg.solve(st.D, self.biped.input_matrix @ np.array([u1, u2]) - st.h)
+            ddq = np.linalg.solve(D, self.biped.input_matrix @ np.array([u1, u2]) - h)
             ddq1, ddq2, ddq3 = ddq.tolist()
             saturated = True
         return np.array([dq1, dq2, dq3, ddq1, ddq2, ddq3]), u1, u2, saturated

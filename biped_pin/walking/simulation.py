@@ -296,6 +296,7 @@ class _StepRunner:
         self.gait = controller.gait
         self.opts = opts
         self.rhs_fn = self._rhs
+        self._B = biped.input_matrix
         self.same_model = controller.biped is biped
 
     # -- dynamics ----------------------------------------------------------------------------
@@ -312,8 +313,8 @@ class _StepRunner:
         dx, u1, u2, sat = self.controller.closed_loop(x)
         if self.same_model:
             return dx, u1, u2, sat
-        st = self.biped._stance_terms(x[:3], x[3:])
-        ddq = np.linalg.solve(st.D, self.biped.input_matrix @ np.array([u1, u2]) - st.h)
+        D, h, _, _ = self.biped._stance(x[:3], x[3:])
+        ddq = np.linalg.solve(D, self._B @ np.array([u1, u2]) - h)
         return np.concatenate([x[3:], ddq]), u1, u2, sat
 
     def integrate_to(self, t0: float, x0: np.ndarray, t1: float) -> np.ndarray:
@@ -335,17 +336,16 @@ class _StepRunner:
         q = x[:3]
         dx, u1, u2, sat = self.closed_loop(x)
         # The ground reaction is the stance constraint's force on the simulated robot.
-        st = b._stance_terms(q, x[3:])
-        grf_t, grf_n = (st.grf_matrix @ dx[3:] + st.grf_bias).tolist()
-        foot = b.swing_foot_position(q)
-        hip_z = float(b.hip_position(q)[1])
+        _, _, W, w = b._stance(q, x[3:])
+        grf_t, grf_n = (W @ dx[3:] + w).tolist()
+        foot_x, foot_z, _, hip_z = b._swing_foot_state(q, x[3:])
         g = self.gait
         q1, q2, q3, dq1, dq2, dq3 = x.tolist()
         (h2, h3), (d2, d3), _ = g.evaluate((q1 - g.q1_plus) / g.delta_q1)
         rate = dq1 / g.delta_q1
         return (
-            float(foot[0]),
-            float(foot[1]),
+            foot_x,
+            foot_z,
             hip_z,
             grf_t,
             grf_n,
@@ -369,9 +369,8 @@ class _StepRunner:
         """Guard value and its time derivative (for Newton's method)."""
         if self.opts.guard == "phase":
             return 1.0 - self.phase(x), -x[3] / self.gait.delta_q1
-        b = self.biped
-        height = float(b.swing_foot_position(x[:3])[1])
-        return height, float(b.swing_foot_jacobian(x[:3])[1] @ x[3:])
+        _, height, rate, _ = self.biped._swing_foot_state(x[:3], x[3:])
+        return height, rate
 
     def armed(self, x: np.ndarray, info: tuple) -> bool:
         if self.opts.guard == "phase":
