@@ -26,7 +26,8 @@ from .hzd.gait import BezierGait
 from .hzd.gait_io import default_gait, load_gait, save_gait
 from .hzd.optimization import GaitProblem, IterationReport, optimize_gait
 from .hzd.zero_dynamics import ZeroDynamics
-from .robot.robots import ThreeLinkBiped
+from .robot.model import PlanarBiped, load_robot
+from .robot.robots import ROBOTS, ThreeLinkBiped, shipped_robot
 from .walking.controller import DEFAULT_EPSILON, DEFAULT_KD, DEFAULT_KP, FeedbackLinearization
 from .walking.simulation import SimulationOptions, WalkResult, simulate
 
@@ -36,13 +37,15 @@ EXIT_OK = 0
 EXIT_FAILED = 1
 EXIT_BAD_INPUT = 2
 
-#: A sample configuration for ``biped-pin info``: stance leg back, swing leg forward, torso
-#: leaning forward by 0.1 rad [rad] (q1, q2, q3).
-SAMPLE_Q = (0.1, -0.2, np.pi - 0.2)
-SAMPLE_DQ = (-1.0, 0.5, 0.3)  # rad/s
-#: A sample pre-impact state: swing foot on the ground ahead of the stance foot (q2 = -2 q1),
-#: torso upright (lean pi - q1 - q3 = 0), hip moving forward, swing leg swinging forward.
-SAMPLE_X_MINUS = (-0.25, 0.5, np.pi + 0.25, -1.2, 1.5, 1.2)
+#: ``biped-pin info``'s sample state: the robot's standing posture (every robot has one, see
+#: PlanarBiped.standing_configuration) with the swing leg forward by INFO_STRIDE [rad], and a
+#: pre-impact state with both feet on the ground, the stance hip turning at INFO_HIP_RATES[0]
+#: and the swing hip at INFO_HIP_RATES[1] [rad/s] about +y (the hip moving forward, the torso
+#: upright). For the 3-link biped this is (-0.25, 0.5, pi + 0.25, -1.2, 1.5, 1.2).
+INFO_STRIDE = -0.1  # rad: the stance leg ahead of the hip, the swing leg behind
+INFO_IMPACT_STRIDE = 0.25  # rad
+INFO_HIP_RATES = (1.2, -0.3)  # rad/s
+INFO_DQ_SCALE = 0.5  # rad/s, the sample velocity's entries: +-0.5 alternating
 DEFAULT_OUT = "biped-pin-walk"  # folder of `walk`'s figures and replay
 
 
@@ -90,6 +93,34 @@ def _emit(data: dict) -> None:
 
 def _robot(args: argparse.Namespace) -> ThreeLinkBiped:
     return ThreeLinkBiped(args.urdf) if getattr(args, "urdf", None) else ThreeLinkBiped()
+
+
+def _any_robot(args: argparse.Namespace) -> PlanarBiped:
+    """``--robot NAME``, or ``--urdf U --description D`` (a user's robot), or ``--urdf U`` alone
+    (a URDF of the 3-link structure)."""
+    urdf, description = getattr(args, "urdf", None), getattr(args, "description", None)
+    if description is not None and urdf is None:
+        raise UsageError("--description needs --urdf (the robot's URDF)")
+    if urdf is not None and args.robot is not None:
+        raise UsageError("give either --robot or --urdf, not both")
+    if description is not None:
+        return load_robot(urdf, description)
+    if urdf is not None:
+        return ThreeLinkBiped(urdf)
+    return shipped_robot(args.robot or "three_link")
+
+
+def _sample_states(biped: PlanarBiped) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(q, dq, x_minus) for ``info``, built from the robot's own posture (see INFO_*)."""
+    q = biped.standing_configuration(INFO_STRIDE)
+    dq = INFO_DQ_SCALE * (-1.0) ** np.arange(biped.nq)
+    d = biped.description
+    dg = np.zeros(biped.nq)
+    for leg, rate in zip(d.legs, INFO_HIP_RATES, strict=True):
+        dg[1 + d.joint_names.index(leg.joints[0])] = biped.axis_sign * rate
+    q_minus = biped.standing_configuration(INFO_IMPACT_STRIDE)
+    dq_minus = biped.from_generic(dg) - biped.from_generic(np.zeros(biped.nq))
+    return q, dq, np.r_[q_minus, dq_minus]
 
 
 def _gait(args: argparse.Namespace) -> BezierGait:
@@ -152,14 +183,22 @@ def _walk(args, biped, gait, controller, kicks) -> tuple[WalkResult, np.ndarray]
 
 # ------------------------------------------------------------------------------- subcommands
 def _info(args: argparse.Namespace) -> int:
-    biped = _robot(args)
-    q, dq = np.array(SAMPLE_Q), np.array(SAMPLE_DQ)
-    x_minus = np.array(SAMPLE_X_MINUS)
+    biped = _any_robot(args)
+    q, dq, x_minus = _sample_states(biped)
     impact = biped.impact_map(x_minus)
     if args.json:
+        params = getattr(biped, "params", None)
         _emit(
             {
-                "model": {"source": biped.source, "params": dataclasses.asdict(biped.params)},
+                "model": {
+                    "name": biped.description.name,
+                    "source": biped.source,
+                    "coordinates": list(biped.coordinate_names),
+                    "inputs": list(biped.input_names),
+                    "actuated_joints": list(biped.description.actuated),
+                    "total_mass": biped.total_mass,
+                    "params": None if params is None else dataclasses.asdict(params),
+                },
                 "q": q,
                 "dq": dq,
                 "mass_matrix": biped.mass_matrix(q),
@@ -175,11 +214,13 @@ def _info(args: argparse.Namespace) -> int:
         )
         return EXIT_OK
     print(biped.summary())
-    print(f"\nSample state q = {_fmt(q)} rad, dq = {_fmt(dq)} rad/s")
-    print(f"Mass matrix D(q) [kg m^2] (CRBA):\n{_fmt(biped.mass_matrix(q))}")
+    print(f"\nSample state ({', '.join(biped.coordinate_names)})")
+    print(f"  q = {_fmt(q)} rad, dq = {_fmt(dq)} rad/s")
+    print(f"Mass matrix D(q) [kg m^2] (CRBA, stance foot held):\n{_fmt(biped.mass_matrix(q))}")
     print(f"Coriolis matrix C(q, dq) [kg m^2/s]:\n{_fmt(biped.coriolis_matrix(q, dq))}")
     print(f"Gravity vector G(q) [N m]: {_fmt(biped.gravity_vector(q))}")
     print(f"Hip {_fmt(biped.hip_position(q))} m, swing foot {_fmt(biped.swing_foot_position(q))} m")
+    print(f"Input matrix B (inputs {', '.join(biped.input_names)}):\n{_fmt(biped.input_matrix)}")
     print(f"\nImpact at x- = {_fmt(x_minus)}")
     print(f"  x+ (after impact and leg swap) = {_fmt(impact.x_plus)}")
     print(
@@ -519,8 +560,17 @@ def _seed(args: argparse.Namespace) -> int:
 
 
 # ------------------------------------------------------------------------------------ parser
-def _add_common(p: argparse.ArgumentParser, gait: bool = True, control: bool = True) -> None:
-    p.add_argument("--urdf", help="URDF of a 3-link biped (default: the shipped one)")
+def _add_common(
+    p: argparse.ArgumentParser, gait: bool = True, control: bool = True, any_robot: bool = False
+) -> None:
+    if any_robot:
+        p.add_argument(
+            "--robot", choices=ROBOTS, default=None, help="a shipped robot (default three_link)"
+        )
+        p.add_argument("--urdf", help="URDF of your robot (with --description)")
+        p.add_argument("--description", help="TOML robot description beside your URDF")
+    else:
+        p.add_argument("--urdf", help="URDF of a 3-link biped (default: the shipped one)")
     p.add_argument("--json", action="store_true", help="machine-readable output on stdout")
     if gait:
         p.add_argument("--gait", help="gait JSON file (default: the shipped optimal gait)")
@@ -649,7 +699,7 @@ def build_parser() -> argparse.ArgumentParser:
     seed.set_defaults(func=_seed)
 
     info = sub.add_parser("info", help="print the model, its mass matrix and a sample impact")
-    _add_common(info, gait=False, control=False)
+    _add_common(info, gait=False, control=False, any_robot=True)
     info.set_defaults(func=_info)
     parser.commands = {  # type: ignore[attr-defined]
         "walk": walk,

@@ -9,6 +9,7 @@ from __future__ import annotations
 import contextlib
 import io
 import json
+import math
 import os
 import re
 import shutil
@@ -21,7 +22,7 @@ import numpy as np
 import pytest
 
 import biped_pin
-from biped_pin.cli import SAMPLE_X_MINUS, main
+from biped_pin.cli import _sample_states, main
 from biped_pin.views.plots import FIGURES
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
@@ -443,9 +444,51 @@ def test_info_json_is_consistent_with_the_model(capsys, biped):
     data = strict_json(out)
     np.testing.assert_allclose(data["mass_matrix"], biped.mass_matrix(np.array(data["q"])))
     np.testing.assert_allclose(data["gravity_vector"], biped.gravity_vector(np.array(data["q"])))
+    x_minus = np.array(data["impact"]["x_minus"])
+    np.testing.assert_allclose(data["impact"]["x_plus"], biped.impact_map(x_minus).x_plus)
+    assert data["model"]["coordinates"] == ["q1", "q2", "q3"]
+    assert data["model"]["params"]["torso_mass"] == 10.0
+
+
+def test_info_samples_are_the_documented_three_link_states(biped):
+    """The generic sample states give the 3-link's familiar ones (the report's posture)."""
+    q, _, x_minus = _sample_states(biped)
+    np.testing.assert_allclose(q, [0.1, -0.2, math.pi - 0.1], atol=1e-15)
     np.testing.assert_allclose(
-        data["impact"]["x_plus"], biped.impact_map(np.array(SAMPLE_X_MINUS)).x_plus
+        x_minus, [-0.25, 0.5, math.pi + 0.25, -1.2, 1.5, 1.2], rtol=0, atol=1e-15
     )
+    assert abs(biped.swing_foot_position(x_minus[:3])[1]) < 1e-15  # both feet on the ground
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["--robot", "rabbit"],
+        ["--urdf", "{frost}", "--description", "{rabbit_toml}"],
+    ],
+)
+def test_info_for_rabbit_and_a_users_robot(capsys, rabbit, argv):
+    from biped_pin import shipped_robot_files
+
+    subs = {
+        "{frost}": str(Path(__file__).parent / "data" / "five_link_walker_frost_style.urdf"),
+        "{rabbit_toml}": str(shipped_robot_files("rabbit")[1]),
+    }
+    argv = [subs.get(a, a) for a in argv]
+    code, out, _ = run(capsys, "info", *argv, "--json")
+    assert code == 0
+    data = strict_json(out)
+    assert data["model"]["name"] == "rabbit"
+    assert data["model"]["coordinates"] == list(rabbit.coordinate_names)
+    assert data["model"]["total_mass"] == pytest.approx(32.0)
+    assert data["model"]["params"] is None
+    q = np.array(data["q"])
+    np.testing.assert_allclose(data["mass_matrix"], rabbit.mass_matrix(q), atol=1e-12)
+    x_minus = np.array(data["impact"]["x_minus"])
+    assert abs(rabbit.swing_foot_position(x_minus[:5])[1]) < 1e-12
+    assert data["impact"]["valid"] is True
+    code, out, _ = run(capsys, "info", *argv)
+    assert code == 0 and "rabbit: 5 coordinates" in out and "q2_left" in out
 
 
 def test_no_subcommand_prints_help_and_exits_0(capsys):
@@ -510,6 +553,13 @@ def _not_a_gait(tmp_path: Path) -> Path:
         (["walk", "--perturb", "0,0,0,x,0,0"], ["--perturb"]),
         (["walk", "--steps", "0"], ["steps"]),
         (["info", "--urdf", "{tmp}/nope.urdf"], ["URDF file not found", "nope.urdf"]),
+        (["info", "--description", "{tmp}/d.toml"], ["--description needs --urdf"]),
+        (["info", "--robot", "rabbit", "--urdf", "{tmp}/x.urdf"], ["either --robot or --urdf"]),
+        (["info", "--robot", "atlas"], ["invalid choice", "atlas"]),
+        (
+            ["info", "--urdf", "{tmp}/nope.urdf", "--description", "{tmp}/nope.toml"],
+            ["robot description file not found"],
+        ),
         (["walk", "--urdf", "{tmp}/nope.urdf"], ["URDF file not found"]),
         (["optimize", "--out", "{tmp}/no/such/folder/g.json"], ["does not exist"]),
         (["optimize", "--order", "2", "--out", "{tmp}/g.json"], ["order"]),

@@ -569,6 +569,38 @@ class PlanarBiped:
             return self._anchored(g[self._perm], "swing_foot", at)
         return self._anchored(g, "stance_foot", at)
 
+    def standing_configuration(self, stride: float = 0.0) -> np.ndarray:
+        """A posture built from the URDF alone: torso pitch zero, every joint but the hips at
+        zero, each hip turned so that its foot hangs straight below the hip; with ``stride`` [rad]
+        the swing leg turns forward and the stance leg back by that angle.
+
+        Useful as a sample state, a start for a search, or to look at a new robot.
+
+        Returns:
+            q in the model's coordinates [rad].
+        """
+        stride = float(stride)
+        d = self.description
+        g = np.zeros(self.nq)
+        model, data = self.model, self.data
+        for k, leg in enumerate(d.legs):
+            hip = 1 + d.joint_names.index(leg.joints[0])
+            pin.framesForwardKinematics(model, data, self._config(g))
+            joint = model.joints[model.getJointId(leg.joints[0])]
+            origin = data.oMi[joint.id].translation[_XZ]
+            foot = data.oMf[self._fid[("stance_foot", "swing_foot")[k]]].translation[_XZ]
+            rel = foot - origin
+            # A joint angle about +y turns a vector (x, z) by +angle from +z toward +x.
+            angle_now = np.arctan2(rel[0], rel[1])
+            g[hip] = self.axis_sign * (np.pi - angle_now)
+            g[hip] = np.pi - (np.pi - g[hip]) % (2 * np.pi)  # in (-pi, pi]
+        if stride:
+            # A leg hanging down swings toward -x when turned positively about +y.
+            for k, sign in ((0, 1.0), (1, -1.0)):
+                hip = 1 + d.joint_names.index(d.legs[k].joints[0])
+                g[hip] += sign * self.axis_sign * stride
+        return np.array(self._chart(g), dtype=float)
+
     def floating_state(
         self, q: object, dq: object, ddq: object | None = None
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
