@@ -28,6 +28,22 @@ __all__ = [
     "impact_invariance_residual",
 ]
 
+
+def require_two_outputs(biped: PlanarBiped, what: str) -> None:
+    """Refuse, with a clear error, a robot that this release's two-output gaits cannot drive.
+
+    Raises:
+        GaitError: unless the robot has 3 coordinates and 2 inputs (the 3-link biped's shape).
+    """
+    nq, nu = getattr(biped, "nq", None), getattr(biped, "nu", None)
+    if (nq, nu) != (3, 2):
+        name = getattr(getattr(biped, "description", None), "name", type(biped).__name__)
+        raise GaitError(
+            f"{what}: Bezier gaits have two outputs in this release (a robot with 3 coordinates "
+            f"and 2 motors, like the 3-link biped); '{name}' has {nq} coordinates and {nu} motors"
+        )
+
+
 #: Lowest Bezier order for which an impact-invariant gait has free coefficients.
 MIN_BEZIER_ORDER = 3
 #: The report's optimum f (equation 73) with the sign of f1 restored (seed README).
@@ -245,6 +261,7 @@ class BezierGait:
             GaitError: for bad shapes, a swing foot off the ground at touchdown, or a
                 post-impact velocity with dq1+ = 0 (no surface velocity to match).
         """
+        require_two_outputs(biped, "BezierGait.impact_invariant")
         q1m = _finite(q1_minus, "q1_minus")
         inner = _numeric_array(interior, "interior", "a (2, M-2) array")
         end = _numeric_array(last, "last", "a pair [q2-, q3-]")
@@ -371,6 +388,7 @@ class InvarianceResidual:
 
 def impact_invariance_residual(biped: PlanarBiped, gait: BezierGait) -> InvarianceResidual:
     """Measure how far ``gait`` is from impact invariance on ``biped``."""
+    require_two_outputs(biped, "impact_invariance_residual")
     q_minus = gait.configuration(gait.q1_minus)
     tangent = gait.velocity(gait.q1_minus, 1.0)
     x_plus = biped.impact_map(np.r_[q_minus, tangent]).x_plus

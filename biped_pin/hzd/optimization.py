@@ -20,9 +20,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import minimize
 
-from ..exceptions import BipedError, ParameterError
+from ..exceptions import BipedError, GaitError, ParameterError
 from ..robot.robots import ThreeLinkBiped
-from .gait import BezierGait
+from .gait import BezierGait, require_two_outputs
 from .zero_dynamics import DEFAULT_NODES, PeriodicOrbit, ZeroDynamics
 
 __all__ = [
@@ -515,6 +515,12 @@ def optimize_gait(
         A :class:`GaitOptimizationResult`; ``success`` is False (with the violated constraints in
         ``message``) when no feasible gait was found. It never raises for an infeasible problem.
     """
+    require_two_outputs(biped, "optimize_gait")
+    if not isinstance(biped, ThreeLinkBiped):
+        raise GaitError(
+            "optimize_gait: the gait optimizer of this release designs gaits for the 3-link "
+            f"biped (ThreeLinkBiped), got {type(biped).__name__}"
+        )
     p = problem if problem is not None else GaitProblem()
     if not isinstance(p, GaitProblem):
         raise ParameterError(f"problem must be a GaitProblem, got {type(p).__name__}")

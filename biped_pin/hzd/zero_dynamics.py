@@ -30,11 +30,11 @@ import numpy as np
 
 from .._chebyshev import ChebyshevGrid
 from .._validation import as_vector
-from ..exceptions import GaitError, ParameterError
+from ..exceptions import ParameterError
+from .gait import BezierGait, require_two_outputs
 
 if TYPE_CHECKING:
     from ..robot.model import PlanarBiped
-    from .gait import BezierGait
 
 __all__ = ["DEFAULT_NODES", "PeriodicOrbit", "SurfaceTerms", "ZeroDynamics"]
 
@@ -158,8 +158,7 @@ class ZeroDynamics:
     """
 
     def __init__(self, biped: PlanarBiped, gait: BezierGait, nodes: int = DEFAULT_NODES) -> None:
-        if biped.nq != 3 or biped.nu != 2:
-            raise GaitError("Bezier gaits with two outputs need a 3-joint biped with two motors")
+        require_two_outputs(biped, "ZeroDynamics")
         if not isinstance(nodes, int) or nodes < 8:
             raise ParameterError(f"nodes must be an integer >= 8, got {nodes!r}")
         self.biped = biped

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .._validation import as_vector, positive
-from ..exceptions import GaitError
+from ..hzd.gait import require_two_outputs
 
 if TYPE_CHECKING:
     from ..hzd.gait import BezierGait
@@ -90,8 +90,7 @@ class FeedbackLinearization:
         epsilon: float = DEFAULT_EPSILON,
         u_max: float | None = None,
     ) -> None:
-        if biped.nq != 3 or biped.nu != 2:
-            raise GaitError("the Bezier-gait controller needs a 3-joint biped with two motors")
+        require_two_outputs(biped, "FeedbackLinearization")
         self.biped = biped
         self.gait = gait
         self.kp = _gain(kp, "kp")

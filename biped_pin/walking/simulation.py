@@ -24,9 +24,9 @@ from scipy.integrate import ode
 from .._validation import as_vector
 from ..exceptions import BipedError, ParameterError
 from ..robot.impact import ImpactResult
+from ..robot.model import PlanarBiped
 
 if TYPE_CHECKING:
-    from ..robot.model import PlanarBiped
     from .controller import FeedbackLinearization
 
 __all__ = ["SimulationOptions", "Step", "WalkResult", "WalkStatus", "simulate"]
@@ -545,6 +545,14 @@ def simulate(
         StateError: for a malformed ``x0``.
         ParameterError: for bad options or a bad number of steps.
     """
+    if not isinstance(biped, PlanarBiped):
+        raise ParameterError(f"biped must be a PlanarBiped, got {type(biped).__name__}")
+    ctrl_biped = getattr(controller, "biped", None)
+    if ctrl_biped is None or (ctrl_biped.nq, ctrl_biped.nu) != (biped.nq, biped.nu):
+        raise ParameterError(
+            "the controller must be built for a robot of the simulated robot's shape "
+            f"({biped.nq} coordinates, {biped.nu} motors)"
+        )
     x = as_vector(x0, 2 * biped.nq, "x0")
     if not isinstance(steps, int) or isinstance(steps, bool) or steps < 1:
         raise ParameterError(f"steps must be a positive integer, got {steps!r}")
