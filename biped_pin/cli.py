@@ -186,6 +186,11 @@ def _info(args: argparse.Namespace) -> int:
     biped = _any_robot(args)
     q, dq, x_minus = _sample_states(biped)
     impact = biped.impact_map(x_minus)
+    if args.html is not None:
+        from .views.visualization import export_pose_html
+
+        # The pre-impact posture: both feet on the ground, legs apart.
+        export_pose_html(biped, x_minus[: biped.nq], args.html)
     if args.json:
         params = getattr(biped, "params", None)
         _emit(
@@ -700,6 +705,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     info = sub.add_parser("info", help="print the model, its mass matrix and a sample impact")
     _add_common(info, gait=False, control=False, any_robot=True)
+    info.add_argument(
+        "--html", metavar="FILE", help="also write the robot in its sample posture as a web page"
+    )
     info.set_defaults(func=_info)
     parser.commands = {  # type: ignore[attr-defined]
         "walk": walk,

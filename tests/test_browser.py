@@ -101,3 +101,52 @@ def test_replay_plays_in_headless_chromium(html):
         centroids.append(xs.mean())
     assert centroids[1] - centroids[0] >= MIN_SHIFT_PX, f"the robot moved forward: {centroids}"
     assert not errors, f"the page logged errors: {errors}"
+
+
+def _screenshot(page_path, delay_s: float = FIRST_SHOT_S) -> tuple[np.ndarray, list[str]]:
+    exe = chromium()
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        require("playwright", "pip install -e '.[test]'")
+    from PIL import Image
+
+    errors: list[str] = []
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=exe, args=CHROMIUM_ARGS)
+        try:
+            page = browser.new_page(viewport=VIEWPORT)
+            page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+            page.on("pageerror", lambda e: errors.append(str(e)))
+            page.goto(page_path.as_uri())
+            page.wait_for_selector("canvas", timeout=20_000)
+            time.sleep(delay_s)
+            png = page.screenshot()
+        finally:
+            browser.close()
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB")), errors
+
+
+def test_rabbit_pose_with_bent_knees_is_drawn(rabbit, tmp_path):
+    """Any loaded robot in any posture: RABBIT mid-stride, the swing knee bent by 0.9 rad."""
+    from biped_pin.views.visualization import export_pose_html
+
+    q = rabbit.standing_configuration(0.3)
+    q[4] += 0.9  # the swing knee (q2_left)
+    image, errors = _screenshot(export_pose_html(rabbit, q, tmp_path / "rabbit.html"))
+    right = colour_mask(image, COLORS["stance_leg"])
+    left = colour_mask(image, COLORS["swing_leg"])
+    torso = colour_mask(image, COLORS["torso"])
+    for mask in (right, left, torso):
+        assert mask.sum() >= MIN_PIXELS
+    rows = {name: np.nonzero(m)[0] for name, m in (("r", right), ("l", left), ("t", torso))}
+    cols = {name: np.nonzero(m)[1] for name, m in (("r", right), ("l", left), ("t", torso))}
+    # The torso is above the legs (medians: shading lets a few stray pixels match a colour).
+    assert np.median(rows["t"]) < min(np.percentile(rows["r"], 10), np.percentile(rows["l"], 10))
+    # The swing leg is forward (to the right on screen) and its bent shin swings back, so its
+    # lowest pixels (the toe) are behind its knee: the leg's lowest point is left of its top.
+    assert cols["l"].mean() > cols["r"].mean()
+    low = rows["l"] > np.percentile(rows["l"], 90)
+    knee_band = np.abs(rows["l"] - np.percentile(rows["l"], 50)) < 5
+    assert cols["l"][low].mean() < cols["l"][knee_band].mean()
+    assert not errors, f"the page logged errors: {errors}"

@@ -676,3 +676,14 @@ def test_top_level_help(capsys):
     out = capsys.readouterr().out
     assert "usage: biped-pin" in out
     assert "walk" in out and "optimize" in out
+
+
+def test_info_html_writes_the_pose_page(capsys, tmp_path):
+    path = tmp_path / "rabbit.html"
+    code, _, _ = run(capsys, "info", "--robot", "rabbit", "--html", str(path))
+    assert code == 0
+    html = path.read_text(encoding="utf-8")
+    assert "<html" in html.lower() and "right_shin" in html and "left_thigh" in html
+    assert [p.name for p in tmp_path.iterdir()] == ["rabbit.html"]
+    code, _, err = run(capsys, "info", "--html", str(tmp_path / "no" / "x.html"))
+    assert code == 2 and "does not exist" in err

@@ -37,6 +37,7 @@ __all__ = [
     "animate_walk",
     "close_visualizer",
     "create_visualizer",
+    "export_pose_html",
     "export_walk_html",
     "replay_frames",
     "show_configuration",
@@ -283,6 +284,47 @@ def export_walk_html(
     finally:
         close_visualizer(viz)
     return atomic_write_text(dest, html, VisualizationError, "the HTML replay")
+
+
+def export_pose_html(
+    biped: PlanarBiped, q: object, path: str | os.PathLike, foot_at=(0.0, 0.0)
+) -> Path:
+    """Write one posture of any loaded robot as a self-contained HTML page (meshcat).
+
+    A quick look at a new robot: does its URDF load with the legs, feet and torso where the
+    description says?
+
+    Args:
+        biped: the robot.
+        q: the configuration in the model's coordinates [rad].
+        path: the HTML file to write (atomically).
+        foot_at: world position ``[x, z]`` of the stance foot [m].
+
+    Raises:
+        VisualizationError: when meshcat fails or the file cannot be written.
+    """
+    dest = Path(path)
+    if not dest.parent.is_dir():
+        raise VisualizationError(f"cannot write {dest}: folder {dest.parent} does not exist")
+    configuration = biped.floating_configuration(q, foot_at)  # validates q before any server
+    viz = create_visualizer(biped)
+    try:
+        frames = ReplayFrames(
+            t=np.zeros(1),
+            configurations=configuration[None, :],
+            first_leg_stance=np.array([True]),
+            footprints=[(float(foot_at[0]), 0)],
+            fps=DEFAULT_FPS,
+        )
+        _scene(viz, biped, frames)
+        for name, T in _placements(viz, configuration):
+            viz.viewer[name].set_transform(T)
+        html = viz.viewer.static_html()
+    except Exception as exc:
+        raise VisualizationError(f"meshcat could not export the pose: {exc}") from exc
+    finally:
+        close_visualizer(viz)
+    return atomic_write_text(dest, html, VisualizationError, "the HTML pose")
 
 
 def view_walk(
