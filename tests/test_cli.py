@@ -683,7 +683,7 @@ def test_info_html_writes_the_pose_page(capsys, tmp_path):
     code, _, _ = run(capsys, "info", "--robot", "rabbit", "--html", str(path))
     assert code == 0
     html = path.read_text(encoding="utf-8")
-    assert "<html" in html.lower() and "right_shin" in html and "left_thigh" in html
+    assert "<html" in html.lower() and len(html) > 50_000  # meshcat's page with the scene
     assert [p.name for p in tmp_path.iterdir()] == ["rabbit.html"]
     code, _, err = run(capsys, "info", "--html", str(tmp_path / "no" / "x.html"))
     assert code == 2 and "does not exist" in err
