@@ -448,8 +448,8 @@ class PlanarBiped:
 
     def forward_dynamics(self, q: object, dq: object, u: object) -> np.ndarray:
         """Accelerations ddq [rad/s^2] under inputs u [N m]: ``D ddq + C dq + G = B u``."""
-        st = self.stance_dynamics(q, dq)
-        return np.linalg.solve(st.D, self._B @ as_vector(u, self.nu, "u") - st.h)
+        D, h, _, _ = self._stance(as_vector(q, self.nq, "q"), as_vector(dq, self.nq, "dq"))
+        return np.linalg.solve(D, self._B @ as_vector(u, self.nu, "u") - h)
 
     def ground_reaction(self, q: object, dq: object, u: object) -> np.ndarray:
         """Force ``[F_T, F_N]`` [N] of the ground on the stance foot under inputs u [N m]."""
