@@ -60,7 +60,7 @@ from .walking.seed import (
 )
 from .walking.simulation import SimulationOptions, Step, WalkResult, WalkStatus, simulate
 
-__version__ = "0.1.0"
+__version__ = "0.2.0.dev0"
 
 __all__ = [
     "REPORT_GAINS",

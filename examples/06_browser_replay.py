@@ -9,12 +9,10 @@ screenshot of the page is saved beside it. ``biped-pin view`` plays the same ani
 """
 
 import os
-import shutil
-import time
 from pathlib import Path
 
 import biped_pin
-from biped_pin.views.visualization import export_walk_html
+from biped_pin.views.visualization import VisualizationError, export_walk_html, save_screenshot
 
 OUT = Path(os.environ.get("BIPED_PIN_EXAMPLE_OUT", "example_output"))
 OUT.mkdir(parents=True, exist_ok=True)
@@ -29,26 +27,7 @@ print(walk.message)
 page = export_walk_html(biped, walk, OUT / "walk.html")
 print(f"wrote {page} ({page.stat().st_size / 1e6:.1f} MB); open it in a browser")
 
-chromium = shutil.which("chromium")
 try:
-    from playwright.sync_api import sync_playwright
-except ImportError:
-    sync_playwright = None
-if chromium and sync_playwright is not None:
-    args = [
-        "--headless=new",
-        "--no-sandbox",
-        "--use-angle=swiftshader",
-        "--enable-unsafe-swiftshader",
-    ]
-    with sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=chromium, args=args)
-        view = browser.new_page(viewport={"width": 1200, "height": 500})
-        view.goto(page.resolve().as_uri())
-        view.wait_for_selector("canvas")
-        time.sleep(3.0)  # let the animation play into its second step
-        view.screenshot(path=str(OUT / "walk_browser.png"))
-        browser.close()
-    print("wrote", OUT / "walk_browser.png")
-else:
-    print("no chromium/playwright here: skipped the screenshot")
+    print("wrote", save_screenshot(page, OUT / "walk_browser.png", delay=3.0))
+except VisualizationError as exc:  # no Chromium or playwright here
+    print(f"skipped the screenshot: {exc}")

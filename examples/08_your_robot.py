@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 import biped_pin
-from biped_pin.views.visualization import export_pose_html
+from biped_pin.views.visualization import VisualizationError, export_pose_html, save_screenshot
 
 out = Path(os.environ.get("BIPED_PIN_EXAMPLE_OUT", "example-out"))
 out.mkdir(parents=True, exist_ok=True)
@@ -67,3 +67,7 @@ print("post-impact state (legs swapped):", impact.x_plus.round(4))
 # 6. Look at it in a browser.
 page = export_pose_html(robot, q, out / "my_biped.html")
 print("pose written to", page)
+try:
+    print("wrote", save_screenshot(page, out / "my_biped.png", size=(900, 500)))
+except VisualizationError as exc:  # no Chromium or playwright here
+    print(f"skipped the screenshot: {exc}")

@@ -66,7 +66,8 @@ def html(biped, tmp_path_factory):
     return export_walk_html(biped, walk, tmp_path_factory.mktemp("html") / "walk.html")
 
 
-def test_replay_plays_in_headless_chromium(html):
+def _screenshots(page_path, times_s: tuple[float, ...]) -> tuple[list[np.ndarray], list[str]]:
+    """Screenshots of a page at the given seconds after it drew, and the errors it logged."""
     exe = chromium()
     try:
         from playwright.sync_api import sync_playwright
@@ -75,22 +76,26 @@ def test_replay_plays_in_headless_chromium(html):
     from PIL import Image
 
     errors: list[str] = []
+    pngs = []
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path=exe, args=CHROMIUM_ARGS)
         try:
             page = browser.new_page(viewport=VIEWPORT)
             page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
             page.on("pageerror", lambda e: errors.append(str(e)))
-            page.goto(html.as_uri())  # file:// and no server
+            page.goto(page_path.as_uri())  # file:// and no server
             page.wait_for_selector("canvas", timeout=20_000)
             start = time.monotonic()
-            time.sleep(FIRST_SHOT_S)
-            first = page.screenshot()
-            time.sleep(max(0.0, SECOND_SHOT_S - (time.monotonic() - start)))
-            second = page.screenshot()
+            for when in times_s:
+                time.sleep(max(0.0, when - (time.monotonic() - start)))
+                pngs.append(page.screenshot())
         finally:
             browser.close()
-    shots = [np.asarray(Image.open(io.BytesIO(png)).convert("RGB")) for png in (first, second)]
+    return [np.asarray(Image.open(io.BytesIO(png)).convert("RGB")) for png in pngs], errors
+
+
+def test_replay_plays_in_headless_chromium(html):
+    shots, errors = _screenshots(html, (FIRST_SHOT_S, SECOND_SHOT_S))
     centroids = []
     for image in shots:
         legs = [colour_mask(image, COLORS[name]) for name in ("stance_leg", "swing_leg")]
@@ -103,37 +108,13 @@ def test_replay_plays_in_headless_chromium(html):
     assert not errors, f"the page logged errors: {errors}"
 
 
-def _screenshot(page_path, delay_s: float = FIRST_SHOT_S) -> tuple[np.ndarray, list[str]]:
-    exe = chromium()
-    try:
-        from playwright.sync_api import sync_playwright
-    except ImportError:
-        require("playwright", "pip install -e '.[test]'")
-    from PIL import Image
-
-    errors: list[str] = []
-    with sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=exe, args=CHROMIUM_ARGS)
-        try:
-            page = browser.new_page(viewport=VIEWPORT)
-            page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
-            page.on("pageerror", lambda e: errors.append(str(e)))
-            page.goto(page_path.as_uri())
-            page.wait_for_selector("canvas", timeout=20_000)
-            time.sleep(delay_s)
-            png = page.screenshot()
-        finally:
-            browser.close()
-    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB")), errors
-
-
 def test_rabbit_pose_with_bent_knees_is_drawn(rabbit, tmp_path):
     """Any loaded robot in any posture: RABBIT mid-stride, the swing knee bent by 0.9 rad."""
     from biped_pin.views.visualization import export_pose_html
 
     q = rabbit.standing_configuration(0.3)
     q[4] += 0.9  # the swing knee (q2_left)
-    image, errors = _screenshot(export_pose_html(rabbit, q, tmp_path / "rabbit.html"))
+    (image,), errors = _screenshots(export_pose_html(rabbit, q, tmp_path / "rabbit.html"), (1.0,))
     right = colour_mask(image, COLORS["stance_leg"])
     left = colour_mask(image, COLORS["swing_leg"])
     torso = colour_mask(image, COLORS["torso"])

@@ -16,6 +16,7 @@ from __future__ import annotations
 import contextlib
 import io
 import os
+import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -23,7 +24,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
-from .._io import atomic_write_text
+from .._io import atomic_write, atomic_write_text
 from ..exceptions import BipedError, ParameterError
 from ..robot.writers import COLORS
 
@@ -40,6 +41,7 @@ __all__ = [
     "export_pose_html",
     "export_walk_html",
     "replay_frames",
+    "save_screenshot",
     "show_configuration",
     "view_walk",
 ]
@@ -261,6 +263,22 @@ def animate_walk(
     return frames
 
 
+def _export_html(biped: PlanarBiped, path: str | os.PathLike, build, what: str) -> Path:
+    """Start a private meshcat server, ``build(viz)`` the scene, save its static page atomically."""
+    dest = Path(path)
+    if not dest.parent.is_dir():
+        raise VisualizationError(f"cannot write {dest}: folder {dest.parent} does not exist")
+    viz = create_visualizer(biped)
+    try:
+        build(viz)
+        html = viz.viewer.static_html()
+    except Exception as exc:
+        raise VisualizationError(f"meshcat could not export the {what}: {exc}") from exc
+    finally:
+        close_visualizer(viz)
+    return atomic_write_text(dest, html, VisualizationError, f"the HTML {what}")
+
+
 def export_walk_html(
     biped: PlanarBiped, walk: WalkResult, path: str | os.PathLike, fps: int = DEFAULT_FPS
 ) -> Path:
@@ -272,18 +290,7 @@ def export_walk_html(
     Raises:
         VisualizationError: when meshcat fails or the file cannot be written.
     """
-    dest = Path(path)
-    if not dest.parent.is_dir():
-        raise VisualizationError(f"cannot write {dest}: folder {dest.parent} does not exist")
-    viz = create_visualizer(biped)
-    try:
-        animate_walk(viz, biped, walk, fps)
-        html = viz.viewer.static_html()
-    except Exception as exc:
-        raise VisualizationError(f"meshcat could not export the animation: {exc}") from exc
-    finally:
-        close_visualizer(viz)
-    return atomic_write_text(dest, html, VisualizationError, "the HTML replay")
+    return _export_html(biped, path, lambda viz: animate_walk(viz, biped, walk, fps), "animation")
 
 
 def export_pose_html(
@@ -303,28 +310,76 @@ def export_pose_html(
     Raises:
         VisualizationError: when meshcat fails or the file cannot be written.
     """
-    dest = Path(path)
-    if not dest.parent.is_dir():
-        raise VisualizationError(f"cannot write {dest}: folder {dest.parent} does not exist")
     configuration = biped.floating_configuration(q, foot_at)  # validates q before any server
-    viz = create_visualizer(biped)
-    try:
-        frames = ReplayFrames(
-            t=np.zeros(1),
-            configurations=configuration[None, :],
-            first_leg_stance=np.array([True]),
-            footprints=[(float(foot_at[0]), 0)],
-            fps=DEFAULT_FPS,
-        )
+    frames = ReplayFrames(
+        t=np.zeros(1),
+        configurations=configuration[None, :],
+        first_leg_stance=np.array([True]),
+        footprints=[(float(np.asarray(foot_at, dtype=float)[0]), 0)],
+        fps=DEFAULT_FPS,
+    )
+
+    def build(viz) -> None:
         _scene(viz, biped, frames)
         for name, T in _placements(viz, configuration):
             viz.viewer[name].set_transform(T)
-        html = viz.viewer.static_html()
-    except Exception as exc:
-        raise VisualizationError(f"meshcat could not export the pose: {exc}") from exc
-    finally:
-        close_visualizer(viz)
-    return atomic_write_text(dest, html, VisualizationError, "the HTML pose")
+
+    return _export_html(biped, path, build, "pose")
+
+
+#: Chromium flags for a headless screenshot on a machine without a GPU or a network.
+_CHROMIUM_ARGS = (
+    "--headless=new",
+    "--no-sandbox",
+    "--use-angle=swiftshader",  # software WebGL
+    "--enable-unsafe-swiftshader",
+    "--disable-background-networking",
+    "--no-first-run",
+)
+
+
+def save_screenshot(
+    page: str | os.PathLike,
+    png: str | os.PathLike,
+    size: tuple[int, int] = (1200, 500),
+    delay: float = 1.0,
+) -> Path:
+    """Screenshot an exported page (for READMEs and reports); needs Chromium and playwright.
+
+    Args:
+        page: an HTML file from :func:`export_walk_html` or :func:`export_pose_html`.
+        png: the PNG file to write.
+        size: viewport ``(width, height)`` [px].
+        delay: seconds to wait after the page has drawn (an animation plays meanwhile) [s].
+
+    Raises:
+        VisualizationError: when Chromium or the playwright package is missing, or the page
+            does not draw.
+    """
+    import shutil
+
+    chromium = shutil.which("chromium")
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError as exc:
+        raise VisualizationError("screenshots need the playwright package") from exc
+    if chromium is None:
+        raise VisualizationError("screenshots need Chromium (Debian: apt-get install chromium)")
+    dest = Path(png)
+    try:
+        with sync_playwright() as p:
+            browser = p.chromium.launch(executable_path=chromium, args=list(_CHROMIUM_ARGS))
+            try:
+                view = browser.new_page(viewport={"width": size[0], "height": size[1]})
+                view.goto(Path(page).resolve().as_uri())
+                view.wait_for_selector("canvas")
+                time.sleep(delay)
+                data = view.screenshot()
+            finally:
+                browser.close()
+    except Exception as exc:  # playwright raises its own error types
+        raise VisualizationError(f"the screenshot of {page} failed: {exc}") from exc
+    return atomic_write(dest, lambda tmp: Path(tmp).write_bytes(data), VisualizationError, "PNG")
 
 
 def view_walk(
