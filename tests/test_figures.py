@@ -120,9 +120,7 @@ def test_ten_steps_on_the_orbit(biped, setup):
     gait, controller, orbit = setup
     walk = biped_pin.simulate(biped, controller, gait.state(gait.q1_plus, orbit.dq1_plus), 10)
     assert walk.completed
-    np.testing.assert_allclose(
-        [s.dq1_minus for s in walk.steps], WALK_DQ1_0_1, rtol=0, atol=PIN
-    )
+    np.testing.assert_allclose([s.dq1_minus for s in walk.steps], WALK_DQ1_0_1, rtol=0, atol=PIN)
     assert max(s.peak_torque for s in walk.steps) == pytest.approx(WALK_PEAK_TORQUE_0_1, abs=PIN)
 
 
