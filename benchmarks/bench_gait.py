@@ -35,7 +35,7 @@ TARGET_MAP_MS = 5.0  # issue target for one restricted-map evaluation
 TARGET_OPTIMIZATION_S = 2.0  # issue target for the default optimization
 
 
-def baseline_step(zd: biped_pin.ZeroDynamics, dq1_plus: float, q1_eval=None):
+def baseline_step(zd: biped_pin.ZeroDynamics, dtheta_plus: float, q1_eval=None):
     """Integrate dq1 over q1 from q1+ to q1- (d dq1 / d q1 = ddq1 / dq1)."""
     g = zd.gait
 
@@ -44,8 +44,8 @@ def baseline_step(zd: biped_pin.ZeroDynamics, dq1_plus: float, q1_eval=None):
 
     sol = solve_ivp(
         rhs,
-        (g.q1_plus, g.q1_minus),
-        [dq1_plus],
+        (g.theta_plus, g.theta_minus),
+        [dtheta_plus],
         rtol=RTOL,
         atol=RTOL,
         method="DOP853",
@@ -93,12 +93,12 @@ def time_map(biped, gait) -> tuple[float, float, float, float]:
 
     def baseline():
         zd = biped_pin.ZeroDynamics(biped, gait)
-        return baseline_orbit(zd, orbit.dq1_minus * 1.05)
+        return baseline_orbit(zd, orbit.dtheta_minus * 1.05)
 
     t_ours = min(timeit.repeat(ours, number=10, repeat=REPEATS)) / 10
     t_base = min(timeit.repeat(baseline, number=1, repeat=REPEATS))
     root, slope = baseline()
-    return t_ours, t_base, abs(root - orbit.dq1_minus), abs(slope - orbit.slope)
+    return t_ours, t_base, abs(root - orbit.dtheta_minus), abs(slope - orbit.slope)
 
 
 class BaselineEvaluator(_Evaluator):
@@ -113,9 +113,9 @@ class BaselineEvaluator(_Evaluator):
             return None
         self.guess = root
         w_minus = root**2
-        dq1_plus = zd.impact_gain * root
-        q1_nodes = zd.gait.q1_plus + zd.grid.nodes * zd.gait.delta_q1
-        _, sol = baseline_step(zd, dq1_plus, q1_eval=q1_nodes)
+        dtheta_plus = zd.impact_gain * root
+        q1_nodes = zd.gait.theta_plus + zd.grid.nodes * zd.gait.delta_theta
+        _, sol = baseline_step(zd, dtheta_plus, q1_eval=q1_nodes)
         if sol is None:
             return None
         w_nodes = sol.sol(q1_nodes)[0] ** 2

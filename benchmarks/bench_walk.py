@@ -39,12 +39,12 @@ def baseline_walk(sym, gait, controller, x0, rtol, atol, steps=STEPS):
     kp = controller.kp / controller.epsilon**2
     kd = controller.kd / controller.epsilon
     B = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
-    inv_d = 1.0 / gait.delta_q1
+    inv_d = 1.0 / gait.delta_theta
     band = 0.6  # the foot guard is armed past the mid-stance band, as in biped-pin
 
     def rhs(t, x):
         q, dq = x[:3], x[3:]
-        s = (q[0] - gait.q1_plus) * inv_d
+        s = (q[0] - gait.theta_plus) * inv_d
         h, dh, ddh = gait.h(s), gait.dh(s), gait.ddh(s)
         y = q[1:] - h
         dy = dq[1:] - dh * inv_d * dq[0]
@@ -58,7 +58,7 @@ def baseline_walk(sym, gait, controller, x0, rtol, atol, steps=STEPS):
         return np.concatenate([dq, Dinv @ (B @ u - H)])
 
     def touchdown(t, x):
-        s = (x[0] - gait.q1_plus) * inv_d
+        s = (x[0] - gait.theta_plus) * inv_d
         z = np.cos(x[0]) - np.cos(x[0] + x[1])  # r = 1 m
         return z if s > band else 1.0
 
@@ -81,7 +81,7 @@ def main() -> int:
     gait = biped_pin.default_gait()
     controller = biped_pin.FeedbackLinearization(biped, gait)
     orbit = biped_pin.ZeroDynamics(biped, gait).periodic_orbit()
-    x0 = gait.state(gait.q1_plus, orbit.dq1_plus)
+    x0 = gait.state(gait.theta_plus, orbit.dtheta_plus)
     opts = biped_pin.SimulationOptions()
     sym = derive()
 
@@ -94,7 +94,7 @@ def main() -> int:
     t_ours = min(timeit.repeat(ours, number=1, repeat=REPEATS))
     t_base = min(timeit.repeat(base, number=1, repeat=2))
     walk = ours()
-    ours_rates = np.array([s.dq1_minus for s in walk.steps])
+    ours_rates = np.array([s.dtheta_minus for s in walk.steps])
     diff = float(np.abs(ours_rates - base()).max())
     print(f"{STEPS}-step walk of the shipped gait (rtol {opts.rtol:g}, atol {opts.atol:g})")
     print(

@@ -7,10 +7,18 @@ from __future__ import annotations
 
 from .exceptions import BipedError, GaitError, ModelError, ParameterError, StateError
 from .hzd import bezier
-from .hzd.gait import REPORT_SEED_VECTOR, BezierGait, InvarianceResidual, impact_invariance_residual
+from .hzd.gait import (
+    REPORT_SEED_VECTOR,
+    BezierGait,
+    InvarianceResidual,
+    OutputMap,
+    default_scuff_band,
+    impact_invariance_residual,
+)
 from .hzd.gait_io import default_gait, default_gait_path, load_gait, save_gait
 from .hzd.optimization import (
     ConstraintValue,
+    GaitDesign,
     GaitOptimizationResult,
     GaitProblem,
     IterationReport,
@@ -76,6 +84,7 @@ __all__ = [
     "ControlOutput",
     "FeedbackLinearization",
     "FootPoint",
+    "GaitDesign",
     "GaitError",
     "GaitOptimizationResult",
     "GaitProblem",
@@ -86,6 +95,7 @@ __all__ = [
     "Leg",
     "MismatchStudy",
     "ModelError",
+    "OutputMap",
     "ParameterError",
     "PeriodicOrbit",
     "PerturbationStudy",
@@ -112,6 +122,7 @@ __all__ = [
     "bezier",
     "default_gait",
     "default_gait_path",
+    "default_scuff_band",
     "evaluate_gait_constraints",
     "impact_invariance_residual",
     "kick_study",

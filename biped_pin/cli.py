@@ -163,7 +163,7 @@ def _walk(args, biped, gait, controller, kicks) -> tuple[WalkResult, np.ndarray]
     orbit = ZeroDynamics(biped, gait).periodic_orbit()
     if not orbit.exists:
         raise UsageError(f"the gait has no periodic orbit to start on: {orbit.message}")
-    x0 = gait.state(gait.q1_plus, orbit.dq1_plus)
+    x0 = gait.state(gait.theta_plus, orbit.dtheta_plus)
     if args.perturb:
         x0 = x0 + _vector(args.perturb, 6, "--perturb")
 
@@ -270,7 +270,7 @@ def _walk_cmd(args: argparse.Namespace) -> int:
                 "steps": [
                     {
                         "index": s.index,
-                        "dq1_minus": s.dq1_minus,
+                        "dtheta_minus": s.dtheta_minus,
                         "period": s.period,
                         "step_length": s.step_length,
                         "peak_torque": s.peak_torque,
@@ -474,7 +474,7 @@ def _analyze(args: argparse.Namespace) -> int:
         print(f"restricted Poincare map (zero dynamics): {orbit.message}")
         if orbit.exists:
             print(
-                f"  dq1- = {orbit.dq1_minus:.6f} rad/s, period {orbit.period:.6f} s, "
+                f"  dq1- = {orbit.dtheta_minus:.6f} rad/s, period {orbit.period:.6f} s, "
                 f"speed {orbit.speed:.4f} m/s, slope {orbit.slope:.6f}"
             )
         print(f"full-order Poincare map: {poincare.message}")
@@ -543,7 +543,7 @@ def _seed(args: argparse.Namespace) -> int:
                     "status": rep.walk.status.value,
                     "steps": [
                         {
-                            "dq1_minus": s.dq1_minus,
+                            "dtheta_minus": s.dtheta_minus,
                             "period": s.period,
                             "peak_torque": s.peak_torque,
                             "min_normal_force": float(s.grf[:, 1].min()),

@@ -33,7 +33,7 @@ for c in result.constraints:
 
 orbit = result.orbit
 print(
-    f"orbit: dq1- = {orbit.dq1_minus:.4f} rad/s, period {orbit.period:.4f} s, "
+    f"orbit: dq1- = {orbit.dtheta_minus:.4f} rad/s, period {orbit.period:.4f} s, "
     f"step {orbit.step_length:.4f} m, speed {orbit.speed:.4f} m/s, slope {orbit.slope:.4f}"
 )
 # Impact invariance holds by construction; check it anyway.

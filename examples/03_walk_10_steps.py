@@ -25,13 +25,15 @@ print(controller)
 
 # Start right after an impact on the periodic orbit of the zero dynamics.
 orbit = biped_pin.ZeroDynamics(biped, gait).periodic_orbit()
-x0 = gait.state(gait.q1_plus, orbit.dq1_plus)
+x0 = gait.state(gait.theta_plus, orbit.dtheta_plus)
 walk = biped_pin.simulate(biped, controller, x0, steps=10)
 print(walk.summary())
 
 # The simulation verifies what the gait design promised.
 steps = walk.finished_steps
-print(f"zero-dynamics fixed point dq1- = {orbit.dq1_minus:.6f} rad/s, period {orbit.period:.6f} s")
+print(
+    f"zero-dynamics fixed point dq1- = {orbit.dtheta_minus:.6f} rad/s, period {orbit.period:.6f} s"
+)
 print(f"worst stance friction ratio {max(s.friction_ratio.max() for s in steps):.3f} (mu = 0.6)")
 print(f"worst impact friction ratio {max(s.impact.friction_ratio for s in steps):.3f}")
 print(f"smallest normal force {min(s.grf[:, 1].min() for s in steps):.1f} N")
@@ -42,7 +44,7 @@ print(f"touchdown heights {max(abs(s.swing_height_at_touchdown) for s in steps):
 
 # A kicked start converges back to the orbit.
 kicked = biped_pin.simulate(biped, controller, x0 + np.array([0, 0, 0, -0.1, 0.3, -0.2]), 10)
-errors = [abs(s.dq1_minus - orbit.dq1_minus) for s in kicked.finished_steps]
+errors = [abs(s.dtheta_minus - orbit.dtheta_minus) for s in kicked.finished_steps]
 print("kicked start, |dq1- - fixed point| per step:", " ".join(f"{e:.1e}" for e in errors))
 
 # Figures: joint angles and velocities, phase portrait with the limit cycle, torques, ground

@@ -25,7 +25,7 @@ controller = biped_pin.FeedbackLinearization(biped, gait)
 orbit = biped_pin.ZeroDynamics(biped, gait).periodic_orbit()
 
 # Start Newton's method away from the orbit, without warm-up steps.
-guess = gait.pre_impact_state(1.1 * orbit.dq1_minus) + np.array([0, 0, 0.02, 0, 0.1, -0.1])
+guess = gait.pre_impact_state(1.1 * orbit.dtheta_minus) + np.array([0, 0, 0.02, 0, 0.1, -0.1])
 result = biped_pin.poincare_analysis(biped, controller, x_minus=guess, warmup_steps=0)
 print(result.message)
 print("Newton history |P(x) - x|:", " ".join(f"{h:.1e}" for h in result.history))

@@ -41,7 +41,7 @@ variants = {
 mismatch = biped_pin.mismatch_study(biped, controller, variants, steps=20)
 print("model mismatch:")
 for label, trial in zip(mismatch.labels, mismatch.trials, strict=True):
-    last = trial.dq1_minus[-1] if trial.dq1_minus.size else float("nan")
+    last = trial.dtheta_minus[-1] if trial.dtheta_minus.size else float("nan")
     print(f"  {label:18s}: {trial.status:20s} settles at dq1- = {last:.4f} rad/s")
 
 # (iii) basin of attraction on a grid of (dq1, q3) offsets of the post-impact state.

@@ -21,7 +21,9 @@ biped = biped_pin.ThreeLinkBiped()
 gait = biped_pin.default_gait()
 controller = biped_pin.FeedbackLinearization(biped, gait)
 orbit = biped_pin.ZeroDynamics(biped, gait).periodic_orbit()
-walk = biped_pin.simulate(biped, controller, gait.state(gait.q1_plus, orbit.dq1_plus), steps=10)
+walk = biped_pin.simulate(
+    biped, controller, gait.state(gait.theta_plus, orbit.dtheta_plus), steps=10
+)
 print(walk.message)
 
 page = export_walk_html(biped, walk, OUT / "walk.html")

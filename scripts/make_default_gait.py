@@ -39,7 +39,7 @@ def main(argv: list[str] | None = None) -> int:
         shipped = biped_pin.default_gait()
         diff = max(
             float(np.abs(shipped.alpha - result.gait.alpha).max()),
-            abs(shipped.q1_minus - result.gait.q1_minus),
+            abs(shipped.theta_minus - result.gait.theta_minus),
         )
         print(f"largest difference from the shipped gait: {diff:.3e} rad")
         return 0 if diff <= COEFFICIENT_TOLERANCE else 1

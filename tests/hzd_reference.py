@@ -17,10 +17,10 @@ from scipy.integrate import simpson, solve_ivp
 
 def surface_solve(biped, gait, q1, dq1):
     """(ddq1, u, q, dq, ddq) from the full dynamics with y = dy = ddy = 0."""
-    s = (q1 - gait.q1_plus) / gait.delta_q1
+    s = (q1 - gait.theta_plus) / gait.delta_theta
     q = np.r_[q1, gait.h(s)]
-    d1 = np.r_[1.0, gait.dh(s) / gait.delta_q1]
-    d2 = np.r_[0.0, gait.ddh(s) / gait.delta_q1**2]
+    d1 = np.r_[1.0, gait.dh(s) / gait.delta_theta]
+    d2 = np.r_[0.0, gait.ddh(s) / gait.delta_theta**2]
     dq = d1 * dq1
     D = biped.mass_matrix(q)
     n = biped.nonlinear_effects(q, dq)
@@ -32,14 +32,14 @@ def surface_solve(biped, gait, q1, dq1):
     return z[0], z[1:], q, dq, ddq
 
 
-def brute_force_step(biped, gait, dq1_plus):
+def brute_force_step(biped, gait, dtheta_plus):
     """Integrate one step in time; return (dq1 at touchdown, duration), or (nan, nan) if stalled."""
 
     def rhs(t, z):
         return [z[1], surface_solve(biped, gait, z[0], z[1])[0]]
 
     def touchdown(t, z):
-        return z[0] - gait.q1_minus
+        return z[0] - gait.theta_minus
 
     touchdown.terminal = True
 
@@ -50,7 +50,7 @@ def brute_force_step(biped, gait, dq1_plus):
     sol = solve_ivp(
         rhs,
         (0.0, 10.0),
-        [gait.q1_plus, dq1_plus],
+        [gait.theta_plus, dtheta_plus],
         method="DOP853",
         rtol=1e-12,
         atol=1e-12,
@@ -61,9 +61,9 @@ def brute_force_step(biped, gait, dq1_plus):
     return float(sol.y_events[0][0][1]), float(sol.t_events[0][0])
 
 
-def brute_force_map(biped, gait, dq1_minus):
+def brute_force_map(biped, gait, dtheta_minus):
     """Touchdown rate -> next touchdown rate through the full impact map and a timed step."""
-    x_plus = biped.impact_map(gait.pre_impact_state(dq1_minus)).x_plus
+    x_plus = biped.impact_map(gait.pre_impact_state(dtheta_minus)).x_plus
     return brute_force_step(biped, gait, x_plus[3])
 
 
@@ -99,7 +99,7 @@ def independent_orbit_check(biped, gait, guess, n_times=1501):
         return [z[1], surface_solve(biped, gait, z[0], z[1])[0]]
 
     def touchdown(t, z):
-        return z[0] - gait.q1_minus
+        return z[0] - gait.theta_minus
 
     touchdown.terminal = True
     sol = solve_ivp(
@@ -130,10 +130,10 @@ def independent_orbit_check(biped, gait, guess, n_times=1501):
     foot_vz = -r * math.sin(q1m) * dq1m + r * math.sin(q1m + q2m) * (dq1m + dq2m)
     step_length = -r * math.sin(q1m) + r * math.sin(q1m + q2m)
     return {
-        "dq1_minus": root,
+        "dtheta_minus": root,
         "slope": slope,
         "period": period,
-        "s": (z[0] - gait.q1_plus) / gait.delta_q1,
+        "s": (z[0] - gait.theta_plus) / gait.delta_theta,
         "dq1": z[1],
         "t": t,
         "u": u,

@@ -62,7 +62,7 @@ def html(biped, tmp_path_factory):
     gait = biped_pin.default_gait()
     controller = biped_pin.FeedbackLinearization(biped, gait)
     orbit = biped_pin.ZeroDynamics(biped, gait).periodic_orbit()
-    walk = biped_pin.simulate(biped, controller, gait.state(gait.q1_plus, orbit.dq1_plus), 6)
+    walk = biped_pin.simulate(biped, controller, gait.state(gait.theta_plus, orbit.dtheta_plus), 6)
     return export_walk_html(biped, walk, tmp_path_factory.mktemp("html") / "walk.html")
 
 

@@ -70,7 +70,7 @@ def one_line_error(err: str) -> str:
 
 def orbit_start(biped, gait) -> np.ndarray:
     orbit = biped_pin.ZeroDynamics(biped, gait).periodic_orbit()
-    return gait.state(gait.q1_plus, orbit.dq1_plus)
+    return gait.state(gait.theta_plus, orbit.dtheta_plus)
 
 
 def _meshcat_servers() -> set[int]:
@@ -169,7 +169,9 @@ def test_walk_json_agrees_with_a_direct_simulation(capsys, tmp_path, biped, gait
     direct = biped_pin.simulate(biped, controller, orbit_start(biped, gait), steps=3)
     assert [s["index"] for s in data["steps"]] == [0, 1, 2]
     np.testing.assert_allclose(
-        [s["dq1_minus"] for s in data["steps"]], [s.dq1_minus for s in direct.steps], atol=1e-12
+        [s["dtheta_minus"] for s in data["steps"]],
+        [s.dtheta_minus for s in direct.steps],
+        atol=1e-12,
     )
     np.testing.assert_allclose(
         [s["period"] for s in data["steps"]], [s.period for s in direct.steps], atol=1e-12
@@ -186,9 +188,9 @@ def test_walk_perturb_offsets_the_initial_state(capsys, tmp_path, biped, gait, c
     assert code == 0
     direct = biped_pin.simulate(biped, controller, orbit_start(biped, gait) + offset, steps=4)
     plain = biped_pin.simulate(biped, controller, orbit_start(biped, gait), steps=4)
-    got = [s["dq1_minus"] for s in data["steps"]]
-    np.testing.assert_allclose(got, [s.dq1_minus for s in direct.steps], atol=1e-12)
-    assert abs(got[0] - plain.steps[0].dq1_minus) > 1e-3  # the perturbation really acted
+    got = [s["dtheta_minus"] for s in data["steps"]]
+    np.testing.assert_allclose(got, [s.dtheta_minus for s in direct.steps], atol=1e-12)
+    assert abs(got[0] - plain.steps[0].dtheta_minus) > 1e-3  # the perturbation really acted
 
 
 def test_walk_kicks_add_velocity_after_the_given_steps(capsys, tmp_path, biped, gait, controller):
@@ -205,10 +207,10 @@ def test_walk_kicks_add_velocity_after_the_given_steps(capsys, tmp_path, biped, 
         perturbation=lambda k, x: x + kicks[k] if k in kicks else x,
     )
     plain = biped_pin.simulate(biped, controller, orbit_start(biped, gait), steps=4)
-    got = [s["dq1_minus"] for s in data["steps"]]
-    np.testing.assert_allclose(got, [s.dq1_minus for s in direct.steps], atol=1e-12)
-    assert got[0] == pytest.approx(plain.steps[0].dq1_minus, abs=1e-12)  # kicks come later
-    assert abs(got[1] - plain.steps[1].dq1_minus) > 1e-3
+    got = [s["dtheta_minus"] for s in data["steps"]]
+    np.testing.assert_allclose(got, [s.dtheta_minus for s in direct.steps], atol=1e-12)
+    assert got[0] == pytest.approx(plain.steps[0].dtheta_minus, abs=1e-12)  # kicks come later
+    assert abs(got[1] - plain.steps[1].dtheta_minus) > 1e-3
 
 
 def test_a_walk_that_falls_exits_1_and_reports_its_status(capsys, tmp_path):
@@ -229,7 +231,7 @@ def test_a_walk_that_falls_reports_its_status_in_json(capsys, tmp_path):
     assert code == 1
     assert data["status"] == "fell"
     assert "step 0" in data["message"]
-    assert data["steps"][0]["dq1_minus"] is None  # NaN becomes null, the JSON stays valid
+    assert data["steps"][0]["dtheta_minus"] is None  # NaN becomes null, the JSON stays valid
 
 
 def test_walk_html_replay(capsys, tmp_path, new_meshcat_servers):
@@ -338,7 +340,7 @@ def test_infeasible_optimization_says_so_in_text(capsys, tmp_path):
     [
         ("[problem]\ntarget_speed = 0.6\nwarp_drive = 1\n", "warp_drive"),
         ("[problem\ntarget_speed = ", "not valid TOML"),
-        ('[problem]\ntarget_speed = "fast"\n', "bad gait problem"),
+        ('[problem]\ntarget_speed = "fast"\n', "target_speed must be"),
     ],
     ids=["unknown-key", "invalid-toml", "wrong-type"],
 )

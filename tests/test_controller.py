@@ -52,7 +52,7 @@ def near_surface_states(gait, n, seed):
     states = []
     for _ in range(n):
         s = rng.uniform(-0.05, 1.05)
-        x = gait.state(gait.q1_plus + s * gait.delta_q1, rng.uniform(-1.5, -0.6))
+        x = gait.state(gait.theta_plus + s * gait.delta_theta, rng.uniform(-1.5, -0.6))
         x[:3] += rng.uniform(-0.1, 0.1, 3)
         x[3:] += rng.uniform(-0.5, 0.5, 3)
         states.append(x)
@@ -61,16 +61,16 @@ def near_surface_states(gait, n, seed):
 
 def output_acceleration(gait, x, ddq):
     """ddy from the chain rule: ddq_b - h'(s)/delta ddq1 - h''(s)/delta^2 dq1^2."""
-    s = (x[0] - gait.q1_plus) / gait.delta_q1
-    d = gait.delta_q1
+    s = (x[0] - gait.theta_plus) / gait.delta_theta
+    d = gait.delta_theta
     return ddq[1:] - gait.dh(s) / d * ddq[0] - gait.ddh(s) / d**2 * x[3] ** 2
 
 
 def outputs(gait, x):
     """y and dy from the CONVENTIONS.md definition, with the gait's Bernstein evaluation."""
-    s = (x[0] - gait.q1_plus) / gait.delta_q1
+    s = (x[0] - gait.theta_plus) / gait.delta_theta
     y = x[1:3] - gait.h(s)
-    dy = x[4:6] - gait.dh(s) * x[3] / gait.delta_q1
+    dy = x[4:6] - gait.dh(s) * x[3] / gait.delta_theta
     return y, dy
 
 
@@ -84,7 +84,7 @@ def test_closed_loop_fast_path_equals_the_explicit_law_and_forward_dynamics(
     ctrl = FeedbackLinearization(biped, gait, *GAINS[gains])
     for x in near_surface_states(gait, 150, seed=SEEDS[gait_name, gains]):
         out = ctrl.control(x)
-        dx, u1, u2, saturated = ctrl.closed_loop(x)
+        dx, (u1, u2), saturated = ctrl.closed_loop(x)
         assert not saturated and not out.saturated
         scale = max(1.0, float(np.abs(out.u).max()))
         np.testing.assert_allclose([u1, u2], out.u, rtol=0, atol=1e-9 * scale)
@@ -141,8 +141,8 @@ def test_on_the_surface_the_torque_is_the_zero_dynamics_torque(biped, gait, orbi
     ctrl = FeedbackLinearization(biped, gait, *GAINS[gains])
     zd = ZeroDynamics(biped, gait)
     for s in np.linspace(0.0, 1.0, 11):
-        q1 = gait.q1_plus + s * gait.delta_q1
-        for dq1 in (orbit.dq1_plus, orbit.dq1_minus, -0.7):
+        q1 = gait.theta_plus + s * gait.delta_theta
+        for dq1 in (orbit.dtheta_plus, orbit.dtheta_minus, -0.7):
             x = gait.state(q1, dq1)
             out = ctrl.control(x)
             np.testing.assert_allclose(out.y, 0.0, atol=1e-13)
@@ -158,7 +158,7 @@ def test_on_the_surface_the_torque_is_the_zero_dynamics_torque(biped, gait, orbi
 
 # ------------------------------------------------------------------------ saturation
 def off_surface_state(gait, orbit):
-    x = gait.state(gait.q1_plus + 0.3 * gait.delta_q1, orbit.dq1_plus)
+    x = gait.state(gait.theta_plus + 0.3 * gait.delta_theta, orbit.dtheta_plus)
     return x + np.array([0.0, 0.08, -0.06, 0.0, 0.4, -0.3])
 
 
@@ -175,7 +175,7 @@ def test_saturation_clips_the_torque_and_reports_the_request(biped, gait, orbit)
     np.testing.assert_array_equal(out.u, np.sign(free.u) * u_max)
     assert np.abs(out.u_requested).min() > u_max
 
-    dx, u1, u2, saturated = ctrl.closed_loop(x)
+    dx, (u1, u2), saturated = ctrl.closed_loop(x)
     assert saturated is True
     np.testing.assert_array_equal([u1, u2], out.u)
     np.testing.assert_allclose(dx[3:], biped.forward_dynamics(x[:3], x[3:], out.u), atol=1e-9)
@@ -197,7 +197,7 @@ def test_saturation_of_one_component_leaves_the_other(biped, gait, orbit):
     assert out.saturated
     assert out.u[big] == pytest.approx(math.copysign(u_max, free[big]), abs=0)
     assert out.u[1 - big] == pytest.approx(free[1 - big], abs=1e-12)
-    dx, u1, u2, saturated = ctrl.closed_loop(x)
+    dx, (u1, u2), saturated = ctrl.closed_loop(x)
     assert saturated
     np.testing.assert_allclose([u1, u2], out.u, atol=1e-12)
     np.testing.assert_allclose(dx[3:], biped.forward_dynamics(x[:3], x[3:], out.u), atol=1e-9)
@@ -211,7 +211,7 @@ def test_a_limit_above_the_request_does_not_saturate(biped, gait, orbit):
     assert out.saturated is False
     np.testing.assert_array_equal(out.u, out.u_requested)
     np.testing.assert_allclose(out.u, free.u, atol=1e-12)
-    dx, u1, u2, saturated = ctrl.closed_loop(x)
+    dx, (u1, u2), saturated = ctrl.closed_loop(x)
     assert saturated is False
     np.testing.assert_allclose([u1, u2], free.u, atol=1e-9)
     np.testing.assert_allclose(dx[3:], biped.forward_dynamics(x[:3], x[3:], free.u), atol=1e-9)

@@ -19,8 +19,8 @@ import biped_pin
 PIN = 1e-9  # the bound for "unchanged"
 
 ORBIT_0_1 = {  # dq1-, dq1+ [rad/s], period [s], speed [m/s], slope, cost [N^2 m s]
-    "dq1_minus": -1.0380964417418936,
-    "dq1_plus": -0.8456823417907172,
+    "dtheta_minus": -1.0380964417418936,
+    "dtheta_plus": -0.8456823417907172,
     "period": 0.8485667852664363,
     "speed": 0.49763024862442046,
     "slope": 0.7999999999999962,
@@ -118,9 +118,9 @@ def test_sample_impact(biped):
 
 def test_ten_steps_on_the_orbit(biped, setup):
     gait, controller, orbit = setup
-    walk = biped_pin.simulate(biped, controller, gait.state(gait.q1_plus, orbit.dq1_plus), 10)
+    walk = biped_pin.simulate(biped, controller, gait.state(gait.theta_plus, orbit.dtheta_plus), 10)
     assert walk.completed
-    np.testing.assert_allclose([s.dq1_minus for s in walk.steps], WALK_DQ1_0_1, rtol=0, atol=PIN)
+    np.testing.assert_allclose([s.dtheta_minus for s in walk.steps], WALK_DQ1_0_1, rtol=0, atol=PIN)
     assert max(s.peak_torque for s in walk.steps) == pytest.approx(WALK_PEAK_TORQUE_0_1, abs=PIN)
 
 
@@ -133,7 +133,7 @@ def test_poincare_analysis(biped, controller):
 def test_report_ten_steps():
     rep = biped_pin.report_walk()
     steps = rep.walk.steps
-    np.testing.assert_allclose([s.dq1_minus for s in steps], REPORT_DQ1_0_1, rtol=0, atol=PIN)
+    np.testing.assert_allclose([s.dtheta_minus for s in steps], REPORT_DQ1_0_1, rtol=0, atol=PIN)
     np.testing.assert_allclose(
         [s.t[-1] - s.t[0] for s in steps], REPORT_PERIOD_0_1, rtol=0, atol=PIN
     )
@@ -146,7 +146,7 @@ def test_report_ten_steps():
 def test_seed_gait_analysis():
     sa = biped_pin.analyze_seed_gait()
     assert sa.map_of_claimed == pytest.approx(SEED_0_1["map_of_claimed"], abs=PIN)
-    assert sa.orbit.dq1_minus == pytest.approx(SEED_0_1["fixed_point"], abs=PIN)
+    assert sa.orbit.dtheta_minus == pytest.approx(SEED_0_1["fixed_point"], abs=PIN)
     assert sa.orbit.slope == pytest.approx(SEED_0_1["slope"], abs=PIN)
     assert sa.residual.output_jump[1] == pytest.approx(SEED_0_1["torso_jump"], abs=PIN)
     assert sa.residual.swing_height_end == pytest.approx(SEED_0_1["swing_height_end"], abs=PIN)

@@ -53,7 +53,7 @@ def gait() -> BezierGait:
     rng = np.random.default_rng(5)
     alpha = np.array([[-0.4, -0.3, 0.0, 0.3, 0.4], [2.9, 3.0, 3.1, 3.05, 3.2]])
     alpha += rng.normal(0.0, 0.02, alpha.shape)
-    return BezierGait(alpha, q1_plus=0.2, q1_minus=-0.2)
+    return BezierGait(alpha, theta_plus=0.2, theta_minus=-0.2)
 
 
 def random_invariant_inputs(order: int, seed: int):
@@ -72,19 +72,25 @@ def random_invariant_inputs(order: int, seed: int):
 GOOD_ALPHA = np.array([[-0.4, -0.3, 0.0, 0.3, 0.4], [2.9, 3.0, 3.1, 3.05, 3.2]])
 
 
+def test_alpha_rows_must_match_the_output_map():
+    """Any number of outputs, but as many rows as the output map has outputs."""
+    assert BezierGait(np.ones((4, 5)), 0.2, -0.2).outputs.outputs == ("q2", "q3", "q4", "q5")
+    omap = biped_pin.OutputMap(("a", "b", "c"), (1.0, 0.0, 0.0), 0.0, ("b", "c"))
+    with pytest.raises(GaitError, match="3 rows but the output map has 2 outputs"):
+        BezierGait(np.ones((3, 5)), 0.2, -0.2, outputs=omap)
+
+
 @pytest.mark.parametrize(
     "alpha",
     [
         np.ones(5),  # 1-D
-        np.ones((3, 5)),  # 3 rows
-        np.ones((1, 5)),  # 1 row
         np.ones((2, 3)),  # order 2 < 3
         np.ones((2, 1)),  # order 0
         np.ones((2, 5, 1)),  # 3-D
         [[1.0, 2.0, 3.0, 4.0], [1.0, 2.0]],  # ragged
         [["a", "b", "c", "d"], ["a", "b", "c", "d"]],  # not numeric
     ],
-    ids=["1d", "3rows", "1row", "order2", "order0", "3d", "ragged", "letters"],
+    ids=["1d", "order2", "order0", "3d", "ragged", "letters"],
 )
 def test_bad_alpha_shape_or_type(alpha):
     with pytest.raises(GaitError, match=r"alpha|order"):
@@ -105,16 +111,16 @@ def test_equal_q1_plus_and_minus():
 
 
 @pytest.mark.parametrize("bad", ["abc", None, [0.1, 0.2], object(), math.nan, math.inf])
-@pytest.mark.parametrize("which", ["q1_plus", "q1_minus"])
+@pytest.mark.parametrize("which", ["theta_plus", "theta_minus"])
 def test_non_numeric_or_non_finite_q1(which, bad):
-    kwargs = {"q1_plus": 0.2, "q1_minus": -0.2, which: bad}
+    kwargs = {"theta_plus": 0.2, "theta_minus": -0.2, which: bad}
     with pytest.raises(GaitError, match=which):
         BezierGait(GOOD_ALPHA, **kwargs)
 
 
 @pytest.mark.parametrize("bad", ["0.2", True], ids=["numeric-string", "bool"])
 def test_string_or_bool_q1_is_rejected(bad):
-    with pytest.raises(GaitError, match="q1_plus"):
+    with pytest.raises(GaitError, match="theta_plus"):
         BezierGait(GOOD_ALPHA, bad, -0.2)
 
 
@@ -139,16 +145,16 @@ def test_alpha_is_read_only_copy():
     np.testing.assert_array_equal(gait.alpha, GOOD_ALPHA)
     np.testing.assert_allclose(gait.h(0.0), GOOD_ALPHA[:, 0])
     with pytest.raises(dataclasses.FrozenInstanceError):
-        gait.q1_plus = 0.3  # type: ignore[misc]
+        gait.theta_plus = 0.3  # type: ignore[misc]
 
 
 def test_list_alpha_and_integer_q1_are_converted():
     gait = BezierGait(GOOD_ALPHA.tolist(), 1, -1)
     assert gait.alpha.dtype == np.float64
-    assert isinstance(gait.q1_plus, float)
-    assert gait.q1_plus == 1.0
+    assert isinstance(gait.theta_plus, float)
+    assert gait.theta_plus == 1.0
     assert gait.order == 4
-    assert gait.delta_q1 == -2.0
+    assert gait.delta_theta == -2.0
 
 
 def test_metadata_is_copied():
@@ -162,13 +168,13 @@ def test_metadata_is_copied():
 
 # ---------------------------------------------------------------------------------- phase
 def test_phase_endpoints_and_linearity(gait):
-    assert gait.phase_of_q1(gait.q1_plus) == 0.0
-    assert gait.phase_of_q1(gait.q1_minus) == 1.0
-    assert gait.phase([gait.q1_plus, 0.3, 3.0]) == 0.0
-    assert gait.phase(np.array([gait.q1_minus, -1.0, 2.0])) == 1.0
+    assert gait.phase_of_theta(gait.theta_plus) == 0.0
+    assert gait.phase_of_theta(gait.theta_minus) == 1.0
+    assert gait.phase([gait.theta_plus, 0.3, 3.0]) == 0.0
+    assert gait.phase(np.array([gait.theta_minus, -1.0, 2.0])) == 1.0
     t = np.random.default_rng(1).uniform(-0.5, 1.5, 20)
-    q1 = gait.q1_plus + t * (gait.q1_minus - gait.q1_plus)
-    np.testing.assert_allclose(gait.phase_of_q1(q1), t, rtol=0, atol=1e-14)
+    q1 = gait.theta_plus + t * (gait.theta_minus - gait.theta_plus)
+    np.testing.assert_allclose(gait.phase_of_theta(q1), t, rtol=0, atol=1e-14)
 
 
 def test_phase_of_configurations(gait):
@@ -201,19 +207,19 @@ def test_h_matches_bernstein_sum(gait):
 
 
 def test_configuration_on_surface(gait):
-    for q1 in np.linspace(gait.q1_plus, gait.q1_minus, 11):
+    for q1 in np.linspace(gait.theta_plus, gait.theta_minus, 11):
         q = gait.configuration(q1)
         assert q.shape == (3,)
         assert q[0] == q1
-        s = (q1 - gait.q1_plus) / (gait.q1_minus - gait.q1_plus)
+        s = (q1 - gait.theta_plus) / (gait.theta_minus - gait.theta_plus)
         np.testing.assert_allclose(q[1:], h_ref(gait.alpha, s), rtol=0, atol=1e-13)
-        y, dy = gait.outputs(np.r_[q, gait.velocity(q1, -1.3)])
+        y, dy = gait.outputs_of(np.r_[q, gait.velocity(q1, -1.3)])
         np.testing.assert_allclose(y, 0.0, atol=1e-14)
         np.testing.assert_allclose(dy, 0.0, atol=1e-13)
 
 
 def test_configuration_and_velocity_of_arrays(gait):
-    q1 = np.linspace(gait.q1_plus, gait.q1_minus, 6)
+    q1 = np.linspace(gait.theta_plus, gait.theta_minus, 6)
     dq1 = np.linspace(-0.5, -2.0, 6)
     qs = gait.configuration(q1)
     assert qs.shape == (6, 3)
@@ -253,7 +259,7 @@ def test_outputs_against_formula(gait):
         x = np.r_[rng.uniform(-0.2, 0.2), rng.uniform(-0.5, 0.5), rng.uniform(2.5, 3.5)]
         x = np.r_[x, rng.uniform(-2, 2, 3)]
         s = (x[0] - 0.2) / (-0.4)
-        y, dy = gait.outputs(x)
+        y, dy = gait.outputs_of(x)
         np.testing.assert_allclose(y, x[1:3] - h_ref(gait.alpha, s), rtol=0, atol=1e-13)
         np.testing.assert_allclose(
             dy, x[4:6] - dh_ref(gait.alpha, s) / (-0.4) * x[3], rtol=0, atol=1e-12
@@ -264,8 +270,8 @@ def test_state_and_pre_impact_state(gait):
     x = gait.state(0.05, -1.1)
     np.testing.assert_array_equal(x, np.r_[gait.configuration(0.05), gait.velocity(0.05, -1.1)])
     xm = gait.pre_impact_state(-1.3)
-    a, M, delta = gait.alpha, gait.order, gait.q1_minus - gait.q1_plus
-    np.testing.assert_allclose(xm[:3], np.r_[gait.q1_minus, a[:, M]], rtol=0, atol=1e-15)
+    a, M, delta = gait.alpha, gait.order, gait.theta_minus - gait.theta_plus
+    np.testing.assert_allclose(xm[:3], np.r_[gait.theta_minus, a[:, M]], rtol=0, atol=1e-15)
     expected_rates = -1.3 * M * (a[:, M] - a[:, M - 1]) / delta
     np.testing.assert_allclose(xm[3:], np.r_[-1.3, expected_rates], rtol=0, atol=1e-13)
 
@@ -286,21 +292,21 @@ def test_impact_invariant_gait(biped, order, seed):
     q_minus = np.r_[q1m, last]
     q_plus = R @ q_minus
     # The construction keeps the given coefficients and relabels the touchdown posture.
-    assert gait.q1_minus == q1m
-    assert gait.q1_plus == pytest.approx(-q1m, abs=1e-15)
-    assert gait.q1_plus == pytest.approx(q_plus[0], abs=1e-15)
+    assert gait.theta_minus == q1m
+    assert gait.theta_plus == pytest.approx(-q1m, abs=1e-15)
+    assert gait.theta_plus == pytest.approx(q_plus[0], abs=1e-15)
     np.testing.assert_array_equal(gait.alpha[:, 2:order], interior)
     np.testing.assert_array_equal(gait.alpha[:, order], last)
     np.testing.assert_allclose(gait.alpha[:, 0], q_plus[1:], rtol=0, atol=1e-15)
     assert abs(swing_height(q_minus)) < 1e-12
 
-    delta = gait.q1_minus - gait.q1_plus
+    delta = gait.theta_minus - gait.theta_plus
     rates = np.r_[np.linspace(-3.0, -0.3, 28), np.random.default_rng(seed).uniform(-3, -0.3, 12)]
     for dq1m in rates:
         x_minus = gait.pre_impact_state(dq1m)
         x_plus = biped.impact_map(x_minus).x_plus
-        assert abs(x_plus[0] - gait.q1_plus) <= 1e-12
-        y, dy = gait.outputs(x_plus)
+        assert abs(x_plus[0] - gait.theta_plus) <= 1e-12
+        y, dy = gait.outputs_of(x_plus)
         assert np.abs(y).max() <= 1e-9
         assert np.abs(dy).max() <= 1e-9
         # The same conditions written out: q_b+ = alpha_0 and dq_b+ = dq1+ h'(0) / delta.
@@ -320,11 +326,11 @@ def test_perturbed_invariant_gait_is_not_invariant(biped):
     good = BezierGait.impact_invariant(biped, q1m, interior, last)
     alpha = good.alpha.copy()
     alpha[:, 1] += [0.02, -0.03]
-    bad = BezierGait(alpha, good.q1_plus, good.q1_minus)
+    bad = BezierGait(alpha, good.theta_plus, good.theta_minus)
     x_plus = biped.impact_map(bad.pre_impact_state(-1.0)).x_plus
-    y, dy = bad.outputs(x_plus)
+    y, dy = bad.outputs_of(x_plus)
     np.testing.assert_allclose(y, 0.0, atol=1e-12)  # positions still match
-    delta = bad.q1_minus - bad.q1_plus
+    delta = bad.theta_minus - bad.theta_plus
     expected_dy = -x_plus[3] * 4 * np.array([0.02, -0.03]) / delta
     np.testing.assert_allclose(dy, expected_dy, rtol=1e-9)
     residual = impact_invariance_residual(biped, bad)
@@ -375,9 +381,9 @@ def test_impact_invariant_non_finite_interior_and_q1(biped):
     bad[0, 1] = np.nan
     with pytest.raises(GaitError, match="interior"):
         BezierGait.impact_invariant(biped, q1m, bad, last)
-    with pytest.raises(GaitError, match="q1_minus"):
+    with pytest.raises(GaitError, match="theta_minus"):
         BezierGait.impact_invariant(biped, "x", interior, last)
-    with pytest.raises(GaitError, match="q1_minus"):
+    with pytest.raises(GaitError, match="theta_minus"):
         BezierGait.impact_invariant(biped, math.nan, interior, last)
 
 
@@ -391,10 +397,10 @@ def test_from_seed_vector_layout():
     f1, f2, f3, f4, f5, f6, f7, f8 = F_REPORT
     np.testing.assert_array_equal(gait.alpha[0], [-f5, -f4, f3, f4, f5])
     np.testing.assert_array_equal(gait.alpha[1], [-f8 + 2 * f6, -f7 + 2 * f6, f6, f7, f8])
-    assert gait.q1_minus == f1
-    assert gait.q1_plus == -f1
+    assert gait.theta_minus == f1
+    assert gait.theta_plus == -f1
     assert gait.order == 4
-    assert gait.metadata["dq1_minus"] == f2
+    assert gait.metadata["dtheta_minus"] == f2
 
 
 def test_from_seed_vector_custom():
@@ -404,7 +410,7 @@ def test_from_seed_vector_custom():
     np.testing.assert_array_equal(
         gait.alpha[1], [-f[7] + 2 * f[5], -f[6] + 2 * f[5], f[5], f[6], f[7]]
     )
-    assert (gait.q1_plus, gait.q1_minus) == (-f[0], f[0])
+    assert (gait.theta_plus, gait.theta_minus) == (-f[0], f[0])
 
 
 def test_from_seed_vector_residual(biped):
@@ -421,7 +427,7 @@ def test_from_seed_vector_residual(biped):
     )
     assert residual.output_jump[0] == pytest.approx(0.0, abs=1e-12)
     assert residual.output_jump[1] == pytest.approx(-1.22, abs=0.005)
-    assert residual.q1_jump == pytest.approx(q_plus[0] - (-f1), abs=1e-12)
+    assert residual.theta_jump == pytest.approx(q_plus[0] - (-f1), abs=1e-12)
     height_end = swing_height(q_minus)
     assert height_end == pytest.approx(-7.8e-3, abs=1e-4)
     assert residual.swing_height_end == pytest.approx(height_end, abs=1e-12)

@@ -112,8 +112,8 @@ def test_round_trip(biped, tmp_path, make):
     loaded = biped_pin.load_gait(path)
     assert isinstance(loaded, BezierGait)
     np.testing.assert_array_equal(loaded.alpha, gait.alpha)  # exact: JSON floats round-trip
-    assert loaded.q1_plus == gait.q1_plus
-    assert loaded.q1_minus == gait.q1_minus
+    assert loaded.theta_plus == gait.theta_plus
+    assert loaded.theta_minus == gait.theta_minus
     params = loaded.metadata["model"]["parameters"]
     assert isinstance(params, BipedParameters)
     assert params == biped.params
@@ -145,7 +145,11 @@ def test_file_is_self_describing_json(biped, tmp_path):
     assert "row i = 0 for q2" in doc["coefficient_layout"]
     assert doc["convention"]["relabel"] == R
     assert doc["convention"]["outputs"] == "y = [q2 - h2(s), q3 - h3(s)]"
-    assert doc["phase"] == {"variable": "q1", "q1_plus": gait.q1_plus, "q1_minus": gait.q1_minus}
+    assert doc["phase"] == {
+        "variable": "q1",
+        "theta_plus": gait.theta_plus,
+        "theta_minus": gait.theta_minus,
+    }
     assert doc["alpha"] == gait.alpha.tolist()
     assert np.shape(doc["alpha"]) == (2, 6)
     assert doc["model"]["parameters"] == {
@@ -157,7 +161,7 @@ def test_file_is_self_describing_json(biped, tmp_path):
         "gravity": 9.81,
         "max_torque": 150.0,
     }
-    assert set(doc["orbit"]) >= {"dq1_minus", "period", "step_length", "speed", "slope"}
+    assert set(doc["orbit"]) >= {"dtheta_minus", "period", "step_length", "speed", "slope"}
 
 
 def test_file_without_orbit_is_strict_json(biped, tmp_path):
@@ -180,7 +184,7 @@ def test_gait_document_and_from_document(biped):
     doc = gait_io.gait_document(gait, biped)
     back = gait_io.gait_from_document(json.loads(json.dumps(doc)))
     np.testing.assert_array_equal(back.alpha, gait.alpha)
-    assert (back.q1_plus, back.q1_minus) == (gait.q1_plus, gait.q1_minus)
+    assert (back.theta_plus, back.theta_minus) == (gait.theta_plus, gait.theta_minus)
     with pytest.raises(GaitError, match="my document: the top level"):
         gait_io.gait_from_document([doc], where="my document")
 
@@ -205,7 +209,7 @@ def test_default_gait(biped):
     assert orbit.exists
     assert orbit.stable
     assert abs(orbit.slope) < 1.0
-    assert orbit.dq1_minus < 0.0
+    assert orbit.dtheta_minus < 0.0
     stored = json.loads(path.read_text(encoding="utf-8"))["orbit"]
     assert gait.metadata["orbit"] == stored
     figures_equal(orbit.figures(), stored, tol=1e-9)
@@ -241,7 +245,7 @@ def _alpha_entry(value):
 
 
 def _equal_q1(doc):
-    doc["phase"]["q1_plus"] = doc["phase"]["q1_minus"]
+    doc["phase"]["theta_plus"] = doc["phase"]["theta_minus"]
 
 
 def _reverse_joints(doc):
@@ -264,7 +268,7 @@ MALFORMED = {
     "format-version-float": (_set(("format_version",), 1.0), ["'format_version'"]),
     "convention-not-object": (_set(("convention",), "CONVENTIONS.md"), ["'convention'"]),
     "convention-phase": (
-        _set(("convention", "phase"), "s = (q1 - q1_minus) / (q1_plus - q1_minus)"),
+        _set(("convention", "phase"), "s = (q1 - theta_minus) / (theta_plus - theta_minus)"),
         ["convention", "'phase'"],
     ),
     "convention-relabel": (_set(("convention", "relabel"), np.eye(3).tolist()), ["'relabel'"]),
@@ -283,10 +287,13 @@ MALFORMED = {
     "alpha-infinity": (_alpha_entry(math.inf), ["'alpha'", "non-finite"]),
     "phase-not-object": (_set(("phase",), [0.2, -0.2]), ["'phase'"]),
     "phase-variable": (_set(("phase", "variable"), "s"), ["phase", "'variable'"]),
-    "phase-missing-q1-minus": (_delete(("phase", "q1_minus")), ["phase", "'q1_minus'", "missing"]),
-    "phase-q1-plus-string": (_set(("phase", "q1_plus"), "0.2"), ["'q1_plus'"]),
-    "phase-q1-plus-nan": (_set(("phase", "q1_plus"), math.nan), ["'q1_plus'", "finite"]),
-    "phase-equal": (_equal_q1, ["q1_plus", "q1_minus", "differ"]),
+    "phase-missing-q1-minus": (
+        _delete(("phase", "theta_minus")),
+        ["phase", "'theta_minus'", "missing"],
+    ),
+    "phase-q1-plus-string": (_set(("phase", "theta_plus"), "0.2"), ["'theta_plus'"]),
+    "phase-q1-plus-nan": (_set(("phase", "theta_plus"), math.nan), ["'theta_plus'", "finite"]),
+    "phase-equal": (_equal_q1, ["theta_plus", "theta_minus", "differ"]),
     "model-not-object": (_set(("model",), "three_link_biped"), ["'model'"]),
     "model-missing-name": (_delete(("model", "name")), ["model", "'name'"]),
     "model-parameters-list": (_set(("model", "parameters"), [5, 15]), ["'parameters'"]),
@@ -400,7 +407,7 @@ def test_save_leaves_no_temporary_file(biped, tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["g.json"]
     biped_pin.save_gait(tmp_path / "g.json", BezierGait.from_seed_vector(), biped)  # overwrite
     assert sorted(p.name for p in tmp_path.iterdir()) == ["g.json"]
-    assert biped_pin.load_gait(tmp_path / "g.json").q1_minus == -0.2819
+    assert biped_pin.load_gait(tmp_path / "g.json").theta_minus == -0.2819
 
 
 def test_failed_write_leaves_nothing_and_keeps_old_file(biped, tmp_path, monkeypatch):
@@ -443,7 +450,7 @@ def test_save_without_a_model_uses_the_recorded_design_model(tmp_path):
     loaded = biped_pin.load_gait(tmp_path / "heavy.json")
     assert loaded.designed_for == heavy
     expected = biped_pin.ZeroDynamics(robot, gait).periodic_orbit().figures()
-    assert loaded.metadata["orbit"]["dq1_minus"] == expected["dq1_minus"]
+    assert loaded.metadata["orbit"]["dtheta_minus"] == expected["dtheta_minus"]
     seed = biped_pin.BezierGait.from_seed_vector()  # no model recorded: the shipped robot
     save_gait(tmp_path / "seed.json", seed)
     assert biped_pin.load_gait(tmp_path / "seed.json").designed_for == biped_pin.BipedParameters()

@@ -24,7 +24,7 @@ def result(biped):
 
 @pytest.fixture(scope="module")
 def check(biped, result):
-    return independent_orbit_check(biped, result.gait, result.orbit.dq1_minus)
+    return independent_orbit_check(biped, result.gait, result.orbit.dtheta_minus)
 
 
 def test_default_optimization_succeeds(result):
@@ -43,7 +43,7 @@ def test_every_constraint_holds_under_independent_evaluation(biped, result, chec
     u_max = biped.params.max_torque
     assert abs(check["slope"]) <= p.max_slope + 1e-6
     assert result.orbit.slope == pytest.approx(check["slope"], abs=1e-6)
-    assert result.orbit.dq1_minus == pytest.approx(check["dq1_minus"], abs=1e-6)
+    assert result.orbit.dtheta_minus == pytest.approx(check["dtheta_minus"], abs=1e-6)
     assert np.min(check["dq1"] ** 2) >= p.min_speed_squared - 1e-6
     fn, ft = check["grf"][:, 1], check["grf"][:, 0]
     assert fn.min() >= p.min_normal_force
@@ -66,7 +66,7 @@ def test_shipped_default_gait_is_the_default_optimum(result):
     shipped = biped_pin.default_gait()
     # scripts/make_default_gait.py states this tolerance for a re-run.
     assert np.abs(shipped.alpha - result.gait.alpha).max() <= 1e-6
-    assert shipped.q1_minus == pytest.approx(result.gait.q1_minus, abs=1e-6)
+    assert shipped.theta_minus == pytest.approx(result.gait.theta_minus, abs=1e-6)
 
 
 def test_infeasible_problem_reports_the_violated_constraint(biped):
@@ -80,7 +80,7 @@ def test_target_speed(biped):
     target = 0.6  # m/s, faster than the free optimum
     res = optimize_gait(biped, GaitProblem(target_speed=target))
     assert res.success, res.message
-    check = independent_orbit_check(biped, res.gait, res.orbit.dq1_minus)
+    check = independent_orbit_check(biped, res.gait, res.orbit.dtheta_minus)
     speed = check["step_length"] / check["period"]
     assert abs(speed - target) <= res.problem.speed_tolerance + 1e-6
 
@@ -105,8 +105,8 @@ def test_progress_callback(biped):
     [
         {"order": 2},
         {"objective": "speed"},
-        {"q1_minus_bounds": (-0.2, 0.1)},
-        {"q1_minus_bounds": (-0.1, -0.2)},
+        {"theta_minus_bounds": (-0.2, 0.1)},
+        {"theta_minus_bounds": (-0.1, -0.2)},
         {"scuff_band": (0.6, 0.4)},
         {"mu": -0.1},
         {"max_slope": 0.0},

@@ -19,7 +19,9 @@ PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 @pytest.fixture(scope="module")
 def walk(biped, gait, controller, orbit):
-    return biped_pin.simulate(biped, controller, gait.state(gait.q1_plus, orbit.dq1_plus), steps=4)
+    return biped_pin.simulate(
+        biped, controller, gait.state(gait.theta_plus, orbit.dtheta_plus), steps=4
+    )
 
 
 @pytest.fixture(scope="module")
@@ -305,7 +307,7 @@ def test_save_walk_figures_without_poincare(tmp_path, biped, walk, gait):
 
 
 def test_save_walk_figures_of_a_walk_that_fell_at_once(tmp_path, biped, gait, controller, orbit):
-    x0 = gait.state(gait.q1_plus, orbit.dq1_plus) + np.array([0, 0, 0, 0, 0, -30.0])
+    x0 = gait.state(gait.theta_plus, orbit.dtheta_plus) + np.array([0, 0, 0, 0, 0, -30.0])
     fell = biped_pin.simulate(biped, controller, x0, steps=3)
     assert not fell.completed
     assert len(fell.steps) == 1 and fell.steps[0].t.size == 1  # one sample only

@@ -14,7 +14,7 @@ from biped_pin import FeedbackLinearization, poincare_analysis, return_map
 @pytest.fixture(scope="module")
 def result(biped, setup):
     gait, controller, orbit = setup
-    guess = gait.pre_impact_state(1.1 * orbit.dq1_minus) + np.array([0, 0, 0.02, 0, 0.1, -0.1])
+    guess = gait.pre_impact_state(1.1 * orbit.dtheta_minus) + np.array([0, 0, 0.02, 0, 0.1, -0.1])
     return poincare_analysis(biped, controller, x_minus=guess, warmup_steps=0)
 
 
@@ -30,7 +30,7 @@ def test_newton_converges_from_a_perturbed_guess(result):
 def test_fixed_point_is_the_zero_dynamics_orbit(biped, setup, result):
     gait, _, orbit = setup
     np.testing.assert_allclose(
-        result.fixed_point, gait.pre_impact_state(orbit.dq1_minus), atol=1e-8
+        result.fixed_point, gait.pre_impact_state(orbit.dtheta_minus), atol=1e-8
     )
     assert result.period == pytest.approx(orbit.period, abs=1e-8)
     z = math.cos(result.fixed_point[0]) - math.cos(result.fixed_point[0] + result.fixed_point[1])
@@ -88,7 +88,9 @@ def test_a_failing_walk_is_reported_not_raised(biped):
 
 def test_phase_portrait(biped, setup):
     gait, controller, orbit = setup
-    walk = biped_pin.simulate(biped, controller, gait.state(gait.q1_plus, 0.9 * orbit.dq1_plus), 6)
+    walk = biped_pin.simulate(
+        biped, controller, gait.state(gait.theta_plus, 0.9 * orbit.dtheta_plus), 6
+    )
     portrait = biped_pin.phase_portrait(walk)
     assert len(portrait.q1) == len(portrait.dq1) == 6
     assert portrait.x_minus.shape == (6, 6)

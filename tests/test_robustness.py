@@ -27,11 +27,11 @@ def test_kicks_parallel_equals_serial_and_direct(biped, setup):
     assert sorted(seen) == [(k, 4) for k in range(1, 5)]
     for a, b in zip(par.trials, ser.trials, strict=True):
         assert a.status == b.status
-        np.testing.assert_array_equal(a.dq1_minus, b.dq1_minus)
-    x0 = gait.state(gait.q1_plus, orbit.dq1_plus)
+        np.testing.assert_array_equal(a.dtheta_minus, b.dtheta_minus)
+    x0 = gait.state(gait.theta_plus, orbit.dtheta_plus)
     direct = biped_pin.simulate(biped, controller, x0 + KICKS[2], steps=12)
-    expected = [s.dq1_minus for s in direct.finished_steps]
-    np.testing.assert_array_equal(par.trials[2].dq1_minus, expected)
+    expected = [s.dtheta_minus for s in direct.finished_steps]
+    np.testing.assert_array_equal(par.trials[2].dtheta_minus, expected)
 
 
 def test_kick_outcomes(biped, setup):
@@ -56,14 +56,18 @@ def test_model_mismatch(biped, setup):
     }
     study = biped_pin.mismatch_study(biped, controller, variants, steps=25, workers=2)
     nominal, heavy = study.trials
-    assert nominal.survived and nominal.dq1_minus[-1] == pytest.approx(orbit.dq1_minus, abs=1e-8)
+    assert nominal.survived and nominal.dtheta_minus[-1] == pytest.approx(
+        orbit.dtheta_minus, abs=1e-8
+    )
     assert heavy.survived and heavy.converged
-    assert abs(heavy.dq1_minus[-1] - orbit.dq1_minus) > 1e-2  # a different cycle
+    assert abs(heavy.dtheta_minus[-1] - orbit.dtheta_minus) > 1e-2  # a different cycle
     # The worker's walk is the direct one: the variant robot under the design-model controller.
     robot = biped_pin.ThreeLinkBiped.from_parameters(variants["heavy torso"])
-    x0 = gait.state(gait.q1_plus, orbit.dq1_plus)
+    x0 = gait.state(gait.theta_plus, orbit.dtheta_plus)
     direct = biped_pin.simulate(robot, controller, x0, steps=25)
-    np.testing.assert_array_equal(heavy.dq1_minus, [s.dq1_minus for s in direct.finished_steps])
+    np.testing.assert_array_equal(
+        heavy.dtheta_minus, [s.dtheta_minus for s in direct.finished_steps]
+    )
 
 
 def test_basin_grid(biped, setup):

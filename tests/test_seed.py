@@ -26,8 +26,8 @@ def test_seed_analysis_figures(biped):
     # The claimed f2 is not a fixed point of the correct map, the computed one is.
     zd = biped_pin.ZeroDynamics(biped, analysis.gait)
     assert abs(analysis.map_of_claimed - F[1]) > 1e-2
-    assert zd.restricted_map(analysis.orbit.dq1_minus) == pytest.approx(
-        analysis.orbit.dq1_minus, abs=1e-9
+    assert zd.restricted_map(analysis.orbit.dtheta_minus) == pytest.approx(
+        analysis.orbit.dtheta_minus, abs=1e-9
     )
     names = " ".join(c.name for c in analysis.violated())
     assert "slope" in names and "height" in names
@@ -44,7 +44,7 @@ def test_report_pre_impact_state_is_equation_70():
 def test_report_walk_runs_ten_steps_and_slips_when_checked(biped):
     rep = biped_pin.report_walk(biped)
     assert rep.walk.completed and len(rep.walk.steps) == 10
-    assert rep.gait.q1_plus == pytest.approx(rep.x_plus[0])  # phase from the first impact
+    assert rep.gait.theta_plus == pytest.approx(rep.x_plus[0])  # phase from the first impact
     np.testing.assert_allclose(rep.x_plus, biped.impact_map(rep.x_minus).x_plus)
     # Phase guard: every touchdown at s = 1, i.e. q1 = f1.
     for s in rep.walk.steps:
@@ -56,6 +56,6 @@ def test_report_walk_runs_ten_steps_and_slips_when_checked(biped):
     assert rep.physical_walk.status is biped_pin.WalkStatus.STANCE_FOOT_SLIPPED
     assert rep.physical_walk.failed_step == 0
     # The touchdown rates converge (the closed loop has a stable cycle on paper).
-    rates = np.array([s.dq1_minus for s in rep.walk.steps])
+    rates = np.array([s.dtheta_minus for s in rep.walk.steps])
     steps = np.abs(np.diff(rates))
     assert np.all(steps[1:] < steps[:-1])

@@ -42,12 +42,12 @@ def swing_foot(x, r=1.0):
 
 
 def phase(gait, x):
-    return (x[0] - gait.q1_plus) / (gait.q1_minus - gait.q1_plus)
+    return (x[0] - gait.theta_plus) / (gait.theta_minus - gait.theta_plus)
 
 
 def outputs(gait, x):
     s = phase(gait, x)
-    return x[1:3] - gait.h(s), x[4:6] - gait.dh(s) * x[3] / gait.delta_q1
+    return x[1:3] - gait.h(s), x[4:6] - gait.dh(s) * x[3] / gait.delta_theta
 
 
 def point_masses(q, p: BipedParameters):
@@ -86,7 +86,7 @@ def ctrl(biped, gait):
 
 @pytest.fixture(scope="module")
 def x0(gait, orbit):
-    return gait.state(gait.q1_plus, orbit.dq1_plus)
+    return gait.state(gait.theta_plus, orbit.dtheta_plus)
 
 
 @pytest.fixture(scope="module")
@@ -104,14 +104,14 @@ def variant_gait(biped, q2_interior):
     the given interior swing-leg coefficients ``alpha[0, 2:4]``."""
     g = default_gait()
     return BezierGait.impact_invariant(
-        biped, g.q1_minus, [q2_interior, g.alpha[1, 2:4]], [-2 * g.q1_minus, g.alpha[1, 4]]
+        biped, g.theta_minus, [q2_interior, g.alpha[1, 2:4]], [-2 * g.theta_minus, g.alpha[1, 4]]
     )
 
 
 def on_orbit_start(biped, gait):
     orbit = ZeroDynamics(biped, gait).periodic_orbit()
     assert orbit.exists, orbit.message
-    return gait.state(gait.q1_plus, orbit.dq1_plus), orbit
+    return gait.state(gait.theta_plus, orbit.dtheta_plus), orbit
 
 
 # ------------------------------------------------------------------------ the on-orbit walk
@@ -123,10 +123,12 @@ def test_on_orbit_walk_repeats_the_periodic_orbit(walk, gait, orbit):
     assert len(walk.steps) == N_STEPS == len(walk.finished_steps)
     for k, step in enumerate(walk.steps):
         assert isinstance(step, Step) and step.index == k
-        assert step.x_minus[3] == pytest.approx(orbit.dq1_minus, abs=1e-6)
-        assert step.dq1_minus == step.x_minus[3]
+        assert step.x_minus[3] == pytest.approx(orbit.dtheta_minus, abs=1e-6)
+        assert step.dtheta_minus == step.x_minus[3]
         assert step.period == pytest.approx(orbit.period, abs=1e-6)
-        np.testing.assert_allclose(step.x_minus, gait.pre_impact_state(orbit.dq1_minus), atol=1e-6)
+        np.testing.assert_allclose(
+            step.x_minus, gait.pre_impact_state(orbit.dtheta_minus), atol=1e-6
+        )
         # r = 1 and q2- = -2 q1-: the step length is 2 sin(-q1-).
         assert step.step_length == pytest.approx(2 * math.sin(-step.x_minus[0]), abs=1e-9)
         assert step.step_length == pytest.approx(orbit.step_length, abs=1e-6)
@@ -252,7 +254,7 @@ def test_ground_reaction_matches_the_zero_dynamics_on_the_orbit(walk, biped, gai
 def test_perturbed_start_converges_at_the_rate_of_the_zero_dynamics(perturbed_walk, orbit):
     walk = perturbed_walk
     assert walk.status is WalkStatus.COMPLETED, walk.message
-    errors = np.array([s.dq1_minus - orbit.dq1_minus for s in walk.steps])
+    errors = np.array([s.dtheta_minus - orbit.dtheta_minus for s in walk.steps])
     assert abs(errors[0]) > 1e-2
     assert abs(errors[-1]) < 0.2 * abs(errors[0])
     assert np.all(np.abs(errors[1:]) < np.abs(errors[:-1]))
@@ -269,8 +271,8 @@ def test_perturbed_start_converges_at_the_rate_of_the_zero_dynamics(perturbed_wa
 def test_late_steps_follow_the_brute_force_restricted_map(perturbed_walk, biped, gait):
     steps = perturbed_walk.steps
     for k in (N_STEPS - 3, N_STEPS - 2):
-        predicted, period = brute_force_map(biped, gait, steps[k].dq1_minus)
-        assert steps[k + 1].dq1_minus == pytest.approx(predicted, abs=1e-7)
+        predicted, period = brute_force_map(biped, gait, steps[k].dtheta_minus)
+        assert steps[k + 1].dtheta_minus == pytest.approx(predicted, abs=1e-7)
         assert steps[k + 1].period == pytest.approx(period, abs=1e-7)
 
 
@@ -309,7 +311,7 @@ def test_perturbation_callback_is_applied_to_the_next_start(biped, ctrl, x0):
     # Before the kick the walk is the plain one; after it, it differs.
     for k in range(3):
         np.testing.assert_array_equal(steps[k].x, plain.steps[k].x)
-    assert abs(steps[3].dq1_minus - plain.steps[3].dq1_minus) > 1e-3
+    assert abs(steps[3].dtheta_minus - plain.steps[3].dtheta_minus) > 1e-3
 
 
 def test_perturbation_returning_a_bad_state_raises_state_error(biped, ctrl, x0):
@@ -334,7 +336,7 @@ def test_model_mismatch_runs_and_uses_the_true_impact(heavy_torso, ctrl, x0):
             step.x_plus, heavy_torso.impact_map(step.x_minus).x_plus, atol=1e-12
         )
     # The true robot is heavier: the walk leaves the nominal orbit.
-    assert result.steps[-1].dq1_minus != pytest.approx(result.steps[0].dq1_minus, abs=1e-4)
+    assert result.steps[-1].dtheta_minus != pytest.approx(result.steps[0].dtheta_minus, abs=1e-4)
 
 
 def test_model_mismatch_integrates_the_true_robot(heavy_torso, ctrl, x0):
@@ -386,7 +388,7 @@ def test_fell_swing_foot_starts_under_the_ground(biped, ctrl, x0):
 def test_fell_too_slow_to_vault_over(biped, ctrl, gait, orbit):
     # At 40 % of the orbit's speed the robot falls back; its swing foot strikes the ground
     # behind the start of the step.
-    x = gait.state(gait.q1_plus, 0.4 * orbit.dq1_plus)
+    x = gait.state(gait.theta_plus, 0.4 * orbit.dtheta_plus)
     result = simulate(biped, ctrl, x, 5)
     last = check_failure(result, WalkStatus.FELL, 0)
     assert result.failed_time > 0.1
@@ -500,7 +502,7 @@ def test_report_gains_walk_the_same_orbit(biped, gait, orbit, x0):
     result = simulate(biped, FeedbackLinearization(biped, gait, *REPORT_GAINS), x0, 3)
     assert result.status is WalkStatus.COMPLETED
     for step in result.steps:
-        assert step.dq1_minus == pytest.approx(orbit.dq1_minus, abs=1e-6)
+        assert step.dtheta_minus == pytest.approx(orbit.dtheta_minus, abs=1e-6)
 
 
 def test_torque_limit_below_the_orbit_peak_saturates(biped, gait, orbit, x0):
@@ -601,7 +603,7 @@ def test_summary_has_a_row_per_step_and_the_status(walk):
     for k, (row, step) in enumerate(zip(rows, walk.steps, strict=True)):
         fields = row.split()
         assert int(fields[0]) == k
-        assert float(fields[1]) == pytest.approx(step.dq1_minus, abs=1e-6)
+        assert float(fields[1]) == pytest.approx(step.dtheta_minus, abs=1e-6)
         assert float(fields[2]) == pytest.approx(step.period, abs=1e-6)
         assert float(fields[3]) == pytest.approx(step.step_length, abs=1e-5)
     assert lines[1 + N_STEPS].startswith("status: completed")

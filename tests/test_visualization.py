@@ -21,7 +21,7 @@ def walk(biped):
     gait = biped_pin.default_gait()
     controller = biped_pin.FeedbackLinearization(biped, gait)
     orbit = biped_pin.ZeroDynamics(biped, gait).periodic_orbit()
-    return biped_pin.simulate(biped, controller, gait.state(gait.q1_plus, orbit.dq1_plus), 4)
+    return biped_pin.simulate(biped, controller, gait.state(gait.theta_plus, orbit.dtheta_plus), 4)
 
 
 def true_points(biped, walk, t):

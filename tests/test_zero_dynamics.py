@@ -49,9 +49,9 @@ def test_closed_form_fixed_point_slope_and_period_match_brute_force(biped, gait_
     def residual(v):
         return brute_force_map(biped, gait, v)[0] - v
 
-    guess = orbit.dq1_minus
+    guess = orbit.dtheta_minus
     root = brentq(residual, guess * 0.9, guess * 1.1, xtol=1e-13, rtol=1e-13)
-    assert orbit.dq1_minus == pytest.approx(root, abs=1e-6)
+    assert orbit.dtheta_minus == pytest.approx(root, abs=1e-6)
     h = 1e-4  # rad/s; the map is smooth, the central difference error is O(h^2) ~ 1e-8
     slope = (
         brute_force_map(biped, gait, root + h)[0] - brute_force_map(biped, gait, root - h)[0]
@@ -75,7 +75,9 @@ def test_zero_dynamics_equal_full_dynamics_with_outputs_held_at_zero(biped, gait
     for gait in gait_set.values():
         zd = ZeroDynamics(biped, gait)
         for _ in range(25):
-            q1 = rng.uniform(min(gait.q1_plus, gait.q1_minus), max(gait.q1_plus, gait.q1_minus))
+            q1 = rng.uniform(
+                min(gait.theta_plus, gait.theta_minus), max(gait.theta_plus, gait.theta_minus)
+            )
             dq1 = rng.uniform(-2.5, -0.3)
             ddq1, u, q, dq, ddq = surface_solve(biped, gait, q1, dq1)
             assert zd.acceleration(q1, dq1) == pytest.approx(ddq1, abs=1e-10)
@@ -88,7 +90,7 @@ def test_ground_reaction_is_newtons_law_on_the_centre_of_mass(biped, gait_set):
     gait = gait_set["default"]
     zd = ZeroDynamics(biped, gait)
     total = biped.total_mass
-    for q1 in np.linspace(gait.q1_plus, gait.q1_minus, 9):
+    for q1 in np.linspace(gait.theta_plus, gait.theta_minus, 9):
         dq1 = -1.1
         _, _, q, dq, ddq = surface_solve(biped, gait, q1, dq1)
         pin.centerOfMass(biped.model, biped.data, *biped.floating_state(q, dq, ddq))
@@ -102,16 +104,16 @@ def test_orbit_samples_are_consistent(biped, gait_set):
     orbit = ZeroDynamics(biped, gait).periodic_orbit(n_samples=51)
     assert orbit.s[0] == 0.0 and orbit.s[-1] == 1.0 and len(orbit.s) == 51
     # Closed-form step length of straight legs: 2 r sin(-q1-), r = 1 m.
-    assert orbit.step_length == pytest.approx(2 * math.sin(-gait.q1_minus), abs=1e-12)
+    assert orbit.step_length == pytest.approx(2 * math.sin(-gait.theta_minus), abs=1e-12)
     assert orbit.speed == pytest.approx(orbit.step_length / orbit.period, rel=1e-12)
-    assert orbit.dq1_plus == pytest.approx(orbit.impact_gain * orbit.dq1_minus, rel=1e-12)
-    assert orbit.dq[-1, 0] == pytest.approx(orbit.dq1_minus, abs=1e-9)
-    assert orbit.dq[0, 0] == pytest.approx(orbit.dq1_plus, abs=1e-9)
+    assert orbit.dtheta_plus == pytest.approx(orbit.impact_gain * orbit.dtheta_minus, rel=1e-12)
+    assert orbit.dq[-1, 0] == pytest.approx(orbit.dtheta_minus, abs=1e-9)
+    assert orbit.dq[0, 0] == pytest.approx(orbit.dtheta_plus, abs=1e-9)
     assert np.all(np.diff(orbit.t) > 0)
     # Each sample is on the surface and its torque is the full dynamics' torque.
     for i in range(0, 51, 10):
         x = np.r_[orbit.q[i], orbit.dq[i]]
-        y, dy = gait.outputs(x)
+        y, dy = gait.outputs_of(x)
         np.testing.assert_allclose(y, 0.0, atol=1e-12)
         np.testing.assert_allclose(dy, 0.0, atol=1e-12)
         _, u, _, _, _ = surface_solve(biped, gait, orbit.q[i, 0], orbit.dq[i, 0])
@@ -128,14 +130,14 @@ def test_a_backward_leaning_gait_has_no_orbit(biped, gait_set):
     lean_back = 0.3  # rad
     gait = BezierGait.impact_invariant(
         biped,
-        g.q1_minus,
+        g.theta_minus,
         g.alpha[:, 2:4] + np.array([[0.0, 0.0], [lean_back, lean_back]]),
         [g.alpha[0, 4], g.alpha[1, 4] + lean_back],
     )
     orbit = ZeroDynamics(biped, gait).periodic_orbit()
     assert not orbit.exists
     assert "no orbit" in orbit.message
-    assert math.isnan(orbit.dq1_minus) and not orbit.stable
+    assert math.isnan(orbit.dtheta_minus) and not orbit.stable
     # Brute force agrees: from any touchdown rate the robot does not come back faster.
     for v in (-0.8, -1.5, -2.5):
         nxt = brute_force_map(biped, gait, v)[0]
@@ -159,14 +161,14 @@ def test_report_gait_under_the_correct_zero_dynamics(biped):
     claimed = biped_pin.REPORT_SEED_VECTOR[1]
     assert abs(zd.restricted_map(claimed) - claimed) > 1e-2
     if orbit.exists:
-        assert zd.restricted_map(orbit.dq1_minus) == pytest.approx(orbit.dq1_minus, abs=1e-9)
+        assert zd.restricted_map(orbit.dtheta_minus) == pytest.approx(orbit.dtheta_minus, abs=1e-9)
 
 
 def test_interpolated_samples_equal_direct_evaluation(biped, gait_set):
     zd = ZeroDynamics(biped, gait_set["order6"])
     s = np.linspace(0.0, 1.0, 37)
     direct, interp = zd.surface_terms(s), zd.interpolated_terms(s)
-    for name in ("q", "dq_dq1", "a", "b", "u0", "u1", "f0", "f1", "swing_foot"):
+    for name in ("q", "dq_dtheta", "a", "b", "u0", "u1", "f0", "f1", "swing_foot"):
         ref = getattr(direct, name)
         scale = max(1.0, float(np.abs(ref).max()))
         np.testing.assert_allclose(getattr(interp, name), ref, rtol=0, atol=1e-10 * scale)

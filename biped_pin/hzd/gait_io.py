@@ -39,7 +39,7 @@ CONVENTION = {
         "q1: absolute stance-leg angle (hip at [-r sin q1, r cos q1]); q2: swing leg relative to "
         "the stance leg; q3: torso relative to the stance leg"
     ),
-    "phase": "s = (q1 - q1_plus) / (q1_minus - q1_plus); 0 after impact, 1 at touchdown",
+    "phase": "s = (q1 - theta_plus) / (theta_minus - theta_plus); 0 after impact, 1 at touchdown",
     "outputs": "y = [q2 - h2(s), q3 - h3(s)]",
     "bezier": "h_i(s) = sum_k alpha[i][k] * C(M, k) * s^k * (1 - s)^(M - k)",
     "relabel": [[1, 1, 0], [0, -1, 0], [0, -1, 1]],
@@ -64,7 +64,7 @@ def gait_document(gait: BezierGait, biped: PlanarBiped) -> dict:
         "joint_order": JOINT_ORDER,
         "bezier_order": gait.order,
         "coefficient_layout": COEFFICIENT_LAYOUT,
-        "phase": {"variable": "q1", "q1_plus": gait.q1_plus, "q1_minus": gait.q1_minus},
+        "phase": {"variable": "q1", "theta_plus": gait.theta_plus, "theta_minus": gait.theta_minus},
         "alpha": gait.alpha.tolist(),
         "model": {
             "name": biped.description.name,
@@ -182,8 +182,8 @@ def gait_from_document(doc: Any, where: str = "gait document") -> BezierGait:
         raise GaitError(
             f"{where}: phase field 'variable' must be 'q1', got {phase.get('variable')!r}"
         )
-    q1_plus = _number(phase, "q1_plus", f"{where}: phase")
-    q1_minus = _number(phase, "q1_minus", f"{where}: phase")
+    theta_plus = _number(phase, "theta_plus", f"{where}: phase")
+    theta_minus = _number(phase, "theta_minus", f"{where}: phase")
     alpha_raw = _require(doc, "alpha", list, where)
     rows_ok = all(isinstance(row, list) for row in alpha_raw)
     entries = [v for row in alpha_raw for v in row] if rows_ok else []
@@ -217,7 +217,7 @@ def gait_from_document(doc: Any, where: str = "gait document") -> BezierGait:
     exists = orbit.get("exists", True)
     if not isinstance(exists, bool):
         raise GaitError(f"{where}: orbit field 'exists' must be true or false, got {exists!r}")
-    for key in ("dq1_minus", "period", "step_length", "speed", "slope"):
+    for key in ("dtheta_minus", "period", "step_length", "speed", "slope"):
         value = orbit.get(key)
         if value is None and not exists:
             continue  # no orbit: its figures are null
@@ -229,8 +229,8 @@ def gait_from_document(doc: Any, where: str = "gait document") -> BezierGait:
     try:
         return BezierGait(
             alpha,
-            q1_plus,
-            q1_minus,
+            theta_plus,
+            theta_minus,
             metadata={
                 **metadata,
                 "model": {"name": model["name"], "parameters": params},

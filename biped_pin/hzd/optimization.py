@@ -1,13 +1,15 @@
-"""Energy-optimal, impact-invariant gaits: a :class:`GaitProblem` in, a result out.
+"""Energy-optimal, impact-invariant gaits: a :class:`GaitProblem` in, a result out, any robot.
 
-Decision variables: the step angle ``q1-`` and the free Bezier coefficients (the interior columns
-``alpha[:, 2:M]`` and the touchdown torso angle ``alpha[1, M]``); ``alpha[0, M] = q2-`` puts the
-swing foot on the ground at touchdown, and ``alpha[:, 0:2]`` follow from the impact map
+Decision variables: the phase variable at touchdown ``theta-`` and the free Bezier coefficients
+(the interior columns ``alpha[:, 2:M]`` and the touchdown outputs ``alpha[:, M]`` but one). The
+remaining touchdown output (the one that moves the swing foot most vertically; for the 3-link
+biped q2-) is solved so that the swing foot is on the ground at touchdown (for the 3-link biped
+this gives ``q2- = -2 q1-`` exactly), and ``alpha[:, 0:2]`` follow from the impact map
 (:meth:`BezierGait.impact_invariant`), so every candidate is exactly impact invariant.
 
 Each evaluation is one pass of Pinocchio over the Chebyshev nodes of the step plus closed-form
-algebra (:class:`~biped_pin.ZeroDynamics`): no time integration and no root search. The
-constraints are imposed at the nodes.
+algebra (:class:`~biped_pin.ZeroDynamics`): no time integration. The constraints are imposed at
+the nodes.
 """
 
 from __future__ import annotations
@@ -16,17 +18,21 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.optimize import minimize
 
 from ..exceptions import BipedError, GaitError, ParameterError
-from ..robot.robots import ThreeLinkBiped
-from .gait import BezierGait, require_two_outputs
+from .gait import BezierGait, OutputMap, default_scuff_band
 from .zero_dynamics import DEFAULT_NODES, PeriodicOrbit, ZeroDynamics
+
+if TYPE_CHECKING:
+    from ..robot.model import PlanarBiped
 
 __all__ = [
     "ConstraintValue",
+    "GaitDesign",
     "GaitOptimizationResult",
     "GaitProblem",
     "IterationReport",
@@ -42,55 +48,100 @@ _FAILED_COST = 1e6  # objective and constraint violation reported for a candidat
 CLEARANCE_SAMPLES = 101
 
 
+#: Magnitude range [rad] of the phase variable at touchdown when the problem gives none (the
+#: step angle; its sign follows from the robot's walking direction).
+DEFAULT_STEP_ANGLE_RANGE = (0.12, 0.40)
+#: Half-width [rad] of the default box of the free coefficients around the standing posture.
+DEFAULT_OUTPUT_RANGE = 1.2
+#: Joint limits narrower than a full turn [rad] are design limits that every node must respect.
+_FULL_TURN = 2 * math.pi
+_TOUCHDOWN_NEWTON_STEPS = 40  # the ground-contact solve converges in 3-5 from the reference
+_TOUCHDOWN_TOLERANCE = 1e-13  # m, swing-foot height at touchdown
+
+
+def _pair(value: object, name: str, unit: str) -> tuple[float, float]:
+    if (
+        not isinstance(value, (tuple, list))
+        or len(value) != 2
+        or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
+        or not all(math.isfinite(v) for v in value)
+        or not value[0] < value[1]
+    ):
+        raise ParameterError(
+            f"{name} must be a pair (low, high) of finite numbers [{unit}] "
+            f"with low < high, got {value!r}"
+        )
+    return float(value[0]), float(value[1])
+
+
 @dataclass(frozen=True)
 class GaitProblem:
-    """A gait design problem with documented defaults.
+    """A gait design problem with documented defaults, for any robot.
+
+    Fields left ``None`` are taken from the robot when the problem is solved.
 
     Attributes:
         order: Bezier order M (>= 3).
         objective: ``"torque_squared"`` (integral of ``|u|^2 dt`` over one step divided by the
             step length [N^2 m s], the report's cost made exact) or ``"cost_of_transport"``
-            (mechanical cost of transport, integral of ``sum |u_i dq_i| dt / (m g L)`` [-]).
-        q1_minus_bounds: bounds of the step angle ``q1-`` [rad] (negative: walking toward +x).
-        q2_bounds: bounds of the free swing-leg coefficients [rad].
-        torso_lean_bounds: bounds of the torso's forward lean ``pi - q1 - q3`` at the free torso
-            coefficients [rad] (coefficient bounds, not a pointwise constraint).
+            (mechanical cost of transport, integral of ``sum |u_i dy_i| dt / (m g L)`` [-]).
+        theta_minus_bounds: bounds of the phase variable at touchdown [rad]; ``None``:
+            magnitude 0.12 to 0.40 rad on the side the robot walks forward (3-link: q1- in
+            (-0.40, -0.12)).
+        output_bounds: bounds of the free coefficients of each output [rad], one pair per
+            output; ``None``: the standing posture +- ``output_range``.
+        output_range: half-width of the default coefficient box [rad].
+        start_stride: the built-in start's touchdown stride: the swing leg forward and the stance
+            leg back by this angle from the standing posture [rad].
+        start_lean: the built-in start's forward torso lean [rad].
+        start_knee_bend: the built-in start's swing-knee bend at mid-step, for legs with
+            knees [rad].
         max_slope: stability margin, ``|slope| <= max_slope`` for the restricted Poincare map [-].
-        min_speed_squared: lower bound on ``dq1^2`` along the step [rad^2/s^2], keeps the robot
-            away from stalling.
-        scuff_band: the phase interval where the straight point-foot legs cross and the swing
-            foot may touch the ground [-]; outside it the swing foot must be above ground.
+        min_speed_squared: lower bound on ``dtheta^2`` along the step [rad^2/s^2], keeps the
+            robot away from stalling.
+        scuff_band: the phase interval where straight point-foot legs cross and the swing foot
+            may touch the ground [-]; outside it the swing foot must be above ground. ``None``:
+            the robot's (:func:`~biped_pin.hzd.gait.default_scuff_band`: (0.4, 0.6) for
+            straight legs, off for legs with knees).
         min_clearance: clearance margin [m]: outside the band the swing foot must be at least
             this high at the band's edges, with the requirement ramping linearly down to zero
             at s = 0 and s = 1 (where the feet are on the ground). Default 2 mm: with 0 the optimum
             touches the ground at the band edge and a robot with 20 % heavier legs trips.
         min_normal_force: lower bound of the stance foot's normal force [N].
         mu: Coulomb friction coefficient for the stance force and the impact impulse [-].
-        max_torque: torque limit [N m]; ``None`` takes the URDF's effort limit.
+        max_torque: motor torque limit [N m] for every motor; ``None`` takes the URDF's (or the
+            description's) effort limits.
         min_touchdown_speed: the swing foot must come down at least this fast at touchdown
             [m/s] (so the foot guard sees a crossing from above).
+        max_touchdown_swing_speed: the swing foot's horizontal speed at touchdown is at most
+            this [m/s] (without it an optimum can land with the foot swinging at metres per
+            second); ``None``: no limit.
         target_speed: optional walking speed [m/s]; ``None`` leaves the speed free.
         speed_tolerance: allowed deviation from ``target_speed`` [m/s].
         nodes: Chebyshev nodes of the quadratures and of the constraints.
         max_iterations: SLSQP iteration limit.
         tolerance: SLSQP convergence tolerance.
-        start: initial decision vector ``[q1-, interior (row-major), q3-]``; ``None`` for the
-            built-in start.
+        start: initial decision vector ``[theta-, interior (row-major), touchdown outputs but
+            the solved one]``; ``None`` for the built-in start.
     """
 
     order: int = 4
     objective: str = "torque_squared"
-    q1_minus_bounds: tuple[float, float] = (-0.40, -0.12)
-    q2_bounds: tuple[float, float] = (-1.2, 1.2)
-    torso_lean_bounds: tuple[float, float] = (-0.3, 0.6)
+    theta_minus_bounds: tuple[float, float] | None = None
+    output_bounds: tuple[tuple[float, float], ...] | None = None
+    output_range: float = DEFAULT_OUTPUT_RANGE
+    start_stride: float = 0.25
+    start_lean: float = 0.1
+    start_knee_bend: float = 0.6
     max_slope: float = 0.8
     min_speed_squared: float = 0.05
-    scuff_band: tuple[float, float] = (0.4, 0.6)
+    scuff_band: tuple[float, float] | None = None
     min_clearance: float = 0.002
     min_normal_force: float = 50.0
     mu: float = 0.6
     max_torque: float | None = None
     min_touchdown_speed: float = 0.05
+    max_touchdown_swing_speed: float | None = 0.5
     target_speed: float | None = None
     speed_tolerance: float = 0.01
     nodes: int = DEFAULT_NODES
@@ -99,57 +150,107 @@ class GaitProblem:
     start: tuple[float, ...] | None = None
 
     def __post_init__(self) -> None:
-        if not isinstance(self.order, int) or self.order < 3:
+        if not isinstance(self.order, int) or isinstance(self.order, bool) or self.order < 3:
             raise ParameterError(f"order must be an integer >= 3, got {self.order!r}")
         if self.objective not in OBJECTIVES:
             raise ParameterError(f"objective must be one of {OBJECTIVES}, got {self.objective!r}")
-        for name in ("q1_minus_bounds", "q2_bounds", "torso_lean_bounds", "scuff_band"):
-            lo, hi = getattr(self, name)
-            if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
-                raise ParameterError(f"{name} must be finite (low, high) with low < high")
-        if self.q1_minus_bounds[1] >= 0:
-            raise ParameterError("q1_minus_bounds must be negative (walking toward +x)")
-        if not 0 <= self.scuff_band[0] < self.scuff_band[1] <= 1:
-            raise ParameterError("scuff_band must lie in [0, 1]")
-        positive = {
-            "max_slope": self.max_slope,
-            "min_speed_squared": self.min_speed_squared,
-            "mu": self.mu,
-            "speed_tolerance": self.speed_tolerance,
-            "tolerance": self.tolerance,
-        }
-        for name, value in positive.items():
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise ParameterError(f"{name} must be a finite number > 0, got {value!r}")
-        for name in ("min_normal_force", "min_touchdown_speed", "min_clearance"):
+        if self.theta_minus_bounds is not None:
+            lo, hi = _pair(self.theta_minus_bounds, "theta_minus_bounds", "rad")
+            if lo < 0 < hi:
+                raise ParameterError(
+                    "theta_minus_bounds must not contain 0 (a step needs a step angle)"
+                )
+            object.__setattr__(self, "theta_minus_bounds", (lo, hi))
+        if self.output_bounds is not None:
+            if not isinstance(self.output_bounds, (tuple, list)) or not self.output_bounds:
+                raise ParameterError("output_bounds must be one (low, high) pair per output")
+            object.__setattr__(
+                self,
+                "output_bounds",
+                tuple(
+                    _pair(b, f"output_bounds[{i}]", "rad") for i, b in enumerate(self.output_bounds)
+                ),
+            )
+        if self.scuff_band is not None:
+            band = self.scuff_band
+            if (
+                not isinstance(band, (tuple, list))
+                or len(band) != 2
+                or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in band)
+                or not all(math.isfinite(v) for v in band)
+                or not 0 <= band[0] <= band[1] <= 1
+            ):
+                raise ParameterError(
+                    "scuff_band must be a pair (low, high) with 0 <= low <= high <= 1, got "
+                    f"{band!r}"
+                )
+            object.__setattr__(self, "scuff_band", (float(band[0]), float(band[1])))
+        positive = (
+            "max_slope",
+            "min_speed_squared",
+            "mu",
+            "speed_tolerance",
+            "tolerance",
+            "output_range",
+        )
+        for name in positive:
             value = getattr(self, name)
-            if not (math.isfinite(value) and value >= 0):
+            if isinstance(value, bool) or not (
+                isinstance(value, (int, float)) and math.isfinite(value) and value > 0
+            ):
+                raise ParameterError(f"{name} must be a finite number > 0, got {value!r}")
+        nonnegative = (
+            "min_normal_force",
+            "min_touchdown_speed",
+            "min_clearance",
+            "start_stride",
+            "start_knee_bend",
+        )
+        for name in nonnegative:
+            value = getattr(self, name)
+            if isinstance(value, bool) or not (
+                isinstance(value, (int, float)) and math.isfinite(value) and value >= 0
+            ):
                 raise ParameterError(f"{name} must be a finite number >= 0, got {value!r}")
-        if self.max_torque is not None and not (
-            math.isfinite(self.max_torque) and self.max_torque > 0
+        if isinstance(self.start_lean, bool) or not (
+            isinstance(self.start_lean, (int, float)) and math.isfinite(self.start_lean)
         ):
-            raise ParameterError(f"max_torque must be > 0 N m or None, got {self.max_torque!r}")
-        if self.target_speed is not None and not (
-            math.isfinite(self.target_speed) and self.target_speed > 0
+            raise ParameterError(f"start_lean must be a finite number, got {self.start_lean!r}")
+        for name, unit in (
+            ("max_torque", "N m"),
+            ("target_speed", "m/s"),
+            ("max_touchdown_swing_speed", "m/s"),
         ):
-            raise ParameterError(f"target_speed must be > 0 m/s or None, got {self.target_speed!r}")
-        if not isinstance(self.nodes, int) or self.nodes < 16:
+            value = getattr(self, name)
+            if value is not None and (
+                isinstance(value, bool)
+                or not isinstance(value, (int, float))
+                or not (math.isfinite(value) and value > 0)
+            ):
+                raise ParameterError(f"{name} must be > 0 {unit} or None, got {value!r}")
+        if not isinstance(self.nodes, int) or isinstance(self.nodes, bool) or self.nodes < 16:
             raise ParameterError(f"nodes must be an integer >= 16, got {self.nodes!r}")
-        if not isinstance(self.max_iterations, int) or self.max_iterations < 1:
+        if (
+            not isinstance(self.max_iterations, int)
+            or isinstance(self.max_iterations, bool)
+            or self.max_iterations < 1
+        ):
             raise ParameterError(
                 f"max_iterations must be a positive integer, got {self.max_iterations!r}"
             )
         if self.start is not None:
-            start = np.asarray(self.start, dtype=float)
-            if start.shape != (self.n_variables,) or not np.isfinite(start).all():
-                raise ParameterError(
-                    f"start must hold {self.n_variables} finite numbers for order {self.order}"
-                )
+            try:
+                start = np.asarray(self.start, dtype=float)
+            except (TypeError, ValueError) as exc:
+                raise ParameterError(f"start must be numbers, got {self.start!r}") from exc
+            if start.ndim != 1 or not np.isfinite(start).all():
+                raise ParameterError("start must be a flat vector of finite numbers")
+            object.__setattr__(self, "start", tuple(float(v) for v in start))
 
-    @property
-    def n_variables(self) -> int:
-        """Number of decision variables: q1-, 2 (M - 2) interior coefficients, q3-."""
-        return 2 + 2 * (self.order - 2)
+    def n_variables(self, n_outputs: int) -> int:
+        """Number of decision variables for a robot with ``n_outputs`` outputs:
+        theta-, ``n_outputs (M - 2)`` interior coefficients, ``n_outputs - 1`` touchdown ones."""
+        return 1 + n_outputs * (self.order - 2) + n_outputs - 1
 
 
 @dataclass(frozen=True)
@@ -230,44 +331,179 @@ class GaitOptimizationResult:
         return not self.violated(tol)
 
 
-def _default_start(problem: GaitProblem) -> np.ndarray:
-    """A walking-like start: legs swap linearly, torso upright, for any order."""
-    M = problem.order
-    q1m = -0.25
-    k = np.arange(2, M) / M
-    q2_interior = (2 * q1m) * (1 - k) + (-2 * q1m) * k  # from q2+ = 2 q1- to q2- = -2 q1-
-    lean = 0.1  # rad, forward
-    q3_minus = math.pi - q1m - lean
-    q3_interior = math.pi - (-q1m * (1 - k) + q1m * k) - lean
-    return np.concatenate([[q1m], q2_interior, q3_interior, [q3_minus]])
+class GaitDesign:
+    """A :class:`GaitProblem` resolved for one robot: bounds, start, limits and the decoding of
+    a decision vector into an impact-invariant gait.
 
+    Args:
+        biped: the robot (its description gives the phase variable; the outputs are its
+            inputs' coordinates).
+        problem: the design problem.
 
-def _decode(biped: ThreeLinkBiped, problem: GaitProblem, x: np.ndarray) -> BezierGait:
-    M = problem.order
-    q1m = float(x[0])
-    interior = np.asarray(x[1 : 1 + 2 * (M - 2)]).reshape(2, M - 2)
-    last = np.array([-2.0 * q1m, x[-1]])  # swing foot on the ground: q2- = -2 q1-
-    return BezierGait.impact_invariant(biped, q1m, interior, last)
+    Raises:
+        GaitError: when the robot has no phase variable or its standing stride does not put the
+            swing foot ahead on the ground.
+        ParameterError: when the problem's bounds or start do not fit the robot.
+    """
 
+    def __init__(self, biped: PlanarBiped, problem: GaitProblem) -> None:
+        self.biped = biped
+        self.problem = p = problem
+        self.omap = omap = OutputMap.of_robot(biped)
+        self.n, self.m, self.M = omap.n, len(omap.outputs), p.order
+        self.Hinv = omap.Hinv
+        self.H0 = omap.H0
+        self.scuff_band = p.scuff_band or default_scuff_band(biped)
+        self.u_max = (
+            np.full(biped.nu, float(p.max_torque))
+            if p.max_torque is not None
+            else biped.effort_limits()
+        )
+        standing = biped.standing_configuration()
+        q_minus = self._lean(biped.standing_configuration(p.start_stride), p.start_lean)
+        if p.start_stride > 0 and biped.swing_foot_position(q_minus)[0] <= 0:
+            raise GaitError("the robot's standing stride does not put the swing foot ahead")
+        self.reference_minus = q_minus
+        theta_ref = float(omap.theta(q_minus))
+        self.direction_sign = 1.0 if theta_ref > 0 else -1.0  # sign of theta- walking forward
+        if p.theta_minus_bounds is not None:
+            self.theta_bounds = p.theta_minus_bounds
+        else:
+            lo, hi = DEFAULT_STEP_ANGLE_RANGE
+            self.theta_bounds = (lo, hi) if theta_ref > 0 else (-hi, -lo)
+        # The touchdown output solved for the ground contact: the one that moves the swing foot
+        # most vertically at the reference touchdown posture.
+        Jz = biped.swing_foot_jacobian(q_minus)[1] @ self.Hinv[:, 1:]
+        self.k = int(np.argmax(np.abs(Jz)))
+        self.y_reference = float((self.H0 @ q_minus)[self.k])
+        if p.output_bounds is not None:
+            if len(p.output_bounds) != self.m:
+                raise ParameterError(
+                    f"output_bounds has {len(p.output_bounds)} pairs for {self.m} outputs "
+                    f"{list(omap.outputs)}"
+                )
+            self.output_bounds = list(p.output_bounds)
+        else:
+            centre = self.H0 @ standing
+            self.output_bounds = [(c - p.output_range, c + p.output_range) for c in centre]
+        self.joint_limits = self._design_joint_limits()
+        if p.start is not None and len(p.start) != p.n_variables(self.m):
+            raise ParameterError(
+                f"start must hold {p.n_variables(self.m)} numbers for order {p.order} and "
+                f"{self.m} outputs, got {len(p.start)}"
+            )
 
-def _bounds(problem: GaitProblem) -> list[tuple[float, float]]:
-    M = problem.order
-    lo, hi = problem.torso_lean_bounds
-    q1_lo = problem.q1_minus_bounds[0]
-    # q3 = pi - q1 - lean; with |q1| <= |q1_lo| this box contains every allowed lean.
-    q3_box = (math.pi - hi + q1_lo, math.pi - lo - q1_lo)
-    return [problem.q1_minus_bounds] + [problem.q2_bounds] * (M - 2) + [q3_box] * (M - 1)
+    def _lean(self, q: np.ndarray, lean: float) -> np.ndarray:
+        """``q`` with the torso leaned forward by ``lean`` [rad], the legs' links unmoved."""
+        b = self.biped
+        g = b.to_generic(q)
+        g[0] += b.axis_sign * lean
+        for leg in b.description.legs:
+            g[1 + b.description.joint_names.index(leg.joints[0])] -= b.axis_sign * lean
+        return b.from_generic(g)
+
+    def _design_joint_limits(self) -> list[tuple[int, float, float]]:
+        """(generic index, lower, upper) of joints whose position range is a design limit."""
+        b = self.biped
+        out = []
+        for k, joint in enumerate(b.description.joint_names, start=1):
+            lim = b.description.limit(joint)
+            urdf = b.urdf.joints[joint]
+            lo = lim.lower if lim is not None and lim.lower is not None else urdf.lower
+            hi = lim.upper if lim is not None and lim.upper is not None else urdf.upper
+            if lo is not None and hi is not None and hi - lo < _FULL_TURN - 1e-9:
+                out.append((k, lo, hi))
+        return out
+
+    # -------------------------------------------------------------------- decision vector
+    def start(self) -> np.ndarray:
+        """The built-in start: the outputs move linearly from the post-impact posture to the
+        touchdown posture (the standing stride with the torso leaned), and a swing knee, if the
+        legs have knees, bends at mid-step."""
+        p = self.problem
+        M = self.M
+        q_minus = self.reference_minus
+        q_plus = self.biped.relabel(np.r_[q_minus, np.zeros(self.n)])[: self.n]
+        y_minus, y_plus = self.H0 @ q_minus, self.H0 @ q_plus
+        k = np.arange(2, M) / M
+        interior = np.outer(y_plus, 1 - k) + np.outer(y_minus, k)
+        bend = self._knee_bend()
+        if bend is not None:
+            row, sign = bend
+            interior[row] += sign * p.start_knee_bend * np.sin(np.pi * k)
+        last = np.delete(y_minus, self.k)
+        return np.concatenate([[float(self.omap.theta(q_minus))], interior.ravel(), last])
+
+    def _knee_bend(self) -> tuple[int, float] | None:
+        """(output row, sign) of the swing knee's bend that lifts the foot with the shin back."""
+        d = self.biped.description
+        swing = d.legs[1]
+        if len(swing.joints) < 2:
+            return None
+        knee = swing.joints[1]
+        names = self.biped.coordinate_names
+        if knee not in names or knee not in self.omap.outputs:
+            return None
+        row = self.omap.outputs.index(knee)
+        q = self.biped.standing_configuration()
+        i = names.index(knee)
+        q_bent = q.copy()
+        q_bent[i] += 0.3  # rad, a trial bend
+        # The natural bend moves the foot backward (the knee ahead of the shin).
+        ahead = self.biped.swing_foot_position(q_bent)[0] - self.biped.swing_foot_position(q)[0]
+        return row, (1.0 if ahead < 0 else -1.0)
+
+    def bounds(self) -> list[tuple[float, float]]:
+        """Box bounds of the decision vector."""
+        interior = [self.output_bounds[i] for i in range(self.m) for _ in range(self.M - 2)]
+        last = [self.output_bounds[i] for i in range(self.m) if i != self.k]
+        return [self.theta_bounds, *interior, *last]
+
+    def touchdown_outputs(self, theta_minus: float, free: np.ndarray) -> np.ndarray:
+        """The touchdown outputs with output k solved so that the swing foot is on the ground.
+
+        Raises:
+            GaitError: when no such posture with the swing foot ahead is found.
+        """
+        b, omap = self.biped, self.omap
+        last = np.insert(np.asarray(free, dtype=float), self.k, self.y_reference)
+        base = np.r_[theta_minus - omap.phase_offset, 0.0 * last]
+        direction = self.Hinv[:, 1 + self.k]
+        for _ in range(_TOUCHDOWN_NEWTON_STEPS):
+            base[1:] = last
+            q = self.Hinv @ base
+            height = float(b.swing_foot_position(q)[1])
+            if abs(height) <= _TOUCHDOWN_TOLERANCE:
+                break
+            slope = float(b.swing_foot_jacobian(q)[1] @ direction)
+            if slope == 0.0 or not math.isfinite(slope):
+                raise GaitError("no touchdown posture: the swing foot cannot reach the ground")
+            last[self.k] -= height / slope
+        else:
+            raise GaitError("no touchdown posture with the swing foot on the ground was found")
+        base[1:] = last
+        if b.swing_foot_position(self.Hinv @ base)[0] <= 0.0:
+            raise GaitError("the touchdown posture puts the swing foot behind the stance foot")
+        return last
+
+    def decode(self, x: np.ndarray) -> BezierGait:
+        """The impact-invariant gait of decision vector ``x``."""
+        M, m = self.M, self.m
+        theta_minus = float(x[0])
+        interior = np.asarray(x[1 : 1 + m * (M - 2)]).reshape(m, M - 2)
+        last = self.touchdown_outputs(theta_minus, x[1 + m * (M - 2) :])
+        return BezierGait.impact_invariant(
+            self.biped, theta_minus, interior, last, outputs=self.omap
+        )
 
 
 class _Evaluator:
     """Caches one zero-dynamics evaluation per decision vector (SLSQP asks for f and g apart)."""
 
-    def __init__(self, biped: ThreeLinkBiped, problem: GaitProblem) -> None:
-        self.biped = biped
-        self.problem = problem
-        self.u_max = (
-            problem.max_torque if problem.max_torque is not None else biped.params.max_torque
-        )
+    def __init__(self, design: GaitDesign) -> None:
+        self.design = design
+        self.biped = design.biped
+        self.problem = design.problem
         self.count = 0
         self._key: bytes | None = None
         self._value: tuple[float, np.ndarray, list[ConstraintValue]] | None = None
@@ -283,7 +519,7 @@ class _Evaluator:
         self.count += 1
         p = self.problem
         try:
-            gait = _decode(self.biped, p, x)
+            gait = self.design.decode(x)
             zd = ZeroDynamics(self.biped, gait, nodes=p.nodes)
         except BipedError:
             return self._failed()
@@ -293,7 +529,7 @@ class _Evaluator:
             orbit = self.orbit(zd)
             if orbit is None:
                 return self._failed()
-            cost, g, summary = evaluate_gait_constraints(zd, p, self.u_max, orbit)
+            cost, g, summary = evaluate_gait_constraints(zd, p, self.design, orbit)
         if not (np.isfinite(cost) and np.isfinite(g).all()):
             return self._failed()
         return cost, g, summary
@@ -305,14 +541,15 @@ class _Evaluator:
     def _failed(self) -> tuple[float, np.ndarray, list[ConstraintValue]]:
         # A candidate without zero dynamics: a large cost and violated constraints, so that
         # SLSQP's line search backs off.
-        return _FAILED_COST, np.full(_n_constraints(self.problem), -_FAILED_COST), []
+        return _FAILED_COST, np.full(_n_constraints(self.design), -_FAILED_COST), []
 
 
-def _n_constraints(p: GaitProblem) -> int:
-    return len(_constraint_layout(p, p.nodes))
+def _n_constraints(design: GaitDesign) -> int:
+    return len(_constraint_layout(design, design.problem.nodes))
 
 
-def _constraint_layout(p: GaitProblem, n: int) -> list[str]:
+def _constraint_layout(design: GaitDesign, n: int) -> list[str]:
+    p = design.problem
     names = [
         "slope",
         "fixed point",
@@ -322,23 +559,27 @@ def _constraint_layout(p: GaitProblem, n: int) -> list[str]:
         "impact friction -",
         "touchdown",
     ]
+    if p.max_touchdown_swing_speed is not None:
+        names += ["touchdown swing speed +", "touchdown swing speed -"]
     names += ["no stall"] * n + ["normal force"] * n + ["friction +"] * n + ["friction -"] * n
-    names += ["torque"] * (4 * n) + ["clearance"] * len(_clearance_phases(p))
+    names += ["torque"] * (2 * design.biped.nu * n)
+    names += ["joint limit"] * (2 * len(design.joint_limits) * n)
+    names += ["clearance"] * len(_clearance_phases(design.scuff_band))
     if p.target_speed is not None:
         names += ["speed low", "speed high"]
     return names
 
 
-def _clearance_phases(p: GaitProblem) -> np.ndarray:
+def _clearance_phases(band: tuple[float, float]) -> np.ndarray:
     s = np.linspace(0.0, 1.0, CLEARANCE_SAMPLES)
-    s = np.union1d(s, p.scuff_band)
-    outside = (s <= p.scuff_band[0]) | (s >= p.scuff_band[1])
+    s = np.union1d(s, band)
+    outside = (s <= band[0]) | (s >= band[1])
     return s[outside & (s > 0.0) & (s < 1.0)]  # the ends are on the ground by construction
 
 
-def required_clearance(p: GaitProblem, s: np.ndarray) -> np.ndarray:
+def required_clearance(p: GaitProblem, s: np.ndarray, band: tuple[float, float]) -> np.ndarray:
     """The clearance the problem asks for at phases ``s`` outside the band [m]."""
-    lo, hi = p.scuff_band
+    lo, hi = band
     s = np.asarray(s, dtype=float)
     ramp = np.where(s <= lo, s / lo if lo > 0 else 1.0, (1.0 - s) / (1.0 - hi) if hi < 1 else 1.0)
     return p.min_clearance * np.clip(ramp, 0.0, 1.0)
@@ -346,8 +587,8 @@ def required_clearance(p: GaitProblem, s: np.ndarray) -> np.ndarray:
 
 def swing_heights(zd: ZeroDynamics, s: np.ndarray) -> np.ndarray:
     """Swing-foot heights [m] of ``zd``'s gait at phases ``s``."""
-    q = zd.gait.configuration(zd.gait.q1_plus + np.asarray(s) * zd.gait.delta_q1)
-    return np.array([zd.biped.swing_foot_position(qi)[1] for qi in q])
+    q = zd.gait.configuration(zd.gait.theta_plus + np.asarray(s) * zd.gait.delta_theta)
+    return np.array([zd.biped.swing_foot_position(qi)[1] for qi in np.atleast_2d(q)])
 
 
 def closed_form_orbit(zd: ZeroDynamics) -> tuple[float, float, np.ndarray]:
@@ -368,7 +609,7 @@ def closed_form_orbit(zd: ZeroDynamics) -> tuple[float, float, np.ndarray]:
 def evaluate_gait_constraints(
     zd: ZeroDynamics,
     problem: GaitProblem,
-    u_max: float,
+    design: GaitDesign | None = None,
     orbit: tuple[float, float, np.ndarray] | None = None,
 ) -> tuple[float, np.ndarray, list[ConstraintValue]]:
     """Objective, constraint vector (>= 0 when satisfied) and named summary of a gait.
@@ -379,32 +620,34 @@ def evaluate_gait_constraints(
     Args:
         zd: the gait's zero dynamics.
         problem: the bounds.
-        u_max: torque limit [N m].
+        design: the problem resolved for ``zd``'s robot (``None``: resolved here).
         orbit: ``(slope, w-, w at the nodes)`` of the fixed point; ``None`` computes them in
             closed form (:func:`closed_form_orbit`).
     """
     p = problem
+    d = design if design is not None else GaitDesign(zd.biped, p)
     gait = zd.gait
+    biped = zd.biped
+    n = biped.nq
     terms = zd._node_terms
     lam, w_minus, w = orbit if orbit is not None else closed_form_orbit(zd)
     # Rates clipped at the stall margin keep the objective finite (and smooth) off the orbit.
     w_pos = np.maximum(w, p.min_speed_squared)
     u = terms.u0 + terms.u1 * w[:, None]
+    tau = u @ biped._K.T  # motor torques of the inputs
     grf = terms.f0 + terms.f1 * w[:, None]
     fn, ft = grf[:, 1], grf[:, 0]
-    # Impact: the impulse and the lift-off velocity scale with dq1- (linear impact map).
-    dq1m = -math.sqrt(max(w_minus, p.min_speed_squared))
+    # Impact: the impulse and the lift-off velocity scale with dtheta- (linear impact map).
+    dtheta_m = zd.direction * math.sqrt(max(w_minus, p.min_speed_squared))
     unit = zd._unit_impact
-    impulse = unit.impulse * dq1m
-    liftoff = unit.swing_foot_velocity[1] * dq1m
-    foot_rate_z = (
-        zd.biped.swing_foot_jacobian(gait.configuration(gait.q1_minus))
-        @ gait.velocity(gait.q1_minus, dq1m)
-    )[1]
-    phases = _clearance_phases(p)
+    impulse = unit.impulse * dtheta_m
+    liftoff = unit.swing_foot_velocity[1] * dtheta_m
+    q_minus = gait.configuration(gait.theta_minus)
+    foot_rate = biped.swing_foot_jacobian(q_minus) @ gait.velocity(gait.theta_minus, dtheta_m)
+    phases = _clearance_phases(d.scuff_band)
     height = swing_heights(zd, phases)
-    clearance_margin = height - required_clearance(p, phases)
-    force_scale = zd.biped.total_mass * zd.biped.gravity
+    clearance_margin = height - required_clearance(p, phases, d.scuff_band)
+    force_scale = biped.total_mass * biped.gravity
     g = [
         (p.max_slope**2 - lam**2),
         w_minus - p.min_speed_squared,
@@ -412,8 +655,22 @@ def evaluate_gait_constraints(
         impulse[1],
         (p.mu * impulse[1] - impulse[0]) / 10.0,
         (p.mu * impulse[1] + impulse[0]) / 10.0,
-        (-foot_rate_z - p.min_touchdown_speed),
+        (-foot_rate[1] - p.min_touchdown_speed),
     ]
+    if p.max_touchdown_swing_speed is not None:
+        g += [
+            p.max_touchdown_swing_speed - foot_rate[0],
+            p.max_touchdown_swing_speed + foot_rate[0],
+        ]
+    torque = [
+        ((d.u_max[j] - tau[:, j]) / d.u_max[j], (d.u_max[j] + tau[:, j]) / d.u_max[j])
+        for j in range(biped.nu)
+    ]
+    joints = []
+    if d.joint_limits:
+        generic = (terms.q - biped._p) @ biped._Q.T  # generic coordinates at the nodes
+        for k, lo, hi in d.joint_limits:
+            joints += [generic[:, k] - lo, hi - generic[:, k]]
     gvec = np.concatenate(
         [
             np.array(g),
@@ -421,18 +678,16 @@ def evaluate_gait_constraints(
             (fn - p.min_normal_force) / force_scale,
             (p.mu * fn - ft) / force_scale,
             (p.mu * fn + ft) / force_scale,
-            (u_max - u[:, 0]) / u_max,
-            (u_max + u[:, 0]) / u_max,
-            (u_max - u[:, 1]) / u_max,
-            (u_max + u[:, 1]) / u_max,
+            *[c for pair in torque for c in pair],
+            *joints,
             clearance_margin * 10.0,
         ]
     )
     # Objective on the clipped rates (defined even without an orbit).
-    inv_rate = abs(gait.delta_q1) / np.sqrt(w_pos)
+    inv_rate = abs(gait.delta_theta) / np.sqrt(w_pos)
     period = zd._integral(inv_rate)
-    x_minus = gait.pre_impact_state(dq1m)
-    step_length = float(zd.biped.swing_foot_position(x_minus[:3])[0])
+    x_minus = gait.pre_impact_state(dtheta_m)
+    step_length = float(biped.swing_foot_position(x_minus[:n])[0])
     speed = step_length / period
     if p.target_speed is not None:
         gvec = np.concatenate(
@@ -447,17 +702,17 @@ def evaluate_gait_constraints(
     if p.objective == "torque_squared":
         cost = zd._integral((u**2).sum(axis=1) * inv_rate) / step_length
     else:
-        rates = terms.dq_dq1 * (-np.sqrt(w_pos))[:, None]
-        power = np.abs(u * rates[:, 1:]).sum(axis=1)
+        rates = terms.dq_dtheta * (zd.direction * np.sqrt(w_pos))[:, None]
+        power = np.abs(u * (rates @ biped.input_matrix)).sum(axis=1)
         cost = zd._integral(power * inv_rate) / (force_scale * step_length)
     ratio = np.abs(ft) / np.maximum(fn, 1e-12)
     summary = [
         ConstraintValue("|slope| of the restricted Poincare map", abs(lam), p.max_slope, "<=", "-"),
         ConstraintValue(
-            "dq1-^2 at the fixed point", w_minus, p.min_speed_squared, ">=", "rad^2/s^2"
+            "dtheta-^2 at the fixed point", w_minus, p.min_speed_squared, ">=", "rad^2/s^2"
         ),
         ConstraintValue(
-            "min dq1^2 along the step (no stall)",
+            "min dtheta^2 along the step (no stall)",
             float(w.min()),
             p.min_speed_squared,
             ">=",
@@ -472,21 +727,54 @@ def evaluate_gait_constraints(
         ConstraintValue("new swing foot lift-off velocity", float(liftoff), 0.0, ">=", "m/s"),
         ConstraintValue(
             "swing foot touchdown speed (downward)",
-            float(-foot_rate_z),
+            float(-foot_rate[1]),
             p.min_touchdown_speed,
             ">=",
             "m/s",
         ),
-        ConstraintValue("peak |u|", float(np.abs(u).max()), u_max, "<=", "N m"),
+    ]
+    if p.max_touchdown_swing_speed is not None:
+        summary.append(
+            ConstraintValue(
+                "swing foot horizontal speed at touchdown",
+                float(abs(foot_rate[0])),
+                p.max_touchdown_swing_speed,
+                "<=",
+                "m/s",
+            )
+        )
+    summary.append(
+        ConstraintValue(
+            "peak motor torque / limit",
+            float((np.abs(tau) / d.u_max).max()),
+            1.0,
+            "<=",
+            "-",
+        )
+    )
+    for (k, lo, hi), (low, high) in zip(
+        d.joint_limits, zip(joints[::2], joints[1::2], strict=True), strict=True
+    ):
+        name = biped.description.generic_names[k]
+        summary.append(
+            ConstraintValue(
+                f"{name} within [{lo:g}, {hi:g}] rad",
+                float(min(low.min(), high.min())),
+                0.0,
+                ">=",
+                "rad",
+            )
+        )
+    summary.append(
         ConstraintValue(
             f"min swing-foot height over {1e3 * p.min_clearance:g} mm clearance outside s in "
-            f"{list(p.scuff_band)}",
+            f"{list(d.scuff_band)}",
             float(clearance_margin.min()),
             0.0,
             ">=",
             "m",
-        ),
-    ]
+        )
+    )
     if p.target_speed is not None:
         summary.append(
             ConstraintValue(
@@ -497,7 +785,7 @@ def evaluate_gait_constraints(
 
 
 def optimize_gait(
-    biped: ThreeLinkBiped,
+    biped: PlanarBiped,
     problem: GaitProblem | None = None,
     callback: Callable[[IterationReport], None] | None = None,
     *,
@@ -506,7 +794,7 @@ def optimize_gait(
     """Find an energy-optimal, impact-invariant gait for ``biped`` with SciPy's SLSQP.
 
     Args:
-        biped: the robot (its URDF effort limit is the default torque limit).
+        biped: the robot (its URDF effort limits are the default torque limits).
         problem: the design problem; ``None`` for the defaults of :class:`GaitProblem`.
         callback: called after every iteration with an :class:`IterationReport` (for progress
             bars).
@@ -514,19 +802,19 @@ def optimize_gait(
     Returns:
         A :class:`GaitOptimizationResult`; ``success`` is False (with the violated constraints in
         ``message``) when no feasible gait was found. It never raises for an infeasible problem.
+
+    Raises:
+        ParameterError: for a problem that is not a :class:`GaitProblem` or does not fit the
+            robot.
+        GaitError: when the robot has no phase variable.
     """
-    require_two_outputs(biped, "optimize_gait")
-    if not isinstance(biped, ThreeLinkBiped):
-        raise GaitError(
-            "optimize_gait: the gait optimizer of this release designs gaits for the 3-link "
-            f"biped (ThreeLinkBiped), got {type(biped).__name__}"
-        )
     p = problem if problem is not None else GaitProblem()
     if not isinstance(p, GaitProblem):
         raise ParameterError(f"problem must be a GaitProblem, got {type(p).__name__}")
-    evaluator = _evaluator(biped, p)  # private hook: benchmarks swap in a brute-force orbit
-    x0 = np.asarray(p.start, dtype=float) if p.start is not None else _default_start(p)
-    bounds = _bounds(p)
+    design = GaitDesign(biped, p)
+    evaluator = _evaluator(design)  # private hook: benchmarks swap in a brute-force orbit
+    x0 = np.asarray(p.start, dtype=float) if p.start is not None else design.start()
+    bounds = design.bounds()
     x0 = np.clip(x0, [b[0] for b in bounds], [b[1] for b in bounds])
     t0 = time.perf_counter()
     iteration = [0]
@@ -559,9 +847,9 @@ def optimize_gait(
     )
     wall = time.perf_counter() - t0
     x = np.asarray(res.x, dtype=float)
-    gait = _decode(biped, p, x)
+    gait = design.decode(x)
     zd = ZeroDynamics(biped, gait, nodes=p.nodes)
-    cost, _, summary = evaluate_gait_constraints(zd, p, evaluator.u_max)
+    cost, _, summary = evaluate_gait_constraints(zd, p, design)
     orbit = zd.periodic_orbit()
     violated = [cv for cv in summary if not cv.satisfied()]
     success = bool(res.success) and not violated and orbit.exists

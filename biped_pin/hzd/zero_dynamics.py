@@ -1,23 +1,27 @@
 """Exact zero dynamics of a Bezier gait and its closed-form restricted Poincare map.
 
-On the constraint surface ``q = Phi(q1) = [q1, h(s(q1))]`` the first (unactuated) row of
-``D ddq + C dq + G = B u`` gives, with ``dq = Phi' dq1`` and ``ddq = Phi' ddq1 + Phi'' dq1^2``,
+In the coordinates ``z = H q + z0 = [theta, y_a]`` (the phase variable and the actuated
+coordinates; see :class:`~biped_pin.hzd.gait.OutputMap`) the surface is
+``z = Phi(theta) = [theta, h(s(theta))]``, and the inputs act on the actuated coordinates only,
+so the first row of ``D_z ddz + C_z dz + G_z = [0; u]`` is unactuated. With ``dz = Phi' dtheta``
+and ``ddz = Phi' ddtheta + Phi'' dtheta^2`` it gives
 
-    ddq1 = -a(q1) dq1^2 - b(q1),
-    a = (D_1 . Phi'' + [C(q, Phi') Phi']_1) / (D_1 . Phi'),    b = G_1 / (D_1 . Phi'),
+    ddtheta = -a(theta) dtheta^2 - b(theta),
+    a = (D_1 . Phi'' + [C(z, Phi') Phi']_1) / (D_1 . Phi'),    b = G_1 / (D_1 . Phi'),
 
-with every coupling term kept (D_1 is the first row of D). With ``w = dq1^2``,
-``dw/dq1 = 2 ddq1`` is linear in w, so over one step (s from 0 to 1, ``dq1 = delta ds``,
-``delta = q1- - q1+``)
+with every coupling term kept (D_1 is the first row of D_z). With ``w = dtheta^2``,
+``dw/dtheta = 2 ddtheta`` is linear in w, so over one step (s from 0 to 1,
+``dtheta = delta ds``, ``delta = theta- - theta+``)
 
     w(s) = Psi(s) (w+ - I(s)),   Psi(s) = exp(-int_0^s 2 delta a),   I(s) = int_0^s 2 delta b / Psi,
 
 and one step maps ``w+`` to ``w- = Psi(1) w+ - Psi(1) I(1)`` affinely. The impact gives
-``dq1+ = k dq1-`` (k from the impact map of the unit surface velocity), so ``w+ = k^2 w-`` and the
-fixed point ``w-* = -Psi(1) I(1) / (1 - Psi(1) k^2)`` and the slope ``Psi(1) k^2`` of the restricted
-Poincare map (the eigenvalue of the hybrid zero dynamics) come in closed form (Westervelt,
-Grizzle, Koditschek 2003). The integrals are Chebyshev quadratures, accurate to round-off for the
-smooth integrands of a Bezier gait.
+``dtheta+ = k dtheta-`` (k from the impact map of the unit surface velocity), so
+``w+ = k^2 w-`` and the fixed point ``w-* = -Psi(1) I(1) / (1 - Psi(1) k^2)`` and the slope
+``Psi(1) k^2`` of the restricted Poincare map (the eigenvalue of the hybrid zero dynamics) come
+in closed form (Westervelt, Grizzle, Koditschek 2003). The integrals are Chebyshev quadratures,
+accurate to round-off for the smooth integrands of a Bezier gait. The same code serves every
+robot: the 3-link biped (z = q, theta = q1) and RABBIT alike.
 """
 
 from __future__ import annotations
@@ -30,8 +34,8 @@ import numpy as np
 
 from .._chebyshev import ChebyshevGrid
 from .._validation import as_vector
-from ..exceptions import ParameterError
-from .gait import BezierGait, require_two_outputs
+from ..exceptions import GaitError, ParameterError
+from .gait import BezierGait
 
 if TYPE_CHECKING:
     from ..robot.model import PlanarBiped
@@ -51,20 +55,20 @@ _STALL_CHECK_POINTS = 401
 class SurfaceTerms:
     """Coefficients of the zero dynamics at phases ``s`` (arrays over s).
 
-    The torque and the ground reaction force are affine in ``w = dq1^2`` on the surface:
+    The torque and the ground reaction force are affine in ``w = dtheta^2`` on the surface:
     ``u = u0 + u1 w``, ``F = f0 + f1 w``.
     """
 
     s: np.ndarray
     q: np.ndarray  # (N, nq) rad
-    dq_dq1: np.ndarray  # (N, nq) Phi'
+    dq_dtheta: np.ndarray  # (N, nq) dq/dtheta on the surface (model coordinates)
     a: np.ndarray  # (N,) 1/rad
     b: np.ndarray  # (N,) 1/s^2
     u0: np.ndarray  # (N, nu) N m
     u1: np.ndarray  # (N, nu) N m s^2
     f0: np.ndarray  # (N, 2) N
     f1: np.ndarray  # (N, 2) N s^2
-    denominator: np.ndarray  # (N,) D_1 . Phi'  [kg m^2]
+    denominator: np.ndarray  # (N,) D_1 . Phi' in z coordinates [kg m^2]
     swing_foot: np.ndarray  # (N, 2) m
 
 
@@ -77,9 +81,9 @@ class PeriodicOrbit:
     Attributes:
         exists: True when a periodic orbit exists (it may still be unstable: see ``stable``).
         message: what was found, in words.
-        dq1_minus: stance-leg rate at touchdown [rad/s] (< 0 walking forward).
-        dq1_plus: stance-leg rate right after impact [rad/s].
-        impact_gain: k with ``dq1+ = k dq1-`` [-].
+        dtheta_minus: phase-variable rate at touchdown [rad/s] (its sign: theta- - theta+).
+        dtheta_plus: phase-variable rate right after impact [rad/s].
+        impact_gain: k with ``dtheta+ = k dtheta-`` [-].
         slope: slope of the restricted Poincare map, the eigenvalue of the hybrid zero dynamics [-].
         step_map: ``(A, c)`` of the affine step ``w- = A w+ + c`` [-, rad^2/s^2].
         period: step duration [s].
@@ -103,8 +107,8 @@ class PeriodicOrbit:
 
     exists: bool
     message: str
-    dq1_minus: float = math.nan
-    dq1_plus: float = math.nan
+    dtheta_minus: float = math.nan
+    dtheta_plus: float = math.nan
     impact_gain: float = math.nan
     slope: float = math.nan
     step_map: tuple[float, float] = (math.nan, math.nan)
@@ -121,9 +125,9 @@ class PeriodicOrbit:
     liftoff_velocity: float = math.nan
     s: np.ndarray = field(default_factory=lambda: np.zeros(0))
     t: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    q: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
-    dq: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
-    u: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    q: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    dq: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    u: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
     grf: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
     swing_height: np.ndarray = field(default_factory=lambda: np.zeros(0))
     swing_x: np.ndarray = field(default_factory=lambda: np.zeros(0))
@@ -136,7 +140,7 @@ class PeriodicOrbit:
     def figures(self) -> dict:
         """The scalar figures as a JSON-ready dict."""
         keys = (
-            "dq1_minus", "dq1_plus", "impact_gain", "slope", "period", "step_length", "speed",
+            "dtheta_minus", "dtheta_plus", "impact_gain", "slope", "period", "step_length", "speed",
             "cost", "cost_of_transport", "peak_torque", "min_normal_force",
             "max_friction_ratio", "impact_friction_ratio", "liftoff_velocity",
         )  # fmt: skip
@@ -147,30 +151,39 @@ class PeriodicOrbit:
 
 
 class ZeroDynamics:
-    """The zero dynamics of ``gait`` on ``biped``: a 2-D system in ``(q1, dq1)``.
+    """The zero dynamics of ``gait`` on ``biped``: a 2-D system in ``(theta, dtheta)``.
 
     Args:
-        biped: the robot.
+        biped: the robot (one degree of underactuation: n coordinates, n - 1 inputs).
         gait: its Bezier gait (need not be impact invariant; then the restricted map projects the
-            post-impact state onto the surface through dq1+ only, and ``invariance`` says how far
-            off that is).
+            post-impact state onto the surface through dtheta+ only, and ``invariance`` says how
+            far off that is).
         nodes: Chebyshev nodes of the step quadratures.
+
+    Raises:
+        GaitError: when the gait's coordinates or outputs are not the robot's.
     """
 
     def __init__(self, biped: PlanarBiped, gait: BezierGait, nodes: int = DEFAULT_NODES) -> None:
-        require_two_outputs(biped, "ZeroDynamics")
-        if not isinstance(nodes, int) or nodes < 8:
+        if not isinstance(gait, BezierGait):
+            raise GaitError(f"gait must be a BezierGait, got {type(gait).__name__}")
+        gait.outputs.check_robot(biped, "ZeroDynamics")
+        if not isinstance(nodes, int) or isinstance(nodes, bool) or nodes < 8:
             raise ParameterError(f"nodes must be an integer >= 8, got {nodes!r}")
         self.biped = biped
         self.gait = gait
+        self._Hinv = gait.outputs.Hinv
+        # Walking forward, the phase variable moves from theta+ to theta-: dtheta has this sign.
+        self.direction = 1.0 if gait.delta_theta > 0 else -1.0
         self.grid = ChebyshevGrid(nodes)
         self._node_terms = self.surface_terms(self.grid.nodes)
         den = self._node_terms.denominator
         self._singular = bool(np.any(den * den[0] <= 0) or not np.isfinite(den).all())
-        # Impact of the unit surface velocity at touchdown: dq1+ = k dq1- (linear in dq1-).
-        tangent = gait.velocity(gait.q1_minus, 1.0)
-        self._unit_impact = biped.impact_map(np.r_[gait.configuration(gait.q1_minus), tangent])
-        self.impact_gain = float(self._unit_impact.x_plus[3])
+        # Impact of the unit surface velocity at touchdown: dtheta+ = k dtheta- (linear).
+        n = biped.nq
+        tangent = gait.velocity(gait.theta_minus, 1.0)
+        self._unit_impact = biped.impact_map(np.r_[gait.configuration(gait.theta_minus), tangent])
+        self.impact_gain = float(gait.outputs.c @ self._unit_impact.x_plus[n:])
         with np.errstate(all="ignore"):  # a singular gait gives inf/nan, reported by `singular`
             self._step_map = self._integrate_step(self._node_terms)
         if not all(np.isfinite(self._step_map[k]) for k in ("A", "c")):
@@ -178,7 +191,7 @@ class ZeroDynamics:
 
     @property
     def singular(self) -> bool:
-        """True when ``D_1 . dq/dq1`` vanishes on the step: the zero dynamics are undefined."""
+        """True when ``D_1 . dz/dtheta`` vanishes on the step: the zero dynamics are undefined."""
         return self._singular
 
     # ------------------------------------------------------------------ pointwise quantities
@@ -186,44 +199,50 @@ class ZeroDynamics:
         """Zero-dynamics coefficients, torque and force terms at phases ``s``."""
         b = self.biped
         g = self.gait
+        Hi = self._Hinv
         s = np.atleast_1d(np.asarray(s, dtype=float))
-        delta = g.delta_q1
-        q1 = g.q1_plus + s * delta
+        delta = g.delta_theta
+        theta = g.theta_plus + s * delta
         hq, dh, ddh = g.h(s), g.dh(s), g.ddh(s)
         n = s.size
-        q = np.column_stack([q1, hq.T])
-        d1 = np.column_stack([np.ones(n), (dh / delta).T])  # Phi'
-        d2 = np.column_stack([np.zeros(n), (ddh / delta**2).T])  # Phi''
+        nq, m = b.nq, g.n_outputs
+        z = np.column_stack([theta - g.outputs.phase_offset, hq.T])
+        d1 = np.column_stack([np.ones(n), (dh / delta).T])  # Phi' in z
+        d2 = np.column_stack([np.zeros(n), (ddh / delta**2).T])  # Phi'' in z
+        q = z @ Hi.T
+        dq = d1 @ Hi.T
         a = np.empty(n)
         bb = np.empty(n)
         den = np.empty(n)
-        u0 = np.empty((n, 2))
-        u1 = np.empty((n, 2))
+        u0 = np.empty((n, m))
+        u1 = np.empty((n, m))
         f0 = np.empty((n, 2))
         f1 = np.empty((n, 2))
         foot = np.empty((n, 2))
-        B = b.input_matrix
-        zero = np.zeros(b.nq)
+        zero = np.zeros(nq)
         for i in range(n):
-            # Stance dynamics at rest (gravity only) and moving along the surface at unit rate.
+            # Stance dynamics at rest (gravity only) and moving along the surface at unit rate,
+            # in z coordinates: D_z = Hi^T D Hi, and the inputs act on z[1:] alone.
             rest = b._stance_terms(q[i], zero)
-            moving = b._stance_terms(q[i], d1[i])
-            D, G = rest.D, rest.h
-            quad = moving.h - G  # C(q, Phi') Phi'
+            moving = b._stance_terms(q[i], dq[i])
+            D = Hi.T @ rest.D @ Hi
+            G = Hi.T @ rest.h
+            quad = Hi.T @ (moving.h - rest.h)  # C(z, Phi') Phi'
             den[i] = D[0] @ d1[i]
             a[i] = (D[0] @ d2[i] + quad[0]) / den[i]
             bb[i] = G[0] / den[i]
-            # tau = D (Phi' ddq1 + Phi'' w) + quad w + G with ddq1 = -a w - b: affine in w.
+            # tau = D (Phi' ddtheta + Phi'' w) + quad w + G, ddtheta = -a w - b: affine in w.
             tau0 = G - D @ d1[i] * bb[i]
             tau1 = D @ (d2[i] - d1[i] * a[i]) + quad
-            u0[i] = B.T @ tau0
-            u1[i] = B.T @ tau1
+            u0[i] = tau0[1:]
+            u1[i] = tau1[1:]
             # Ground reaction = the stance constraint's force, affine in w as well: f0 at w = 0
-            # (ddq = -Phi' b), f1 the part proportional to w (its velocity part is quadratic).
-            f0[i] = rest.grf_matrix @ (-d1[i] * bb[i]) + rest.grf_bias
-            f1[i] = rest.grf_matrix @ (d2[i] - d1[i] * a[i]) + moving.grf_bias - rest.grf_bias
+            # (ddz = -Phi' b), f1 the part proportional to w (its velocity part is quadratic).
+            W = rest.grf_matrix @ Hi
+            f0[i] = W @ (-d1[i] * bb[i]) + rest.grf_bias
+            f1[i] = W @ (d2[i] - d1[i] * a[i]) + moving.grf_bias - rest.grf_bias
             foot[i] = b.swing_foot_position(q[i])
-        return SurfaceTerms(s, q, d1, a, bb, u0, u1, f0, f1, den, foot)
+        return SurfaceTerms(s, q, dq, a, bb, u0, u1, f0, f1, den, foot)
 
     def interpolated_terms(self, s: np.ndarray) -> SurfaceTerms:
         """:meth:`surface_terms` at phases ``s``, interpolated from the Chebyshev nodes.
@@ -239,12 +258,13 @@ class ZeroDynamics:
             coeffs = self.grid.coefficients(np.asarray(values).T)
             return np.asarray(self.grid.evaluate(coeffs, s)).T
 
-        q = g.configuration(g.q1_plus + s * g.delta_q1).reshape(-1, 3)
-        d1 = np.column_stack([np.ones(s.size), (g.dh(s) / g.delta_q1).T])
+        theta = g.theta_plus + s * g.delta_theta
+        q = g.configuration(theta).reshape(-1, g.nq)
+        d1 = g.velocity(theta, np.ones_like(theta)).reshape(-1, g.nq)
         return SurfaceTerms(
             s=s,
             q=q,
-            dq_dq1=d1,
+            dq_dtheta=d1,
             a=interp(nt.a),
             b=interp(nt.b),
             u0=interp(nt.u0),
@@ -255,37 +275,37 @@ class ZeroDynamics:
             swing_foot=interp(nt.swing_foot),
         )
 
-    def _point(self, q1: float, dq1: float) -> tuple[SurfaceTerms, float]:
-        """Validated (q1, dq1) and the surface terms there."""
-        q1v, dq1v = as_vector([q1, dq1], 2, "(q1, dq1)")
-        return self.surface_terms(np.array([self.gait.phase_of_q1(q1v)])), float(dq1v)
+    def _point(self, theta: float, dtheta: float) -> tuple[SurfaceTerms, float]:
+        """Validated (theta, dtheta) and the surface terms there."""
+        tv, dv = as_vector([theta, dtheta], 2, "(theta, dtheta)")
+        return self.surface_terms(np.array([self.gait.phase_of_theta(tv)])), float(dv)
 
-    def acceleration(self, q1: float, dq1: float) -> float:
-        """``ddq1`` [rad/s^2] of the zero dynamics at ``(q1, dq1)``."""
-        terms, dq1 = self._point(q1, dq1)
-        return float(-terms.a[0] * dq1**2 - terms.b[0])
+    def acceleration(self, theta: float, dtheta: float) -> float:
+        """``ddtheta`` [rad/s^2] of the zero dynamics at ``(theta, dtheta)``."""
+        terms, dtheta = self._point(theta, dtheta)
+        return float(-terms.a[0] * dtheta**2 - terms.b[0])
 
     def rhs(self, t: float, z: np.ndarray) -> np.ndarray:
-        """``d/dt [q1, dq1]`` for ``scipy.integrate.solve_ivp``."""
+        """``d/dt [theta, dtheta]`` for ``scipy.integrate.solve_ivp``."""
         return np.array([z[1], self.acceleration(z[0], z[1])])
 
-    def state(self, q1: float, dq1: float) -> np.ndarray:
+    def state(self, theta: float, dtheta: float) -> np.ndarray:
         """Full state ``[q, dq]`` on the surface."""
-        return self.gait.state(q1, dq1)
+        return self.gait.state(theta, dtheta)
 
-    def torque(self, q1: float, dq1: float) -> np.ndarray:
-        """Torque u [N m] that holds the robot on the surface at ``(q1, dq1)``."""
-        terms, dq1 = self._point(q1, dq1)
-        return terms.u0[0] + terms.u1[0] * dq1**2
+    def torque(self, theta: float, dtheta: float) -> np.ndarray:
+        """Inputs u [N m] that hold the robot on the surface at ``(theta, dtheta)``."""
+        terms, dtheta = self._point(theta, dtheta)
+        return terms.u0[0] + terms.u1[0] * dtheta**2
 
-    def ground_reaction(self, q1: float, dq1: float) -> np.ndarray:
-        """Ground reaction ``[F_T, F_N]`` [N] on the stance foot at ``(q1, dq1)``."""
-        terms, dq1 = self._point(q1, dq1)
-        return terms.f0[0] + terms.f1[0] * dq1**2
+    def ground_reaction(self, theta: float, dtheta: float) -> np.ndarray:
+        """Ground reaction ``[F_T, F_N]`` [N] on the stance foot at ``(theta, dtheta)``."""
+        terms, dtheta = self._point(theta, dtheta)
+        return terms.f0[0] + terms.f1[0] * dtheta**2
 
     # -------------------------------------------------------------------------- the step map
     def _integrate_step(self, terms: SurfaceTerms) -> dict:
-        delta = self.gait.delta_q1
+        delta = self.gait.delta_theta
         lnpsi = -self.grid.cumulative_integral(2.0 * delta * terms.a)
         psi_nodes = np.exp(self.grid.evaluate(lnpsi, self.grid.nodes))
         I = self.grid.cumulative_integral(2.0 * delta * terms.b / psi_nodes)
@@ -295,29 +315,38 @@ class ZeroDynamics:
 
     @property
     def step_map(self) -> tuple[float, float]:
-        """``(A, c)`` with ``w- = A w+ + c`` over one continuous phase, ``w = dq1^2``."""
+        """``(A, c)`` with ``w- = A w+ + c`` over one continuous phase, ``w = dtheta^2``."""
         return self._step_map["A"], self._step_map["c"]
 
     def w_along_step(self, w_plus: float, s: np.ndarray) -> np.ndarray:
-        """``w(s) = dq1^2`` [rad^2/s^2] along the step from ``w+`` (negative: stalled)."""
+        """``w(s) = dtheta^2`` [rad^2/s^2] along the step from ``w+`` (negative: stalled)."""
         sm = self._step_map
         psi = np.exp(self.grid.evaluate(sm["lnpsi"], s))
         return psi * (w_plus - self.grid.evaluate(sm["I"], s))
 
-    def restricted_map(self, dq1_minus: float) -> float:
+    def restricted_map(self, dtheta_minus: float) -> float:
         """One step of the restricted Poincare map: touchdown rate -> next touchdown rate.
 
-        Returns NaN when the robot stalls (dq1 reaches zero) during the step.
+        Returns NaN when the robot stalls (dtheta reaches zero) during the step.
+
+        Raises:
+            ParameterError: for a rate that is not finite or moves the phase backward.
         """
-        if not (math.isfinite(dq1_minus) and dq1_minus < 0):
+        if isinstance(dtheta_minus, (bool, str)) or not (
+            isinstance(dtheta_minus, (int, float, np.floating))
+            and math.isfinite(dtheta_minus)
+            and dtheta_minus * self.direction > 0
+        ):
+            sign = "positive" if self.direction > 0 else "negative"
             raise ParameterError(
-                f"dq1_minus must be a finite negative rate [rad/s], got {dq1_minus}"
+                f"dtheta_minus must be a finite {sign} rate [rad/s] (the phase variable moves "
+                f"from theta+ to theta-), got {dtheta_minus!r}"
             )
-        w_plus = (self.impact_gain * dq1_minus) ** 2
+        w_plus = (self.impact_gain * dtheta_minus) ** 2
         w = self.w_along_step(w_plus, np.linspace(0.0, 1.0, _STALL_CHECK_POINTS))
         if np.min(w) <= 0.0:
             return math.nan
-        return -math.sqrt(w[-1])
+        return self.direction * math.sqrt(w[-1])
 
     # ------------------------------------------------------------------------ periodic orbit
     def periodic_orbit(self, n_samples: int = DEFAULT_SAMPLES) -> PeriodicOrbit:
@@ -337,7 +366,7 @@ class ZeroDynamics:
         if self._singular:
             return PeriodicOrbit(
                 False,
-                "no orbit: D_1 . dq/dq1 changes sign along the step, so the zero dynamics are "
+                "no orbit: D_1 . dz/dtheta changes sign along the step, so the zero dynamics are "
                 "singular (the gait asks the unactuated joint for an impossible motion)",
             )
         A, c = self.step_map
@@ -351,8 +380,8 @@ class ZeroDynamics:
         if not w_minus > 0.0:
             return PeriodicOrbit(
                 False,
-                f"no orbit: the restricted map's fixed point has dq1-^2 = {w_minus:.4g} <= 0; the "
-                "step cannot be repeated with the robot moving forward",
+                f"no orbit: the restricted map's fixed point has dtheta-^2 = {w_minus:.4g} <= 0; "
+                "the step cannot be repeated with the robot moving forward",
                 impact_gain=k,
                 slope=lam,
                 step_map=(A, c),
@@ -364,14 +393,15 @@ class ZeroDynamics:
             s_stall = float(dense[np.argmax(w_dense <= 0.0)])
             return PeriodicOrbit(
                 False,
-                f"no orbit: dq1 reaches zero at s = {s_stall:.3f}; the robot stalls and falls back",
+                f"no orbit: dtheta reaches zero at s = {s_stall:.3f}; the robot stalls and falls "
+                "back",
                 impact_gain=k,
                 slope=lam,
                 step_map=(A, c),
             )
-        dq1_minus = -math.sqrt(w_minus)
-        dq1_plus = k * dq1_minus
-        delta = gait.delta_q1
+        dtheta_minus = self.direction * math.sqrt(w_minus)
+        dtheta_plus = k * dtheta_minus
+        delta = gait.delta_theta
         # Time: dt = |delta| ds / sqrt(w); quadratures on the Chebyshev nodes.
         w_nodes = self.w_along_step(w_plus, self.grid.nodes)
         inv_rate = abs(delta) / np.sqrt(w_nodes)
@@ -379,19 +409,19 @@ class ZeroDynamics:
         period = float(self.grid.evaluate(t_series, 1.0))
         nt = self._node_terms
         u_nodes = nt.u0 + nt.u1 * w_nodes[:, None]
-        qb_rate = nt.dq_dq1 * (-np.sqrt(w_nodes))[:, None]  # dq along the orbit
+        qb_rate = nt.dq_dtheta * (self.direction * np.sqrt(w_nodes))[:, None]  # dq on the orbit
         power = np.abs(u_nodes * (self.biped.input_matrix.T @ qb_rate.T).T).sum(axis=1)
         energy_u2 = float(
             self.grid.evaluate(self.grid.cumulative_integral((u_nodes**2).sum(1) * inv_rate), 1.0)
         )
         work = float(self.grid.evaluate(self.grid.cumulative_integral(power * inv_rate), 1.0))
-        x_minus = gait.pre_impact_state(dq1_minus)
-        step_length = float(self.biped.swing_foot_position(x_minus[:3])[0])
+        x_minus = gait.pre_impact_state(dtheta_minus)
+        step_length = float(self.biped.swing_foot_position(x_minus[: self.biped.nq])[0])
         impact = self.biped.impact_map(x_minus)
         # Samples along the orbit.
         st = sample_terms if sample_terms is not None else self.interpolated_terms(s_samples)
         w_s = self.w_along_step(w_plus, st.s)
-        rate = -np.sqrt(np.maximum(w_s, 0.0))
+        rate = self.direction * np.sqrt(np.maximum(w_s, 0.0))
         u = st.u0 + st.u1 * w_s[:, None]
         grf = st.f0 + st.f1 * w_s[:, None]
         fn = grf[:, 1]
@@ -401,11 +431,11 @@ class ZeroDynamics:
         return PeriodicOrbit(
             exists=True,
             message=(
-                f"periodic orbit with dq1- = {dq1_minus:.6g} rad/s, slope {lam:.4g} "
+                f"periodic orbit with dtheta- = {dtheta_minus:.6g} rad/s, slope {lam:.4g} "
                 f"({'stable' if abs(lam) < 1 else 'unstable'})"
             ),
-            dq1_minus=dq1_minus,
-            dq1_plus=dq1_plus,
+            dtheta_minus=dtheta_minus,
+            dtheta_plus=dtheta_plus,
             impact_gain=k,
             slope=lam,
             step_map=(A, c),
@@ -423,7 +453,7 @@ class ZeroDynamics:
             s=st.s.copy(),
             t=t,
             q=st.q.copy(),
-            dq=st.dq_dq1 * rate[:, None],
+            dq=st.dq_dtheta * rate[:, None],
             u=u,
             grf=grf,
             swing_height=st.swing_foot[:, 1].copy(),

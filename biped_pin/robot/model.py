@@ -176,6 +176,10 @@ class PlanarBiped:
         com = inertial.position if inertial is not None else (0.0, 0.0, 0.0)
         self._fid["torso"] = self._point_frame("biped_pin/torso", d.torso, com)
         self._fid["hip"] = model.getFrameId(self.urdf.root, pin.BODY)
+        chain = self.urdf.chain(d.torso)
+        self._torso_chain = np.array(
+            [1 + d.joint_names.index(j) for j in chain if j in d.joint_names], dtype=int
+        )
 
     def _point_frame(self, name: str, link: str, offset) -> int:
         model = self.model
@@ -523,6 +527,17 @@ class PlanarBiped:
             float(Jz @ (self._T0Q @ dq)),
             float(hip_z),
         )
+
+    def torso_lean(self, q: object) -> float:
+        """Forward lean of the torso link from upright [rad] (positive: leaning toward +x)."""
+        return self._torso_lean(as_vector(q, self.nq, "q"))
+
+    def _torso_lean(self, q: np.ndarray) -> float:
+        # Absolute angle of the torso link about the sagittal axis (pitch plus the joints between
+        # the root and the torso), from its orientation at zero angles; about +y a positive
+        # angle tips +z toward +x.
+        g = q if self._identity else self._Q @ (q - self._p)
+        return float(self.axis_sign * (g[0] + g[self._torso_chain].sum()))
 
     def hip_position(self, q: object) -> np.ndarray:
         """Hip (root link origin) position ``[x, z]`` [m]."""

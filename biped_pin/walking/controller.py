@@ -1,8 +1,9 @@
 """Feedback-linearizing PD control of the virtual constraints (the report's section IV).
 
-Outputs ``y = q_b - h(s)`` with ``s = (q1 - q1+) / (q1- - q1+)``; their second derivative is
-``ddy = L2fh + LgLfh u`` with ``LgLfh = J D^-1 B`` and ``L2fh = -J D^-1 (C dq + G) - h''/delta^2
-dq1^2`` where ``J = dy/dq = [-h'/delta, I]``. The law is
+Outputs ``y = H0 q - h(s)`` with ``s = (theta(q) - theta+) / (theta- - theta+)``; their second
+derivative is ``ddy = L2fh + LgLfh u`` with ``LgLfh = J D^-1 B`` and
+``L2fh = -J D^-1 (C dq + G) - h''/delta^2 dtheta^2`` where ``J = dy/dq = H0 - h'/delta c^T``.
+The law is
 
     u = (LgLfh)^-1 (v - L2fh),    v = -kp / eps^2 y - kd / eps dy,
 
@@ -18,10 +19,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .._validation import as_vector, positive
-from ..hzd.gait import require_two_outputs
+from ..exceptions import GaitError
+from ..hzd.gait import BezierGait
 
 if TYPE_CHECKING:
-    from ..hzd.gait import BezierGait
     from ..robot.model import PlanarBiped
 
 __all__ = [
@@ -70,7 +71,7 @@ class FeedbackLinearization:
     """The report's feedback-linearizing PD controller for a Bezier gait.
 
     Args:
-        biped: the robot (3 joints, 2 motors).
+        biped: the robot (n coordinates, n - 1 motors).
         gait: the virtual constraints to enforce.
         kp: proportional gain [-] (scaled by 1/eps^2 [1/s^2]).
         kd: derivative gain [-] (scaled by 1/eps [1/s]).
@@ -79,6 +80,7 @@ class FeedbackLinearization:
 
     Raises:
         ParameterError: for non-positive or non-finite gains or limit.
+        GaitError: when the gait's coordinates or outputs are not the robot's.
     """
 
     def __init__(
@@ -90,7 +92,9 @@ class FeedbackLinearization:
         epsilon: float = DEFAULT_EPSILON,
         u_max: float | None = None,
     ) -> None:
-        require_two_outputs(biped, "FeedbackLinearization")
+        if not isinstance(gait, BezierGait):
+            raise GaitError(f"gait must be a BezierGait, got {type(gait).__name__}")
+        gait.outputs.check_robot(biped, "FeedbackLinearization")
         self.biped = biped
         self.gait = gait
         self.kp = _gain(kp, "kp")
@@ -99,7 +103,16 @@ class FeedbackLinearization:
         self.u_max = None if u_max is None else _gain(u_max, "u_max")
         self._kp_eff = self.kp / self.epsilon**2  # 1/s^2
         self._kd_eff = self.kd / self.epsilon  # 1/s
-        self._inv_delta = 1.0 / gait.delta_q1
+        self._inv_delta = 1.0 / gait.delta_theta
+        omap = gait.outputs
+        self._c = np.array(omap.c)
+        self._c0 = omap.phase_offset
+        self._H0 = omap.H0
+        self._Hinv = np.array(omap.Hinv)
+        # z = [theta, y_a]: with the outputs on the actuated coordinates, the inputs act on z[1:]
+        # alone and z's first row of the dynamics is unactuated.
+        self._identity = bool(np.array_equal(self._Hinv, np.eye(biped.nq)) and self._c0 == 0.0)
+        self._B = biped.input_matrix
 
     def with_gait(self, gait: BezierGait) -> FeedbackLinearization:
         """The same gains on another gait."""
@@ -108,19 +121,20 @@ class FeedbackLinearization:
     # ------------------------------------------------------------------ the law as written
     def control(self, x: object) -> ControlOutput:
         """Evaluate the law at state ``x = [q, dq]`` (rad, rad/s), from its Lie derivatives."""
-        xv = as_vector(x, 6, "x")
-        q, dq = xv[:3], xv[3:]
+        n = self.biped.nq
+        xv = as_vector(x, 2 * n, "x")
+        q, dq = xv[:n], xv[n:]
         g = self.gait
-        s = (q[0] - g.q1_plus) * self._inv_delta
+        s = (self._c @ q + self._c0 - g.theta_plus) * self._inv_delta
         h, dh, ddh = (np.array(v) for v in g.evaluate(s))
-        y = q[1:] - h
-        dy = dq[1:] - dh * self._inv_delta * dq[0]
-        J = np.column_stack([-dh * self._inv_delta, np.eye(2)])  # dy/dq
+        rate = float(self._c @ dq)
+        y = self._H0 @ q - h
+        dy = self._H0 @ dq - dh * self._inv_delta * rate
+        J = self._H0 - np.outer(dh * self._inv_delta, self._c)  # dy/dq
         st = self.biped.stance_dynamics(q, dq)
         Minv = np.linalg.inv(st.D)
-        B = self.biped.input_matrix
-        LgLfh = J @ Minv @ B
-        L2fh = -J @ Minv @ st.h - ddh * self._inv_delta**2 * dq[0] ** 2
+        LgLfh = J @ Minv @ self._B
+        L2fh = -J @ Minv @ st.h - ddh * self._inv_delta**2 * rate**2
         v = -self._kp_eff * y - self._kd_eff * dy
         u_req = np.linalg.solve(LgLfh, v - L2fh)
         u = u_req if self.u_max is None else np.clip(u_req, -self.u_max, self.u_max)
@@ -131,48 +145,51 @@ class FeedbackLinearization:
         return self.control(x).u
 
     # ---------------------------------------------------------------- the simulator's path
-    def closed_loop(self, x: np.ndarray) -> tuple[np.ndarray, float, float, bool]:
-        """Closed-loop ``dx/dt`` and the torques, without the explicit inverse (internal).
+    def closed_loop(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:
+        """Closed-loop ``dx/dt`` and the inputs, without the explicit inverse (internal).
 
-        Unsaturated, ``ddy = v`` exactly, so ``ddq_b = h'/delta ddq1 + h''/delta^2 dq1^2 + v``
-        and the unactuated first row of the dynamics gives ddq1; u follows from rows 2-3. This
-        equals :meth:`control` followed by the forward dynamics (tests check it) at a third of
-        the cost. When the limit clips u, the forward dynamics with the clipped u are used.
+        In ``z = [theta, y_a]``, unsaturated, ``ddy = v`` exactly, so
+        ``ddz_a = h'/delta ddtheta + h''/delta^2 dtheta^2 + v`` and the unactuated first row of
+        the dynamics gives ddtheta; u follows from the other rows. This equals :meth:`control`
+        followed by the forward dynamics (tests check it) at a fraction of the cost. When the
+        limit clips u, the forward dynamics with the clipped u are used.
 
         Args:
             x: state (not validated: the simulator passes its own arrays).
 
         Returns:
-            ``(dx/dt, u1, u2, saturated)``.
+            ``(dx/dt, u, saturated)``.
         """
         g = self.gait
-        q1, q2, q3, dq1, dq2, dq3 = x.tolist()  # Python floats: scalar arithmetic is cheaper
+        n = self.biped.nq
+        q, dq = x[:n], x[n:]
         inv_d = self._inv_delta
-        s = (q1 - g.q1_plus) * inv_d
-        (h2, h3), (dh2, dh3), (ddh2, ddh3) = g.evaluate(s)
-        a2, a3 = dh2 * inv_d, dh3 * inv_d  # dq_b/dq1 on the surface
-        w = dq1 * dq1
-        c2, c3 = ddh2 * inv_d * inv_d * w, ddh3 * inv_d * inv_d * w
-        v2 = -self._kp_eff * (q2 - h2) - self._kd_eff * (dq2 - a2 * dq1)
-        v3 = -self._kp_eff * (q3 - h3) - self._kd_eff * (dq3 - a3 * dq1)
-        D, h, _, _ = self.biped._stance(x[:3], x[3:])
-        # Only the upper triangle is read (the projection is symmetric to round-off).
-        (m00, m01, m02), (_, m11, m12), (_, _, m22) = D.tolist()
-        n0, n1, n2 = h.tolist()
-        b2, b3 = c2 + v2, c3 + v3  # ddq_b = a ddq1 + b
-        ddq1 = -(m01 * b2 + m02 * b3 + n0) / (m00 + m01 * a2 + m02 * a3)
-        ddq2 = a2 * ddq1 + b2
-        ddq3 = a3 * ddq1 + b3
-        u1 = m01 * ddq1 + m11 * ddq2 + m12 * ddq3 + n1
-        u2 = m02 * ddq1 + m12 * ddq2 + m22 * ddq3 + n2
+        rate = float(self._c @ dq)
+        s = (float(self._c @ q) + self._c0 - g.theta_plus) * inv_d
+        h, dh, ddh = g.evaluate(s)
+        a = np.array(dh) * inv_d  # dz_a/dtheta on the surface
+        y = self._H0 @ q - h
+        dy = self._H0 @ dq - a * rate
+        b = np.array(ddh) * (inv_d * inv_d * rate * rate) - self._kp_eff * y - self._kd_eff * dy
+        D, hq, _, _ = self.biped._stance(q, dq)
+        if self._identity:
+            Dz, hz = D, hq
+        else:
+            Dz, hz = self._Hinv.T @ D @ self._Hinv, self._Hinv.T @ hq
+        # Only the upper triangle of D is exact to the last bit; read row 0 from it.
+        row = Dz[0]
+        ddtheta = -(row[1:] @ b + hz[0]) / (row[0] + row[1:] @ a)
+        ddz = np.empty(n)
+        ddz[0] = ddtheta
+        ddz[1:] = a * ddtheta + b
+        u = Dz[1:] @ ddz + hz[1:]
+        ddq = ddz if self._identity else self._Hinv @ ddz
         saturated = False
-        if self.u_max is not None and (abs(u1) > self.u_max or abs(u2) > self.u_max):
-            u1 = min(max(u1, -self.u_max), self.u_max)
-            u2 = min(max(u2, -self.u_max), self.u_max)
-            ddq = np.linalg.solve(D, self.biped.input_matrix @ np.array([u1, u2]) - h)
-            ddq1, ddq2, ddq3 = ddq.tolist()
+        if self.u_max is not None and np.abs(u).max() > self.u_max:
+            u = np.clip(u, -self.u_max, self.u_max)
+            ddq = np.linalg.solve(D, self._B @ u - hq)
             saturated = True
-        return np.array([dq1, dq2, dq3, ddq1, ddq2, ddq3]), u1, u2, saturated
+        return np.concatenate([dq, ddq]), u, saturated
 
     def __repr__(self) -> str:
         return (

@@ -113,7 +113,7 @@ class _Section:
 
     def value(self, x: np.ndarray) -> float:
         if self.guard == "phase":
-            return float(x[0] - self.gait.q1_minus)
+            return float(x[0] - self.gait.theta_minus)
         return float(self.biped.swing_foot_position(x[: self.biped.nq])[1])
 
     def embed(self, xi: np.ndarray) -> np.ndarray:
@@ -121,7 +121,7 @@ class _Section:
         x = self.x_ref.copy()
         x[list(self.keep)] = xi
         if self.guard == "phase":
-            x[0] = self.gait.q1_minus
+            x[0] = self.gait.theta_minus
             return x
         for _ in range(_SECTION_NEWTON):  # 1-D Newton on the swing-foot height
             g = self.value(x)
@@ -222,7 +222,7 @@ def poincare_analysis(
 
         gait = controller.gait
         orbit = ZeroDynamics(biped, gait).periodic_orbit()
-        dq1 = orbit.dq1_minus if orbit.exists else -1.0
+        dq1 = orbit.dtheta_minus if orbit.exists else -1.0
         x = gait.pre_impact_state(dq1)
     else:
         x = as_vector(x_minus, 2 * biped.nq, "x_minus")

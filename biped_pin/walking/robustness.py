@@ -54,7 +54,7 @@ class Trial:
         perturbation: what was changed (a state offset, or a parameter set's label).
         status: the walk's final status (a :class:`~biped_pin.WalkStatus` value string).
         steps_completed: steps taken before the walk ended (the requested number if it did not).
-        dq1_minus: touchdown rate of each finished step [rad/s].
+        dtheta_minus: touchdown rate of each finished step [rad/s].
         converged: the walk survived and its touchdown-rate error is below 1e-4 rad/s or shrinks
             from step to step (estimated ratio < 1 and last error below the first).
         rate: estimated convergence ratio of the touchdown-rate error per step [-] (NaN when it
@@ -66,7 +66,7 @@ class Trial:
     perturbation: object
     status: str
     steps_completed: int
-    dq1_minus: np.ndarray
+    dtheta_minus: np.ndarray
     converged: bool
     rate: float
     final_error: float
@@ -167,8 +167,8 @@ class _WalkSpec:
     robot: _RobotSpec
     design: _RobotSpec
     alpha: tuple
-    q1_plus: float
-    q1_minus: float
+    theta_plus: float
+    theta_minus: float
     gains: tuple
     options: SimulationOptions
 
@@ -185,8 +185,8 @@ def _walk_spec(robot: _RobotSpec, design: PlanarBiped, controller, options) -> _
         robot=robot,
         design=_robot_spec(design),
         alpha=tuple(map(tuple, g.alpha.tolist())),
-        q1_plus=g.q1_plus,
-        q1_minus=g.q1_minus,
+        theta_plus=g.theta_plus,
+        theta_minus=g.theta_minus,
         gains=(controller.kp, controller.kd, controller.epsilon, controller.u_max),
         options=options,
     )
@@ -205,7 +205,7 @@ def _build_robot(spec: _RobotSpec) -> PlanarBiped:
 @functools.lru_cache(maxsize=16)
 def _build(spec: _WalkSpec) -> tuple[PlanarBiped, FeedbackLinearization]:
     """The simulated robot, and the controller built on the design model."""
-    gait = BezierGait(np.array(spec.alpha), spec.q1_plus, spec.q1_minus)
+    gait = BezierGait(np.array(spec.alpha), spec.theta_plus, spec.theta_minus)
     kp, kd, eps, u_max = spec.gains
     controller = FeedbackLinearization(_build_robot(spec.design), gait, kp, kd, eps, u_max)
     return _build_robot(spec.robot), controller
@@ -214,7 +214,7 @@ def _build(spec: _WalkSpec) -> tuple[PlanarBiped, FeedbackLinearization]:
 def _walk(spec: _WalkSpec, x0: tuple, steps: int, reference: float, label: object) -> Trial:
     biped, controller = _build(spec)
     walk = simulate(biped, controller, np.array(x0), steps=steps, options=spec.options)
-    rates = np.array([s.dq1_minus for s in walk.finished_steps])
+    rates = np.array([s.dtheta_minus for s in walk.finished_steps])
     completed = len(walk.finished_steps)
     # A mismatched robot settles on its own cycle: measure its step-to-step changes instead.
     errors = np.abs(rates - reference) if math.isfinite(reference) else np.abs(np.diff(rates))
@@ -229,7 +229,7 @@ def _walk(spec: _WalkSpec, x0: tuple, steps: int, reference: float, label: objec
         perturbation=label,
         status=walk.status.value,
         steps_completed=completed,
-        dq1_minus=rates,
+        dtheta_minus=rates,
         converged=converged,
         rate=rate,
         final_error=final,
@@ -277,12 +277,12 @@ def _reference(biped, controller, x0, options) -> tuple[np.ndarray, float]:
     if x0 is None:
         if not orbit.exists:
             raise ParameterError(f"the gait has no periodic orbit to start from: {orbit.message}")
-        start = gait.state(gait.q1_plus, orbit.dq1_plus)
-        reference = orbit.dq1_minus
+        start = gait.state(gait.theta_plus, orbit.dtheta_plus)
+        reference = orbit.dtheta_minus
     else:
         start = as_vector(x0, 2 * biped.nq, "x0")
         walk = simulate(biped, controller, start, steps=30, options=options)
-        reference = walk.steps[-1].dq1_minus if walk.completed else math.nan
+        reference = walk.steps[-1].dtheta_minus if walk.completed else math.nan
     return start, reference
 
 

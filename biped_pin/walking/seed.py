@@ -85,7 +85,7 @@ class SeedGaitAnalysis:
         ]
         if o.exists:
             lines.append(
-                f"  correct restricted fixed point: dq1- = {o.dq1_minus:.4f} rad/s, slope "
+                f"  correct restricted fixed point: dq1- = {o.dtheta_minus:.4f} rad/s, slope "
                 f"{o.slope:.4f}, period {o.period:.4f} s, speed {o.speed:.4f} m/s, peak torque "
                 f"{o.peak_torque:.2f} N m (an orbit of the zero dynamics only: the real robot "
                 "leaves the surface at every impact)"
@@ -179,7 +179,7 @@ class ReportWalk:
         )
         for s in self.walk.steps:
             lines.append(
-                f"{s.index:>4} {s.dq1_minus:>13.5f} {s.period:>11.5f} {s.peak_torque:>15.1f}"
+                f"{s.index:>4} {s.dtheta_minus:>13.5f} {s.period:>11.5f} {s.peak_torque:>15.1f}"
                 f" {s.grf[:, 1].min():>12.1f} {np.abs(s.y).max():>14.4f}"
             )
         lines.append(f"status: {self.walk.status.value}: {self.walk.message}")
@@ -204,7 +204,7 @@ def report_walk(
     x_minus = report_pre_impact_state(f)
     x_plus = robot.impact_map(x_minus).x_plus
     seed = BezierGait.from_seed_vector(f)
-    gait = BezierGait(seed.alpha, x_plus[0], seed.q1_minus, metadata=seed.metadata)
+    gait = BezierGait(seed.alpha, x_plus[0], seed.theta_minus, metadata=seed.metadata)
     controller = FeedbackLinearization(robot, gait, *REPORT_GAINS)
     walk = simulate(robot, controller, x_plus, steps, guard="phase", contact_checks=False)
     physical = simulate(robot, controller, x_plus, steps, guard="phase")

@@ -23,6 +23,7 @@ from scipy.integrate import ode
 
 from .._validation import as_vector
 from ..exceptions import BipedError, ParameterError
+from ..hzd.gait import BezierGait, default_scuff_band
 from ..robot.impact import ImpactResult
 from ..robot.model import PlanarBiped
 
@@ -61,12 +62,16 @@ class SimulationOptions:
         max_step_duration: a step with no touchdown within this time has stalled [s].
         mu: friction coefficient of the stance foot and of the impact [-].
         scuff_band: phases where the legs cross and the swing foot may brush the ground; the foot
-            guard is armed only past its upper end [-].
+            guard is armed only past its upper end [-]. ``None`` takes the robot's: (0.4, 0.6)
+            for straight legs (one joint per leg), none for legs with knees (armed past
+            mid-step, s > 0.5).
         ground_tolerance: penetration of the swing foot before the band that is still not a
             trip [m].
-        min_hip_height: the robot has fallen when the hip is lower [m].
-        max_torso_lean: ... or the torso leans further from vertical (either way) [rad].
-        max_stance_angle: ... or ``|q1|`` exceeds this [rad].
+        min_hip_height: the robot has fallen when the hip is lower than this fraction of its
+            standing hip height [-] (0.6: 0.6 m for the 3-link biped).
+        max_torso_lean: ... or the torso leans further from upright (either way) [rad].
+        max_stance_angle: ... or the phase variable (the stance leg's angle) exceeds this in
+            magnitude [rad].
         min_normal_force: the stance foot lifts when the normal force drops below this [N].
         contact_checks: end the walk when the stance foot lifts or slips or an impact is
             invalid; ``False`` only records the forces (the report's code checked nothing, so
@@ -79,7 +84,7 @@ class SimulationOptions:
     event_tolerance: float = 1e-12
     max_step_duration: float = 3.0
     mu: float = 0.6
-    scuff_band: tuple[float, float] = (0.4, 0.6)
+    scuff_band: tuple[float, float] | None = None
     ground_tolerance: float = 1e-4
     min_hip_height: float = 0.6
     max_torso_lean: float = 1.2
@@ -109,6 +114,8 @@ class SimulationOptions:
                 f"contact_checks must be True or False, got {self.contact_checks!r}"
             )
         band = self.scuff_band
+        if band is None:
+            return
         if (
             not isinstance(band, (tuple, list))
             or len(band) != 2
@@ -121,6 +128,7 @@ class SimulationOptions:
             raise ParameterError(
                 f"scuff_band must satisfy 0 <= low <= high <= 1, got {self.scuff_band}"
             )
+        object.__setattr__(self, "scuff_band", (float(lo), float(hi)))
 
 
 @dataclass(frozen=True)
@@ -132,9 +140,9 @@ class Step:
     Attributes:
         index: step number, from 0.
         t: absolute time [s], shape (N,).
-        x: states ``[q, dq]``, shape (N, 6).
-        u: torques [N m], shape (N, 2).
-        y, dy: virtual-constraint errors [rad] and rates [rad/s], shape (N, 2).
+        x: states ``[q, dq]``, shape (N, 2 n).
+        u: inputs [N m], shape (N, m).
+        y, dy: virtual-constraint errors [rad] and rates [rad/s], shape (N, m).
         grf: ground reaction ``[F_T, F_N]`` on the stance foot [N], shape (N, 2).
         friction_ratio: ``|F_T| / F_N`` [-], shape (N,).
         saturated: True where the torque limit acted, shape (N,).
@@ -145,6 +153,7 @@ class Step:
         impact: the impact (impulse, lift-off velocity) or None.
         step_length: horizontal distance from the stance foot to the touchdown point [m].
         swing_height_at_touchdown: swing-foot height at the touchdown event [m].
+        dtheta_minus: phase-variable rate at touchdown [rad/s] (NaN without touchdown).
     """
 
     index: int
@@ -163,6 +172,7 @@ class Step:
     impact: ImpactResult | None = None
     step_length: float = math.nan
     swing_height_at_touchdown: float = math.nan
+    dtheta_minus: float = math.nan
 
     @property
     def impulse(self) -> np.ndarray:
@@ -173,11 +183,6 @@ class Step:
     def peak_torque(self) -> float:
         """max |u| over the step [N m]."""
         return float(np.abs(self.u).max()) if self.u.size else math.nan
-
-    @property
-    def dq1_minus(self) -> float:
-        """Stance-leg rate at touchdown [rad/s]."""
-        return float(self.x_minus[3]) if self.x_minus is not None else math.nan
 
 
 @dataclass(frozen=True)
@@ -201,6 +206,7 @@ class WalkResult:
     options: SimulationOptions
     robot_mass: float = field(default=math.nan, repr=False)
     gravity: float = field(default=math.nan, repr=False)
+    input_matrix: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def completed(self) -> bool:
@@ -240,23 +246,26 @@ class WalkResult:
         if not done or self.distance <= 0:
             return math.nan
         work = 0.0
+        B = self.input_matrix
         for s in done:
-            power = np.abs(s.u * s.x[:, 4:6]).sum(axis=1)
+            n = s.x.shape[1] // 2
+            power = np.abs(s.u * (s.x[:, n:] @ B)).sum(axis=1)  # u times its coordinates' rates
             work += float(np.trapezoid(power, s.t))
         return work / (self.robot_mass * self.gravity * self.distance)
 
     def x_minus(self) -> np.ndarray:
-        """Pre-impact states of the finished steps, shape (n, 6)."""
-        return np.array([s.x_minus for s in self.finished_steps]).reshape(-1, 6)
+        """Pre-impact states of the finished steps, shape (k, 2 n)."""
+        width = self.steps[0].x.shape[1] if self.steps else 0
+        return np.array([s.x_minus for s in self.finished_steps]).reshape(-1, width)
 
     def summary(self) -> str:
         """A per-step table and the final status."""
-        header = ("step", "dq1- [rad/s]", "period [s]", "length [m]", "peak |u| [N m]")
-        widths = (4, 13, 11, 11, 15)
+        header = ("step", "dtheta- [rad/s]", "period [s]", "length [m]", "peak |u| [N m]")
+        widths = (4, 16, 11, 11, 15)
         lines = [" ".join(f"{h:>{w}}" for h, w in zip(header, widths, strict=True))]
         for s in self.steps:
             lines.append(
-                f"{s.index:>4} {s.dq1_minus:>13.6f} {s.period:>11.6f} {s.step_length:>11.5f} "
+                f"{s.index:>4} {s.dtheta_minus:>16.6f} {s.period:>11.6f} {s.step_length:>11.5f} "
                 f"{s.peak_torque:>15.3f}"
             )
         lines.append(f"status: {self.status.value}: {self.message}")
@@ -297,25 +306,36 @@ class _StepRunner:
         self.opts = opts
         self.rhs_fn = self._rhs
         self._B = biped.input_matrix
+        self.n = biped.nq
+        self.m = biped.nu
+        omap = self.gait.outputs
+        self._c = np.array(omap.c)
+        self._c0 = omap.phase_offset
+        self._H0 = omap.H0
         self.same_model = controller.biped is biped
+        self.scuff_band = opts.scuff_band or default_scuff_band(biped)
+        self.min_hip_height = opts.min_hip_height * float(
+            biped.hip_position(biped.standing_configuration())[1]
+        )
 
     # -- dynamics ----------------------------------------------------------------------------
     def _rhs(self, t: float, x: np.ndarray) -> np.ndarray:
         return self.closed_loop(x)[0]
 
-    def closed_loop(self, x: np.ndarray) -> tuple[np.ndarray, float, float, bool]:
-        """(dx/dt, u1, u2, saturated) of the simulated robot under the controller.
+    def closed_loop(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:
+        """(dx/dt, u, saturated) of the simulated robot under the controller.
 
         When the simulated robot is the controller's own model, the controller's closed-loop
         form is exact and cheapest. Otherwise (model mismatch) the controller computes u on its
-        model and the simulated robot's forward dynamics (ABA) move.
+        model and the simulated robot's own dynamics move.
         """
-        dx, u1, u2, sat = self.controller.closed_loop(x)
+        dx, u, sat = self.controller.closed_loop(x)
         if self.same_model:
-            return dx, u1, u2, sat
-        D, h, _, _ = self.biped._stance(x[:3], x[3:])
-        ddq = np.linalg.solve(D, self._B @ np.array([u1, u2]) - h)
-        return np.concatenate([x[3:], ddq]), u1, u2, sat
+            return dx, u, sat
+        n = self.n
+        D, h, _, _ = self.biped._stance(x[:n], x[n:])
+        ddq = np.linalg.solve(D, self._B @ u - h)
+        return np.concatenate([x[n:], ddq]), u, sat
 
     def integrate_to(self, t0: float, x0: np.ndarray, t1: float) -> np.ndarray:
         if t1 == t0:
@@ -331,35 +351,26 @@ class _StepRunner:
 
     # -- one sample: everything the watchers and the step record need -----------------------
     def sample(self, x: np.ndarray) -> tuple:
-        """(foot_x, foot_z, hip_z, grf_T, grf_N, u1, u2, saturated, y2, y3, dy2, dy3)."""
+        """(foot_x, foot_z, hip_z, grf_T, grf_N, saturated, *u, *y, *dy) as floats."""
         b = self.biped
-        q = x[:3]
-        dx, u1, u2, sat = self.closed_loop(x)
+        n = self.n
+        q, dq = x[:n], x[n:]
+        dx, u, sat = self.closed_loop(x)
         # The ground reaction is the stance constraint's force on the simulated robot.
-        _, _, W, w = b._stance(q, x[3:])
-        grf_t, grf_n = (W @ dx[3:] + w).tolist()
-        foot_x, foot_z, _, hip_z = b._swing_foot_state(q, x[3:])
+        _, _, W, w = b._stance(q, dq)
+        grf_t, grf_n = (W @ dx[n:] + w).tolist()
+        foot_x, foot_z, _, hip_z = b._swing_foot_state(q, dq)
         g = self.gait
-        q1, q2, q3, dq1, dq2, dq3 = x.tolist()
-        (h2, h3), (d2, d3), _ = g.evaluate((q1 - g.q1_plus) / g.delta_q1)
-        rate = dq1 / g.delta_q1
-        return (
-            foot_x,
-            foot_z,
-            hip_z,
-            grf_t,
-            grf_n,
-            u1,
-            u2,
-            sat,
-            q2 - h2,
-            q3 - h3,
-            dq2 - d2 * rate,
-            dq3 - d3 * rate,
-        )
+        h, dh, _ = g.evaluate(self.phase(x))
+        rate = float(self._c @ dq) / g.delta_theta
+        y = self._H0 @ q - h
+        dy = self._H0 @ dq - np.array(dh) * rate
+        return (foot_x, foot_z, hip_z, grf_t, grf_n, float(sat), *u.tolist(), *y, *dy)
 
     def phase(self, x: np.ndarray) -> float:
-        return (x[0] - self.gait.q1_plus) / self.gait.delta_q1
+        return (float(self._c @ x[: self.n]) + self._c0 - self.gait.theta_plus) / (
+            self.gait.delta_theta
+        )
 
     def guard_value(self, x: np.ndarray, info: tuple) -> float:
         """Positive before touchdown, zero at it."""
@@ -367,28 +378,32 @@ class _StepRunner:
 
     def guard(self, x: np.ndarray) -> tuple[float, float]:
         """Guard value and its time derivative (for Newton's method)."""
+        n = self.n
         if self.opts.guard == "phase":
-            return 1.0 - self.phase(x), -x[3] / self.gait.delta_q1
-        _, height, rate, _ = self.biped._swing_foot_state(x[:3], x[3:])
+            return 1.0 - self.phase(x), -float(self._c @ x[n:]) / self.gait.delta_theta
+        _, height, rate, _ = self.biped._swing_foot_state(x[:n], x[n:])
         return height, rate
 
     def armed(self, x: np.ndarray, info: tuple) -> bool:
         if self.opts.guard == "phase":
             return True
-        return info[0] > 0.0 and self.phase(x) > self.opts.scuff_band[1]
+        return info[0] > 0.0 and self.phase(x) > self.scuff_band[1]
 
     def failure(self, t: float, x: np.ndarray, info: tuple) -> _Ending | None:
         """The failure the sample shows, if any."""
         o = self.opts
-        q1, q3 = float(x[0]), float(x[2])
+        q = x[: self.n]
         _, foot_z, hip_z, ft, fn = info[:5]
-        lean = math.pi - q1 - q3
-        if hip_z < o.min_hip_height:
+        lean = self.biped._torso_lean(q)
+        theta = float(self._c @ q) + self._c0
+        if hip_z < self.min_hip_height:
             return _Ending(WalkStatus.FELL, f"the hip dropped to {hip_z:.3f} m", t)
         if abs(lean) > o.max_torso_lean:
-            return _Ending(WalkStatus.FELL, f"the torso leans {lean:+.3f} rad from vertical", t)
-        if abs(q1) > o.max_stance_angle:
-            return _Ending(WalkStatus.FELL, f"the stance leg is at q1 = {q1:+.3f} rad", t)
+            return _Ending(WalkStatus.FELL, f"the torso leans {lean:+.3f} rad from upright", t)
+        if abs(theta) > o.max_stance_angle:
+            return _Ending(
+                WalkStatus.FELL, f"the stance leg is at theta = {theta:+.3f} rad from vertical", t
+            )
         s = self.phase(x)
         if o.guard == "foot" and s < 0.0 and foot_z < -o.ground_tolerance:
             return _Ending(
@@ -397,7 +412,7 @@ class _StepRunner:
                 "foot struck the ground behind: it stalled and fell back",
                 t,
             )
-        if o.guard == "foot" and s < o.scuff_band[0] and foot_z < -o.ground_tolerance:
+        if o.guard == "foot" and s < self.scuff_band[0] and foot_z < -o.ground_tolerance:
             return _Ending(
                 WalkStatus.FELL,
                 f"the swing foot struck the ground before mid-stance (s = {s:.3f}): tripped",
@@ -547,12 +562,12 @@ def simulate(
     """
     if not isinstance(biped, PlanarBiped):
         raise ParameterError(f"biped must be a PlanarBiped, got {type(biped).__name__}")
-    ctrl_biped = getattr(controller, "biped", None)
-    if ctrl_biped is None or (ctrl_biped.nq, ctrl_biped.nu) != (biped.nq, biped.nu):
+    gait = getattr(controller, "gait", None)
+    if getattr(controller, "biped", None) is None or not isinstance(gait, BezierGait):
         raise ParameterError(
-            "the controller must be built for a robot of the simulated robot's shape "
-            f"({biped.nq} coordinates, {biped.nu} motors)"
+            f"controller must be a FeedbackLinearization, got {type(controller).__name__}"
         )
+    gait.outputs.check_robot(biped, "simulate")
     x = as_vector(x0, 2 * biped.nq, "x0")
     if not isinstance(steps, int) or isinstance(steps, bool) or steps < 1:
         raise ParameterError(f"steps must be a positive integer, got {steps!r}")
@@ -567,8 +582,10 @@ def simulate(
     t0 = 0.0
     foot_x = 0.0
 
+    n, m = biped.nq, biped.nu
+
     def record(index, ts, xs, infos, extra) -> Step:
-        info = np.array(infos, dtype=float).reshape(-1, 12)
+        info = np.array(infos, dtype=float).reshape(-1, 6 + 3 * m)
         grf = info[:, 3:5]
         fn = grf[:, 1]
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -576,13 +593,13 @@ def simulate(
         return Step(
             index=index,
             t=np.array(ts, dtype=float),
-            x=np.array(xs, dtype=float).reshape(-1, 6),
-            u=info[:, 5:7].copy(),
-            y=info[:, 8:10].copy(),
-            dy=info[:, 10:12].copy(),
+            x=np.array(xs, dtype=float).reshape(-1, 2 * n),
+            u=info[:, 6 : 6 + m].copy(),
+            y=info[:, 6 + m : 6 + 2 * m].copy(),
+            dy=info[:, 6 + 2 * m : 6 + 3 * m].copy(),
             grf=grf.copy(),
             friction_ratio=ratio,
-            saturated=info[:, 7].astype(bool),
+            saturated=info[:, 5].astype(bool),
             stance_foot_x=foot_x,
             **extra,
         )
@@ -616,6 +633,7 @@ def simulate(
                 "impact": impact,
                 "step_length": info_minus[0],
                 "swing_height_at_touchdown": info_minus[1],
+                "dtheta_minus": float(runner._c @ x_minus[n:]),
             },
         )
         fn, ft = impact.normal_impulse, impact.tangential_impulse
@@ -642,6 +660,7 @@ def simulate(
         options=opts,
         robot_mass=biped.total_mass,
         gravity=biped.gravity,
+        input_matrix=biped.input_matrix,
     )
 
 
@@ -655,4 +674,5 @@ def _ended(done, failure: _Ending, k: int, opts, biped) -> WalkResult:
         options=opts,
         robot_mass=biped.total_mass,
         gravity=biped.gravity,
+        input_matrix=biped.input_matrix,
     )
