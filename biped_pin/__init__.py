@@ -8,7 +8,9 @@ from __future__ import annotations
 from .exceptions import BipedError, GaitError, ModelError, ParameterError, StateError
 from .hzd import bezier
 from .hzd.gait import (
+    KNEED_LEG_SCUFF_BAND,
     REPORT_SEED_VECTOR,
+    STRAIGHT_LEG_SCUFF_BAND,
     BezierGait,
     InvarianceResidual,
     OutputMap,
@@ -71,10 +73,12 @@ from .walking.simulation import SimulationOptions, Step, WalkResult, WalkStatus,
 __version__ = "0.2.0.dev0"
 
 __all__ = [
+    "KNEED_LEG_SCUFF_BAND",
     "REPORT_GAINS",
     "REPORT_SEED_VECTOR",
     "ROBOTS",
     "STANDARD_GRAVITY",
+    "STRAIGHT_LEG_SCUFF_BAND",
     "BasinResult",
     "BezierGait",
     "BipedError",

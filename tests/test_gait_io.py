@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import copy
+import hashlib
 import json
 import math
 import os
 import stat
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -138,18 +140,23 @@ def test_file_is_self_describing_json(biped, tmp_path):
     doc = strict_json(path.read_text(encoding="utf-8"))
     assert set(REQUIRED_FIELDS) <= set(doc)
     assert doc["format"] == "biped-pin gait"
-    assert doc["format_version"] == 1
+    assert doc["format_version"] == 2
     assert doc["joint_order"] == ["q1", "q2", "q3"]
+    assert doc["outputs"] == ["q2", "q3"]
     assert doc["bezier_order"] == 5
-    assert isinstance(doc["coefficient_layout"], str)
-    assert "row i = 0 for q2" in doc["coefficient_layout"]
-    assert doc["convention"]["relabel"] == R
-    assert doc["convention"]["outputs"] == "y = [q2 - h2(s), q3 - h3(s)]"
+    assert "row i for outputs[i]" in doc["coefficient_layout"]
+    assert doc["model"]["relabel"] == R
+    assert doc["convention"]["outputs"] == "y = q[outputs] - h(s)"
     assert doc["phase"] == {
-        "variable": "q1",
+        "variable": "theta",
+        "coefficients": {"q1": 1.0},
+        "offset": 0.0,
         "theta_plus": gait.theta_plus,
         "theta_minus": gait.theta_minus,
     }
+    # The robot is recorded: its URDF's digest and its description.
+    assert doc["model"]["urdf_sha256"] == hashlib.sha256(biped.urdf_xml.encode()).hexdigest()
+    assert biped_pin.RobotDescription.from_dict(doc["model"]["description"]) == biped.description
     assert doc["alpha"] == gait.alpha.tolist()
     assert np.shape(doc["alpha"]) == (2, 6)
     assert doc["model"]["parameters"] == {
@@ -249,7 +256,7 @@ def _equal_q1(doc):
 
 
 def _reverse_joints(doc):
-    doc["joint_order"] = doc["joint_order"][::-1]
+    doc["joint_order"] = doc["joint_order"][:2] + doc["joint_order"][:1]  # a duplicate name
 
 
 def _drop_alpha_column(doc):
@@ -262,7 +269,7 @@ def _ragged_alpha(doc):
 
 MALFORMED = {
     "wrong-format": (_set(("format",), "other gait"), ["'format'"]),
-    "format-version-2": (_set(("format_version",), 2), ["format_version", "not supported"]),
+    "format-version-3": (_set(("format_version",), 3), ["format_version", "not supported"]),
     "format-version-string": (_set(("format_version",), "1"), ["'format_version'", "int"]),
     "format-version-bool": (_set(("format_version",), True), ["'format_version'"]),
     "format-version-float": (_set(("format_version",), 1.0), ["'format_version'"]),
@@ -271,7 +278,14 @@ MALFORMED = {
         _set(("convention", "phase"), "s = (q1 - theta_minus) / (theta_plus - theta_minus)"),
         ["convention", "'phase'"],
     ),
-    "convention-relabel": (_set(("convention", "relabel"), np.eye(3).tolist()), ["'relabel'"]),
+    "urdf-digest-missing": (_delete(("model", "urdf_sha256")), ["'urdf_sha256'", "missing"]),
+    "description-not-object": (_set(("model", "description"), "rabbit"), ["'description'"]),
+    "outputs-unknown": (_set(("outputs",), ["q2", "q9"]), ["outputs"]),
+    "phase-coefficient-unknown": (
+        _set(("phase", "coefficients"), {"q7": 1.0}),
+        ["unknown coordinates", "q7"],
+    ),
+    "bezier-order-1000": (_set(("bezier_order",), 1000), ["'bezier_order'", "up to"]),
     "joint-order-reversed": (_reverse_joints, ["'joint_order'"]),
     "layout-changed": (_set(("coefficient_layout",), "alpha[k][i]"), ["'coefficient_layout'"]),
     "bezier-order-2": (_set(("bezier_order",), 2), ["'bezier_order'", ">= 3"]),
@@ -454,3 +468,13 @@ def test_save_without_a_model_uses_the_recorded_design_model(tmp_path):
     seed = biped_pin.BezierGait.from_seed_vector()  # no model recorded: the shipped robot
     save_gait(tmp_path / "seed.json", seed)
     assert biped_pin.load_gait(tmp_path / "seed.json").designed_for == biped_pin.BipedParameters()
+
+
+def test_version_1_files_of_biped_pin_0_1_still_load(biped):
+    """The 3-link gait files written by 0.1 (format version 1) read to the same gait."""
+    old = biped_pin.load_gait(Path(__file__).parent / "data" / "default_gait_v1.json")
+    new = biped_pin.default_gait()
+    np.testing.assert_array_equal(old.alpha, new.alpha)
+    assert (old.theta_plus, old.theta_minus) == (new.theta_plus, new.theta_minus)
+    assert old.outputs == new.outputs
+    assert gait_io.design_robot(old).params == biped.params

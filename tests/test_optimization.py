@@ -34,7 +34,10 @@ def test_default_optimization_succeeds(result):
     assert result.iterations > 0 and result.evaluations > result.iterations
     assert result.wall_time > 0
     names = {c.name for c in result.constraints}
-    for word in ("slope", "normal force", "F_T", "impact", "lift-off", "|u|", "height", "stall"):
+    for word in (
+        "slope", "normal force", "F_T", "impact", "lift-off", "motor torque", "height", "stall",
+        "horizontal speed at touchdown",
+    ):  # fmt: skip
         assert any(word in n for n in names), word
 
 
@@ -52,8 +55,10 @@ def test_every_constraint_holds_under_independent_evaluation(biped, result, chec
     assert F_N > 0 and abs(F_T) <= p.mu * F_N
     assert check["liftoff"] >= 0.0
     assert -check["touchdown_vz"] >= p.min_touchdown_speed
-    assert np.abs(check["u"]).max() <= u_max
-    outside = (check["s"] < p.scuff_band[0]) | (check["s"] > p.scuff_band[1])
+    motor = np.array([biped.motor_torques(u) for u in check["u"]])
+    assert np.abs(motor).max() <= u_max
+    band = biped_pin.default_scuff_band(biped)
+    outside = (check["s"] < band[0]) | (check["s"] > band[1])
     assert check["height"][outside].min() >= -CLEARANCE_TOL
     # The reported figures are the independent ones.
     assert result.orbit.period == pytest.approx(check["period"], abs=1e-6)
@@ -72,8 +77,8 @@ def test_shipped_default_gait_is_the_default_optimum(result):
 def test_infeasible_problem_reports_the_violated_constraint(biped):
     res = optimize_gait(biped, GaitProblem(max_torque=2.0, max_iterations=30))
     assert not res.success
-    assert "peak |u|" in res.message
-    assert any("peak |u|" in c.name for c in res.violated())
+    assert "peak motor torque" in res.message
+    assert any("peak motor torque" in c.name for c in res.violated())
 
 
 def test_target_speed(biped):
@@ -100,6 +105,11 @@ def test_progress_callback(biped):
     assert all(math.isfinite(r.cost) and r.worst_constraint for r in seen)
 
 
+def test_start_of_the_wrong_length_is_refused(biped):
+    with pytest.raises(biped_pin.ParameterError, match="start must hold 6 numbers"):
+        optimize_gait(biped, GaitProblem(start=(0.0, 1.0)))
+
+
 @pytest.mark.parametrize(
     "kwargs",
     [
@@ -113,7 +123,10 @@ def test_progress_callback(biped):
         {"max_torque": -5.0},
         {"target_speed": float("nan")},
         {"nodes": 4},
-        {"start": (0.0, 1.0)},
+        {"start": ("a", 1.0)},
+        {"output_bounds": ((0.0, 1.0), (2.0, 1.0))},
+        {"max_touchdown_swing_speed": 0.0},
+        {"mu": True},
     ],
 )
 def test_bad_problem_raises_parameter_error(kwargs):

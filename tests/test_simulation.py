@@ -392,7 +392,7 @@ def test_fell_too_slow_to_vault_over(biped, ctrl, gait, orbit):
     result = simulate(biped, ctrl, x, 5)
     last = check_failure(result, WalkStatus.FELL, 0)
     assert result.failed_time > 0.1
-    assert phase(gait, last.x[-1]) < SimulationOptions().scuff_band[0]
+    assert phase(gait, last.x[-1]) < biped_pin.STRAIGHT_LEG_SCUFF_BAND[0]
     assert swing_foot(last.x[-1])[1] < -SimulationOptions().ground_tolerance
     assert np.all(last.x[1:, 3] > last.x[0, 3])  # decelerated from the start
 
@@ -478,7 +478,7 @@ def test_impact_invalid_early_touchdown_with_the_foot_guard(biped, ctrl):
     last = check_failure(result, WalkStatus.IMPACT_INVALID, 0)
     foot_x, foot_z = swing_foot(last.x_minus)
     assert abs(foot_z) < 1e-9 and foot_x > 0
-    assert SimulationOptions().scuff_band[1] < phase(gait, last.x_minus) < 0.9
+    assert biped_pin.STRAIGHT_LEG_SCUFF_BAND[1] < phase(gait, last.x_minus) < 0.9
     impact = biped.impact_map(last.x_minus)
     assert impact.friction_ratio > 0.6
     assert np.all(last.friction_ratio <= 0.6)

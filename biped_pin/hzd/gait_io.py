@@ -9,8 +9,10 @@ and names the one that is wrong.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
+import sys
 import os
 from importlib import resources
 from pathlib import Path
@@ -18,33 +20,54 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - Python 3.10
+    import tomli as tomllib
+
 from .._io import atomic_write_text
 from ..exceptions import GaitError
 from ..robot.parameters import BipedParameters
-from .gait import MIN_BEZIER_ORDER, BezierGait
+from .gait import MIN_BEZIER_ORDER, BezierGait, OutputMap
 
 if TYPE_CHECKING:
     from ..robot.model import PlanarBiped
 
-__all__ = ["FORMAT_NAME", "FORMAT_VERSION", "default_gait", "load_gait", "save_gait"]
+__all__ = [
+    "FORMAT_NAME",
+    "FORMAT_VERSION",
+    "default_gait",
+    "design_robot",
+    "load_gait",
+    "rabbit_gait",
+    "save_gait",
+    "shipped_gait",
+]
 
 FORMAT_NAME = "biped-pin gait"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
+#: Versions this release reads (version 1: the 3-link biped's files of biped-pin 0.1).
+READABLE_VERSIONS = (1, 2)
 DEFAULT_GAIT_NAME = "default_gait.json"
-JOINT_ORDER = ["q1", "q2", "q3"]
+RABBIT_GAIT_NAME = "rabbit_gait.json"
+#: Highest Bezier order a gait file may have (higher orders overflow the binomials).
+MAX_BEZIER_ORDER = 30
 CONVENTION = {
     "document": "biped-pin CONVENTIONS.md",
     "units": "SI, angles in rad",
-    "coordinates": (
-        "q1: absolute stance-leg angle (hip at [-r sin q1, r cos q1]); q2: swing leg relative to "
-        "the stance leg; q3: torso relative to the stance leg"
-    ),
-    "phase": "s = (q1 - theta_plus) / (theta_minus - theta_plus); 0 after impact, 1 at touchdown",
-    "outputs": "y = [q2 - h2(s), q3 - h3(s)]",
+    "coordinates": "joint_order: the model's coordinates (the robot description's chart, else "
+    "the root link's pitch and the URDF joint angles); the first leg is the stance leg",
+    "phase": "s = (theta(q) - theta_plus) / (theta_minus - theta_plus), theta(q) = sum over "
+    "phase.coefficients of c_i q_i + phase.offset; 0 after impact, 1 at touchdown",
+    "outputs": "y = q[outputs] - h(s)",
     "bezier": "h_i(s) = sum_k alpha[i][k] * C(M, k) * s^k * (1 - s)^(M - k)",
-    "relabel": [[1, 1, 0], [0, -1, 0], [0, -1, 1]],
 }
-COEFFICIENT_LAYOUT = "alpha[i][k]: row i = 0 for q2, i = 1 for q3; column k = 0..M (Bezier index)"
+COEFFICIENT_LAYOUT = "alpha[i][k]: row i for outputs[i]; column k = 0..M (Bezier index)"
+#: Version 1 (biped-pin 0.1, the 3-link biped only): what its files fixed.
+_V1_JOINT_ORDER = ["q1", "q2", "q3"]
+_V1_COEFFICIENT_LAYOUT = (
+    "alpha[i][k]: row i = 0 for q2, i = 1 for q3; column k = 0..M (Bezier index)"
+)
 
 
 def _orbit_figures(biped: PlanarBiped, gait: BezierGait) -> dict:
@@ -53,23 +76,46 @@ def _orbit_figures(biped: PlanarBiped, gait: BezierGait) -> dict:
     return ZeroDynamics(biped, gait).periodic_orbit().figures()
 
 
-def gait_document(gait: BezierGait, biped: PlanarBiped) -> dict:
-    """The JSON document of ``gait`` designed for ``biped`` (see the module docstring)."""
+def robot_record(biped: PlanarBiped) -> dict:
+    """What a gait file records of its robot: name, URDF digest, description, parameters."""
     params = getattr(biped, "params", None)
+    return {
+        "name": biped.description.name,
+        "urdf_sha256": hashlib.sha256(biped.urdf_xml.encode("utf-8")).hexdigest(),
+        "description": tomllib.loads(biped.description.to_toml()),
+        "parameters": None if params is None else dict(params.__dict__),
+        "relabel": biped.relabel_matrix.tolist(),
+    }
+
+
+def gait_document(gait: BezierGait, biped: PlanarBiped) -> dict:
+    """The JSON document of ``gait`` designed for ``biped`` (see the module docstring).
+
+    Raises:
+        GaitError: when the gait's coordinates or outputs are not the robot's.
+    """
+    gait.outputs.check_robot(biped, "save_gait")
+    omap = gait.outputs
     metadata = {k: v for k, v in gait.metadata.items() if k not in ("model", "orbit")}
     return {
         "format": FORMAT_NAME,
         "format_version": FORMAT_VERSION,
         "convention": CONVENTION,
-        "joint_order": JOINT_ORDER,
+        "joint_order": list(omap.coordinates),
+        "outputs": list(omap.outputs),
         "bezier_order": gait.order,
         "coefficient_layout": COEFFICIENT_LAYOUT,
-        "phase": {"variable": "q1", "theta_plus": gait.theta_plus, "theta_minus": gait.theta_minus},
-        "alpha": gait.alpha.tolist(),
-        "model": {
-            "name": biped.description.name,
-            "parameters": None if params is None else dict(params.__dict__),
+        "phase": {
+            "variable": "theta",
+            "coefficients": {
+                n: c for n, c in zip(omap.coordinates, omap.phase, strict=True) if c != 0.0
+            },
+            "offset": omap.phase_offset,
+            "theta_plus": gait.theta_plus,
+            "theta_minus": gait.theta_minus,
         },
+        "alpha": gait.alpha.tolist(),
+        "model": robot_record(biped),
         "orbit": _orbit_figures(biped, gait),
         "metadata": json.loads(json.dumps(metadata, default=_jsonable)),
     }
@@ -94,14 +140,37 @@ def _jsonable(value: Any) -> Any:
     raise TypeError(f"metadata value {value!r} is not JSON serialisable")
 
 
-def _design_model(gait: BezierGait) -> PlanarBiped:
-    """The model recorded in the gait, else the shipped robot."""
-    from ..robot.robots import ThreeLinkBiped
+def design_robot(gait: BezierGait) -> PlanarBiped | None:
+    """The robot a gait records (its ``metadata["model"]``), when the package can rebuild it.
 
-    params = gait.designed_for
+    A 3-link gait with parameters gives that :class:`~biped_pin.ThreeLinkBiped`; a gait whose
+    record names a shipped robot with the same URDF digest gives that robot. None otherwise
+    (a user's robot: load it with :func:`~biped_pin.load_robot`).
+    """
+    from ..robot.robots import ROBOTS, ThreeLinkBiped, shipped_robot
+
+    model = gait.metadata.get("model")
+    if not isinstance(model, dict):
+        return None
+    params = model.get("parameters")
     if isinstance(params, BipedParameters):
         return ThreeLinkBiped.from_parameters(params)
-    return ThreeLinkBiped()
+    digest = model.get("urdf_sha256")
+    for name in ROBOTS:
+        robot = shipped_robot(name)
+        if digest is None and model.get("name") == robot.description.name:
+            return robot  # a version 1 file: the shipped 3-link biped
+        if digest == hashlib.sha256(robot.urdf_xml.encode("utf-8")).hexdigest():
+            return robot
+    return None
+
+
+def _design_model(gait: BezierGait) -> PlanarBiped:
+    """The model recorded in the gait, else the shipped 3-link biped."""
+    from ..robot.robots import ThreeLinkBiped
+
+    robot = design_robot(gait)
+    return robot if robot is not None else ThreeLinkBiped()
 
 
 def save_gait(path: str | os.PathLike, gait: BezierGait, biped: PlanarBiped | None = None) -> Path:
@@ -150,8 +219,19 @@ def _number(doc: dict, key: str, where: str) -> float:
     return float(value)
 
 
+def _names(doc: dict, key: str, where: str) -> list[str]:
+    names = _require(doc, key, list, where)
+    if not names or not all(isinstance(n, str) and n for n in names) or len(set(names)) != len(
+        names
+    ):
+        raise GaitError(f"{where}: field '{key}' must be a list of distinct names, got {names!r}")
+    return names
+
+
 def gait_from_document(doc: Any, where: str = "gait document") -> BezierGait:
     """Validate a parsed gait document and build its :class:`BezierGait`.
+
+    Reads format version 2 (any robot) and version 1 (the 3-link biped of biped-pin 0.1).
 
     Raises:
         GaitError: naming the first field that is missing, of the wrong type or inconsistent.
@@ -160,45 +240,73 @@ def gait_from_document(doc: Any, where: str = "gait document") -> BezierGait:
         raise GaitError(f"{where}: the top level must be a JSON object")
     _expect(doc, "format", str, FORMAT_NAME, where)
     version = _require(doc, "format_version", int, where)
-    if version != FORMAT_VERSION:
+    if version not in READABLE_VERSIONS:
         raise GaitError(
-            f"{where}: format_version {version} is not supported (this biped-pin reads version "
-            f"{FORMAT_VERSION})"
+            f"{where}: format_version {version} is not supported (this biped-pin reads versions "
+            f"{list(READABLE_VERSIONS)})"
         )
     convention = _require(doc, "convention", dict, where)
-    for key in ("phase", "outputs", "bezier", "relabel"):
-        if convention.get(key) != CONVENTION[key]:
-            raise GaitError(
-                f"{where}: convention field '{key}' is {convention.get(key)!r}; biped-pin's "
-                f"convention is {CONVENTION[key]!r}"
-            )
-    _expect(doc, "joint_order", list, JOINT_ORDER, where)
-    _expect(doc, "coefficient_layout", str, COEFFICIENT_LAYOUT, where)
+    if version == 2:
+        for key in ("phase", "outputs", "bezier"):
+            if convention.get(key) != CONVENTION[key]:
+                raise GaitError(
+                    f"{where}: convention field '{key}' is {convention.get(key)!r}; biped-pin's "
+                    f"convention is {CONVENTION[key]!r}"
+                )
+        coordinates = _names(doc, "joint_order", where)
+        outputs = _names(doc, "outputs", where)
+        _expect(doc, "coefficient_layout", str, COEFFICIENT_LAYOUT, where)
+    else:
+        _expect(doc, "joint_order", list, _V1_JOINT_ORDER, where)
+        _expect(doc, "coefficient_layout", str, _V1_COEFFICIENT_LAYOUT, where)
+        coordinates, outputs = _V1_JOINT_ORDER, _V1_JOINT_ORDER[1:]
     order = _require(doc, "bezier_order", int, where)
     if order < MIN_BEZIER_ORDER:
         raise GaitError(f"{where}: field 'bezier_order' must be an integer >= {MIN_BEZIER_ORDER}")
-    phase = _require(doc, "phase", dict, where)
-    if phase.get("variable") != "q1":
+    if order > MAX_BEZIER_ORDER:
         raise GaitError(
-            f"{where}: phase field 'variable' must be 'q1', got {phase.get('variable')!r}"
+            f"{where}: field 'bezier_order' is {order}; this biped-pin reads orders up to "
+            f"{MAX_BEZIER_ORDER}"
         )
-    theta_plus = _number(phase, "theta_plus", f"{where}: phase")
-    theta_minus = _number(phase, "theta_minus", f"{where}: phase")
+    phase = _require(doc, "phase", dict, where)
+    variable = "theta" if version == 2 else "q1"
+    if phase.get("variable") != variable:
+        raise GaitError(
+            f"{where}: phase field 'variable' must be {variable!r}, got {phase.get('variable')!r}"
+        )
+    keys = ("theta_plus", "theta_minus") if version == 2 else ("q1_plus", "q1_minus")
+    theta_plus = _number(phase, keys[0], f"{where}: phase")
+    theta_minus = _number(phase, keys[1], f"{where}: phase")
+    if version == 2:
+        coeffs = _require(phase, "coefficients", dict, f"{where}: phase")
+        unknown = [k for k in coeffs if k not in coordinates]
+        if unknown:
+            raise GaitError(f"{where}: phase coefficients name unknown coordinates {unknown}")
+        values = [_number(coeffs, k, f"{where}: phase coefficients") for k in coeffs]
+        c = [dict(zip(coeffs, values, strict=True)).get(n, 0.0) for n in coordinates]
+        offset = _number(phase, "offset", f"{where}: phase")
+    else:
+        c, offset = [1.0, 0.0, 0.0], 0.0
+    try:
+        omap = OutputMap(tuple(coordinates), tuple(c), offset, tuple(outputs))
+    except GaitError as exc:
+        raise GaitError(f"{where}: {exc}") from exc
+    m = len(outputs)
     alpha_raw = _require(doc, "alpha", list, where)
     rows_ok = all(isinstance(row, list) for row in alpha_raw)
     entries = [v for row in alpha_raw for v in row] if rows_ok else []
     if not rows_ok or not all(
         isinstance(v, (int, float)) and not isinstance(v, bool) for v in entries
     ):
-        raise GaitError(f"{where}: field 'alpha' must be a 2 x (M+1) array of numbers")
+        raise GaitError(f"{where}: field 'alpha' must be a {m} x (M+1) array of numbers")
     try:
         alpha = np.array(alpha_raw, dtype=float)
     except (TypeError, ValueError) as exc:  # ragged rows
-        raise GaitError(f"{where}: field 'alpha' must be a 2 x (M+1) array of numbers") from exc
-    if alpha.shape != (2, order + 1):
+        raise GaitError(f"{where}: field 'alpha' must be a {m} x (M+1) array of numbers") from exc
+    if alpha.shape != (m, order + 1):
         raise GaitError(
-            f"{where}: field 'alpha' has shape {alpha.shape}; bezier_order {order} needs "
-            f"(2, {order + 1})"
+            f"{where}: field 'alpha' has shape {alpha.shape}; bezier_order {order} and {m} "
+            f"outputs need ({m}, {order + 1})"
         )
     if not np.isfinite(alpha).all():
         raise GaitError(f"{where}: field 'alpha' has non-finite entries")
@@ -213,11 +321,17 @@ def gait_from_document(doc: Any, where: str = "gait document") -> BezierGait:
             params = BipedParameters(**params_raw)
         except (TypeError, ValueError) as exc:
             raise GaitError(f"{where}: model field 'parameters' is invalid: {exc}") from exc
+    record = {"name": model["name"], "parameters": params}
+    if version == 2:
+        digest = _require(model, "urdf_sha256", str, f"{where}: model")
+        description = _require(model, "description", dict, f"{where}: model")
+        record.update(urdf_sha256=digest, description=description)
     orbit = _require(doc, "orbit", dict, where)
     exists = orbit.get("exists", True)
     if not isinstance(exists, bool):
         raise GaitError(f"{where}: orbit field 'exists' must be true or false, got {exists!r}")
-    for key in ("dtheta_minus", "period", "step_length", "speed", "slope"):
+    rate_key = "dtheta_minus" if version == 2 else "dq1_minus"
+    for key in (rate_key, "period", "step_length", "speed", "slope"):
         value = orbit.get(key)
         if value is None and not exists:
             continue  # no orbit: its figures are null
@@ -231,11 +345,8 @@ def gait_from_document(doc: Any, where: str = "gait document") -> BezierGait:
             alpha,
             theta_plus,
             theta_minus,
-            metadata={
-                **metadata,
-                "model": {"name": model["name"], "parameters": params},
-                "orbit": orbit,
-            },
+            metadata={**metadata, "model": record, "orbit": orbit},
+            outputs=omap,
         )
     except GaitError as exc:
         raise GaitError(f"{where}: {exc}") from exc
@@ -272,3 +383,26 @@ def default_gait_path() -> Path:
 def default_gait() -> BezierGait:
     """The energy-optimal gait shipped with the package (see ``scripts/make_default_gait.py``)."""
     return load_gait(default_gait_path())
+
+
+def rabbit_gait_path() -> Path:
+    """Path of RABBIT's gait shipped with the package."""
+    return Path(str(resources.files("biped_pin").joinpath("data", RABBIT_GAIT_NAME)))
+
+
+def rabbit_gait() -> BezierGait:
+    """RABBIT's energy-optimal gait shipped with the package (``scripts/make_rabbit_gait.py``)."""
+    return load_gait(rabbit_gait_path())
+
+
+def shipped_gait(robot: str) -> BezierGait:
+    """The gait shipped for a shipped robot: ``"three_link"`` or ``"rabbit"``.
+
+    Raises:
+        GaitError: for a robot the package ships no gait for.
+    """
+    if robot == "three_link":
+        return default_gait()
+    if robot == "rabbit":
+        return rabbit_gait()
+    raise GaitError(f"no gait is shipped for robot {robot!r}; the package ships three_link, rabbit")

@@ -113,7 +113,7 @@ def analyze_seed_gait(
     i = int(np.argmin(heights))
     claimed = float(f[1])
     problem = GaitProblem()
-    _, _, constraints = evaluate_gait_constraints(zd, problem, robot.params.max_torque)
+    _, _, constraints = evaluate_gait_constraints(zd, problem)
     return SeedGaitAnalysis(
         gait=gait,
         residual=impact_invariance_residual(robot, gait),

@@ -313,7 +313,7 @@ class _StepRunner:
         self._c0 = omap.phase_offset
         self._H0 = omap.H0
         self.same_model = controller.biped is biped
-        self.scuff_band = opts.scuff_band or default_scuff_band(biped)
+        self.scuff_band = opts.scuff_band or default_scuff_band(biped)  # resolved by simulate
         self.min_hip_height = opts.min_hip_height * float(
             biped.hip_position(biped.standing_configuration())[1]
         )
@@ -577,6 +577,8 @@ def simulate(
             opts = replace(opts, **option_overrides)
         except TypeError as exc:
             raise ParameterError(f"unknown simulation option: {exc}") from exc
+    if opts.scuff_band is None:  # the robot's own: straight legs cross, knees clear
+        opts = replace(opts, scuff_band=default_scuff_band(biped))
     runner = _StepRunner(biped, controller, opts)
     done: list[Step] = []
     t0 = 0.0
