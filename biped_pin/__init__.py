@@ -17,7 +17,15 @@ from .hzd.gait import (
     default_scuff_band,
     impact_invariance_residual,
 )
-from .hzd.gait_io import default_gait, default_gait_path, load_gait, save_gait
+from .hzd.gait_io import (
+    default_gait,
+    default_gait_path,
+    design_robot,
+    load_gait,
+    rabbit_gait,
+    save_gait,
+    shipped_gait,
+)
 from .hzd.optimization import (
     ConstraintValue,
     GaitDesign,
@@ -127,6 +135,7 @@ __all__ = [
     "default_gait",
     "default_gait_path",
     "default_scuff_band",
+    "design_robot",
     "evaluate_gait_constraints",
     "impact_invariance_residual",
     "kick_study",
@@ -138,11 +147,13 @@ __all__ = [
     "poincare_analysis",
     "rabbit",
     "rabbit_description",
+    "rabbit_gait",
     "rabbit_urdf",
     "report_pre_impact_state",
     "report_walk",
     "return_map",
     "save_gait",
+    "shipped_gait",
     "shipped_robot",
     "shipped_robot_files",
     "shipped_urdf_path",

@@ -12,8 +12,8 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import sys
 import os
+import sys
 from importlib import resources
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -221,8 +221,10 @@ def _number(doc: dict, key: str, where: str) -> float:
 
 def _names(doc: dict, key: str, where: str) -> list[str]:
     names = _require(doc, key, list, where)
-    if not names or not all(isinstance(n, str) and n for n in names) or len(set(names)) != len(
-        names
+    if (
+        not names
+        or not all(isinstance(n, str) and n for n in names)
+        or len(set(names)) != len(names)
     ):
         raise GaitError(f"{where}: field '{key}' must be a list of distinct names, got {names!r}")
     return names

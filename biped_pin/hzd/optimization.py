@@ -48,6 +48,10 @@ _FAILED_COST = 1e6  # objective and constraint violation reported for a candidat
 CLEARANCE_SAMPLES = 101
 
 
+#: Default clearance margins [m]: straight point-foot legs scuff near mid-step and get 2 mm at
+#: the band's edges; legs with knees fold and get 2 cm at mid-step.
+STRAIGHT_LEG_CLEARANCE = 0.002
+KNEED_LEG_CLEARANCE = 0.02
 #: Magnitude range [rad] of the phase variable at touchdown when the problem gives none (the
 #: step angle; its sign follows from the robot's walking direction).
 DEFAULT_STEP_ANGLE_RANGE = (0.12, 0.40)
@@ -105,8 +109,9 @@ class GaitProblem:
             straight legs, off for legs with knees).
         min_clearance: clearance margin [m]: outside the band the swing foot must be at least
             this high at the band's edges, with the requirement ramping linearly down to zero
-            at s = 0 and s = 1 (where the feet are on the ground). Default 2 mm: with 0 the optimum
-            touches the ground at the band edge and a robot with 20 % heavier legs trips.
+            at s = 0 and s = 1 (where the feet are on the ground). ``None``: 2 mm for straight
+            legs (with 0 the 3-link optimum touches the ground at the band edge and a robot with
+            20 % heavier legs trips), 2 cm at mid-step for legs with knees.
         min_normal_force: lower bound of the stance foot's normal force [N].
         mu: Coulomb friction coefficient for the stance force and the impact impulse [-].
         max_torque: motor torque limit [N m] for every motor; ``None`` takes the URDF's (or the
@@ -136,7 +141,7 @@ class GaitProblem:
     max_slope: float = 0.8
     min_speed_squared: float = 0.05
     scuff_band: tuple[float, float] | None = None
-    min_clearance: float = 0.002
+    min_clearance: float | None = None
     min_normal_force: float = 50.0
     mu: float = 0.6
     max_torque: float | None = None
@@ -202,7 +207,6 @@ class GaitProblem:
         nonnegative = (
             "min_normal_force",
             "min_touchdown_speed",
-            "min_clearance",
             "start_stride",
             "start_knee_bend",
         )
@@ -212,6 +216,14 @@ class GaitProblem:
                 isinstance(value, (int, float)) and math.isfinite(value) and value >= 0
             ):
                 raise ParameterError(f"{name} must be a finite number >= 0, got {value!r}")
+        if self.min_clearance is not None and (
+            isinstance(self.min_clearance, bool)
+            or not isinstance(self.min_clearance, (int, float))
+            or not (math.isfinite(self.min_clearance) and self.min_clearance >= 0)
+        ):
+            raise ParameterError(
+                f"min_clearance must be a finite number >= 0 m or None, got {self.min_clearance!r}"
+            )
         if isinstance(self.start_lean, bool) or not (
             isinstance(self.start_lean, (int, float)) and math.isfinite(self.start_lean)
         ):
@@ -354,6 +366,14 @@ class GaitDesign:
         self.Hinv = omap.Hinv
         self.H0 = omap.H0
         self.scuff_band = p.scuff_band or default_scuff_band(biped)
+        straight = len(biped.description.legs[0].joints) == 1
+        self.min_clearance = (
+            p.min_clearance
+            if p.min_clearance is not None
+            else STRAIGHT_LEG_CLEARANCE
+            if straight
+            else KNEED_LEG_CLEARANCE
+        )
         self.u_max = (
             np.full(biped.nu, float(p.max_torque))
             if p.max_torque is not None
@@ -577,18 +597,19 @@ def _clearance_phases(band: tuple[float, float]) -> np.ndarray:
     return s[outside & (s > 0.0) & (s < 1.0)]  # the ends are on the ground by construction
 
 
-def required_clearance(p: GaitProblem, s: np.ndarray, band: tuple[float, float]) -> np.ndarray:
+def required_clearance(design: GaitDesign, s: np.ndarray) -> np.ndarray:
     """The clearance the problem asks for at phases ``s`` outside the band [m]."""
-    lo, hi = band
+    lo, hi = design.scuff_band
     s = np.asarray(s, dtype=float)
     ramp = np.where(s <= lo, s / lo if lo > 0 else 1.0, (1.0 - s) / (1.0 - hi) if hi < 1 else 1.0)
-    return p.min_clearance * np.clip(ramp, 0.0, 1.0)
+    return design.min_clearance * np.clip(ramp, 0.0, 1.0)
 
 
 def swing_heights(zd: ZeroDynamics, s: np.ndarray) -> np.ndarray:
-    """Swing-foot heights [m] of ``zd``'s gait at phases ``s``."""
-    q = zd.gait.configuration(zd.gait.theta_plus + np.asarray(s) * zd.gait.delta_theta)
-    return np.array([zd.biped.swing_foot_position(qi)[1] for qi in np.atleast_2d(q)])
+    """Swing-foot heights [m] of ``zd``'s gait at phases ``s``, interpolated from the Chebyshev
+    nodes (the height is smooth in s: accurate to round-off; the tests check it against the
+    kinematics)."""
+    return zd.interpolated_terms(np.asarray(s, dtype=float)).swing_foot[:, 1]
 
 
 def closed_form_orbit(zd: ZeroDynamics) -> tuple[float, float, np.ndarray]:
@@ -646,7 +667,7 @@ def evaluate_gait_constraints(
     foot_rate = biped.swing_foot_jacobian(q_minus) @ gait.velocity(gait.theta_minus, dtheta_m)
     phases = _clearance_phases(d.scuff_band)
     height = swing_heights(zd, phases)
-    clearance_margin = height - required_clearance(p, phases, d.scuff_band)
+    clearance_margin = height - required_clearance(d, phases)
     force_scale = biped.total_mass * biped.gravity
     g = [
         (p.max_slope**2 - lam**2),
@@ -767,7 +788,7 @@ def evaluate_gait_constraints(
         )
     summary.append(
         ConstraintValue(
-            f"min swing-foot height over {1e3 * p.min_clearance:g} mm clearance outside s in "
+            f"min swing-foot height over {1e3 * d.min_clearance:g} mm clearance outside s in "
             f"{list(d.scuff_band)}",
             float(clearance_margin.min()),
             0.0,

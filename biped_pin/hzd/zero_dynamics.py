@@ -224,6 +224,7 @@ class ZeroDynamics:
             # Stance dynamics at rest (gravity only) and moving along the surface at unit rate,
             # in z coordinates: D_z = Hi^T D Hi, and the inputs act on z[1:] alone.
             rest = b._stance_terms(q[i], zero)
+            foot[i] = b._swing_foot_after_stance()  # same configuration: reuse the kinematics
             moving = b._stance_terms(q[i], dq[i])
             D = Hi.T @ rest.D @ Hi
             G = Hi.T @ rest.h
@@ -241,7 +242,6 @@ class ZeroDynamics:
             W = rest.grf_matrix @ Hi
             f0[i] = W @ (-d1[i] * bb[i]) + rest.grf_bias
             f1[i] = W @ (d2[i] - d1[i] * a[i]) + moving.grf_bias - rest.grf_bias
-            foot[i] = b.swing_foot_position(q[i])
         return SurfaceTerms(s, q, dq, a, bb, u0, u1, f0, f1, den, foot)
 
     def interpolated_terms(self, s: np.ndarray) -> SurfaceTerms:

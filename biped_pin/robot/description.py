@@ -37,7 +37,9 @@ quantities are then expressed in the chart.
 from __future__ import annotations
 
 import math
+import numbers
 import os
+import re
 import sys
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -64,10 +66,56 @@ __all__ = [
 
 #: Name of the floating base's pitch coordinate among the generic coordinates.
 PITCH = "pitch"
+#: Largest distance of a foot point from its link's origin [m]: anything beyond is a typo.
+MAX_FOOT_OFFSET = 100.0
+#: Default relative tolerance of the mirror-symmetry check of the legs.
+DEFAULT_MIRROR_TOLERANCE = 1e-9
+#: Largest accepted mirror tolerance: beyond 1 % the legs are not mirror images.
+MAX_MIRROR_TOLERANCE = 1e-2
+#: A chart (or an input map) is singular when its condition number exceeds this.
+MAX_CONDITION_NUMBER = 1e12
+_LIMIT_KEYS = ("lower", "upper", "effort", "velocity")
+_BARE_KEY = re.compile(r"[A-Za-z0-9_-]+")
 
 
 def _fail(source: str, field_name: str, message: str) -> ModelError:
-    return ModelError(f"{source}: description field '{field_name}': {message}")
+    exc = ModelError(f"{source}: description field '{field_name}': {message}")
+    exc.field, exc.detail = field_name, message  # for re-raising with the file's name
+    return exc
+
+
+def _rebuilt(source: str, old: str, new: str, build):
+    """``build()``, with its field errors re-raised for ``source`` and ``old`` (a field prefix,
+    e.g. ``"limits"``) renamed ``new`` (``"limits.q1_right"``)."""
+    try:
+        return build()
+    except ModelError as exc:
+        field_name = getattr(exc, "field", None)
+        if field_name is None:
+            raise
+        if field_name == old or field_name.startswith((old + ".", old + "[")):
+            field_name = new + field_name[len(old) :]
+        raise _fail(source, field_name, exc.detail) from None
+
+
+def _known_keys(table: Mapping, known: tuple[str, ...], source: str, where: str) -> None:
+    """Refuse keys of a TOML table that the description does not know (typos)."""
+    for key in table:
+        if key not in known:
+            raise _fail(
+                source, f"{where}.{key}", f"unknown key; the keys of '{where}' are {list(known)}"
+            )
+
+
+def condition_number(matrix: object) -> float:
+    """The 2-norm condition number of a square matrix (inf when singular or not finite)."""
+    a = np.asarray(matrix, dtype=float)
+    if a.size == 0:
+        return 1.0
+    if not np.isfinite(a).all():
+        return math.inf
+    s = np.linalg.svd(a, compute_uv=False)
+    return float(s[0] / s[-1]) if s[-1] > 0 else math.inf
 
 
 def _name(value: object, source: str, field_name: str) -> str:
@@ -77,6 +125,8 @@ def _name(value: object, source: str, field_name: str) -> str:
 
 
 def _names(value: object, source: str, field_name: str, allow_empty: bool = False) -> tuple:
+    if isinstance(value, np.ndarray) and value.ndim == 1:
+        value = value.tolist()
     if isinstance(value, (str, bytes)) or not isinstance(value, (list, tuple)):
         raise _fail(source, field_name, f"must be a list of names, got {value!r}")
     names = tuple(_name(v, source, f"{field_name}[{i}]") for i, v in enumerate(value))
@@ -89,7 +139,10 @@ def _names(value: object, source: str, field_name: str, allow_empty: bool = Fals
 
 
 def _real(value: object, source: str, field_name: str) -> float:
-    if isinstance(value, (bool, str, bytes)) or not isinstance(value, (int, float)):
+    """A finite real number: int, float or a NumPy scalar (np.float32, ...), not a bool."""
+    if isinstance(value, np.ndarray) and value.ndim == 0:
+        value = value[()]
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
         raise _fail(source, field_name, f"must be a number, got {value!r}")
     val = float(value)
     if not math.isfinite(val):
@@ -98,11 +151,33 @@ def _real(value: object, source: str, field_name: str) -> float:
 
 
 def _reals(value: object, size: int | None, source: str, field_name: str) -> tuple[float, ...]:
+    """A list (tuple, 1-D NumPy array) of finite numbers, of length ``size`` unless None."""
+    if isinstance(value, np.ndarray) and value.ndim == 1:
+        value = list(value)
     if isinstance(value, (str, bytes)) or not isinstance(value, (list, tuple)):
         raise _fail(source, field_name, f"must be a list of numbers, got {value!r}")
     if size is not None and len(value) != size:
         raise _fail(source, field_name, f"must have {size} numbers, got {len(value)}")
     return tuple(_real(v, source, f"{field_name}[{i}]") for i, v in enumerate(value))
+
+
+def _toml_string(text: str) -> str:
+    """A TOML basic string: quotes, backslashes and control characters escaped."""
+    short = {'"': '\\"', "\\": "\\\\", "\b": "\\b", "\t": "\\t", "\n": "\\n", "\f": "\\f", "\r": "\\r"}
+    out = []
+    for ch in text:
+        if ch in short:
+            out.append(short[ch])
+        elif ord(ch) < 0x20 or ord(ch) == 0x7F:
+            out.append(f"\\u{ord(ch):04X}")
+        else:
+            out.append(ch)
+    return '"' + "".join(out) + '"'
+
+
+def _toml_key(key: str) -> str:
+    """A TOML key: bare when it can be, else quoted (dots would make nested tables)."""
+    return key if _BARE_KEY.fullmatch(key) else _toml_string(key)
 
 
 @dataclass(frozen=True)

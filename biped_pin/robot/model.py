@@ -415,6 +415,15 @@ class PlanarBiped:
         """D, h and the ground-reaction map at one state, from one Pinocchio pass."""
         return self._stance_terms(as_vector(q, self.nq, "q"), as_vector(dq, self.nq, "dq"))
 
+    def _swing_foot_after_stance(self) -> np.ndarray:
+        """Swing foot ``[x, z]`` relative to the stance foot at the configuration of the last
+        :meth:`_stance` call (internal: reuses its forward kinematics)."""
+        model, data = self.model, self.data
+        fs, fw = self._fid["stance_foot"], self._fid["swing_foot"]
+        stance = pin.updateFramePlacement(model, data, fs).translation
+        swing = pin.updateFramePlacement(model, data, fw).translation
+        return np.array([swing[0] - stance[0], swing[2] - stance[2]])
+
     def _stance_terms(self, q: np.ndarray, dq: np.ndarray) -> StanceDynamics:
         """:meth:`stance_dynamics` without input checks (for the package's own arrays)."""
         D, h, W, w = self._stance(q, dq)

@@ -31,7 +31,7 @@ from lxml import etree
 from .._io import atomic_write_text
 from .._validation import positive
 from ..exceptions import ModelError
-from .description import Chart, FootPoint, Leg, PhaseVariable, RobotDescription
+from .description import Chart, FootPoint, JointLimit, Leg, PhaseVariable, RobotDescription
 from .parameters import STANDARD_GRAVITY, BipedParameters
 
 __all__ = [
@@ -355,6 +355,11 @@ def rabbit_urdf(params: RabbitParameters | None = None) -> str:
     return _serialise("rabbit", links, joints)
 
 
+#: RABBIT's knee range [rad]: straight (0) to folded; the package's design limit (the
+#: publication gives none), keeping the knees from bending backward.
+RABBIT_KNEE_RANGE = (0.0, 2.5)
+
+
 def rabbit_description(params: RabbitParameters | None = None) -> RobotDescription:
     """The description of RABBIT: right leg first, four motors, the phase of the HZD papers.
 
@@ -374,6 +379,12 @@ def rabbit_description(params: RabbitParameters | None = None) -> RobotDescripti
         torso="torso",
         phase=PhaseVariable(
             (("pitch", 1.0), ("q1_right", 1.0), ("q2_right", 0.5)), offset=-math.pi
+        ),
+        # Knees flex one way only (a positive angle folds the shin back, as a human knee does);
+        # the URDF's joints are continuous, so the design limit lives here.
+        limits=tuple(
+            (knee, JointLimit(lower=RABBIT_KNEE_RANGE[0], upper=RABBIT_KNEE_RANGE[1]))
+            for knee in ("q2_right", "q2_left")
         ),
     )
 

@@ -449,16 +449,19 @@ class _StepRunner:
         def solout(t: float, x: np.ndarray) -> int:
             xc = np.array(x, dtype=float)
             info = self.sample(xc)
+            # The touchdown crossing first: a sample past it (the swing foot already under the
+            # ground) must not be checked, or the outcome would depend on where the integrator's
+            # steps fall. The located touchdown state is checked instead (see run).
+            g_now = self.guard_value(xc, info)
+            if guards and guards[-1] > 0.0 >= g_now and self.armed(xc, info):
+                outcome.append(("crossing", ts[-1], xs[-1], t, xc))
+                return -1
             failure = self.failure(t, xc, info)
             if failure is not None:
                 ts.append(t)
                 xs.append(xc)
                 infos.append(info)
                 outcome.append(("failure", failure))
-                return -1
-            g_now = self.guard_value(xc, info)
-            if guards and guards[-1] > 0.0 >= g_now and self.armed(xc, info):
-                outcome.append(("crossing", ts[-1], xs[-1], t, xc))
                 return -1
             ts.append(t)
             xs.append(xc)
@@ -496,6 +499,12 @@ class _StepRunner:
                 return ts, xs, infos, ("failure", failed)
             info_event = self.sample(x_event)
             if self.armed(x_event, info_event):
+                failure = self.failure(t_event, x_event, info_event)
+                if failure is not None:  # the part of the step before touchdown fails
+                    ts.append(t_event)
+                    xs.append(x_event)
+                    infos.append(info_event)
+                    return ts, xs, infos, ("failure", failure)
                 break
             # The zero lies inside the mid-stance band (legs crossing) or behind the stance
             # foot: not a touchdown. Go on from the sample after it; the guard must be crossed
