@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import hashlib
 import json
 import math
 import sys
@@ -23,7 +24,7 @@ import numpy as np
 
 from .exceptions import BipedError
 from .hzd.gait import BezierGait
-from .hzd.gait_io import default_gait, load_gait, save_gait
+from .hzd.gait_io import design_robot, load_gait, save_gait, shipped_gait
 from .hzd.optimization import GaitProblem, IterationReport, optimize_gait
 from .hzd.zero_dynamics import ZeroDynamics
 from .robot.model import PlanarBiped, load_robot
@@ -46,7 +47,9 @@ INFO_STRIDE = -0.1  # rad: the stance leg ahead of the hip, the swing leg behind
 INFO_IMPACT_STRIDE = 0.25  # rad
 INFO_HIP_RATES = (1.2, -0.3)  # rad/s
 INFO_DQ_SCALE = 0.5  # rad/s, the sample velocity's entries: +-0.5 alternating
-DEFAULT_OUT = "biped-pin-walk"  # folder of `walk`'s figures and replay
+DEFAULT_OUT = "biped-pin-walk"
+#: analyze's velocity kicks: fractions of the orbit's post-impact velocity [-].
+KICK_FRACTIONS = (-0.3, -0.2, -0.1, 0.0, 0.1, 0.2, 0.3)  # folder of `walk`'s figures and replay
 
 
 class UsageError(BipedError):
@@ -123,8 +126,46 @@ def _sample_states(biped: PlanarBiped) -> tuple[np.ndarray, np.ndarray, np.ndarr
     return q, dq, np.r_[q_minus, dq_minus]
 
 
-def _gait(args: argparse.Namespace) -> BezierGait:
-    return load_gait(args.gait) if getattr(args, "gait", None) else default_gait()
+def _robot_and_gait(args: argparse.Namespace) -> tuple[PlanarBiped, BezierGait]:
+    """The robot and the gait to walk: the gait file's recorded robot unless one is named, and
+    the named robot's shipped gait unless a gait file is given; never silently another robot."""
+    named = any(getattr(args, k, None) is not None for k in ("robot", "urdf", "description"))
+    if getattr(args, "gait", None) is None:
+        biped = _any_robot(args)
+        # A URDF alone is one of the 3-link structure: the 3-link gait fits it.
+        user_robot = getattr(args, "description", None) is not None
+        name = getattr(args, "robot", None) or (None if user_robot else "three_link")
+        if name is None:
+            raise UsageError(
+                "no gait is shipped for this robot: give --gait (design one with "
+                "biped-pin optimize --urdf ... --description ...)"
+            )
+        return biped, shipped_gait(name)
+    gait = load_gait(args.gait)
+    recorded = design_robot(gait)
+    if not named:
+        if recorded is None:
+            model = gait.metadata.get("model", {})
+            raise UsageError(
+                f"the gait was designed for robot '{model.get('name', '?')}', which is not a "
+                "shipped robot: give its --urdf and --description"
+            )
+        return recorded, gait
+    biped = _any_robot(args)
+    model = gait.metadata.get("model", {})
+    digest = model.get("urdf_sha256")
+    mine = hashlib.sha256(biped.urdf_xml.encode("utf-8")).hexdigest()
+    params = model.get("parameters")
+    if digest is not None and digest != mine:
+        raise UsageError(
+            f"the gait was designed for robot '{model.get('name', '?')}' with another URDF "
+            f"(sha256 {digest[:12]}...) than {biped.source} ({mine[:12]}...)"
+        )
+    if digest is None and params is not None and getattr(biped, "params", None) != params:
+        raise UsageError(
+            f"the gait was designed for 3-link parameters {params}, not those of {biped.source}"
+        )
+    return biped, gait
 
 
 def _controller(args: argparse.Namespace, biped, gait) -> FeedbackLinearization:
@@ -141,12 +182,14 @@ def _vector(text: str, n: int, name: str) -> np.ndarray:
     return np.array(values)
 
 
-def _kicks(specs: list[str] | None, steps: int) -> dict[int, np.ndarray]:
+def _kicks(specs: list[str] | None, steps: int, n: int = 3) -> dict[int, np.ndarray]:
     kicks: dict[int, np.ndarray] = {}
     for spec in specs or []:
         step, sep, rest = spec.partition(":")
         if not sep or not step.strip().isdecimal() or not step.strip().isascii():
-            raise UsageError(f"--kick must look like STEP:dq1,dq2,dq3, got {spec!r}")
+            raise UsageError(
+                f"--kick must look like STEP:dq1,...,dq{n} ({n} velocities), got {spec!r}"
+            )
         k = int(step)
         if k >= steps - 1:
             raise UsageError(
@@ -155,7 +198,7 @@ def _kicks(specs: list[str] | None, steps: int) -> dict[int, np.ndarray]:
             )
         if k in kicks:
             raise UsageError(f"--kick: step {k} is kicked twice")
-        kicks[k] = np.r_[np.zeros(3), _vector(rest, 3, "--kick velocities")]
+        kicks[k] = np.r_[np.zeros(n), _vector(rest, n, "--kick velocities")]
     return kicks
 
 
@@ -165,7 +208,7 @@ def _walk(args, biped, gait, controller, kicks) -> tuple[WalkResult, np.ndarray]
         raise UsageError(f"the gait has no periodic orbit to start on: {orbit.message}")
     x0 = gait.state(gait.theta_plus, orbit.dtheta_plus)
     if args.perturb:
-        x0 = x0 + _vector(args.perturb, 6, "--perturb")
+        x0 = x0 + _vector(args.perturb, 2 * biped.nq, "--perturb")
 
     def perturbation(k: int, x: np.ndarray) -> np.ndarray:
         return x + kicks[k] if k in kicks else x
@@ -243,10 +286,9 @@ def _walk_cmd(args: argparse.Namespace) -> int:
     from .walking.poincare import poincare_analysis
 
     out = Path(args.out)
-    biped = _robot(args)  # inputs first: a bad one leaves nothing behind
-    gait = _gait(args)
+    biped, gait = _robot_and_gait(args)  # inputs first: a bad one leaves nothing behind
     controller = _controller(args, biped, gait)
-    kicks = _kicks(args.kick, args.steps)
+    kicks = _kicks(args.kick, args.steps, biped.nq)
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
@@ -334,7 +376,7 @@ def _load_problem(args: argparse.Namespace) -> GaitProblem:
 
 
 def _optimize(args: argparse.Namespace) -> int:
-    biped = _robot(args)
+    biped = _any_robot(args)
     problem = _load_problem(args)
     out = Path(args.out)
     if not out.parent.is_dir():
@@ -411,13 +453,14 @@ def _analyze(args: argparse.Namespace) -> int:
     from .walking.poincare import poincare_analysis
     from .walking.robustness import basin_of_attraction, kick_study
 
-    biped = _robot(args)
-    gait = _gait(args)
+    biped, gait = _robot_and_gait(args)
     controller = _controller(args, biped, gait)
     orbit = ZeroDynamics(biped, gait).periodic_orbit()
     poincare = poincare_analysis(biped, controller, guard=args.guard)
-    kicks = np.zeros((7, 6))
-    kicks[:, 3] = np.linspace(-0.3, 0.3, 7)
+    # Kicks along the orbit's own touchdown velocity: -30 % to +30 % of it, 7 of them.
+    direction = gait.velocity(gait.theta_plus, orbit.dtheta_plus) if orbit.exists else 0.0
+    kicks = np.zeros((len(KICK_FRACTIONS), 2 * biped.nq))
+    kicks[:, biped.nq :] = np.outer(KICK_FRACTIONS, direction)
     study = (
         kick_study(biped, controller, kicks, steps=args.steps, workers=args.workers)
         if orbit.exists
@@ -453,12 +496,12 @@ def _analyze(args: argparse.Namespace) -> int:
                 if study is None
                 else [
                     {
-                        "dq1_kick": float(k[3]),
+                        "velocity_fraction": float(k),
                         "status": t.status,
                         "steps": t.steps_completed,
                         "rate": t.rate,
                     }
-                    for k, t in zip(kicks, study.trials, strict=True)
+                    for k, t in zip(KICK_FRACTIONS, study.trials, strict=True)
                 ],
                 "basin": None
                 if basin is None
@@ -474,17 +517,17 @@ def _analyze(args: argparse.Namespace) -> int:
         print(f"restricted Poincare map (zero dynamics): {orbit.message}")
         if orbit.exists:
             print(
-                f"  dq1- = {orbit.dtheta_minus:.6f} rad/s, period {orbit.period:.6f} s, "
+                f"  dtheta- = {orbit.dtheta_minus:.6f} rad/s, period {orbit.period:.6f} s, "
                 f"speed {orbit.speed:.4f} m/s, slope {orbit.slope:.6f}"
             )
         print(f"full-order Poincare map: {poincare.message}")
         print("  eigenvalue moduli: " + " ".join(f"{abs(e):.3e}" for e in poincare.eigenvalues))
         print(f"verdict: {verdict}")
         if study is not None:
-            print("velocity kicks on dq1 at impact:")
-            for k, t in zip(kicks[:, 3], study.trials, strict=True):
+            print("velocity kicks at impact (fraction of the orbit's post-impact velocity):")
+            for k, t in zip(KICK_FRACTIONS, study.trials, strict=True):
                 print(
-                    f"  {k:+.2f} rad/s: {t.status} after {t.steps_completed} steps, "
+                    f"  {k:+.0%}: {t.status} after {t.steps_completed} steps, "
                     f"convergence ratio {t.rate:.3f}"
                 )
         if basin is not None:
@@ -500,10 +543,9 @@ def _view(args: argparse.Namespace) -> int:
 
     from .views.visualization import close_visualizer, view_walk
 
-    biped = _robot(args)
-    gait = _gait(args)
+    biped, gait = _robot_and_gait(args)
     controller = _controller(args, biped, gait)
-    walk, _ = _walk(args, biped, gait, controller, _kicks(args.kick, args.steps))
+    walk, _ = _walk(args, biped, gait, controller, _kicks(args.kick, args.steps, biped.nq))
     viz = view_walk(biped, walk, fps=args.fps, open_browser=not args.no_browser)
     url = viz.viewer.url()
     if args.json:
@@ -650,7 +692,7 @@ def build_parser() -> argparse.ArgumentParser:
     walk = sub.add_parser(
         "walk", help="simulate a gait, write figures and an HTML replay (the main job)"
     )
-    _add_common(walk)
+    _add_common(walk, any_robot=True)
     _add_walk_options(walk)
     walk.add_argument("--out", default=DEFAULT_OUT, help=f"output folder (default {DEFAULT_OUT})")
     walk.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
@@ -658,7 +700,7 @@ def build_parser() -> argparse.ArgumentParser:
     walk.set_defaults(func=_walk_cmd)
 
     opt = sub.add_parser("optimize", help="design an energy-optimal, impact-invariant gait")
-    _add_common(opt, gait=False, control=False)
+    _add_common(opt, gait=False, control=False, any_robot=True)
     opt.add_argument(
         "--config", help="TOML file with GaitProblem fields (optionally under [problem])"
     )
@@ -673,7 +715,7 @@ def build_parser() -> argparse.ArgumentParser:
     opt.set_defaults(func=_optimize)
 
     ana = sub.add_parser("analyze", help="restricted and full-order Poincare analysis, robustness")
-    _add_common(ana)
+    _add_common(ana, any_robot=True)
     ana.add_argument("--steps", type=int, default=15, help="steps per robustness walk (default 15)")
     ana.add_argument(
         "--basin-points",
@@ -685,7 +727,7 @@ def build_parser() -> argparse.ArgumentParser:
     ana.set_defaults(func=_analyze)
 
     view = sub.add_parser("view", help="play the walk in the live meshcat viewer")
-    _add_common(view)
+    _add_common(view, any_robot=True)
     _add_walk_options(view)
     view.add_argument("--no-browser", action="store_true", help="print the viewer URL only")
     view.add_argument(

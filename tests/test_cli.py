@@ -546,7 +546,7 @@ def _not_a_gait(tmp_path: Path) -> Path:
         (["view", "--no-browser", "--hold", "0", "--gait", "{garbage}"], ["not valid JSON"]),
         (["walk", "--gait", "{list}"], ["list.json", "JSON object"]),
         (["walk", "--kick", "1:0.1,0"], ["--kick"]),
-        (["walk", "--kick", "one:0.1,0,0"], ["--kick", "STEP:dq1,dq2,dq3"]),
+        (["walk", "--kick", "one:0.1,0,0"], ["--kick", "STEP:dq1,...,dq3"]),
         (["walk", "--kick", "0.1,0,0"], ["--kick"]),
         (["walk", "--kick", "1:a,b,c"], ["--kick"]),
         (["walk", "--kick", "1:nan,0,0"], ["--kick"]),

@@ -167,7 +167,7 @@ def test_phase_portrait_is_q1_against_dq1_per_step(ax, walk, poincare):
     solid = [line for line in ax.get_lines() if line.get_linestyle() == "-"]
     assert len(solid) == len(walk.steps)
     portrait = biped_pin.phase_portrait(walk)
-    for line, s, q1, dq1 in zip(solid, walk.steps, portrait.q1, portrait.dq1, strict=True):
+    for line, s, q1, dq1 in zip(solid, walk.steps, portrait.theta, portrait.dtheta, strict=True):
         np.testing.assert_array_equal(line.get_xdata(), s.x[:, 0])
         np.testing.assert_array_equal(line.get_ydata(), s.x[:, 3])
         np.testing.assert_array_equal(line.get_xdata(), q1)
@@ -268,16 +268,21 @@ def test_strobe_stick_figures_stand_on_the_stance_foot(ax, biped, walk):
     sticks = [line for line in sticks if np.asarray(line.get_xdata()).size == 2]
     sticks = [line for line in sticks if line.get_alpha() == 0.8]
     frames = [np.arange(s.t[0], s.t[-1], interval) for s in walk.steps]
-    assert len(sticks) == 3 * sum(len(f) for f in frames)  # stance leg, swing leg, torso
+    assert len(sticks) == 3 * sum(len(f) for f in frames)  # two legs and the torso per frame
     i = 0
     for s, times in zip(walk.steps, frames, strict=True):
         for t in times:
-            stance = sticks[i]
             q = np.array([np.interp(t, s.t, s.x[:, j]) for j in range(3)])
             hip = np.array([s.stance_foot_x, 0.0]) + biped.hip_position(q)
-            np.testing.assert_allclose(stance.get_xdata(), [s.stance_foot_x, hip[0]])
-            np.testing.assert_allclose(stance.get_ydata(), [0.0, hip[1]])
-            assert to_rgb(stance.get_color()) == pytest.approx(LEG_COLORS[s.index % 2])
+            # Each physical leg keeps its colour; the stance leg runs from the hip to the foot
+            # on the ground, at this step's footprint.
+            legs = sticks[i : i + 2]
+            assert [to_rgb(leg.get_color()) for leg in legs] == [
+                pytest.approx(c) for c in LEG_COLORS
+            ]
+            stance = legs[s.index % 2]
+            np.testing.assert_allclose(stance.get_xdata(), [hip[0], s.stance_foot_x], atol=1e-12)
+            np.testing.assert_allclose(stance.get_ydata(), [hip[1], 0.0], atol=1e-12)
             i += 3
 
 

@@ -92,9 +92,9 @@ def test_phase_portrait(biped, setup):
         biped, controller, gait.state(gait.theta_plus, 0.9 * orbit.dtheta_plus), 6
     )
     portrait = biped_pin.phase_portrait(walk)
-    assert len(portrait.q1) == len(portrait.dq1) == 6
+    assert len(portrait.theta) == len(portrait.dtheta) == 6
     assert portrait.x_minus.shape == (6, 6)
-    for q1, s in zip(portrait.q1, walk.steps, strict=True):
+    for q1, s in zip(portrait.theta, walk.steps, strict=True):
         np.testing.assert_array_equal(q1, s.x[:, 0])
 
 

@@ -20,14 +20,20 @@ beside the URDF (:meth:`RobotDescription.from_toml`), so a user's robot needs no
     [phase]                                  # used by the HZD layer
     coefficients = { pitch = 1.0, q1_right = 1.0, q2_right = 0.5 }
 
-    [limits.q1_right]                        # only where the URDF has none
+    [limits.q1_right]                        # overrides the URDF's values it gives
     effort = 150.0                           # N m
+    [limits.q1_left]                         # mirrored joints: the same limits
+    effort = 150.0
 
 Coordinates. The package adds a planar floating base (x, z, pitch) at the URDF's root link. The
 robot's *generic* coordinates are the root link's pitch [rad] followed by the joint angles [rad]
 under their URDF names, in the order ``legs[0].joints + legs[1].joints + other_joints``. In the
 stance phase the foot of ``legs[0]`` is on the ground: the impact swaps the two legs' joint
 values (the left/right mirror), so the first leg's slots always hold the stance leg.
+
+Every table is checked: an unknown key (a typo such as ``ofset``) is an error that names it, and
+so is a value out of range. ``mirror_tolerance`` (relative, default 1e-9) sets how closely the
+legs must be mirror images.
 
 An optional :class:`Chart` gives the robot's own coordinates as an affine function of the generic
 ones (the 3-link biped keeps the report's q1, q2, q3 this way); all of the model's public
@@ -163,7 +169,15 @@ def _reals(value: object, size: int | None, source: str, field_name: str) -> tup
 
 def _toml_string(text: str) -> str:
     """A TOML basic string: quotes, backslashes and control characters escaped."""
-    short = {'"': '\\"', "\\": "\\\\", "\b": "\\b", "\t": "\\t", "\n": "\\n", "\f": "\\f", "\r": "\\r"}
+    short = {
+        '"': '\\"',
+        "\\": "\\\\",
+        "\b": "\\b",
+        "\t": "\\t",
+        "\n": "\\n",
+        "\f": "\\f",
+        "\r": "\\r",
+    }
     out = []
     for ch in text:
         if ch in short:
@@ -186,7 +200,8 @@ class FootPoint:
 
     Attributes:
         link: name of the URDF link that carries the foot (often the shin).
-        offset: position of the contact point in that link's frame, ``[x, y, z]`` [m].
+        offset: position of the contact point in that link's frame, ``[x, y, z]`` [m] (a list,
+            tuple or NumPy array; at most :data:`MAX_FOOT_OFFSET` from the link's origin).
     """
 
     link: str
@@ -194,7 +209,16 @@ class FootPoint:
 
     def __post_init__(self) -> None:
         _name(self.link, "FootPoint", "foot.link")
-        object.__setattr__(self, "offset", _reals(self.offset, 3, "FootPoint", "foot.offset"))
+        offset = _reals(self.offset, 3, "FootPoint", "foot.offset")
+        distance = math.hypot(*offset)
+        if not distance <= MAX_FOOT_OFFSET:
+            raise _fail(
+                "FootPoint",
+                "foot.offset",
+                f"{list(offset)} is {distance:.3g} m from the link's origin; a foot point must "
+                f"be within {MAX_FOOT_OFFSET:g} m of it (metres, in the link frame)",
+            )
+        object.__setattr__(self, "offset", offset)
 
 
 @dataclass(frozen=True)
@@ -214,20 +238,24 @@ class Leg:
 
     def __post_init__(self) -> None:
         _name(self.name, "Leg", "legs.name")
-        object.__setattr__(self, "joints", _names(self.joints, "Leg", f"legs[{self.name}].joints"))
+        src = f"Leg {self.name!r}"
+        object.__setattr__(self, "joints", _names(self.joints, src, "legs.joints"))
         if not isinstance(self.foot, FootPoint):
-            raise _fail("Leg", f"legs[{self.name}].foot", f"must be a FootPoint, got {self.foot!r}")
+            raise _fail(src, "legs.foot", f"must be a FootPoint, got {self.foot!r}")
 
 
 @dataclass(frozen=True)
 class JointLimit:
-    """Limits of one joint; None leaves the URDF's value.
+    """Limits of one joint; they override the URDF's, and None keeps the URDF's value.
 
     Attributes:
         lower: lowest angle [rad].
         upper: highest angle [rad].
-        effort: largest motor torque [N m].
+        effort: largest motor torque [N m] (:meth:`PlanarBiped.effort_limits`).
         velocity: largest joint speed [rad/s].
+
+    ``lower`` and ``upper`` are design limits: the gait optimizer keeps a gait inside them when
+    they are narrower than a full turn. ``velocity`` is kept for the user and not used.
     """
 
     lower: float | None = None
@@ -236,16 +264,17 @@ class JointLimit:
     velocity: float | None = None
 
     def __post_init__(self) -> None:
-        for key in ("lower", "upper", "effort", "velocity"):
+        src = "JointLimit"
+        for key in _LIMIT_KEYS:
             value = getattr(self, key)
             if value is not None:
-                object.__setattr__(self, key, _real(value, "JointLimit", f"limits.{key}"))
+                object.__setattr__(self, key, _real(value, src, f"limits.{key}"))
         if self.lower is not None and self.upper is not None and self.lower > self.upper:
-            raise _fail("JointLimit", "limits", f"lower {self.lower} > upper {self.upper}")
+            raise _fail(src, "limits", f"lower {self.lower} > upper {self.upper}")
         for key in ("effort", "velocity"):
             value = getattr(self, key)
             if value is not None and value <= 0:
-                raise _fail("JointLimit", f"limits.{key}", f"must be > 0, got {value}")
+                raise _fail(src, f"limits.{key}", f"must be > 0, got {value}")
 
 
 @dataclass(frozen=True)
@@ -253,7 +282,7 @@ class PhaseVariable:
     """A phase variable linear in the coordinates: ``theta(q) = sum_k c_k q_k + offset`` [rad].
 
     Attributes:
-        coefficients: ``(coordinate name, coefficient)`` pairs.
+        coefficients: ``(coordinate name, coefficient)`` pairs (or a mapping name -> coefficient).
         offset: constant term [rad].
     """
 
@@ -261,21 +290,26 @@ class PhaseVariable:
     offset: float = 0.0
 
     def __post_init__(self) -> None:
+        src = "PhaseVariable"
         pairs = self.coefficients
         if isinstance(pairs, Mapping):
             pairs = tuple(pairs.items())
         if not isinstance(pairs, (list, tuple)) or not pairs:
-            raise _fail("PhaseVariable", "phase.coefficients", "must name at least one coordinate")
+            raise _fail(src, "phase.coefficients", "must name at least one coordinate")
         clean = []
         for item in pairs:
             if not isinstance(item, (list, tuple)) or len(item) != 2:
-                raise _fail("PhaseVariable", "phase.coefficients", f"bad entry {item!r}")
-            name = _name(item[0], "PhaseVariable", "phase.coefficients")
-            clean.append((name, _real(item[1], "PhaseVariable", f"phase.coefficients.{name}")))
+                raise _fail(src, "phase.coefficients", f"bad entry {item!r}")
+            name = _name(item[0], src, "phase.coefficients")
+            clean.append((name, _real(item[1], src, f"phase.coefficients.{name}")))
+        names = [n for n, _ in clean]
+        duplicates = sorted({n for n in names if names.count(n) > 1})
+        if duplicates:
+            raise _fail(src, "phase.coefficients", f"names {duplicates} appear more than once")
         if all(c == 0.0 for _, c in clean):
-            raise _fail("PhaseVariable", "phase.coefficients", "are all zero")
+            raise _fail(src, "phase.coefficients", "are all zero")
         object.__setattr__(self, "coefficients", tuple(clean))
-        object.__setattr__(self, "offset", _real(self.offset, "PhaseVariable", "phase.offset"))
+        object.__setattr__(self, "offset", _real(self.offset, src, "phase.offset"))
 
 
 @dataclass(frozen=True)
@@ -285,7 +319,8 @@ class Chart:
     Attributes:
         names: names of the chart's coordinates.
         matrix: rows of the (square, invertible) matrix, one per chart coordinate, columns in
-            the order of the generic coordinates (pitch, then the joints).
+            the order of the generic coordinates (pitch, then the joints); nested lists or a 2-D
+            NumPy array. Its condition number must be at most :data:`MAX_CONDITION_NUMBER`.
         offset: constant term [rad].
         inputs: the chart coordinates the motor inputs act on: input k is the generalized force
             on ``inputs[k]`` [N m]; they must span exactly the actuated joints.
@@ -300,15 +335,24 @@ class Chart:
         src = "Chart"
         names = _names(self.names, src, "chart.names")
         n = len(names)
-        if isinstance(self.matrix, (str, bytes)) or not isinstance(self.matrix, (list, tuple)):
+        matrix = self.matrix
+        if isinstance(matrix, np.ndarray) and matrix.ndim == 2:
+            matrix = list(matrix)
+        if isinstance(matrix, (str, bytes)) or not isinstance(matrix, (list, tuple)):
             raise _fail(src, "chart.matrix", f"must be a list of {n} rows")
-        if len(self.matrix) != n:
+        if len(matrix) != n:
             raise _fail(
-                src, "chart.matrix", f"must have {n} rows (one per name), got {len(self.matrix)}"
+                src, "chart.matrix", f"must have {n} rows (one per name), got {len(matrix)}"
             )
-        rows = tuple(_reals(r, n, src, f"chart.matrix[{i}]") for i, r in enumerate(self.matrix))
-        if abs(np.linalg.det(np.array(rows))) < 1e-12:
-            raise _fail(src, "chart.matrix", "is singular: the chart must be invertible")
+        rows = tuple(_reals(r, n, src, f"chart.matrix[{i}]") for i, r in enumerate(matrix))
+        cond = condition_number(rows)
+        if not cond <= MAX_CONDITION_NUMBER:
+            raise _fail(
+                src,
+                "chart.matrix",
+                f"is singular or nearly so (condition number {cond:.3g} > "
+                f"{MAX_CONDITION_NUMBER:g}): the chart must be invertible",
+            )
         object.__setattr__(self, "names", names)
         object.__setattr__(self, "matrix", rows)
         object.__setattr__(self, "offset", _reals(self.offset, n, src, "chart.offset"))
@@ -330,8 +374,17 @@ class RobotDescription:
         torso: the URDF link of the torso (its centre of mass is the torso point).
         other_joints: movable URDF joints in neither leg (a waist, say), in coordinate order.
         phase: the phase variable of the HZD layer (None: none given).
-        limits: ``(joint name, JointLimit)`` pairs that fill in or override the URDF's limits.
+        limits: ``(joint name, JointLimit)`` pairs; a value given here overrides the URDF's
+            (None keeps it). Mirrored joints must have equal limits.
         chart: the robot's own coordinates (None: the generic ones).
+        mirror_tolerance: relative tolerance of the check that the legs are mirror images (same
+            masses, inertias, lengths and feet), in ``(0, MAX_MIRROR_TOLERANCE]``; raise it for a
+            CAD export whose legs differ by round-off. The model still treats the legs as
+            identical (the leg swap copies the first leg's dynamics to the other).
+
+    The actuated joints and the limits must be closed under the left/right mirror (the i-th
+    joint of one leg and the i-th of the other): the leg swap puts either physical leg in the
+    first leg's slots.
 
     Raises:
         ModelError: naming the description field that is wrong.
@@ -345,6 +398,7 @@ class RobotDescription:
     phase: PhaseVariable | None = None
     limits: tuple[tuple[str, JointLimit], ...] = ()
     chart: Chart | None = None
+    mirror_tolerance: float = DEFAULT_MIRROR_TOLERANCE
     source: str = field(default="<RobotDescription>", compare=False)
 
     def __post_init__(self) -> None:
@@ -378,10 +432,21 @@ class RobotDescription:
             raise _fail(
                 src, "actuated", f"{unknown} are not joints of the legs or other_joints {joints}"
             )
+        unmirrored = [j for j in actuated if self.mirrored_joint(j) not in actuated]
+        if unmirrored:
+            pairs = ", ".join(f"'{j}' without '{self.mirrored_joint(j)}'" for j in unmirrored)
+            raise _fail(
+                src,
+                "actuated",
+                f"the motors must be the same on both legs ({pairs}): the leg swap puts either "
+                "leg in the first leg's slots",
+            )
         object.__setattr__(self, "actuated", actuated)
         limits = self.limits
         if isinstance(limits, Mapping):
             limits = tuple(limits.items())
+        if not isinstance(limits, (list, tuple)):
+            raise _fail(src, "limits", f"must be (joint, JointLimit) pairs, got {limits!r}")
         for item in limits:
             if (
                 not isinstance(item, (list, tuple))
@@ -391,7 +456,22 @@ class RobotDescription:
                 raise _fail(src, "limits", f"entries must be (joint, JointLimit), got {item!r}")
             if item[0] not in joints:
                 raise _fail(src, "limits", f"'{item[0]}' is not a joint of the description")
-        object.__setattr__(self, "limits", tuple(tuple(i) for i in limits))
+        limits = tuple(tuple(i) for i in limits)
+        given = [name for name, _ in limits]
+        dup = sorted({j for j in given if given.count(j) > 1})
+        if dup:
+            raise _fail(src, "limits", f"joints {dup} have more than one entry")
+        object.__setattr__(self, "limits", limits)
+        for name, lim in limits:
+            mirror = self.mirrored_joint(name)
+            if self.limit(mirror) != lim:
+                raise _fail(
+                    src,
+                    f"limits.{name}",
+                    f"'{name}' has {lim} but its mirror '{mirror}' has {self.limit(mirror)}; "
+                    "mirrored joints need the same limits (the leg swap puts either leg in the "
+                    "first leg's slots)",
+                )
         if self.chart is not None:
             if not isinstance(self.chart, Chart):
                 raise _fail(src, "chart", f"must be a Chart, got {self.chart!r}")
@@ -408,6 +488,14 @@ class RobotDescription:
                     "chart.inputs",
                     f"names {len(self.chart.inputs)} inputs for {len(actuated)} motors",
                 )
+        tol = _real(self.mirror_tolerance, src, "mirror_tolerance")
+        if not 0.0 < tol <= MAX_MIRROR_TOLERANCE:
+            raise _fail(
+                src,
+                "mirror_tolerance",
+                f"must be > 0 and <= {MAX_MIRROR_TOLERANCE:g} (relative), got {tol!r}",
+            )
+        object.__setattr__(self, "mirror_tolerance", tol)
         if self.phase is not None:
             if not isinstance(self.phase, PhaseVariable):
                 raise _fail(src, "phase", f"must be a PhaseVariable, got {self.phase!r}")
@@ -453,6 +541,16 @@ class RobotDescription:
         perm[1 + n_leg : 1 + 2 * n_leg] = np.arange(1, 1 + n_leg)
         return perm
 
+    def mirrored_joint(self, joint: str) -> str:
+        """The joint that the leg swap trades with ``joint`` (the same place in the other leg;
+        a joint of no leg is its own mirror)."""
+        a, b = self.legs[0].joints, self.legs[1].joints
+        if joint in a:
+            return b[a.index(joint)]
+        if joint in b:
+            return a[b.index(joint)]
+        return joint
+
     def limit(self, joint: str) -> JointLimit | None:
         """The description's limits of ``joint`` (None when it gives none)."""
         for name, lim in self.limits:
@@ -466,11 +564,21 @@ class RobotDescription:
         """Build a description from the TOML file's table.
 
         Raises:
-            ModelError: naming the field that is missing or wrong.
+            ModelError: naming the field that is missing, unknown or wrong.
         """
         if not isinstance(data, Mapping):
             raise ModelError(f"{source}: a robot description must be a table, got {data!r}")
-        known = {"name", "legs", "actuated", "torso", "other_joints", "phase", "limits", "chart"}
+        known = {
+            "name",
+            "legs",
+            "actuated",
+            "torso",
+            "other_joints",
+            "phase",
+            "limits",
+            "chart",
+            "mirror_tolerance",
+        }
         extra = sorted(set(data) - known)
         if extra:
             raise ModelError(
@@ -487,56 +595,75 @@ class RobotDescription:
             where = f"legs[{i}]"
             if not isinstance(leg, Mapping):
                 raise _fail(source, where, "must be a table")
+            _known_keys(leg, ("name", "joints", "foot"), source, where)
             for key in ("name", "joints", "foot"):
                 if key not in leg:
                     raise _fail(source, f"{where}.{key}", "is missing")
             foot = leg["foot"]
             if not isinstance(foot, Mapping) or "link" not in foot:
                 raise _fail(source, f"{where}.foot", "must be a table with 'link' (and 'offset')")
-            try:
-                legs.append(
-                    Leg(
-                        name=leg["name"],
-                        joints=leg["joints"],
-                        foot=FootPoint(foot["link"], foot.get("offset", (0.0, 0.0, 0.0))),
-                    )
+            _known_keys(foot, ("link", "offset"), source, f"{where}.foot")
+            point = _rebuilt(
+                source,
+                "foot",
+                f"{where}.foot",
+                lambda foot=foot: FootPoint(foot["link"], foot.get("offset", (0.0, 0.0, 0.0))),
+            )
+            legs.append(
+                _rebuilt(
+                    source,
+                    "legs",
+                    where,
+                    lambda leg=leg, point=point: Leg(leg["name"], leg["joints"], point),
                 )
-            except ModelError as exc:
-                raise ModelError(f"{source}: {where}: {exc}") from exc
+            )
         phase = None
         if "phase" in data:
             raw = data["phase"]
             if not isinstance(raw, Mapping) or "coefficients" not in raw:
                 raise _fail(source, "phase", "must be a table with 'coefficients'")
+            _known_keys(raw, ("coefficients", "offset"), source, "phase")
             coeffs = raw["coefficients"]
             if not isinstance(coeffs, Mapping):
                 raise _fail(source, "phase.coefficients", "must be a table name = coefficient")
-            phase = PhaseVariable(tuple(coeffs.items()), raw.get("offset", 0.0))
+            phase = _rebuilt(
+                source,
+                "phase",
+                "phase",
+                lambda: PhaseVariable(tuple(coeffs.items()), raw.get("offset", 0.0)),
+            )
         limits = []
         raw_limits = data.get("limits", {})
         if not isinstance(raw_limits, Mapping):
             raise _fail(source, "limits", "must be a table of joint tables")
         for joint, lim in raw_limits.items():
+            where = f"limits.{joint}"
             if not isinstance(lim, Mapping):
-                raise _fail(source, f"limits.{joint}", "must be a table")
-            bad = sorted(set(lim) - {"lower", "upper", "effort", "velocity"})
-            if bad:
-                raise _fail(source, f"limits.{joint}", f"unknown keys {bad}")
-            limits.append((joint, JointLimit(**lim)))
+                raise _fail(source, where, "must be a table")
+            _known_keys(lim, _LIMIT_KEYS, source, where)
+            limits.append(
+                (joint, _rebuilt(source, "limits", where, lambda lim=lim: JointLimit(**lim)))
+            )
         chart = None
         if "chart" in data:
             raw = data["chart"]
             if not isinstance(raw, Mapping):
                 raise _fail(source, "chart", "must be a table")
+            _known_keys(raw, ("names", "matrix", "offset", "inputs"), source, "chart")
             for key in ("names", "matrix", "inputs"):
                 if key not in raw:
                     raise _fail(source, f"chart.{key}", "is missing")
             names = raw["names"]
-            chart = Chart(
-                names=names,
-                matrix=raw["matrix"],
-                offset=raw.get("offset", [0.0] * len(names) if isinstance(names, list) else ()),
-                inputs=raw["inputs"],
+            chart = _rebuilt(
+                source,
+                "chart",
+                "chart",
+                lambda: Chart(
+                    names=names,
+                    matrix=raw["matrix"],
+                    offset=raw.get("offset", [0.0] * len(names) if isinstance(names, list) else ()),
+                    inputs=raw["inputs"],
+                ),
             )
         return cls(
             name=data["name"],
@@ -547,6 +674,7 @@ class RobotDescription:
             phase=phase,
             limits=tuple(limits),
             chart=chart,
+            mirror_tolerance=data.get("mirror_tolerance", DEFAULT_MIRROR_TOLERANCE),
             source=source,
         )
 
@@ -569,7 +697,11 @@ class RobotDescription:
         return cls.from_dict(data, str(p))
 
     def to_toml(self) -> str:
-        """The description as TOML text (:meth:`from_toml` reads it back to an equal object)."""
+        """The description as TOML text (:meth:`from_toml` reads it back to an equal object).
+
+        Names are written as TOML strings with their quotes, backslashes and control characters
+        escaped; keys (phase coefficients, ``[limits.<joint>]``) are quoted unless bare.
+        """
 
         def num(v: float) -> str:
             return repr(float(v))
@@ -578,26 +710,30 @@ class RobotDescription:
             return "[" + ", ".join(num(v) for v in values) + "]"
 
         def strs(values) -> str:
-            return "[" + ", ".join(f'"{v}"' for v in values) + "]"
+            return "[" + ", ".join(_toml_string(v) for v in values) + "]"
 
+        shown = self.name if self.name.isprintable() else _toml_string(self.name)
         lines = [
-            f"# Robot description of {self.name} for biped-pin (beside its URDF).",
-            f'name = "{self.name}"',
-            f'torso = "{self.torso}"',
+            f"# Robot description of {shown} for biped-pin (beside its URDF).",
+            f"name = {_toml_string(self.name)}",
+            f"torso = {_toml_string(self.torso)}",
             f"actuated = {strs(self.actuated)}",
         ]
         if self.other_joints:
             lines.append(f"other_joints = {strs(self.other_joints)}")
+        if self.mirror_tolerance != DEFAULT_MIRROR_TOLERANCE:
+            lines.append(f"mirror_tolerance = {num(self.mirror_tolerance)}")
         for leg in self.legs:
+            foot = f"{{ link = {_toml_string(leg.foot.link)}, offset = {arr(leg.foot.offset)} }}"
             lines += [
                 "",
                 "[[legs]]",
-                f'name = "{leg.name}"',
+                f"name = {_toml_string(leg.name)}",
                 f"joints = {strs(leg.joints)}",
-                f'foot = {{ link = "{leg.foot.link}", offset = {arr(leg.foot.offset)} }}',
+                f"foot = {foot}",
             ]
         if self.phase is not None:
-            coeffs = ", ".join(f"{n} = {num(c)}" for n, c in self.phase.coefficients)
+            coeffs = ", ".join(f"{_toml_key(n)} = {num(c)}" for n, c in self.phase.coefficients)
             lines += ["", "[phase]", f"coefficients = {{ {coeffs} }}"]
             if self.phase.offset != 0.0:
                 lines.append(f"offset = {num(self.phase.offset)}")
@@ -613,8 +749,8 @@ class RobotDescription:
                 f"inputs = {strs(c.inputs)}",
             ]
         for joint, lim in self.limits:
-            lines += ["", f"[limits.{joint}]"]
-            for key in ("lower", "upper", "effort", "velocity"):
+            lines += ["", f"[limits.{_toml_key(joint)}]"]
+            for key in _LIMIT_KEYS:
                 if getattr(lim, key) is not None:
                     lines.append(f"{key} = {num(getattr(lim, key))}")
         return "\n".join(lines) + "\n"

@@ -37,7 +37,7 @@ import pinocchio as pin
 
 from .._validation import as_vector, positive
 from ..exceptions import ModelError
-from .description import RobotDescription
+from .description import MAX_CONDITION_NUMBER, RobotDescription, condition_number
 from .impact import ImpactResult
 from .parameters import STANDARD_GRAVITY
 from .urdf import URDFInfo, check_urdf, parse_urdf, read_urdf_text
@@ -48,8 +48,11 @@ _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 _XZ = [0, 2]  # rows x and z of a 3-D vector
 _RESTITUTION = 0.0  # perfectly inelastic impact (CONVENTIONS.md)
 _IMPULSE_DAMPING = 0.0  # no regularisation of the impact's KKT system
-_SYMMETRY_TOLERANCE = 1e-9  # relative: mirrored legs must give the same dynamics
-_SYMMETRY_SAMPLES = 3  # random configurations of the symmetry check
+_SYMMETRY_SAMPLES = 3  # random configurations of the symmetry and mass-matrix checks
+_MASS_TOLERANCE = 1e-9  # relative: Pinocchio's total mass against the URDF's inertials
+_DEFINITENESS = 1e-12  # smallest eigenvalue of D relative to its largest
+#: Name of the package's planar floating base joint in the Pinocchio model.
+ROOT_JOINT = "biped_pin/root"
 #: Names of the model's special points, usable with :meth:`PlanarBiped.frame_position`.
 POINTS = ("hip", "stance_foot", "swing_foot", "torso")
 
@@ -74,23 +77,40 @@ class StanceDynamics:
     grf_bias: np.ndarray
 
 
-def _root_joint(sign: float) -> pin.JointModel:
-    """Planar floating base: translation along world x, along world z, then pitch about y."""
+def _root_joint() -> pin.JointModel:
+    """Planar floating base: translation along world x, along world z, then pitch about +y (the
+    pitch coordinate's sign is applied in the coordinate map, see ``_vsign``)."""
     root = pin.JointModelComposite(3)
     root.addJoint(pin.JointModelPX())
     root.addJoint(pin.JointModelPZ())
     root.addJoint(pin.JointModelRY())
-    del sign  # the pitch's sign is applied in the coordinate map (see _vsign)
     return root
+
+
+def _largest(diff: np.ndarray, scale: float) -> tuple[float, tuple[int, ...]]:
+    """(largest entry of ``diff`` relative to ``scale``, its index); inf at a non-finite one."""
+    bad = np.argwhere(~np.isfinite(diff))
+    if bad.size:
+        return np.inf, tuple(int(k) for k in bad[0])
+    index = np.unravel_index(int(np.argmax(diff)), diff.shape)
+    return float(diff[index]) / scale, tuple(int(k) for k in index)
 
 
 class PlanarBiped:
     """A planar biped from its URDF and description, with dynamics computed by Pinocchio.
 
     Coordinates: the description's chart if it has one, else the generic ones (pitch [rad], then
-    the joint angles [rad] under their URDF names; ``coordinate_names`` lists them). The first
-    leg is the stance leg; its foot is at the origin. Inputs u [N m]: the motor torques of the
-    actuated joints (or the chart's generalized forces).
+    the joint angles [rad] under their URDF names and signs; ``coordinate_names`` lists them).
+    The pitch turns the root link about the same world axis as the hips (``axis_sign``). The
+    first leg is the stance leg; its foot is at the origin of the x-z plane (its y is wherever
+    the URDF puts it). Inputs u [N m]: the motor torques of the actuated joints (or the chart's
+    generalized forces).
+
+    Attributes:
+        axis_sign: +1.0 when the hips turn about the world's +y axis, -1.0 for -y.
+        joint_axis_signs: the same for every generic coordinate (the pitch has ``axis_sign``);
+            joints may differ, e.g. knees about -y and hips about +y.
+        model: Pinocchio's floating model (root joint ``biped_pin/root``: x, z, pitch about +y).
 
     Args:
         urdf: a parsed URDF (:func:`~biped_pin.robot.urdf.parse_urdf`).
@@ -98,8 +118,9 @@ class PlanarBiped:
         gravity: gravitational acceleration along -z [m/s^2].
 
     Raises:
-        ModelError: when the URDF does not fit the description, or the legs are not mirror
-            images of each other.
+        ModelError: when the URDF does not fit the description, the legs are not mirror images
+            of each other (to the description's ``mirror_tolerance``), Pinocchio dropped an
+            inertial, or the stance-phase mass matrix is not positive definite.
     """
 
     def __init__(
@@ -119,9 +140,11 @@ class PlanarBiped:
         self.urdf_xml = urdf.xml
         self.source = urdf.source
         self.gravity = positive(gravity, "gravity", "m/s^2")
-        self.axis_sign = check_urdf(urdf, description)
+        signs = check_urdf(urdf, description)
+        self.axis_sign = signs[description.legs[0].joints[0]]
+        self.joint_axis_signs = np.array([self.axis_sign, *signs.values()])
         try:
-            self.model = pin.buildModelFromXML(urdf.xml, _root_joint(self.axis_sign))
+            self.model = pin.buildModelFromXML(urdf.xml, _root_joint(), ROOT_JOINT)
         except Exception as exc:  # Pinocchio raises ValueError/RuntimeError with C++ messages
             raise ModelError(
                 f"Pinocchio could not build a model from {urdf.source}: {exc}"
@@ -132,6 +155,7 @@ class PlanarBiped:
         self._map_coordinates()
         self._add_frames()
         self.data = self.model.createData()
+        self._check_pinocchio(signs)
         self._perm = description.mirror_permutation
         self._setup_chart()
         self._total_mass = float(sum(inertia.mass for inertia in self.model.inertias))
@@ -143,6 +167,9 @@ class PlanarBiped:
         model = self.model
         n = self.nq
         self._vsel = np.empty(n, dtype=int)
+        # Per coordinate, the sign between the generic coordinate and Pinocchio's: the pitch is
+        # about the hips' world axis while the root joint turns about +y; a joint's generic angle
+        # is its URDF angle, whichever way its frame and axis point (Pinocchio's too).
         self._vsign = np.ones(n)
         self._vsel[0], self._vsign[0] = 2, self.axis_sign  # pitch: the root joint's 3rd dof
         rev_q, rev_g, cont_q, cont_g = [], [], [], []
@@ -165,6 +192,29 @@ class PlanarBiped:
         # T0: dg -> v with the base translation still to be filled in.
         self._T0 = np.zeros((model.nv, n))
         self._T0[self._vsel, np.arange(n)] = self._vsign
+
+    def _check_pinocchio(self, signs: dict[str, float]) -> None:
+        """Pinocchio read the URDF as the checks did: the same total mass (urdfdom ignores an
+        ``<inertial>`` it cannot parse) and the same world axes at the zero configuration."""
+        model, data = self.model, self.data
+        urdf_mass = float(sum(i.mass for i in self.urdf.inertials.values()))
+        pin_mass = float(sum(i.mass for i in model.inertias))
+        if not abs(pin_mass - urdf_mass) <= _MASS_TOLERANCE * max(1.0, urdf_mass):
+            raise ModelError(
+                f"{self.source}: Pinocchio's model carries {pin_mass:.9g} kg but the URDF's "
+                f"<inertial> masses add up to {urdf_mass:.9g} kg: the URDF parser (urdfdom) "
+                "dropped an inertial it could not read; check the <mass>, <inertia> and <origin> "
+                "of every <inertial>"
+            )
+        J = pin.computeJointJacobians(model, data, pin.neutral(model))
+        for name, sign in signs.items():
+            axis = J[3:, model.joints[model.getJointId(name)].idx_v]
+            if not np.abs(axis - (0.0, sign, 0.0)).max() <= 1e-9:
+                raise ModelError(
+                    f"{self.source}: joint '{name}': Pinocchio reads its world axis as "
+                    f"{np.round(axis, 12).tolist()}, the URDF's origins and axis give "
+                    f"{[0.0, sign, 0.0]}"
+                )
 
     def _add_frames(self) -> None:
         model = self.model
@@ -222,10 +272,10 @@ class PlanarBiped:
                     f"{[d.generic_names[k] for k in passive]}"
                 )
             self._K = tau_g[actuated]  # motor torques = K u
-            if abs(np.linalg.det(self._K)) < 1e-12:
+            if not condition_number(self._K) <= MAX_CONDITION_NUMBER:
                 raise ModelError(
                     f"{self.source}: description field 'chart.inputs': the inputs do not drive "
-                    "every motor independently"
+                    "every motor independently (the map from inputs to motor torques is singular)"
                 )
             self._B = B
         # dq (model coordinates) -> floating velocity, base translation still to be filled in.
@@ -237,28 +287,77 @@ class PlanarBiped:
         self._r = self._p - self._R @ self._p
 
     def _check_symmetry(self) -> None:
-        """The leg swap must be a symmetry: mirrored legs give the same floating dynamics."""
+        """The stance-phase mass matrix is positive definite, and the leg swap is a symmetry:
+        mirrored legs give the same floating dynamics, to the description's mirror tolerance.
+
+        Both are checked at a few random configurations; NaN counts as a failure.
+        """
         rng = np.random.default_rng(0)
         d = self.description
+        names = ["x", "z", *(None for _ in range(self.model.nv - 2))]
+        for k, v in enumerate(self._vsel):
+            names[v] = d.generic_names[k]
+        Pv = np.zeros((self.model.nv, self.model.nv))  # the mirror on velocities
+        Pv[:2, :2] = np.eye(2)
+        Pv[self._vsel, self._vsel[self._perm]] = 1.0
+        worst = (-1.0, "")
         for _ in range(_SYMMETRY_SAMPLES):
             g = rng.uniform(-1.0, 1.0, self.nq)
+            self._check_definite(g)
             Ma = self._floating_mass_matrix(g)
             Mb = self._floating_mass_matrix(g[self._perm])
-            Pv = np.zeros((self.model.nv, self.model.nv))  # the mirror on velocities
-            Pv[:2, :2] = np.eye(2)
-            Pv[self._vsel, self._vsel[self._perm]] = 1.0
+            diff = np.abs(Pv @ Ma @ Pv.T - Mb)
+            rel, (i, j) = _largest(diff, max(1.0, float(np.abs(Ma).max())))
+            if not rel <= worst[0]:
+                worst = (
+                    rel,
+                    f"the floating mass matrix's entry ({names[i]}, {names[j]}) differs by "
+                    f"{diff[i, j]:.3g} (relative {rel:.3g})",
+                )
             a = self._stance_relative(g)
             b = self._stance_relative(g[self._perm])
-            scale = max(1.0, float(np.abs(Ma).max()))
-            if (
-                np.abs(Pv @ Ma @ Pv.T - Mb).max() > _SYMMETRY_TOLERANCE * scale
-                or np.abs(a[::-1] - b).max() > _SYMMETRY_TOLERANCE
-            ):
-                raise ModelError(
-                    f"{self.source}: description field 'legs': legs '{d.legs[0].name}' and "
-                    f"'{d.legs[1].name}' are not mirror images of each other (masses, lengths or "
-                    "foot points differ); the leg swap at impact needs identical legs"
+            gap = np.abs(a[::-1] - b)
+            rel, (i, j) = _largest(gap, max(1.0, float(np.abs(a).max())))
+            if not rel <= worst[0]:
+                worst = (
+                    rel,
+                    f"the {('stance', 'swing')[i]} foot's {'xz'[j]} relative to the root differs "
+                    f"by {gap[i, j]:.3g} m (relative {rel:.3g})",
                 )
+        tol = d.mirror_tolerance
+        if not worst[0] <= tol:
+            raise ModelError(
+                f"{self.source}: description field 'legs': legs '{d.legs[0].name}' and "
+                f"'{d.legs[1].name}' are not mirror images of each other (masses, inertias, "
+                f"lengths or foot points differ): the largest difference, {worst[1]}, exceeds "
+                f"mirror_tolerance = {tol:g}; the leg swap at impact needs identical legs"
+            )
+
+    def _check_definite(self, g: np.ndarray) -> None:
+        """The stance-phase mass matrix at generic coordinates g is positive definite."""
+        D = self._stance(self._chart(g), np.zeros(self.nq))[0]
+        D = 0.5 * (D + D.T)
+        try:
+            values, vectors = np.linalg.eigh(D) if np.isfinite(D).all() else (None, None)
+        except np.linalg.LinAlgError:
+            values = None
+        if values is not None and values[0] > _DEFINITENESS * max(float(values[-1]), 0.0):
+            return
+        if values is None:
+            detail = "it has non-finite entries"
+        else:
+            weights = np.abs(vectors[:, 0])
+            moving = [self.coordinate_names[k] for k in np.flatnonzero(weights > 0.1)]
+            detail = (
+                f"its smallest eigenvalue is {values[0]:.3g} (largest {values[-1]:.3g}), along "
+                f"the coordinates {moving}"
+            )
+        at = dict(zip(self.coordinate_names, np.round(self._chart(g), 6).tolist(), strict=True))
+        raise ModelError(
+            f"{self.source}: the stance-phase mass matrix is not positive definite at {at}: "
+            f"{detail}; a coordinate that moves no mass or inertia (a massless link at the end "
+            "of a chain?) has no dynamics"
+        )
 
     def _floating_mass_matrix(self, g: np.ndarray) -> np.ndarray:
         M = pin.crba(self.model, self.data, self._config(g))
@@ -391,7 +490,8 @@ class PlanarBiped:
         return self._total_mass
 
     def effort_limits(self) -> np.ndarray:
-        """Motor torque limits of the actuated joints [N m] (URDF, or the description's limits).
+        """Motor torque limits of the actuated joints [N m]: the description's ``effort`` where it
+        gives one (it overrides the URDF), else the URDF's.
 
         Raises:
             ModelError: when neither gives a positive limit for an actuated joint.
@@ -488,9 +588,14 @@ class PlanarBiped:
 
     # ---------------------------------------------------------------------------- kinematics
     def _frame_id(self, frame: str) -> int:
+        if not isinstance(frame, str):
+            raise ModelError(
+                f"frame must be a name (a string), got {type(frame).__name__} {frame!r}; use one "
+                f"of {list(POINTS)} or a URDF link or joint name"
+            )
         if frame in self._fid:
             return self._fid[frame]
-        if isinstance(frame, str) and self.model.existFrame(frame):
+        if self.model.existFrame(frame):
             return self.model.getFrameId(frame)
         raise ModelError(
             f"unknown frame {frame!r}; use one of {list(POINTS)} or a URDF link or joint name"
@@ -542,11 +647,12 @@ class PlanarBiped:
         return self._torso_lean(as_vector(q, self.nq, "q"))
 
     def _torso_lean(self, q: np.ndarray) -> float:
-        # Absolute angle of the torso link about the sagittal axis (pitch plus the joints between
-        # the root and the torso), from its orientation at zero angles; about +y a positive
-        # angle tips +z toward +x.
+        # Absolute angle of the torso link about +y (pitch plus the joints between the root and
+        # the torso, each about its own world axis), from its orientation at zero angles; about
+        # +y a positive angle tips +z toward +x.
         g = q if self._identity else self._Q @ (q - self._p)
-        return float(self.axis_sign * (g[0] + g[self._torso_chain].sum()))
+        signs = self.joint_axis_signs
+        return float(signs[0] * g[0] + signs[self._torso_chain] @ g[self._torso_chain])
 
     def hip_position(self, q: object) -> np.ndarray:
         """Hip (root link origin) position ``[x, z]`` [m]."""
@@ -580,7 +686,8 @@ class PlanarBiped:
 
         Args:
             q: configuration in the model's coordinates [rad].
-            foot_at: world position ``[x, z]`` [m] of the stance foot.
+            foot_at: world position ``[x, z]`` [m] of the stance foot (its y stays where the
+                URDF puts it: the root link's origin is at y = 0).
             mirrored: show the legs swapped (the other physical leg in stance): after an odd
                 number of steps the model's first-leg slots hold the other physical leg.
 
@@ -614,22 +721,52 @@ class PlanarBiped:
             origin = data.oMi[joint.id].translation[_XZ]
             foot = data.oMf[self._fid[("stance_foot", "swing_foot")[k]]].translation[_XZ]
             rel = foot - origin
-            # A joint angle about +y turns a vector (x, z) by +angle from +z toward +x.
+            # A joint angle about +y turns a vector (x, z) by +angle from +z toward +x; the
+            # hip turns about its world axis (+y or -y).
             angle_now = np.arctan2(rel[0], rel[1])
-            g[hip] = self.axis_sign * (np.pi - angle_now)
+            g[hip] = self.joint_axis_signs[hip] * (np.pi - angle_now)
             g[hip] = np.pi - (np.pi - g[hip]) % (2 * np.pi)  # in (-pi, pi]
         if stride:
             # A leg hanging down swings toward -x when turned positively about +y.
             for k, sign in ((0, 1.0), (1, -1.0)):
                 hip = 1 + d.joint_names.index(d.legs[k].joints[0])
-                g[hip] += sign * self.axis_sign * stride
+                g[hip] += sign * self.joint_axis_signs[hip] * stride
         return np.array(self._chart(g), dtype=float)
+
+    def skeleton(
+        self, q: object, foot_at: tuple[float, float] = (0.0, 0.0), mirrored: bool = False
+    ) -> dict[str, np.ndarray]:
+        """Points ``[x, z]`` [m] for drawing the robot as a stick figure, in the world.
+
+        Args:
+            q: configuration in the model's coordinates [rad].
+            foot_at: world position of the stance foot [m].
+            mirrored: swap the legs (see :meth:`floating_configuration`).
+
+        Returns:
+            ``{"legs": (first leg, second leg), "torso": ...}``: each leg from its hip joint
+            through its other joints to the foot, shape (k, 2); the torso from the hip (the root
+            link's origin) to its centre of mass.
+        """
+        qf = self.floating_configuration(q, foot_at, mirrored)
+        model, data = self.model, self.data
+        pin.framesForwardKinematics(model, data, qf)
+        hip = data.oMf[self._fid["hip"]].translation[_XZ]
+        legs = []
+        for leg, role in zip(self.description.legs, ("stance_foot", "swing_foot"), strict=True):
+            # From the leg's hip joint through its other joints to the foot.
+            pts = [data.oMi[model.getJointId(j)].translation[_XZ] for j in leg.joints]
+            pts.append(data.oMf[self._fid[role]].translation[_XZ])
+            legs.append(np.array(pts))
+        torso = np.array([hip, data.oMf[self._fid["torso"]].translation[_XZ]])
+        return {"legs": tuple(legs), "torso": torso}
 
     def floating_state(
         self, q: object, dq: object, ddq: object | None = None
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Configuration, velocity and acceleration of the floating model with the stance foot
-        held at the origin (for Pinocchio's own algorithms, a MuJoCo model or an export).
+        held at the origin of the x-z plane (for Pinocchio's own algorithms, a MuJoCo model or
+        an export); the foot's y is where the URDF puts it (the root link's origin at y = 0).
 
         Args:
             q: configuration [rad]; dq: velocity [rad/s]; ddq: acceleration [rad/s^2] (None:

@@ -1,13 +1,23 @@
 """Reading a planar biped's URDF and checking it against its robot description.
 
-A URDF is accepted as robots ship it: rooted at any link (the torso or a pelvis), ``revolute``
-or ``continuous`` joints in any order in the file, all turning about one sagittal axis (+y or
--y), ``fixed`` joints anywhere, no foot frames (the description gives the contact points).
+A URDF is accepted as robots ship it: rooted at any link above both legs (the torso or a
+pelvis), ``revolute`` or ``continuous`` joints in any order in the file, ``fixed`` joints
+anywhere, no foot frames (the description gives the contact points). Every movable joint must
+turn about the world's +y or -y axis at the zero configuration (its axis in its own frame, turned
+by the origins' rotations from the root link down); the joint frames may be rotated any way, so
+one joint may say ``0 1 0`` and another ``0 -1 0``. The two joints of a left/right pair must turn
+about the same world axis.
+
+Mass properties are checked too: every ``<inertial>`` has a ``<mass>`` (finite, >= 0) and an
+``<inertia>`` (finite, symmetric, with no negative diagonal entry and a non-negative moment about
+the sagittal axis). Planar robots often write ``ixx = izz = 0``: only the moment about the
+sagittal axis enters the planar dynamics, so the full matrix need not be positive semidefinite.
 """
 
 from __future__ import annotations
 
 import io
+import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -22,7 +32,13 @@ __all__ = ["LinkInertial", "URDFInfo", "URDFJoint", "check_urdf", "parse_urdf", 
 
 #: Joint types that become degrees of freedom.
 MOVABLE_TYPES = ("revolute", "continuous")
-_AXIS_TOLERANCE = 1e-9  # how far from exactly +-y a joint axis may be (unit vector)
+_AXIS_TOLERANCE = 1e-9  # how far from exactly +-y a joint's world axis may be (unit vector)
+_MAX_LENGTH = 100.0  # m: no origin of a biped's URDF is farther than this from its parent's
+_SYMMETRY_TOLERANCE = 1e-9  # relative: an inertia matrix must be symmetric to this
+#: Names Pinocchio or the package give their own joints and frames.
+RESERVED_NAMES = ("universe",)
+#: Prefix of the package's own joint and frames in the Pinocchio model.
+RESERVED_PREFIX = "biped_pin/"
 
 
 def read_urdf_text(path: str | os.PathLike) -> str:
@@ -51,11 +67,13 @@ class LinkInertial:
         position: centre of mass in the link frame, ``[x, y, z]`` [m].
         inertia: rotational inertia about the centre of mass (3 x 3, in the inertial frame)
             [kg m^2], as nested tuples.
+        rotation: orientation of the inertial frame in the link frame (3 x 3), as nested tuples.
     """
 
     mass: float
     position: tuple[float, float, float]
     inertia: tuple[tuple[float, ...], ...]
+    rotation: tuple[tuple[float, ...], ...] = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
 
 
 @dataclass(frozen=True)
@@ -114,6 +132,27 @@ class URDFInfo:
         """Names of the joints that are degrees of freedom."""
         return tuple(n for n, j in self.joints.items() if j.type in MOVABLE_TYPES)
 
+    def link_rotations(self) -> dict[str, np.ndarray]:
+        """Orientation (3 x 3) of every link in the root link's frame at zero joint angles: the
+        product of the joints' origin rotations from the root down."""
+        out = {self.root: np.eye(3)}
+        by_parent: dict[str, list[URDFJoint]] = {}
+        for j in self.joints.values():
+            by_parent.setdefault(j.parent, []).append(j)
+        todo = [self.root]
+        while todo:
+            link = todo.pop()
+            for j in by_parent.get(link, []):
+                out[j.child] = out[link] @ np.array(j.origin, dtype=float)[:3, :3]
+                todo.append(j.child)
+        return out
+
+    def world_axis(self, joint: str) -> np.ndarray:
+        """A joint's rotation axis in the root link's frame at zero joint angles (unit vector)."""
+        j = self.joints[joint]
+        frame = self.link_rotations()[j.parent] @ np.array(j.origin, dtype=float)[:3, :3]
+        return frame @ np.array(j.axis, dtype=float)
+
     def chain(self, link: str) -> list[str]:
         """Joint names from the root down to ``link``."""
         by_child = {j.child: j for j in self.joints.values()}
@@ -129,12 +168,91 @@ def _tuple2(m: np.ndarray) -> tuple[tuple[float, ...], ...]:
     return tuple(tuple(float(v) for v in row) for row in np.asarray(m, dtype=float))
 
 
+def _placement(origin: object, source: str, where: str) -> np.ndarray:
+    """A URDF origin (4 x 4, identity when absent), finite and within _MAX_LENGTH."""
+    T = np.eye(4) if origin is None else np.asarray(origin, dtype=float)
+    if T.shape != (4, 4) or not np.isfinite(T).all():
+        raise ModelError(f"{source}: {where} has an <origin> that is not finite numbers")
+    distance = float(np.linalg.norm(T[:3, 3]))
+    if distance > _MAX_LENGTH:
+        raise ModelError(
+            f"{source}: {where} has an <origin> {distance:.3g} m away; a biped's parts are "
+            f"within {_MAX_LENGTH:g} m of each other (metres, not millimetres?)"
+        )
+    return T
+
+
+def _axis(axis: object, source: str, joint: str) -> tuple[float, float, float]:
+    """The unit axis of a joint (URDF default: x), three finite numbers not all zero."""
+    try:
+        a = np.array((1.0, 0.0, 0.0) if axis is None else axis, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ModelError(f"{source}: joint '{joint}' has an <axis> that is not numbers") from exc
+    if a.shape != (3,) or not np.isfinite(a).all():
+        raise ModelError(
+            f"{source}: joint '{joint}' has <axis xyz=\"{' '.join(str(v) for v in a.ravel())}\">; "
+            "it must be three finite numbers"
+        )
+    norm = float(np.linalg.norm(a))
+    if norm == 0.0:
+        raise ModelError(f"{source}: joint '{joint}' has a zero axis")
+    return tuple(float(v) for v in a / norm)
+
+
+def _limit(limit: object, key: str, source: str, joint: str) -> float | None:
+    value = None if limit is None else getattr(limit, key, None)
+    if value is None:
+        return None
+    try:
+        val = float(value)
+    except (TypeError, ValueError) as exc:
+        raise ModelError(f"{source}: joint '{joint}' has a <limit> {key} {value!r}") from exc
+    if math.isnan(val):
+        raise ModelError(f"{source}: joint '{joint}' has a <limit> {key} that is not a number")
+    return val
+
+
+def _inertial(inertial: object, source: str, link: str) -> LinkInertial:
+    """A link's mass properties, checked (see the module's docstring)."""
+    where = f"link '{link}': <inertial>"
+    if inertial.mass is None:
+        raise ModelError(f"{source}: {where} has no <mass value=...>")
+    if inertial.inertia is None:
+        raise ModelError(f"{source}: {where} has no <inertia ixx=... izz=...>")
+    try:
+        mass = float(inertial.mass)
+        inertia = np.asarray(inertial.inertia, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ModelError(f"{source}: {where} has a mass or inertia that is not numbers") from exc
+    if not (math.isfinite(mass) and mass >= 0.0):
+        raise ModelError(f"{source}: {where} has mass {mass!r}; it must be finite and >= 0 kg")
+    if inertia.shape != (3, 3) or not np.isfinite(inertia).all():
+        raise ModelError(f"{source}: {where} has an inertia that is not finite numbers")
+    scale = float(np.abs(inertia).max())
+    if not np.abs(inertia - inertia.T).max() <= _SYMMETRY_TOLERANCE * scale:
+        raise ModelError(f"{source}: {where} has an inertia matrix that is not symmetric")
+    if not (np.diag(inertia) >= 0.0).all():
+        raise ModelError(
+            f"{source}: {where} has a negative moment of inertia (ixx, iyy, izz = "
+            f"{np.diag(inertia).tolist()}); they must be >= 0 kg m^2"
+        )
+    origin = _placement(inertial.origin, source, where)
+    return LinkInertial(
+        mass=mass,
+        position=tuple(float(v) for v in origin[:3, 3]),
+        inertia=_tuple2(inertia),
+        rotation=_tuple2(origin[:3, :3]),
+    )
+
+
 def parse_urdf(xml: str, source: str = "<string>") -> URDFInfo:
     """Parse URDF text into its structure, with a clear error for anything that is not a URDF.
 
     Raises:
-        ModelError: for text that is not URDF XML, a robot without a name or links, or links
-            that do not form one tree.
+        ModelError: for text that is not URDF XML, a robot without a name or links, links that
+            do not form one tree, reserved or repeated names, an axis that is not three numbers,
+            origins that are not finite or farther than 100 m, or bad mass properties (see the
+            module's docstring).
     """
     if not isinstance(xml, str):
         raise ModelError(f"{source}: URDF text must be a string, got {type(xml).__name__}")
@@ -154,24 +272,29 @@ def parse_urdf(xml: str, source: str = "<string>") -> URDFInfo:
     links = tuple(link.name for link in robot.links)
     if not links:
         raise ModelError(f"{source}: the URDF has no <link>")
+    for kind, names in (("link", links), ("joint", [j.name for j in robot.joints])):
+        for name in names:
+            if name in RESERVED_NAMES or str(name).startswith(RESERVED_PREFIX):
+                raise ModelError(
+                    f"{source}: {kind} name '{name}' is reserved (Pinocchio's 'universe' and "
+                    f"the package's '{RESERVED_PREFIX}...' frames); rename the {kind}"
+                )
+        dup = sorted({n for n in names if names.count(n) > 1})
+        if dup:
+            raise ModelError(f"{source}: {kind} names {dup} appear more than once")
     joints = {}
     for j in robot.joints:
-        axis = np.array(j.axis if j.axis is not None else (1.0, 0.0, 0.0), dtype=float)
-        norm = float(np.linalg.norm(axis))
-        if norm == 0.0:
-            raise ModelError(f"{source}: joint '{j.name}' has a zero axis")
-        lim = j.limit
         joints[j.name] = URDFJoint(
             name=j.name,
             type=j.type,
             parent=j.parent,
             child=j.child,
-            origin=_tuple2(j.origin if j.origin is not None else np.eye(4)),
-            axis=tuple(float(v) for v in axis / norm),
-            lower=None if lim is None or lim.lower is None else float(lim.lower),
-            upper=None if lim is None or lim.upper is None else float(lim.upper),
-            effort=None if lim is None or lim.effort is None else float(lim.effort),
-            velocity=None if lim is None or lim.velocity is None else float(lim.velocity),
+            origin=_tuple2(_placement(j.origin, source, f"joint '{j.name}'")),
+            axis=_axis(j.axis, source, j.name),
+            lower=_limit(j.limit, "lower", source, j.name),
+            upper=_limit(j.limit, "upper", source, j.name),
+            effort=_limit(j.limit, "effort", source, j.name),
+            velocity=_limit(j.limit, "velocity", source, j.name),
         )
     for j in joints.values():
         for end in (j.parent, j.child):
@@ -183,17 +306,22 @@ def parse_urdf(xml: str, source: str = "<string>") -> URDFInfo:
         raise ModelError(
             f"{source}: the links must form one tree with one root link, found roots {roots}"
         )
+    reached, todo = {roots[0]}, [roots[0]]
+    while todo:
+        link = todo.pop()
+        for j in joints.values():
+            if j.parent == link and j.child not in reached:
+                reached.add(j.child)
+                todo.append(j.child)
+    if len(reached) != len(links):
+        raise ModelError(
+            f"{source}: the links must form one tree with one root link; links "
+            f"{sorted(set(links) - reached)} are not below the root '{roots[0]}' (a loop?)"
+        )
     inertials = {}
     for link in robot.links:
-        inertial = link.inertial
-        if inertial is not None and inertial.mass is not None:
-            origin = inertial.origin if inertial.origin is not None else np.eye(4)
-            inertia = inertial.inertia if inertial.inertia is not None else np.zeros((3, 3))
-            inertials[link.name] = LinkInertial(
-                mass=float(inertial.mass),
-                position=tuple(float(v) for v in origin[:3, 3]),
-                inertia=_tuple2(inertia),
-            )
+        if link.inertial is not None:
+            inertials[link.name] = _inertial(link.inertial, source, link.name)
     return URDFInfo(
         xml=xml,
         source=source,
@@ -205,15 +333,24 @@ def parse_urdf(xml: str, source: str = "<string>") -> URDFInfo:
     )
 
 
-def check_urdf(info: URDFInfo, description: RobotDescription) -> float:
-    """Check that a parsed URDF fits its description; return the sagittal axis sign.
+def _axis_name(sign: float) -> str:
+    return "+y" if sign > 0 else "-y"
+
+
+def check_urdf(info: URDFInfo, description: RobotDescription) -> dict[str, float]:
+    """Check that a parsed URDF fits its description; return each joint's world axis sign.
 
     Checks: every joint of the description exists and is ``revolute`` or ``continuous``; every
-    other joint is ``fixed``; all movable joints turn about the same axis, +y or -y; the feet
-    and the torso are links; each foot hangs below its own leg's joints.
+    other joint is ``fixed``; every movable joint turns about the world's +y or -y axis at the
+    zero configuration (its axis turned by the joint origins' rotations from the root link), and
+    the two joints of each left/right pair about the same one; the feet and the torso are links,
+    the torso link has an ``<inertial>`` (its centre of mass is the torso point); each foot hangs
+    below its own leg's joints (so the root link is above both legs); every link's moment of
+    inertia about the sagittal axis is >= 0.
 
     Returns:
-        +1.0 when the joints turn about +y, -1.0 for -y.
+        ``{joint name: +1.0 or -1.0}``, the sign of each description joint's world axis along y,
+        in the description's joint order.
 
     Raises:
         ModelError: naming the description field or URDF joint that is wrong.
@@ -246,22 +383,29 @@ def check_urdf(info: URDFInfo, description: RobotDescription) -> float:
             f"{src}: joints {bad} are neither revolute, continuous nor fixed; a planar biped "
             "has only sagittal rotations"
         )
+    rotations = info.link_rotations()
     signs = {}
     for name in d.joint_names:
-        axis = np.array(info.joints[name].axis)
-        for sign in (1.0, -1.0):
-            if np.allclose(axis, (0.0, sign, 0.0), atol=_AXIS_TOLERANCE):
-                signs[name] = sign
-        if name not in signs:
+        joint = info.joints[name]
+        world = rotations[joint.parent] @ np.array(joint.origin)[:3, :3] @ np.array(joint.axis)
+        sign = 1.0 if world[1] > 0 else -1.0
+        off = float(np.abs(world - (0.0, sign, 0.0)).max())
+        if not off <= _AXIS_TOLERANCE:
+            hint = "; write the rpy angles to full precision" if off < 1e-3 else ""
             raise ModelError(
-                f"{src}: joint '{name}' turns about axis {axis.tolist()}; every joint of a "
-                "planar biped must turn about +y or -y (the sagittal plane is y = 0)"
+                f"{src}: joint '{name}' turns about axis {np.round(world, 12).tolist()} in the "
+                f"world frame (axis {list(joint.axis)} in its own frame, turned by the joint "
+                "origins' rpy from the root link); every joint of a planar biped must turn about "
+                f"the world's +y or -y (the sagittal plane is y = 0; off by {off:.2g}{hint})"
             )
-    if len(set(signs.values())) != 1:
-        raise ModelError(
-            f"{src}: joints turn about different axes {signs}; all must turn about +y or all "
-            "about -y"
-        )
+        signs[name] = sign
+    for a, b in zip(*(leg.joints for leg in d.legs), strict=True):
+        if signs[a] != signs[b]:
+            raise ModelError(
+                f"{src}: joints '{a}' and '{b}' (a left/right pair of the description) turn "
+                f"about different axes in the world frame ({_axis_name(signs[a])} and "
+                f"{_axis_name(signs[b])}); the leg swap needs mirrored joints to turn the same way"
+            )
     for field_name, link in [("torso", d.torso)] + [
         (f"legs[{i}].foot.link", leg.foot.link) for i, leg in enumerate(d.legs)
     ]:
@@ -270,6 +414,12 @@ def check_urdf(info: URDFInfo, description: RobotDescription) -> float:
                 f"{src}: description field '{field_name}': link '{link}' is not in the URDF; "
                 f"its links are {sorted(info.links)}"
             )
+    if d.torso not in info.inertials:
+        raise ModelError(
+            f"{src}: description field 'torso': link '{d.torso}' has no <inertial>; the torso "
+            "point is the torso link's centre of mass, so name the link that carries the "
+            "torso's mass"
+        )
     for i, leg in enumerate(d.legs):
         chain = [j for j in info.chain(leg.foot.link) if j in d.joint_names]
         if list(leg.joints) != [j for j in chain if j in leg.joints] or not set(
@@ -278,6 +428,16 @@ def check_urdf(info: URDFInfo, description: RobotDescription) -> float:
             raise ModelError(
                 f"{src}: description field 'legs[{i}]': the foot link '{leg.foot.link}' hangs "
                 f"below joints {chain}, which must contain the leg's joints {list(leg.joints)} "
-                "in order from the hip"
+                "in order from the hip (the root link must be above both legs)"
             )
-    return next(iter(signs.values()))
+    for link, inertial in info.inertials.items():
+        # The planar dynamics use one moment of inertia: about the sagittal axis (world y).
+        axis = (rotations[link] @ np.array(inertial.rotation)).T[:, 1]
+        inertia = np.array(inertial.inertia)
+        moment = float(axis @ inertia @ axis)
+        if not moment >= -_SYMMETRY_TOLERANCE * float(np.abs(inertia).max()):
+            raise ModelError(
+                f"{src}: link '{link}': <inertial> has a negative moment of inertia about the "
+                f"sagittal axis ({moment:.6g} kg m^2)"
+            )
+    return signs

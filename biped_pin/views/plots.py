@@ -9,6 +9,7 @@ Colours follow the URDF: the leg that starts as stance leg blue, the other orang
 from __future__ import annotations
 
 import os
+import re
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -65,11 +66,37 @@ def _step_lines(ax: Axes, walk: WalkResult) -> None:
         ax.axvline(s.t[0], color="0.85", lw=0.6, zorder=0)
 
 
+def _names(walk: WalkResult, field: str, count: int, prefix: str) -> tuple[str, ...]:
+    names = getattr(walk, field, ())
+    return tuple(names) if len(names) == count else tuple(f"{prefix}{i + 1}" for i in range(count))
+
+
+def _tex(name: str, rate: bool = False) -> str:
+    """``q2`` -> ``$q_2$`` (``$\\dot q_2$`` for a rate); other names as they are."""
+    match = re.fullmatch(r"([a-z])(\d+)", name)
+    if match:
+        sym, idx = match.groups()
+        return rf"$\dot {sym}_{idx}$" if rate else f"${sym}_{idx}$"
+    return f"d{name}/dt" if rate else name
+
+
+def _color(i: int) -> str:
+    return JOINT_COLORS[i] if i < len(JOINT_COLORS) else f"C{i % 10}"
+
+
+def _phase(walk: WalkResult, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(theta, dtheta) of states x (rows), from the walk's phase variable."""
+    n = x.shape[-1] // 2
+    c = np.array(walk.phase_coefficients) if walk.phase_coefficients else np.eye(n)[0]
+    return x[..., :n] @ c + walk.phase_offset, x[..., n:] @ c
+
+
 def plot_joint_angles(ax: Axes, walk: WalkResult) -> Axes:
-    """q1, q2, q3 against time (the report's Fig. 4, left)."""
+    """The coordinates against time (the report's Fig. 4, left)."""
     t, x = _concat(walk, "x")
-    for i in range(3):
-        ax.plot(t, x[:, i], color=JOINT_COLORS[i], lw=1.2, label=f"$q_{i + 1}$")
+    n = x.shape[1] // 2
+    for i, name in enumerate(_names(walk, "coordinate_names", n, "q")):
+        ax.plot(t, x[:, i], color=_color(i), lw=1.2, label=_tex(name))
     _step_lines(ax, walk)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("angle [rad]")
@@ -79,10 +106,11 @@ def plot_joint_angles(ax: Axes, walk: WalkResult) -> Axes:
 
 
 def plot_joint_velocities(ax: Axes, walk: WalkResult) -> Axes:
-    """dq1, dq2, dq3 against time (the report's Fig. 4, right)."""
+    """The coordinates' rates against time (the report's Fig. 4, right)."""
     t, x = _concat(walk, "x")
-    for i in range(3):
-        ax.plot(t, x[:, 3 + i], color=JOINT_COLORS[i], lw=1.2, label=rf"$\dot q_{i + 1}$")
+    n = x.shape[1] // 2
+    for i, name in enumerate(_names(walk, "coordinate_names", n, "q")):
+        ax.plot(t, x[:, n + i], color=_color(i), lw=1.2, label=_tex(name, rate=True))
     _step_lines(ax, walk)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("velocity [rad/s]")
@@ -92,25 +120,22 @@ def plot_joint_velocities(ax: Axes, walk: WalkResult) -> Axes:
 
 
 def plot_phase_portrait(ax: Axes, walk: WalkResult, limit_cycle: WalkResult | None = None) -> Axes:
-    """q1 against dq1 over the walk, with the limit cycle (the report's Fig. 6)."""
+    """The phase variable against its rate over the walk, with the limit cycle (the report's
+    Fig. 6; for the 3-link biped q1 against dq1)."""
     n = len(walk.steps)
     cmap = _cmap()
     for k, s in enumerate(walk.steps):
-        ax.plot(s.x[:, 0], s.x[:, 3], color=cmap(k / max(n - 1, 1)), lw=1.0)
+        theta, rate = _phase(walk, s.x)
+        ax.plot(theta, rate, color=cmap(k / max(n - 1, 1)), lw=1.0)
         if s.x_minus is not None and s.x_plus is not None:  # the impact jump
-            ax.plot(
-                [s.x_minus[0], s.x_plus[0]],
-                [s.x_minus[3], s.x_plus[3]],
-                color="0.6",
-                lw=0.6,
-                ls=":",
-            )
+            (a, b), (da, db) = _phase(walk, np.array([s.x_minus, s.x_plus]))
+            ax.plot([a, b], [da, db], color="0.6", lw=0.6, ls=":")
     if limit_cycle is not None and limit_cycle.steps:
-        c = limit_cycle.steps[0]
-        ax.plot(c.x[:, 0], c.x[:, 3], color="k", lw=2.0, ls="--", label="limit cycle")
+        theta, rate = _phase(walk, limit_cycle.steps[0].x)
+        ax.plot(theta, rate, color="k", lw=2.0, ls="--", label="limit cycle")
         ax.legend(loc="best", fontsize="small")
-    ax.set_xlabel("$q_1$ [rad]")
-    ax.set_ylabel(r"$\dot q_1$ [rad/s]")
+    ax.set_xlabel(r"phase variable $\theta$ [rad]")
+    ax.set_ylabel(r"$\dot\theta$ [rad/s]")
     ax.set_title("Phase portrait (early steps light, late dark)")
     return ax
 
@@ -122,10 +147,10 @@ def _cmap():
 
 
 def plot_torques(ax: Axes, walk: WalkResult, u_max: float | None = None) -> Axes:
-    """Hip torques u1 (swing leg) and u2 (torso) against time, with the limit."""
+    """The inputs against time (3-link: the torques on q2 and q3), with the limit."""
     t, u = _concat(walk, "u")
-    ax.plot(t, u[:, 0], color=JOINT_COLORS[1], lw=1.2, label="$u_1$ (on $q_2$)")
-    ax.plot(t, u[:, 1], color=JOINT_COLORS[2], lw=1.2, label="$u_2$ (on $q_3$)")
+    for j, name in enumerate(_names(walk, "input_names", u.shape[1], "u")):
+        ax.plot(t, u[:, j], color=_color(j + 1), lw=1.2, label=f"$u_{j + 1}$ (on {_tex(name)})")
     if u_max is not None:
         for sign in (-1, 1):
             ax.axhline(sign * u_max, color="tab:red", lw=0.8, ls="--")
@@ -168,23 +193,17 @@ def plot_ground_reaction(ax: Axes, walk: WalkResult, mu: float | None = None) ->
 
 
 def plot_constraint_errors(ax: Axes, walk: WalkResult) -> Axes:
-    """|y| of both virtual constraints against time, log scale."""
+    """|y| of every virtual constraint against time, log scale."""
     t, y = _concat(walk, "y")
     floor = 1e-16  # rad: keeps exact zeros on a log axis
-    ax.semilogy(
-        t,
-        np.maximum(np.abs(y[:, 0]), floor),
-        color=JOINT_COLORS[1],
-        lw=1.0,
-        label="$|y_1|$ ($q_2$)",
-    )
-    ax.semilogy(
-        t,
-        np.maximum(np.abs(y[:, 1]), floor),
-        color=JOINT_COLORS[2],
-        lw=1.0,
-        label="$|y_2|$ ($q_3$)",
-    )
+    for j, name in enumerate(_names(walk, "output_names", y.shape[1], "y")):
+        ax.semilogy(
+            t,
+            np.maximum(np.abs(y[:, j]), floor),
+            color=_color(j + 1),
+            lw=1.0,
+            label=f"$|y_{j + 1}|$ ({_tex(name)})",
+        )
     _step_lines(ax, walk)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("error [rad]")
@@ -234,14 +253,14 @@ def plot_eigenvalues(ax: Axes, result: PoincareResult, zd_slope: float | None = 
 
 
 def plot_bezier(ax: Axes, gait: BezierGait) -> Axes:
-    """The gait's Bezier curves h2(s), h3(s) with their control points."""
+    """The gait's Bezier curves h_i(s) with their control points."""
     s = np.linspace(0, 1, 301)
     h = gait.h(s)
     k = np.arange(gait.order + 1) / gait.order
-    for row, (name, color) in enumerate(
-        (("$h_2$ ($q_2$)", JOINT_COLORS[1]), ("$h_3$ ($q_3$)", JOINT_COLORS[2]))
-    ):
-        ax.plot(s, h[row], color=color, lw=1.5, label=name)
+    for row, name in enumerate(gait.outputs.outputs):
+        color = _color(row + 1)
+        index = gait.outputs.coordinates.index(name) + 1  # h_i holds coordinate i
+        ax.plot(s, h[row], color=color, lw=1.5, label=f"$h_{index}$ ({_tex(name)})")
         ax.plot(k, gait.alpha[row], "s--", color=color, lw=0.6, ms=5, mfc="white")
     ax.set_xlabel("phase $s$ [-]")
     ax.set_ylabel("angle [rad]")
@@ -252,20 +271,18 @@ def plot_bezier(ax: Axes, gait: BezierGait) -> Axes:
 
 def plot_strobe(ax: Axes, biped: PlanarBiped, walk: WalkResult, interval: float = 0.2) -> Axes:
     """Stick figures every ``interval`` seconds, with footprints; each leg keeps its colour."""
+    n = biped.nq
     for step in walk.steps:
         leg = step.index % 2  # physical leg on the ground this step
         times = np.arange(step.t[0], step.t[-1], interval)
         for t in times:
-            q = np.array([np.interp(t, step.t, step.x[:, i]) for i in range(3)])
-            base = np.array([step.stance_foot_x, 0.0])
-            hip = base + biped.hip_position(q)
-            foot = base + biped.swing_foot_position(q)
-            torso = base + biped.torso_position(q)
-            ax.plot([base[0], hip[0]], [base[1], hip[1]], color=LEG_COLORS[leg], lw=1.0, alpha=0.8)
-            ax.plot(
-                [hip[0], foot[0]], [hip[1], foot[1]], color=LEG_COLORS[1 - leg], lw=1.0, alpha=0.8
-            )
-            ax.plot([hip[0], torso[0]], [hip[1], torso[1]], color=TORSO_COLOR, lw=1.0, alpha=0.8)
+            q = np.array([np.interp(t, step.t, step.x[:, i]) for i in range(n)])
+            # The physical pose: on the other leg's steps the model's legs are swapped.
+            pts = biped.skeleton(q, foot_at=(step.stance_foot_x, 0.0), mirrored=leg == 1)
+            for physical, line in enumerate(pts["legs"]):
+                ax.plot(line[:, 0], line[:, 1], color=LEG_COLORS[physical], lw=1.0, alpha=0.8)
+            torso = pts["torso"]
+            ax.plot(torso[:, 0], torso[:, 1], color=TORSO_COLOR, lw=1.0, alpha=0.8)
         ax.plot([step.stance_foot_x], [0.0], "^", color=LEG_COLORS[leg], ms=7)
     ax.axhline(0.0, color="0.3", lw=1.0)
     ax.set_aspect("equal")

@@ -18,6 +18,7 @@ import numpy as np
 
 from .._validation import as_vector
 from ..exceptions import ParameterError
+from ..hzd.gait import BezierGait
 from .simulation import SimulationOptions, WalkResult, simulate
 
 if TYPE_CHECKING:
@@ -35,24 +36,28 @@ _SECTION_NEWTON = 50  # iterations to put a state on the guard (converges in ~3)
 
 @dataclass(frozen=True)
 class PhasePortrait:
-    """q1 against dq1 over a walk, for phase-portrait plots.
+    """The phase variable theta against its rate over a walk, for phase-portrait plots.
 
     Attributes:
-        q1: stance-leg angle [rad] per step (a list of arrays).
-        dq1: stance-leg rate [rad/s] per step.
-        x_minus: the touchdown states, shape (n, 6).
+        theta: phase variable [rad] per step (a list of arrays); for the 3-link biped q1.
+        dtheta: its rate [rad/s] per step.
+        x_minus: the touchdown states, shape (k, 2 n).
     """
 
-    q1: list[np.ndarray]
-    dq1: list[np.ndarray]
+    theta: list[np.ndarray]
+    dtheta: list[np.ndarray]
     x_minus: np.ndarray
 
 
-def phase_portrait(walk: WalkResult) -> PhasePortrait:
-    """The (q1, dq1) curves of every step of ``walk``."""
+def phase_portrait(walk: WalkResult, gait: BezierGait | None = None) -> PhasePortrait:
+    """The (theta, dtheta) curves of every step of ``walk``; ``gait`` gives the phase variable
+    (``None``: the first coordinate, the 3-link biped's q1)."""
+    n = walk.steps[0].x.shape[1] // 2 if walk.steps else 0
+    c = np.array(gait.outputs.c) if gait is not None else np.eye(max(n, 1))[0]
+    c0 = gait.outputs.phase_offset if gait is not None else 0.0
     return PhasePortrait(
-        q1=[s.x[:, 0].copy() for s in walk.steps],
-        dq1=[s.x[:, 3].copy() for s in walk.steps],
+        theta=[s.x[:, :n] @ c + c0 for s in walk.steps],
+        dtheta=[s.x[:, n:] @ c for s in walk.steps],
         x_minus=walk.x_minus(),
     )
 
@@ -103,8 +108,10 @@ class _Section:
         self.gait = controller.gait
         self.guard = opts.guard
         n = 2 * biped.nq
+        c = np.array(self.gait.outputs.c)
+        self.c, self.c0 = c, self.gait.outputs.phase_offset
         if self.guard == "phase":
-            self.j = 0  # q1 = q1- on the section
+            self.j = int(np.argmax(np.abs(c)))  # theta(q) = theta- solved for q_j
         else:
             grad = biped.swing_foot_jacobian(x_ref[: biped.nq])[1]
             self.j = int(np.argmax(np.abs(grad)))
@@ -113,15 +120,15 @@ class _Section:
 
     def value(self, x: np.ndarray) -> float:
         if self.guard == "phase":
-            return float(x[0] - self.gait.theta_minus)
+            return float(self.c @ x[: self.biped.nq] + self.c0 - self.gait.theta_minus)
         return float(self.biped.swing_foot_position(x[: self.biped.nq])[1])
 
     def embed(self, xi: np.ndarray) -> np.ndarray:
         """The state with section coordinates ``xi`` on the guard."""
         x = self.x_ref.copy()
         x[list(self.keep)] = xi
-        if self.guard == "phase":
-            x[0] = self.gait.theta_minus
+        if self.guard == "phase":  # linear in q: exact in one step
+            x[self.j] -= self.value(x) / self.c[self.j]
             return x
         for _ in range(_SECTION_NEWTON):  # 1-D Newton on the swing-foot height
             g = self.value(x)
@@ -222,8 +229,8 @@ def poincare_analysis(
 
         gait = controller.gait
         orbit = ZeroDynamics(biped, gait).periodic_orbit()
-        dq1 = orbit.dtheta_minus if orbit.exists else -1.0
-        x = gait.pre_impact_state(dq1)
+        rate = orbit.dtheta_minus if orbit.exists else math.copysign(1.0, gait.delta_theta)
+        x = gait.pre_impact_state(rate)
     else:
         x = as_vector(x_minus, 2 * biped.nq, "x_minus")
     if warmup_steps:

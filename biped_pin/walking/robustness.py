@@ -25,7 +25,7 @@ from ..robot.model import PlanarBiped
 from ..robot.parameters import BipedParameters
 from ..robot.robots import ThreeLinkBiped
 from ..robot.urdf import parse_urdf
-from ..robot.writers import three_link_urdf
+from ..robot.writers import RabbitParameters, rabbit_description, rabbit_urdf, three_link_urdf
 from .controller import FeedbackLinearization
 from .simulation import SimulationOptions, simulate
 
@@ -38,10 +38,19 @@ __all__ = [
     "basin_of_attraction",
     "kick_study",
     "mismatch_study",
+    "state_names",
 ]
 
-#: Names of the state components, for the axes of a basin study.
+#: Names of the 3-link biped's state components (see :func:`state_names` for any robot).
 STATE_NAMES = ("q1", "q2", "q3", "dq1", "dq2", "dq3")
+
+
+def state_names(biped: PlanarBiped) -> tuple[str, ...]:
+    """Names of a robot's state components: its coordinates, then ``d`` + each coordinate."""
+    names = tuple(biped.coordinate_names)
+    return names + tuple(f"d{n}" for n in names)
+
+
 #: A walk has converged when successive touchdown rates differ by less than this [rad/s].
 CONVERGENCE_TOLERANCE = 1e-4
 
@@ -59,7 +68,7 @@ class Trial:
             from step to step (estimated ratio < 1 and last error below the first).
         rate: estimated convergence ratio of the touchdown-rate error per step [-] (NaN when it
             cannot be estimated).
-        final_error: ``|dq1-_last - reference|`` [rad/s] (reference: the nominal fixed point, or
+        final_error: ``|dtheta-_last - reference|`` [rad/s] (reference: the nominal fixed point, or
             for a mismatch the walk's own last step-to-step change).
     """
 
@@ -84,13 +93,13 @@ class PerturbationStudy:
     Attributes:
         kicks: the state offsets applied to the first post-impact state, shape (n, 6).
         trials: one :class:`Trial` per kick.
-        reference_dq1_minus: the unperturbed fixed point's touchdown rate [rad/s].
+        reference_dtheta_minus: the unperturbed fixed point's touchdown rate [rad/s].
         steps: steps requested per walk.
     """
 
     kicks: np.ndarray
     trials: list[Trial]
-    reference_dq1_minus: float
+    reference_dtheta_minus: float
     steps: int
 
     @property
@@ -132,7 +141,7 @@ class BasinResult:
         converged: likewise: and its touchdown rate converges back to the reference.
         steps_completed: steps before failure, same shape.
         final_error: last touchdown-rate error [rad/s], same shape.
-        reference_dq1_minus: the unperturbed fixed point's touchdown rate [rad/s].
+        reference_dtheta_minus: the unperturbed fixed point's touchdown rate [rad/s].
     """
 
     axes: tuple[str, str]
@@ -141,7 +150,7 @@ class BasinResult:
     converged: np.ndarray
     steps_completed: np.ndarray
     final_error: np.ndarray
-    reference_dq1_minus: float
+    reference_dtheta_minus: float
 
     @property
     def fraction_converged(self) -> float:
@@ -167,6 +176,7 @@ class _WalkSpec:
     robot: _RobotSpec
     design: _RobotSpec
     alpha: tuple
+    outputs: object
     theta_plus: float
     theta_minus: float
     gains: tuple
@@ -185,6 +195,7 @@ def _walk_spec(robot: _RobotSpec, design: PlanarBiped, controller, options) -> _
         robot=robot,
         design=_robot_spec(design),
         alpha=tuple(map(tuple, g.alpha.tolist())),
+        outputs=g.outputs,
         theta_plus=g.theta_plus,
         theta_minus=g.theta_minus,
         gains=(controller.kp, controller.kd, controller.epsilon, controller.u_max),
@@ -205,7 +216,7 @@ def _build_robot(spec: _RobotSpec) -> PlanarBiped:
 @functools.lru_cache(maxsize=16)
 def _build(spec: _WalkSpec) -> tuple[PlanarBiped, FeedbackLinearization]:
     """The simulated robot, and the controller built on the design model."""
-    gait = BezierGait(np.array(spec.alpha), spec.theta_plus, spec.theta_minus)
+    gait = BezierGait(np.array(spec.alpha), spec.theta_plus, spec.theta_minus, outputs=spec.outputs)
     kp, kd, eps, u_max = spec.gains
     controller = FeedbackLinearization(_build_robot(spec.design), gait, kp, kd, eps, u_max)
     return _build_robot(spec.robot), controller
@@ -332,7 +343,7 @@ def kick_study(
 def mismatch_study(
     design: ThreeLinkBiped,
     controller: FeedbackLinearization,
-    variants: dict[str, BipedParameters] | Sequence[BipedParameters],
+    variants: dict[str, object] | Sequence[object],
     steps: int = 20,
     options: SimulationOptions | None = None,
     workers: int | None = None,
@@ -349,14 +360,20 @@ def mismatch_study(
         params = list(variants)
         labels = [f"variant {i}" for i in range(len(params))]
     for p in params:
-        if not isinstance(p, BipedParameters):
-            raise ParameterError(f"variants must be BipedParameters, got {type(p).__name__}")
+        if not isinstance(p, (BipedParameters, RabbitParameters)):
+            raise ParameterError(
+                "variants must be BipedParameters (3-link) or RabbitParameters (RABBIT), got "
+                f"{type(p).__name__}"
+            )
     opts = options or SimulationOptions()
     start, _ = _reference(design, controller, None, opts)
     n = _steps(steps)
     jobs = []
     for label, p in zip(labels, params, strict=True):
-        robot = _RobotSpec(three_link_urdf(p), design.description, p.gravity, True)
+        if isinstance(p, BipedParameters):
+            robot = _RobotSpec(three_link_urdf(p), design.description, p.gravity, True)
+        else:
+            robot = _RobotSpec(rabbit_urdf(p), rabbit_description(p), p.gravity)
         spec = _walk_spec(robot, design, controller, opts)
         jobs.append((spec, tuple(start), n, math.nan, label))
     return MismatchStudy(labels, params, _run(jobs, workers, progress), n)
@@ -365,7 +382,7 @@ def mismatch_study(
 def basin_of_attraction(
     biped: PlanarBiped,
     controller: FeedbackLinearization,
-    axes: tuple[str, str] = ("dq1", "q3"),
+    axes: tuple[str, str] | None = None,
     ranges: tuple[tuple[float, float], tuple[float, float]] = ((-0.4, 0.4), (-0.3, 0.3)),
     points: tuple[int, int] = (11, 11),
     steps: int = 15,
@@ -377,21 +394,27 @@ def basin_of_attraction(
     """Estimate the basin of attraction on a 2-D grid of offsets of the post-impact start.
 
     Args:
-        axes: the two perturbed state components (names from :data:`STATE_NAMES`).
+        axes: the two perturbed state components (names from :func:`state_names`); ``None``:
+            the rate of the first coordinate and the last coordinate (3-link: dq1 and q3).
         ranges: offset range of each [rad or rad/s].
         points: grid points per axis.
         steps: steps per walk (>= 2).
         Other arguments as in :func:`kick_study`.
     """
+    names = state_names(biped)
+    if axes is None:
+        axes = (names[biped.nq], names[biped.nq - 1])
+    if not isinstance(axes, (tuple, list)) or len(axes) != 2:
+        raise ParameterError(f"axes must be two state names from {names}, got {axes!r}")
     for a in axes:
-        if a not in STATE_NAMES:
-            raise ParameterError(f"axes must be names from {STATE_NAMES}, got {a!r}")
+        if a not in names:
+            raise ParameterError(f"axes must be names from {names}, got {a!r}")
     if axes[0] == axes[1]:
         raise ParameterError("the two axes must differ")
     if len(points) != 2 or any(not isinstance(p, int) or p < 1 for p in points):
         raise ParameterError(f"points must be two positive integers, got {points!r}")
     grids = tuple(np.linspace(lo, hi, n) for (lo, hi), n in zip(ranges, points, strict=True))
-    i0, i1 = STATE_NAMES.index(axes[0]), STATE_NAMES.index(axes[1])
+    i0, i1 = names.index(axes[0]), names.index(axes[1])
     kicks = []
     for b in grids[1]:
         for a in grids[0]:
@@ -402,11 +425,11 @@ def basin_of_attraction(
     shape = (points[1], points[0])
     trials = study.trials
     return BasinResult(
-        axes=axes,
+        axes=tuple(axes),
         values=grids,  # type: ignore[arg-type]
         survived=np.array([t.survived for t in trials]).reshape(shape),
         converged=np.array([t.converged for t in trials]).reshape(shape),
         steps_completed=np.array([t.steps_completed for t in trials]).reshape(shape),
         final_error=np.array([t.final_error for t in trials]).reshape(shape),
-        reference_dq1_minus=study.reference_dq1_minus,
+        reference_dtheta_minus=study.reference_dtheta_minus,
     )

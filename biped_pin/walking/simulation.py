@@ -207,6 +207,11 @@ class WalkResult:
     robot_mass: float = field(default=math.nan, repr=False)
     gravity: float = field(default=math.nan, repr=False)
     input_matrix: np.ndarray | None = field(default=None, repr=False)
+    coordinate_names: tuple[str, ...] = ()
+    input_names: tuple[str, ...] = ()
+    output_names: tuple[str, ...] = ()
+    phase_coefficients: tuple[float, ...] = ()
+    phase_offset: float = 0.0
 
     @property
     def completed(self) -> bool:
@@ -620,13 +625,13 @@ def simulate(
         failure = runner.failure(t0, x, info0)
         if failure is not None:
             done.append(record(k, [t0], [x], [info0], {}))
-            return _ended(done, failure, k, opts, biped)
+            return _ended(done, failure, k, opts, biped, controller)
         ts, xs, infos, event = runner.run(t0, x)
         if event[0] == "failure":
             if not ts:
                 ts, xs, infos = [t0], [x], [info0]
             done.append(record(k, ts, xs, infos, {}))
-            return _ended(done, event[1], k, opts, biped)
+            return _ended(done, event[1], k, opts, biped, controller)
         _, t_event, x_minus, info_minus = event
         ts.append(t_event)
         xs.append(x_minus)
@@ -655,7 +660,9 @@ def simulate(
                 f" (mu = {opts.mu}), new swing foot vz = {impact.swing_foot_velocity[1]:+.4f} m/s"
             )
             done.append(replace(step, x_plus=None))
-            return _ended(done, _Ending(WalkStatus.IMPACT_INVALID, why, t_event), k, opts, biped)
+            return _ended(
+                done, _Ending(WalkStatus.IMPACT_INVALID, why, t_event), k, opts, biped, controller
+            )
         done.append(step)
         foot_x += info_minus[0]
         t0 = t_event
@@ -669,13 +676,26 @@ def simulate(
         failed_step=None,
         failed_time=None,
         options=opts,
-        robot_mass=biped.total_mass,
-        gravity=biped.gravity,
-        input_matrix=biped.input_matrix,
+        **_labels(biped, controller),
     )
 
 
-def _ended(done, failure: _Ending, k: int, opts, biped) -> WalkResult:
+def _labels(biped: PlanarBiped, controller: FeedbackLinearization) -> dict:
+    """The robot's figures and names a walk record carries (for its plots and tables)."""
+    omap = controller.gait.outputs
+    return {
+        "robot_mass": biped.total_mass,
+        "gravity": biped.gravity,
+        "input_matrix": biped.input_matrix,
+        "coordinate_names": tuple(biped.coordinate_names),
+        "input_names": tuple(biped.input_names),
+        "output_names": tuple(omap.outputs),
+        "phase_coefficients": tuple(omap.phase),
+        "phase_offset": omap.phase_offset,
+    }
+
+
+def _ended(done, failure: _Ending, k: int, opts, biped, controller) -> WalkResult:
     return WalkResult(
         status=failure.status,
         message=f"{failure.status.value} at step {k}, t = {failure.t:.4f} s: {failure.reason}",
@@ -683,7 +703,5 @@ def _ended(done, failure: _Ending, k: int, opts, biped) -> WalkResult:
         failed_step=k,
         failed_time=float(failure.t),
         options=opts,
-        robot_mass=biped.total_mass,
-        gravity=biped.gravity,
-        input_matrix=biped.input_matrix,
+        **_labels(biped, controller),
     )
