@@ -1,9 +1,15 @@
-"""The one model path, on every shipped robot: projected stance dynamics against Pinocchio's
-own constrained dynamics, Newton's law, the chart, the mirror and the display configurations."""
+"""The one model path, on every shipped robot and a user's awkward one: projected stance dynamics
+against Pinocchio's own constrained dynamics, Newton's law, the chart, the mirror and the display
+configurations.
+
+The awkward robot (tests/data/awkward_biped.urdf, see test_user_robot.py) has its feet off the
+plane y = 0 (hips at y = +-0.1), so positions are compared in x and z only.
+"""
 
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -12,6 +18,7 @@ import pytest
 import biped_pin
 
 SEED = 7
+DATA = Path(__file__).parent / "data"
 
 
 def _states(robot, n, seed=SEED):
@@ -19,13 +26,17 @@ def _states(robot, n, seed=SEED):
     for _ in range(n):
         if robot.description.name == "rabbit":
             q = np.array([0.0, math.pi, 0.3, math.pi, 0.3]) + rng.uniform(-0.4, 0.4, 5)
+        elif robot.description.name == "awkward":
+            q = robot.standing_configuration(0.2) + rng.uniform(-0.4, 0.4, robot.nq)
         else:
             q = np.array([0.0, 0.0, math.pi]) + rng.uniform(-0.4, 0.4, 3)
         yield q, rng.uniform(-2, 2, robot.nq), rng.uniform(-30, 30, robot.nu)
 
 
-@pytest.fixture(scope="module", params=["three_link", "rabbit"])
+@pytest.fixture(scope="module", params=["three_link", "rabbit", "awkward"])
 def robot(request):
+    if request.param == "awkward":
+        return biped_pin.load_robot(DATA / "awkward_biped.urdf", DATA / "awkward_biped.toml")
     return biped_pin.shipped_robot(request.param)
 
 
@@ -73,7 +84,7 @@ def test_floating_state_keeps_the_stance_foot_still(robot):
         qf, vf, af = robot.floating_state(q, dq, ddq)
         pin.forwardKinematics(model, data, qf, vf, af)
         pin.updateFramePlacements(model, data)
-        np.testing.assert_allclose(data.oMf[frame].translation, 0.0, atol=1e-14)
+        np.testing.assert_allclose(data.oMf[frame].translation[[0, 2]], 0.0, atol=1e-14)
         v = pin.getFrameVelocity(model, data, frame, pin.LOCAL_WORLD_ALIGNED).linear
         a = pin.getFrameClassicalAcceleration(model, data, frame, pin.LOCAL_WORLD_ALIGNED).linear
         np.testing.assert_allclose(v, 0.0, atol=1e-13)
@@ -143,7 +154,6 @@ def test_floating_configuration_places_the_stance_foot(robot):
         np.testing.assert_allclose(
             swing[[0, 2]] - [1.5, 0.2], robot.swing_foot_position(q), atol=1e-14
         )
-        assert stance[1] == 0.0  # the plane y = 0
 
 
 def test_generic_coordinates_round_trip(robot):

@@ -212,7 +212,7 @@ class PlanarBiped:
             if not np.abs(axis - (0.0, sign, 0.0)).max() <= 1e-9:
                 raise ModelError(
                     f"{self.source}: joint '{name}': Pinocchio reads its world axis as "
-                    f"{np.round(axis, 12).tolist()}, the URDF's origins and axis give "
+                    f"{(np.round(axis, 12) + 0.0).tolist()}, the URDF's origins and axis give "
                     f"{[0.0, sign, 0.0]}"
                 )
 

@@ -173,7 +173,7 @@ def _placement(origin: object, source: str, where: str) -> np.ndarray:
     T = np.eye(4) if origin is None else np.asarray(origin, dtype=float)
     if T.shape != (4, 4) or not np.isfinite(T).all():
         raise ModelError(f"{source}: {where} has an <origin> that is not finite numbers")
-    distance = float(np.linalg.norm(T[:3, 3]))
+    distance = math.hypot(*T[:3, 3])
     if distance > _MAX_LENGTH:
         raise ModelError(
             f"{source}: {where} has an <origin> {distance:.3g} m away; a biped's parts are "
@@ -392,8 +392,9 @@ def check_urdf(info: URDFInfo, description: RobotDescription) -> dict[str, float
         off = float(np.abs(world - (0.0, sign, 0.0)).max())
         if not off <= _AXIS_TOLERANCE:
             hint = "; write the rpy angles to full precision" if off < 1e-3 else ""
+            shown = (np.round(world, 12) + 0.0).tolist()  # + 0.0: no "-0.0"
             raise ModelError(
-                f"{src}: joint '{name}' turns about axis {np.round(world, 12).tolist()} in the "
+                f"{src}: joint '{name}' turns about axis {shown} in the "
                 f"world frame (axis {list(joint.axis)} in its own frame, turned by the joint "
                 "origins' rpy from the root link); every joint of a planar biped must turn about "
                 f"the world's +y or -y (the sagittal plane is y = 0; off by {off:.2g}{hint})"
