@@ -33,6 +33,8 @@ RTOL = 1e-10  # relative tolerance of the baseline's integrations
 BRACKET_FACTORS = (1.0, 0.97, 1.03, 0.93, 1.08, 0.88, 1.15, 0.8, 1.25, 0.7, 1.4, 1.6, 2.0)
 TARGET_MAP_MS = 5.0  # issue target for one restricted-map evaluation
 TARGET_OPTIMIZATION_S = 2.0  # issue target for the default optimization
+TARGET_RABBIT_MAP_MS = 10.0  # issue target: RABBIT restricted-map evaluation
+TARGET_RABBIT_OPTIMIZATION_S = 10.0  # issue target: RABBIT gait optimization
 
 
 def baseline_step(zd: biped_pin.ZeroDynamics, dtheta_plus: float, q1_eval=None):
@@ -104,9 +106,11 @@ def time_map(biped, gait) -> tuple[float, float, float, float]:
 class BaselineEvaluator(_Evaluator):
     """Every evaluation finds the orbit by integration and root search."""
 
-    guess = -1.0
+    guess = None  # rad/s; the first one is 1 rad/s in the walking direction
 
     def orbit(self, zd):
+        if self.guess is None:
+            self.guess = zd.direction * 1.0
         try:
             root, slope = baseline_orbit(zd, self.guess)
         except (ValueError, RuntimeError):
@@ -123,26 +127,29 @@ class BaselineEvaluator(_Evaluator):
 
 
 def main() -> int:
-    biped = biped_pin.ThreeLinkBiped()
-    gait = biped_pin.default_gait()
-    t_ours, t_base, err_root, err_slope = time_map(biped, gait)
-    print("one restricted-map evaluation (fixed point and slope of the shipped gait)")
-    print(f"  biped-pin (closed form):          {t_ours * 1e3:8.2f} ms")
-    print(f"  baseline (solve_ivp + brentq):     {t_base * 1e3:8.2f} ms")
-    print(
-        f"  ratio {t_base / t_ours:.1f}x; baseline agrees to {err_root:.1e} rad/s, {err_slope:.1e}"
-    )
-    print(
-        f"  target <= {TARGET_MAP_MS} ms: {'met' if t_ours * 1e3 <= TARGET_MAP_MS else 'NOT met'}"
-    )
+    robots = {
+        "3-link biped": (biped_pin.ThreeLinkBiped(), biped_pin.default_gait(), TARGET_MAP_MS),
+        "RABBIT": (biped_pin.rabbit(), biped_pin.rabbit_gait(), TARGET_RABBIT_MAP_MS),
+    }
+    for name, (biped, gait, target) in robots.items():
+        t_ours, t_base, err_root, err_slope = time_map(biped, gait)
+        print(f"{name}: one restricted-map evaluation (fixed point and slope of the shipped gait)")
+        print(f"  biped-pin (closed form):          {t_ours * 1e3:8.2f} ms")
+        print(f"  baseline (solve_ivp + brentq):     {t_base * 1e3:8.2f} ms")
+        print(
+            f"  ratio {t_base / t_ours:.1f}x; baseline agrees to {err_root:.1e} rad/s, "
+            f"{err_slope:.1e}"
+        )
+        print(f"  target <= {target} ms: {'met' if t_ours * 1e3 <= target else 'NOT met'}")
 
+    biped = robots["3-link biped"][0]
     t0 = time.perf_counter()
     ours = biped_pin.optimize_gait(biped)
     t_opt = time.perf_counter() - t0
     t0 = time.perf_counter()
     base = biped_pin.optimize_gait(biped, _evaluator=BaselineEvaluator)
     t_opt_base = time.perf_counter() - t0
-    print("\ndefault gait optimization from the default start")
+    print("\n3-link biped: default gait optimization from the default start")
     print(
         f"  biped-pin: {t_opt:6.2f} s, {ours.iterations} iterations, {ours.evaluations} "
         f"evaluations, cost {ours.cost:.4f}, success {ours.success}"
@@ -168,6 +175,23 @@ def main() -> int:
         )
     met = t_opt <= TARGET_OPTIMIZATION_S
     print(f"  target <= {TARGET_OPTIMIZATION_S} s: {'met' if met else 'NOT met'}")
+
+    rabbit = robots["RABBIT"][0]
+    t0 = time.perf_counter()
+    res = biped_pin.optimize_gait(rabbit)
+    t_rabbit = time.perf_counter() - t0
+    print("\nRABBIT: default gait optimization from the default start")
+    print(
+        f"  biped-pin: {t_rabbit:6.2f} s, {res.iterations} iterations, {res.evaluations} "
+        f"evaluations ({t_rabbit / res.evaluations * 1e3:.2f} ms each), cost {res.cost:.4f}, "
+        f"success {res.success}"
+    )
+    print(
+        f"  {t_rabbit / t_opt:.1f}x the 3-link optimization's time; per evaluation "
+        f"{t_rabbit / res.evaluations / per_ours:.1f}x"
+    )
+    met = t_rabbit <= TARGET_RABBIT_OPTIMIZATION_S
+    print(f"  target <= {TARGET_RABBIT_OPTIMIZATION_S} s: {'met' if met else 'NOT met'}")
     return 0
 
 

@@ -114,6 +114,33 @@ def main() -> int:
     print(f"  {t_p:.3f} s, {res.map_evaluations} one-step walks; {res.message}")
     print(f"  eigenvalue moduli: {np.array2string(np.abs(res.eigenvalues), precision=3)}")
     print(f"  target <= {TARGET_POINCARE_S} s: {'met' if t_p <= TARGET_POINCARE_S else 'NOT met'}")
+
+    # RABBIT: the same walk and analysis, timed beside the 3-link robot's in this run.
+    rabbit = biped_pin.rabbit()
+    rgait = biped_pin.rabbit_gait()
+    rcontroller = biped_pin.FeedbackLinearization(rabbit, rgait)
+    rorbit = biped_pin.ZeroDynamics(rabbit, rgait).periodic_orbit()
+    rx0 = rgait.state(rgait.theta_plus, rorbit.dtheta_plus)
+
+    def rabbit_walk():
+        return biped_pin.simulate(rabbit, rcontroller, rx0, steps=STEPS)
+
+    t_r = min(timeit.repeat(rabbit_walk, number=1, repeat=REPEATS))
+    rwalk = rabbit_walk()
+    rhs = sum(len(s.t) for s in rwalk.steps)
+    print(f"RABBIT: {STEPS}-step walk of its shipped gait (same tolerances)")
+    print(
+        f"  biped-pin: {t_r * 1e3:9.1f} ms ({rwalk.status.value}), {t_r / t_ours:.1f}x the "
+        f"3-link walk's time; {rhs} accepted integrator steps"
+    )
+
+    def rabbit_poincare():
+        return biped_pin.poincare_analysis(rabbit, rcontroller)
+
+    t_rp = min(timeit.repeat(rabbit_poincare, number=1, repeat=2))
+    rres = rabbit_poincare()
+    print(f"RABBIT: Poincare analysis, {t_rp:.3f} s ({t_rp / t_p:.1f}x the 3-link one)")
+    print(f"  eigenvalue moduli: {np.array2string(np.abs(rres.eigenvalues), precision=3)}")
     return 0
 
 

@@ -293,3 +293,23 @@ def test_control_does_not_modify_its_input(biped, gait):
     ctrl.control(x)
     ctrl.closed_loop(x)
     np.testing.assert_array_equal(x, keep)
+
+
+def test_three_link_scalar_fast_path_equals_the_generic_closed_loop(biped, gaits):
+    """The 3-link chart's float path and the generic z-coordinate path give the same numbers."""
+    for name, gait in gaits.items():
+        for u_max in (None, 5.0):
+            ctrl = FeedbackLinearization(biped, gait, u_max=u_max)
+            assert ctrl._scalar
+            for x in near_surface_states(gait, 60, seed=11):
+                fast = ctrl._closed_loop_3(x)
+                generic = ctrl._closed_loop_generic(x)
+                scale = max(1.0, float(np.abs(generic[1]).max()))
+                np.testing.assert_allclose(fast[0], generic[0], rtol=0, atol=1e-9 * scale)
+                np.testing.assert_allclose(fast[1], generic[1], rtol=0, atol=1e-9 * scale)
+                assert fast[2] == generic[2], name
+
+
+def test_rabbit_takes_the_generic_path(rabbit):
+    ctrl = FeedbackLinearization(rabbit, biped_pin.rabbit_gait())
+    assert not ctrl._scalar

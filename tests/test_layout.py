@@ -1,8 +1,10 @@
 """The package's layout shows its flow: no module imports one above it.
 
-Layers, bottom to top: the shared helpers, ``robot``, ``hzd``, ``walking``, ``views``, the CLI.
-Inside a sub-package the modules have an order too. Every relative import is checked, including
-imports inside functions and under ``TYPE_CHECKING``.
+Layers, bottom to top: the shared helpers, ``robot``, ``hzd``, ``walking``, the top-level
+package (``""``: ``biped_pin/__init__.py``), ``views``, the CLI. Inside a sub-package the modules
+have an order too. Every import of the package is checked: relative ones, ``from biped_pin...
+import`` and ``import biped_pin...``, including imports inside functions and under
+``TYPE_CHECKING``.
 """
 
 from __future__ import annotations
@@ -39,6 +41,7 @@ ORDER = [
     "walking.robustness",
     "walking.seed",
     "walking",
+    "",
     "views.plots",
     "views.visualization",
     "views",
@@ -48,45 +51,121 @@ ORDER = [
 
 
 def _modules() -> dict[str, Path]:
+    """Every module of the package by dotted name ("" for the top-level ``__init__``)."""
     out = {}
     for path in PACKAGE.rglob("*.py"):
-        rel = path.relative_to(PACKAGE).with_suffix("")
-        parts = list(rel.parts)
+        parts = list(path.relative_to(PACKAGE).with_suffix("").parts)
         if parts[-1] == "__init__":
             parts = parts[:-1]
-        if parts:
-            out[".".join(parts)] = path
+        out[".".join(parts)] = path
     return out
 
 
+def _absolute(module: str) -> list[str] | None:
+    """The parts of ``biped_pin.x.y`` after the package (None for another package)."""
+    if module == "biped_pin":
+        return []
+    if module.startswith("biped_pin."):
+        return module.split(".")[1:]
+    return None
+
+
 def _imports(name: str, path: Path) -> set[str]:
-    """Package modules that ``name`` imports (relative imports resolved)."""
-    package = name.split(".")[:-1] if path.name != "__init__.py" else name.split(".")
+    """Dotted names (below the package) that the module ``name`` imports: modules, or names in
+    them (``from .model import PlanarBiped`` gives ``robot.model.PlanarBiped``)."""
+    parts = name.split(".") if name else []
+    package = parts if path.name == "__init__.py" else parts[:-1]
     found = set()
     for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
-        if isinstance(node, ast.ImportFrom) and node.level:
-            base = package[: len(package) - (node.level - 1)] if node.level > 1 else package
-            if node.module:
-                found.add(".".join([*base, node.module]))
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                target = _absolute(alias.name)
+                if target is not None:
+                    found.add(".".join(target))
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package[: len(package) - (node.level - 1)]
+                base = [*base, *(node.module.split(".") if node.module else [])]
             else:
-                found.update(".".join([*base, alias.name]) for alias in node.names)
-        elif isinstance(node, ast.ImportFrom) and (node.module or "").startswith("biped_pin"):
-            found.add(node.module.removeprefix("biped_pin").lstrip("."))
+                base = _absolute(node.module or "")
+                if base is None:
+                    continue
+            found.update(".".join([*base, alias.name]) for alias in node.names)
     return found
+
+
+def _resolve(target: str) -> str:
+    """The module of ORDER that holds ``target``: its longest prefix in ORDER ("" at worst)."""
+    parts = target.split(".") if target else []
+    for k in range(len(parts), 0, -1):
+        candidate = ".".join(parts[:k])
+        if candidate in ORDER:
+            return candidate
+    return ""
+
+
+def _violations(name: str, path: Path) -> list[str]:
+    rank = ORDER.index(name)
+    return [
+        f"{name} imports {_resolve(t) or 'biped_pin'}, which is above it"
+        for t in sorted(_imports(name, path))
+        if ORDER.index(_resolve(t)) >= rank and _resolve(t) != name
+    ]
 
 
 def test_every_module_has_a_place_in_the_order():
     assert sorted(_modules()) == sorted(ORDER)
 
 
-@pytest.mark.parametrize("name", [n for n in ORDER if n])
+@pytest.mark.parametrize("name", ORDER, ids=lambda n: n or "biped_pin")
 def test_no_module_imports_one_above_it(name):
-    path = _modules()[name]
-    rank = ORDER.index(name)
-    for target in _imports(name, path):
-        while target not in ORDER:  # "from .hzd import bezier" names a module in a package
-            target = target.rsplit(".", 1)[0]
-        assert ORDER.index(target) < rank, f"{name} imports {target}, which is above it"
+    assert _violations(name, _modules()[name]) == []
+
+
+def test_every_import_form_is_seen(tmp_path):
+    """``import biped_pin.x.y``, ``from biped_pin import x`` and a bare ``import biped_pin``
+    are imports too, and resolving them ends (no endless loop on the top-level package)."""
+    source = tmp_path / "model.py"
+    source.write_text(
+        "import numpy\n"
+        "import biped_pin.views.plots\n"
+        "from biped_pin import views\n"
+        "import biped_pin\n"
+        "from biped_pin.hzd.gait import BezierGait\n"
+        "from .. import cli\n"
+        "from . import urdf\n"
+        "def f():\n"
+        "    import biped_pin.walking as w\n",
+        encoding="utf-8",
+    )
+    found = _imports("robot.model", source)
+    assert found == {
+        "views.plots",
+        "views",
+        "",
+        "hzd.gait.BezierGait",
+        "cli",
+        "robot.urdf",
+        "walking",
+    }
+    assert {_resolve(t) for t in found} == {
+        "views.plots",
+        "views",
+        "",
+        "hzd.gait",
+        "cli",
+        "robot.urdf",
+        "walking",
+    }
+    assert _violations("robot.model", source) == [
+        "robot.model imports biped_pin, which is above it",
+        "robot.model imports cli, which is above it",
+        "robot.model imports hzd.gait, which is above it",
+        "robot.model imports views, which is above it",
+        "robot.model imports views.plots, which is above it",
+        "robot.model imports walking, which is above it",
+    ]
+    assert _resolve("__version__") == "" and _resolve("robot.model.PlanarBiped") == "robot.model"
 
 
 def test_top_level_init_reexports_with_all():

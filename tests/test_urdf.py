@@ -223,11 +223,38 @@ BAD_URDFS = {
     ),
     "right_hip_axis_z": (
         _set("joint[@name='right_hip']/axis", "xyz", "0 0 1"),
-        "joint 'right_hip' turns about axis",
+        "joint 'right_hip' turns about axis [0.0, 0.0, 1.0] in the world frame",
+    ),
+    # The axis is -y in the joint's frame, but the frame is rolled by 90 degrees: world z.
+    "right_hip_frame_rolled": (
+        _set("joint[@name='right_hip']/origin", "rpy", "1.5707963267948966 0 0"),
+        "joint 'right_hip' turns about axis [0.0, 0.0, -1.0] in the world frame (axis "
+        "[0.0, -1.0, 0.0] in its own frame",
     ),
     "axes_of_both_signs": (
         _set("joint[@name='right_hip']/axis", "xyz", "0 1 0"),
-        "turn about different axes",
+        "joints 'right_hip' and 'left_hip' (a left/right pair of the description) turn about "
+        "different axes in the world frame (+y and -y)",
+    ),
+    "axis_two_numbers": (
+        _set("joint[@name='left_hip']/axis", "xyz", "0 -1"),
+        "joint 'left_hip' has <axis xyz=\"0.0 -1.0\">; it must be three finite numbers",
+    ),
+    "negative_hip_mass": (
+        _set("link[@name='hip']/inertial/mass", "value", "-15.0"),
+        "link 'hip': <inertial> has mass -15.0; it must be finite and >= 0 kg",
+    ),
+    "nan_torso_mass": (
+        _set("link[@name='torso']/inertial/mass", "value", "nan"),
+        "link 'torso': <inertial> has mass nan",
+    ),
+    "joint_named_universe": (
+        _set("joint[@name='hip_fixed']", "name", "universe"),
+        "joint name 'universe' is reserved",
+    ),
+    "far_foot": (
+        _set("joint[@name='left_foot_fixed']/origin", "xyz", "0 0 -1e200"),
+        "joint 'left_foot_fixed' has an <origin> 1e+200 m away",
     ),
     "asymmetric_legs": (
         _set("link[@name='left_leg']/inertial/mass", "value", "6.0"),
@@ -264,6 +291,44 @@ def test_bad_urdf_raises_model_error(tmp_path, shipped_text, case):
         ThreeLinkBiped.from_urdf(path)
     assert message in str(info.value)
     assert str(path) in str(info.value)  # the message names the file
+
+
+@pytest.mark.parametrize("hips", [("right_hip",), ("right_hip", "left_hip")])
+def test_joint_frames_yawed_by_pi_are_the_same_robot(tmp_path, shipped_text, biped, hips):
+    """A hip frame yawed by pi with axis +y turns about the world's -y, as the shipped hips do:
+    the same robot, to the last digit of its dynamics, with one hip so (joint-frame axes +y and
+    -y mixed) or both."""
+    edits = []
+    for hip in hips:
+        edits.append(_set(f"joint[@name='{hip}']/origin", "rpy", f"0 0 {math.pi!r}"))
+        edits.append(_set(f"joint[@name='{hip}']/axis", "xyz", "0 1 0"))
+    path = tmp_path / "yawed.urdf"
+    path.write_text(_edited(shipped_text, _chain(*edits)), encoding="utf-8")
+    robot = ThreeLinkBiped.from_urdf(path)
+    assert robot.axis_sign == -1.0
+    np.testing.assert_array_equal(robot.joint_axis_signs, [-1.0, -1.0, -1.0])
+    np.testing.assert_allclose(
+        robot.standing_configuration(0.25), biped.standing_configuration(0.25)
+    )
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        q = np.array([0.0, 0.0, math.pi]) + rng.uniform(-0.4, 0.4, 3)
+        dq = rng.uniform(-2, 2, 3)
+        np.testing.assert_allclose(robot.mass_matrix(q), biped.mass_matrix(q), atol=1e-13)
+        np.testing.assert_allclose(
+            robot.nonlinear_effects(q, dq), biped.nonlinear_effects(q, dq), atol=1e-12
+        )
+        np.testing.assert_allclose(
+            robot.swing_foot_position(q), biped.swing_foot_position(q), atol=1e-15
+        )
+        np.testing.assert_allclose(
+            robot.impact_map(np.r_[q, dq]).x_plus, biped.impact_map(np.r_[q, dq]).x_plus, atol=1e-12
+        )
+
+
+def test_floating_base_has_its_own_joint_name(biped, rabbit):
+    for robot in (biped, rabbit):
+        assert list(robot.model.names)[:2] == ["universe", "biped_pin/root"]
 
 
 def test_missing_file(tmp_path):

@@ -248,6 +248,12 @@ def test_torso_lean_is_the_torso_links_world_angle(variant):
     [
         # The hip's frame rolled by 90 degrees: its axis, y in its frame, is the world's z.
         ({"hip_rpy": "1.5707963267948966 0 0"}, "joint 'right_hip' turns about axis [0.0, 0.0"),
+        # A planar hip (axis z in a frame rolled by 90 degrees) turns the knee's frame: the
+        # knee's axis, -y in its frame, is the world's -z.
+        (
+            {"hip_rpy": "1.5707963267948966 0 0", "hip_axis": "0 0 1"},
+            "joint 'right_knee' turns about axis [0.0, 0.0, -1.0] in the world frame",
+        ),
         # A tilt of 1 mrad out of the plane.
         ({"hip_rpy": "0.001 0.2 0"}, "joint 'right_hip' turns about axis"),
         # A yawed waist: its y axis in the world is no longer y.

@@ -135,7 +135,7 @@ def _names(value: object, source: str, field_name: str, allow_empty: bool = Fals
         value = value.tolist()
     if isinstance(value, (str, bytes)) or not isinstance(value, (list, tuple)):
         raise _fail(source, field_name, f"must be a list of names, got {value!r}")
-    names = tuple(_name(v, source, f"{field_name}[{i}]") for i, v in enumerate(value))
+    names = tuple(str(_name(v, source, f"{field_name}[{i}]")) for i, v in enumerate(value))
     if not names and not allow_empty:
         raise _fail(source, field_name, "must not be empty")
     duplicates = sorted({n for n in names if names.count(n) > 1})

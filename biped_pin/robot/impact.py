@@ -8,7 +8,10 @@ CONVENTIONS.md: on the extended (unpinned) model with generalized coordinates
 where E is the swing foot's contact Jacobian (rows x and z) and ``F = [F_T, F_N]`` the impulse
 [N s] on the new stance foot. :meth:`~biped_pin.PlanarBiped.impact_map` solves this with
 Pinocchio's ``impulseDynamics`` on the floating model (restitution 0). Then the legs swap:
-``q+ = R q-``, ``dq+ = R dq(after)``.
+``q+ = R q- + r``, ``dq+ = R dq(after)``, with R and r the left/right mirror in the model's
+coordinates (:attr:`~biped_pin.PlanarBiped.relabel_matrix` and
+:attr:`~biped_pin.PlanarBiped.relabel_offset`; r is zero unless the chart has an offset that the
+mirror moves, and zero for the shipped robots).
 """
 
 from __future__ import annotations

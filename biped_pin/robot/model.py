@@ -2,11 +2,11 @@
 
 The package adds a planar floating base (translation along world x and z, then pitch about the
 robot's sagittal axis) at the URDF's root link. In the stance phase the foot of the description's
-first leg is held at the origin; the stance-phase model is the floating model *projected* onto
-that constraint. With the generic coordinates g (pitch, then the joints) the floating velocity
-is ``v = T(g) dg``, where T maps dg to the joint velocities and sets the base's velocity so that
-the stance foot stays still (``T[base] = -J_foot``). Then, exactly (d'Alembert: the contact force
-does no work on motions that keep the foot still):
+first leg is held at the origin of the x-z plane; the stance-phase model is the floating model
+*projected* onto that constraint. With the generic coordinates g (pitch, then the joints) the
+floating velocity is ``v = T(g) dg``, where T maps dg to the joint velocities and sets the base's
+velocity so that the stance foot stays still (``T[base] = -J_foot``). Then, exactly (d'Alembert:
+the contact force does no work on motions that keep the foot still):
 
     D(g) = T^T M T,    h(g, dg) = T^T rnea(v, a0),    a0 = dT/dt dg (the base's acceleration
     that keeps the foot still when ddg = 0),
@@ -25,6 +25,12 @@ against Pinocchio's constrained forward dynamics on the floating model.
 A robot's :class:`~biped_pin.robot.description.Chart` (the 3-link biped keeps the report's q1, q2,
 q3) is an affine change of coordinates ``q = P g + p``: D, h, B, Jacobians and the relabel map are
 expressed in it exactly.
+
+Loading checks what the projection and the leg swap assume (:class:`PlanarBiped`): the URDF fits
+the description with every joint about the world's +y or -y
+(:func:`~biped_pin.robot.urdf.check_urdf`), Pinocchio read every inertial of the file, the
+stance-phase mass matrix is positive definite, and the legs are mirror images to the description's
+``mirror_tolerance`` (relative; the error reports the largest difference found).
 """
 
 from __future__ import annotations
@@ -603,7 +609,12 @@ class PlanarBiped:
 
     def frame_position(self, frame: str, q: object) -> np.ndarray:
         """Position ``[x, z]`` [m] of a point (``hip``, ``stance_foot``, ``swing_foot``,
-        ``torso``) or a URDF link frame, with the stance foot at the origin."""
+        ``torso``) or a URDF link or joint frame (by name), with the stance foot at the origin of
+        the x-z plane.
+
+        Raises:
+            ModelError: for a frame that is not a name of the model.
+        """
         fid = self._frame_id(frame)
         g = self._generic(as_vector(q, self.nq, "q"))
         pin.framesForwardKinematics(self.model, self.data, self._config(g))

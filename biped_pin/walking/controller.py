@@ -113,6 +113,15 @@ class FeedbackLinearization:
         # alone and z's first row of the dynamics is unactuated.
         self._identity = bool(np.array_equal(self._Hinv, np.eye(biped.nq)) and self._c0 == 0.0)
         self._B = biped.input_matrix
+        # Scalar fast path for two outputs on coordinates 2 and 3 with the phase on coordinate 1
+        # (the 3-link biped's chart): Python floats beat numpy on 3 x 3 arrays. A test checks it
+        # against the generic path.
+        self._scalar = bool(
+            self._identity
+            and biped.nq == 3
+            and np.array_equal(self._c, [1.0, 0.0, 0.0])
+            and np.array_equal(self._H0, [[0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
+        )
 
     def with_gait(self, gait: BezierGait) -> FeedbackLinearization:
         """The same gains on another gait."""
@@ -160,6 +169,11 @@ class FeedbackLinearization:
         Returns:
             ``(dx/dt, u, saturated)``.
         """
+        if self._scalar:
+            return self._closed_loop_3(x)
+        return self._closed_loop_generic(x)
+
+    def _closed_loop_generic(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:
         g = self.gait
         n = self.biped.nq
         q, dq = x[:n], x[n:]
@@ -190,6 +204,35 @@ class FeedbackLinearization:
             ddq = np.linalg.solve(D, self._B @ u - hq)
             saturated = True
         return np.concatenate([dq, ddq]), u, saturated
+
+    def _closed_loop_3(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:
+        """:meth:`_closed_loop_generic` for the 3-link chart, in Python floats."""
+        g = self.gait
+        q1, q2, q3, dq1, dq2, dq3 = x.tolist()
+        inv_d = self._inv_delta
+        s = (q1 - g.theta_plus) * inv_d
+        (h2, h3), (dh2, dh3), (ddh2, ddh3) = g.evaluate(s)
+        a2, a3 = dh2 * inv_d, dh3 * inv_d  # dq_b/dq1 on the surface
+        w = dq1 * dq1
+        c2, c3 = ddh2 * inv_d * inv_d * w, ddh3 * inv_d * inv_d * w
+        v2 = -self._kp_eff * (q2 - h2) - self._kd_eff * (dq2 - a2 * dq1)
+        v3 = -self._kp_eff * (q3 - h3) - self._kd_eff * (dq3 - a3 * dq1)
+        D, h, _, _ = self.biped._stance(x[:3], x[3:])
+        # Only the upper triangle is read (the projection is symmetric to round-off).
+        (m00, m01, m02), (_, m11, m12), (_, _, m22) = D.tolist()
+        n0, n1, n2 = h.tolist()
+        b2, b3 = c2 + v2, c3 + v3  # ddq_b = a ddq1 + b
+        ddq1 = -(m01 * b2 + m02 * b3 + n0) / (m00 + m01 * a2 + m02 * a3)
+        ddq2 = a2 * ddq1 + b2
+        ddq3 = a3 * ddq1 + b3
+        u = np.array(
+            [m01 * ddq1 + m11 * ddq2 + m12 * ddq3 + n1, m02 * ddq1 + m12 * ddq2 + m22 * ddq3 + n2]
+        )
+        if self.u_max is not None and np.abs(u).max() > self.u_max:
+            u = np.clip(u, -self.u_max, self.u_max)
+            ddq = np.linalg.solve(D, self._B @ u - h)
+            return np.concatenate([x[3:], ddq]), u, True
+        return np.array([dq1, dq2, dq3, ddq1, ddq2, ddq3]), u, False
 
     def __repr__(self) -> str:
         return (
