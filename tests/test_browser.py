@@ -57,9 +57,11 @@ def colour_mask(image: np.ndarray, rgba) -> np.ndarray:
     return np.abs(image[..., :3].astype(float) - target).max(axis=-1) < COLOUR_TOLERANCE
 
 
-@pytest.fixture(scope="module")
-def html(biped, tmp_path_factory):
-    gait = biped_pin.default_gait()
+@pytest.fixture(scope="module", params=["three_link", "rabbit"])
+def html(request, tmp_path_factory):
+    """The exported replay of 6 steps of a shipped robot's shipped gait (RABBIT's knees fold)."""
+    biped = biped_pin.shipped_robot(request.param)
+    gait = biped_pin.shipped_gait(request.param)
     controller = biped_pin.FeedbackLinearization(biped, gait)
     orbit = biped_pin.ZeroDynamics(biped, gait).periodic_orbit()
     walk = biped_pin.simulate(biped, controller, gait.state(gait.theta_plus, orbit.dtheta_plus), 6)

@@ -689,3 +689,44 @@ def test_info_html_writes_the_pose_page(capsys, tmp_path):
     assert [p.name for p in tmp_path.iterdir()] == ["rabbit.html"]
     code, _, err = run(capsys, "info", "--html", str(tmp_path / "no" / "x.html"))
     assert code == 2 and "does not exist" in err
+
+
+# ------------------------------------------------------------------------------ any robot
+def test_walk_analyze_and_view_take_the_robot(capsys, tmp_path, new_meshcat_servers):
+    code, out, _ = run(
+        capsys, "walk", "--robot", "rabbit", "--steps", "2", "--no-html", "--no-figures",
+        "--json", "--out", str(tmp_path / "w"),
+    )  # fmt: skip
+    assert code == 0
+    data = strict_json(out)
+    assert len(data["steps"]) == 2 and data["steps"][0]["dtheta_minus"] > 0  # RABBIT's theta rises
+    code, out, _ = run(
+        capsys, "analyze", "--robot", "rabbit", "--basin-points", "0", "--steps", "3",
+        "--workers", "1", "--json",
+    )  # fmt: skip
+    assert code == 0
+    data = strict_json(out)
+    assert data["poincare"]["spectral_radius"] == pytest.approx(0.8, abs=1e-4)
+    assert len(data["kicks"]) == 7
+    code, out, _ = run(
+        capsys, "view", "--robot", "rabbit", "--no-browser", "--hold", "0", "--steps", "1", "--json"
+    )
+    assert code == 0 and strict_json(out)["status"] == "completed"
+    assert new_meshcat_servers() == set()
+
+
+def test_a_gait_file_walks_on_the_robot_it_records(capsys, tmp_path):
+    from biped_pin.hzd.gait_io import rabbit_gait_path
+
+    code, out, _ = run(
+        capsys, "walk", "--gait", str(rabbit_gait_path()), "--steps", "1", "--no-html",
+        "--no-figures", "--json", "--out", str(tmp_path / "w"),
+    )  # fmt: skip
+    assert code == 0
+    assert strict_json(out)["steps"][0]["dtheta_minus"] > 0  # walked as RABBIT
+    code, _, err = run(capsys, "walk", "--robot", "three_link", "--gait", str(rabbit_gait_path()))
+    assert code == 2 and "another URDF" in err
+    frost = Path(__file__).parent / "data" / "five_link_walker_frost_style.urdf"
+    toml = biped_pin.shipped_robot_files("rabbit")[1]
+    code, _, err = run(capsys, "walk", "--urdf", str(frost), "--description", str(toml))
+    assert code == 2 and "no gait is shipped for this robot" in err
