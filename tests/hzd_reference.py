@@ -1,10 +1,11 @@
 """Brute-force references for the HZD layer: full dynamics with the outputs held at zero.
 
-On the surface ``q = [q1, h(s)]`` the three equations ``D ddq + C dq + G = B u`` with
-``ddq_b = h'/delta ddq1 + h''/delta^2 dq1^2`` are solved for the three unknowns ``(ddq1, u)``
-directly (no zero-dynamics coefficients), and steps are integrated in time with solve_ivp. Only
-the model's D, C dq + G (checked against sympy in test_symbolic) and impact map (checked against
-a KKT solve in test_impact) are used from the package.
+For any robot: the surface is built from the description (phase coefficients) and the inputs'
+coordinates, ``q = H^-1 [theta - c0; h(s)]`` with ``H = [c; H0]``; on it the n equations
+``D ddq + C dq + G = B u`` are solved for the n unknowns ``(ddtheta, u)`` directly (no
+zero-dynamics coefficients), and steps are integrated in time with solve_ivp (touchdown at
+``theta(q) = theta-``). Only the model's D, C dq + G (checked against sympy in test_symbolic and
+test_rabbit) and impact map (checked against KKT solves) are used from the package.
 """
 
 from __future__ import annotations
@@ -15,28 +16,37 @@ import numpy as np
 from scipy.integrate import simpson, solve_ivp
 
 
-def surface_solve(biped, gait, q1, dq1):
-    """(ddq1, u, q, dq, ddq) from the full dynamics with y = dy = ddy = 0."""
-    s = (q1 - gait.theta_plus) / gait.delta_theta
-    q = np.r_[q1, gait.h(s)]
-    d1 = np.r_[1.0, gait.dh(s) / gait.delta_theta]
-    d2 = np.r_[0.0, gait.ddh(s) / gait.delta_theta**2]
-    dq = d1 * dq1
-    D = biped.mass_matrix(q)
-    n = biped.nonlinear_effects(q, dq)
-    B = biped.input_matrix
-    # Unknowns z = [ddq1, u1, u2]: D (d1 ddq1 + d2 dq1^2) + n = B u.
+def surface_map(robot, gait):
+    """(H^-1, c, c0) of the surface, from the robot's description and inputs (not the gait)."""
+    names = robot.coordinate_names
+    coeffs = dict(robot.description.phase.coefficients)
+    c = np.array([coeffs.get(n, 0.0) for n in names])
+    H0 = np.zeros((robot.nu, robot.nq))
+    for i, name in enumerate(robot.input_names):  # the outputs: the inputs' coordinates
+        H0[i, names.index(name)] = 1.0
+    return np.linalg.inv(np.vstack([c, H0])), c, robot.description.phase.offset
+
+
+def surface_solve(robot, gait, theta, dtheta):
+    """(ddtheta, u, q, dq, ddq) from the full dynamics with y = dy = ddy = 0."""
+    Hinv, _, c0 = surface_map(robot, gait)
+    delta = gait.delta_theta
+    s = (theta - gait.theta_plus) / delta
+    q = Hinv @ np.r_[theta - c0, gait.h(s)]
+    d1 = Hinv @ np.r_[1.0, gait.dh(s) / delta]
+    d2 = Hinv @ np.r_[0.0, gait.ddh(s) / delta**2]
+    dq = d1 * dtheta
+    D = robot.mass_matrix(q)
+    n = robot.nonlinear_effects(q, dq)
+    B = robot.input_matrix
     K = np.column_stack([D @ d1, -B])
-    z = np.linalg.solve(K, -(D @ d2) * dq1**2 - n)
-    ddq = d1 * z[0] + d2 * dq1**2
-    return z[0], z[1:], q, dq, ddq
+    z = np.linalg.solve(K, -(D @ d2) * dtheta**2 - n)
+    return z[0], z[1:], q, dq, d1 * z[0] + d2 * dtheta**2
 
 
-def brute_force_step(biped, gait, dtheta_plus):
-    """Integrate one step in time; return (dq1 at touchdown, duration), or (nan, nan) if stalled."""
-
+def _integrate(robot, gait, theta0, rate0, dense=False):
     def rhs(t, z):
-        return [z[1], surface_solve(biped, gait, z[0], z[1])[0]]
+        return [z[1], surface_solve(robot, gait, z[0], z[1])[0]]
 
     def touchdown(t, z):
         return z[0] - gait.theta_minus
@@ -47,24 +57,28 @@ def brute_force_step(biped, gait, dtheta_plus):
         return z[1]
 
     stall.terminal = True
-    sol = solve_ivp(
+    return solve_ivp(
         rhs,
         (0.0, 10.0),
-        [gait.theta_plus, dtheta_plus],
+        [theta0, rate0],
         method="DOP853",
         rtol=1e-12,
         atol=1e-12,
         events=(touchdown, stall),
+        dense_output=dense,
     )
+
+
+def brute_force_map(robot, gait, dtheta_minus):
+    """Touchdown rate -> next touchdown rate: impact, then a timed step on the surface."""
+    _, c, c0 = surface_map(robot, gait)
+    x_minus = gait.pre_impact_state(dtheta_minus)
+    x_plus = robot.impact_map(x_minus).x_plus
+    n = robot.nq
+    sol = _integrate(robot, gait, float(c @ x_plus[:n] + c0), float(c @ x_plus[n:]))
     if len(sol.t_events[0]) == 0:
         return math.nan, math.nan
     return float(sol.y_events[0][0][1]), float(sol.t_events[0][0])
-
-
-def brute_force_map(biped, gait, dtheta_minus):
-    """Touchdown rate -> next touchdown rate through the full impact map and a timed step."""
-    x_plus = biped.impact_map(gait.pre_impact_state(dtheta_minus)).x_plus
-    return brute_force_step(biped, gait, x_plus[3])
 
 
 def independent_orbit_check(biped, gait, guess, n_times=1501):

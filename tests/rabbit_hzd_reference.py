@@ -1,87 +1,16 @@
 """Brute-force HZD references for RABBIT, independent of the package's zero-dynamics module.
 
-The surface is built here from the description alone (phase coefficients, actuated joints): with
-``H = [c; H0]`` the configuration at phase variable theta is ``q = H^-1 [theta - c0; h(s)]``.
-On it the five equations ``D ddq + C dq + G = B u`` are solved for ``(ddtheta, u)`` directly and
-steps are integrated in time with solve_ivp (the touchdown event ``theta(q) = theta-``). From the
-package only D, C dq + G (checked against sympy in test_rabbit) and the impact map (checked
-against a KKT solve there) are used; kinematics and the impact come from ``rabbit_reference``.
+The surface and the timed steps are ``hzd_reference``'s (built from the description, not from
+the gait code); kinematics and the impact come from the sympy ``rabbit_reference``.
 """
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
-from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 import rabbit_reference as ref
-
-
-def surface_map(robot, gait):
-    """(H^-1, c, c0) of the surface, from the robot's description (not from the gait)."""
-    names = robot.coordinate_names
-    coeffs = dict(robot.description.phase.coefficients)
-    c = np.array([coeffs.get(n, 0.0) for n in names])
-    H0 = np.zeros((robot.nu, robot.nq))
-    for i, joint in enumerate(robot.description.actuated):
-        H0[i, names.index(joint)] = 1.0
-    return np.linalg.inv(np.vstack([c, H0])), c, robot.description.phase.offset
-
-
-def surface_solve(robot, gait, theta, dtheta):
-    """(ddtheta, u, q, dq, ddq) from the full dynamics with y = dy = ddy = 0."""
-    Hinv, _, c0 = surface_map(robot, gait)
-    delta = gait.delta_theta
-    s = (theta - gait.theta_plus) / delta
-    q = Hinv @ np.r_[theta - c0, gait.h(s)]
-    d1 = Hinv @ np.r_[1.0, gait.dh(s) / delta]
-    d2 = Hinv @ np.r_[0.0, gait.ddh(s) / delta**2]
-    dq = d1 * dtheta
-    D = robot.mass_matrix(q)
-    n = robot.nonlinear_effects(q, dq)
-    B = robot.input_matrix
-    K = np.column_stack([D @ d1, -B])
-    z = np.linalg.solve(K, -(D @ d2) * dtheta**2 - n)
-    return z[0], z[1:], q, dq, d1 * z[0] + d2 * dtheta**2
-
-
-def _integrate(robot, gait, theta0, rate0, dense=False):
-    def rhs(t, z):
-        return [z[1], surface_solve(robot, gait, z[0], z[1])[0]]
-
-    def touchdown(t, z):
-        return z[0] - gait.theta_minus
-
-    touchdown.terminal = True
-
-    def stall(t, z):
-        return z[1]
-
-    stall.terminal = True
-    return solve_ivp(
-        rhs,
-        (0.0, 10.0),
-        [theta0, rate0],
-        method="DOP853",
-        rtol=1e-12,
-        atol=1e-12,
-        events=(touchdown, stall),
-        dense_output=dense,
-    )
-
-
-def brute_force_map(robot, gait, dtheta_minus):
-    """Touchdown rate -> next touchdown rate: impact, then a timed step on the surface."""
-    _, c, c0 = surface_map(robot, gait)
-    x_minus = gait.pre_impact_state(dtheta_minus)
-    x_plus = robot.impact_map(x_minus).x_plus
-    n = robot.nq
-    sol = _integrate(robot, gait, float(c @ x_plus[:n] + c0), float(c @ x_plus[n:]))
-    if len(sol.t_events[0]) == 0:
-        return math.nan, math.nan
-    return float(sol.y_events[0][0][1]), float(sol.t_events[0][0])
+from hzd_reference import _integrate, brute_force_map, surface_map, surface_solve
 
 
 def independent_orbit_check(robot, gait, guess, n_times=801):
