@@ -15,6 +15,7 @@ import dataclasses
 import hashlib
 import json
 import math
+import signal
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -546,6 +547,12 @@ def _view(args: argparse.Namespace) -> int:
     biped, gait = _robot_and_gait(args)
     controller = _controller(args, biped, gait)
     walk, _ = _walk(args, biped, gait, controller, _kicks(args.kick, args.steps, biped.nq))
+
+    def stop(signum, frame):  # SIGTERM, SIGHUP: end like Ctrl+C, so the server is stopped
+        raise KeyboardInterrupt
+
+    for sig in (signal.SIGTERM, signal.SIGHUP):
+        signal.signal(sig, stop)
     viz = view_walk(biped, walk, fps=args.fps, open_browser=not args.no_browser)
     url = viz.viewer.url()
     if args.json:

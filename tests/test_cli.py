@@ -16,6 +16,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -73,10 +74,10 @@ def orbit_start(biped, gait) -> np.ndarray:
     return gait.state(gait.theta_plus, orbit.dtheta_plus)
 
 
-def _meshcat_servers() -> set[int]:
-    """Process ids of meshcat servers that are children of this process (Linux /proc)."""
+def _meshcat_servers(parent: int | None = None) -> set[int]:
+    """Process ids of meshcat servers that are children of ``parent`` (default: this process)."""
     pids = set()
-    me = os.getpid()
+    me = os.getpid() if parent is None else parent
     for stat in Path("/proc").glob("[0-9]*/stat"):
         try:
             text = stat.read_text()
@@ -84,7 +85,8 @@ def _meshcat_servers() -> set[int]:
         except OSError:
             continue
         fields = text.rsplit(")", 1)[1].split()
-        if int(fields[1]) == me and fields[0] != "Z" and b"meshcat.servers.zmqserver" in cmd:
+        server = b"meshcat.servers.zmqserver" in cmd or b"_meshcat_server" in cmd
+        if int(fields[1]) == me and fields[0] != "Z" and server:
             pids.add(int(stat.parent.name))
     return pids
 
@@ -730,3 +732,67 @@ def test_a_gait_file_walks_on_the_robot_it_records(capsys, tmp_path):
     toml = biped_pin.shipped_robot_files("rabbit")[1]
     code, _, err = run(capsys, "walk", "--urdf", str(frost), "--description", str(toml))
     assert code == 2 and "no gait is shipped for this robot" in err
+
+
+# ---------------------------------------------------------------------- the viewer's server
+def _listening(pid: int) -> list[tuple[str, int]]:
+    """(address, port) of the TCP sockets process ``pid`` listens on (Linux /proc)."""
+    inodes = set()
+    for fd in Path(f"/proc/{pid}/fd").iterdir():
+        with contextlib.suppress(OSError):
+            target = os.readlink(fd)
+            if target.startswith("socket:["):
+                inodes.add(target[8:-1])
+    found = []
+    for table, width in (("/proc/net/tcp", 8), ("/proc/net/tcp6", 32)):
+        for line in Path(table).read_text().splitlines()[1:]:
+            cols = line.split()
+            local, state, inode = cols[1], cols[3], cols[9]
+            if state == "0A" and inode in inodes:  # 0A: LISTEN
+                addr, port = local.split(":")
+                if width == 8:
+                    raw = bytes.fromhex(addr)[::-1]
+                    host = ".".join(str(b) for b in raw)
+                else:
+                    words = [bytes.fromhex(addr[i : i + 8])[::-1].hex() for i in range(0, 32, 8)]
+                    host = "::1" if words == ["0" * 8] * 3 + ["00000001"] else ":".join(words)
+                found.append((host, int(port, 16)))
+    return found
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP], ids=["SIGTERM", "SIGHUP"])
+def test_view_listens_on_loopback_only_and_its_server_dies_with_it(sig):
+    if not Path("/proc/net/tcp").exists():
+        pytest.skip("needs Linux /proc")
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "biped_pin", "view", "--no-browser", "--hold", "60", "--steps", "1"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        for line in proc.stdout:
+            if "meshcat viewer:" in line:
+                break
+        servers = _meshcat_servers(proc.pid)
+        assert len(servers) == 1, "view starts one meshcat server"
+        (server,) = servers
+        sockets = _listening(server)
+        assert sockets, "the server listens"
+        assert all(host == "127.0.0.1" for host, _ in sockets), sockets
+        proc.send_signal(sig)
+        assert proc.wait(timeout=20) in (0, 1)
+        deadline = time.monotonic() + 10
+        while Path(f"/proc/{server}").exists() and time.monotonic() < deadline:
+            stat = Path(f"/proc/{server}/stat").read_text().rsplit(")", 1)[1].split()
+            if stat[0] == "Z":
+                break
+            time.sleep(0.1)
+        alive = Path(f"/proc/{server}").exists() and (
+            Path(f"/proc/{server}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+        )
+        assert not alive, "the meshcat server outlived the command"
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()

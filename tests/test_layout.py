@@ -43,6 +43,7 @@ ORDER = [
     "walking",
     "",
     "views.plots",
+    "views._meshcat_server",
     "views.visualization",
     "views",
     "cli",

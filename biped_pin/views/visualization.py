@@ -16,6 +16,8 @@ from __future__ import annotations
 import contextlib
 import io
 import os
+import subprocess
+import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -128,6 +130,49 @@ def _color(rgba: tuple[float, ...]) -> int:
     return (r << 16) + (g << 8) + b
 
 
+_SERVER_START_TIMEOUT = 30.0  # s for the meshcat server to report its addresses
+
+
+def start_server() -> tuple[subprocess.Popen, str, str]:
+    """Start a meshcat server on 127.0.0.1 that ends with this process.
+
+    Returns:
+        ``(process, zmq_url, web_url)``.
+
+    Raises:
+        VisualizationError: when the server does not start.
+    """
+    proc = subprocess.Popen(
+        [sys.executable, "-u", "-m", "biped_pin.views._meshcat_server"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
+        stdin=subprocess.DEVNULL,
+    )
+    urls: dict[str, str] = {}
+    deadline = time.monotonic() + _SERVER_START_TIMEOUT
+    while len(urls) < 2:
+        line = proc.stdout.readline().decode("utf-8", "replace").strip()
+        if not line and (proc.poll() is not None or time.monotonic() > deadline):
+            _stop(proc)
+            raise VisualizationError("the meshcat server did not start")
+        key, sep, value = line.partition("=")
+        if sep and key in ("zmq_url", "web_url"):
+            urls[key] = value
+    return proc, urls["zmq_url"], urls["web_url"]
+
+
+def _stop(proc: subprocess.Popen) -> None:
+    if proc.poll() is None:
+        proc.terminate()
+        try:
+            proc.wait(timeout=5)
+        except subprocess.TimeoutExpired:  # still alive: do not leave it behind
+            proc.kill()
+            proc.wait(timeout=5)
+    with contextlib.suppress(Exception):
+        proc.stdout.close()
+
+
 def create_visualizer(
     biped: PlanarBiped, viewer=None, zmq_url: str | None = None, open_browser: bool = False
 ):
@@ -136,7 +181,8 @@ def create_visualizer(
     Args:
         biped: the robot (its URDF gives the geometry and colours).
         viewer: an existing ``meshcat.Visualizer``; ``None`` starts a local meshcat server
-            (loopback only) unless ``zmq_url`` names one.
+            that listens on 127.0.0.1 only and ends with this process (:func:`start_server`),
+            unless ``zmq_url`` names one.
         zmq_url: address of a running meshcat server.
         open_browser: open the viewer's page in a browser.
 
@@ -155,31 +201,34 @@ def create_visualizer(
             f"cannot build the visual geometry of {biped.source}: {exc}"
         ) from exc
     viz = MeshcatVisualizer(biped.model, pin.GeometryModel(), visual_model)
+    proc = None
     try:
         if viewer is None:
-            # meshcat prints its URL when it starts a server; keep stdout clean for the CLI.
+            if zmq_url is None:
+                proc, zmq_url, _ = start_server()
+            # meshcat prints its URL when it connects; keep stdout clean for the CLI.
             with contextlib.redirect_stdout(io.StringIO()):
                 viewer = meshcat.Visualizer(zmq_url=zmq_url)
         viz.initViewer(viewer=viewer, open=open_browser)
         viz.loadViewerModel(rootNodeName=ROOT_NODE)
     except Exception as exc:  # zmq and meshcat raise many types
+        if proc is not None:
+            _stop(proc)
+        if isinstance(exc, VisualizationError):
+            raise
         raise VisualizationError(f"cannot start the meshcat viewer: {exc}") from exc
+    viz.biped_pin_server = proc  # close_visualizer stops it
     return viz
 
 
 def close_visualizer(viz) -> None:
     """Stop the meshcat server that :func:`create_visualizer` started, if any."""
     window = getattr(viz.viewer, "window", None)
-    proc = getattr(window, "server_proc", None)
-    if proc is not None and proc.poll() is None:
-        proc.terminate()
-        try:
-            proc.wait(timeout=5)
-        except Exception:  # still alive: do not leave it behind
-            proc.kill()
-            proc.wait(timeout=5)
     with contextlib.suppress(Exception):
         window.zmq_socket.close(linger=0)
+    for proc in (getattr(viz, "biped_pin_server", None), getattr(window, "server_proc", None)):
+        if proc is not None:
+            _stop(proc)
 
 
 def _scene(viz, biped: PlanarBiped, frames: ReplayFrames) -> None:
