@@ -442,9 +442,14 @@ def _optimize(args: argparse.Namespace) -> int:
             )
         o = result.orbit
         if o.exists:
+            asked = (
+                f" (asked {problem.target_speed:g} +- {problem.speed_tolerance:g} m/s)"
+                if problem.target_speed is not None
+                else ""
+            )
             print(
-                f"orbit: speed {o.speed:.4f} m/s, period {o.period:.4f} s, slope {o.slope:.4f}, "
-                f"peak torque {o.peak_torque:.2f} N m"
+                f"orbit: speed {o.speed:.4f} m/s{asked}, period {o.period:.4f} s, "
+                f"slope {o.slope:.4f}, peak torque {o.peak_torque:.2f} N m"
             )
         print(f"wrote {out}" if result.success else "no gait written (not feasible)")
     return EXIT_OK if result.success else EXIT_FAILED

@@ -282,7 +282,7 @@ def test_optimize_honours_a_toml_config(capsys, tmp_path, biped, table):
     assert code == 0, err
     orbit = biped_pin.ZeroDynamics(biped, biped_pin.load_gait(path)).periodic_orbit()
     assert orbit.exists
-    assert abs(orbit.speed - 0.6) <= 0.01 + 1e-9  # GaitProblem.speed_tolerance
+    assert abs(orbit.speed - 0.6) <= 0.001 + 1e-9  # GaitProblem.speed_tolerance
 
 
 def test_optimize_options_override_the_config(capsys, tmp_path, biped):

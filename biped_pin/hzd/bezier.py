@@ -10,12 +10,32 @@ from __future__ import annotations
 import numpy as np
 from scipy.special import comb
 
+from ..exceptions import StateError
+
 __all__ = ["bernstein", "bezier", "bezier_derivative", "bezier_second_derivative"]
+
+
+def _phases(s: object) -> np.ndarray:
+    """``s`` as a float array of finite phases.
+
+    Raises:
+        StateError: for anything but finite real numbers.
+    """
+    try:
+        raw = np.asarray(s)
+    except (TypeError, ValueError) as exc:
+        raise StateError(f"phase s must be real numbers, got {s!r}") from exc
+    if raw.dtype.kind not in "iuf":  # no strings, booleans, objects
+        raise StateError(f"phase s must be real numbers, got {s!r}")
+    out = np.asarray(raw, dtype=float)
+    if not np.isfinite(out).all():
+        raise StateError(f"phase s must be finite, got {s!r}")
+    return out
 
 
 def bernstein(order: int, s: np.ndarray) -> np.ndarray:
     """Bernstein basis ``C(M, k) s^k (1 - s)^(M - k)``, shape ``(M + 1,) + s.shape``."""
-    s = np.asarray(s, dtype=float)
+    s = _phases(s)
     k = np.arange(order + 1).reshape((-1,) + (1,) * s.ndim)
     return comb(order, k) * s**k * (1.0 - s) ** (order - k)
 

@@ -182,6 +182,8 @@ def save_gait(path: str | os.PathLike, gait: BezierGait, biped: PlanarBiped | No
         GaitError: when the folder does not exist or cannot be written, or the metadata is not
             JSON serialisable.
     """
+    if not isinstance(gait, BezierGait):
+        raise GaitError(f"gait must be a BezierGait, got {type(gait).__name__}")
     dest = Path(path)
     if biped is None:
         biped = _design_model(gait)
@@ -374,6 +376,8 @@ def load_gait(path: str | os.PathLike) -> BezierGait:
         doc = json.loads(text)
     except json.JSONDecodeError as exc:
         raise GaitError(f"gait file {p} is not valid JSON: {exc}") from exc
+    except RecursionError as exc:  # JSON nested deeper than Python's parser goes
+        raise GaitError(f"gait file {p} is nested too deeply to be a gait file") from exc
     return gait_from_document(doc, f"gait file {p}")
 
 

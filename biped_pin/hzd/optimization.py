@@ -122,7 +122,8 @@ class GaitProblem:
             this [m/s] (without it an optimum can land with the foot swinging at metres per
             second); ``None``: no limit.
         target_speed: optional walking speed [m/s]; ``None`` leaves the speed free.
-        speed_tolerance: allowed deviation from ``target_speed`` [m/s].
+        speed_tolerance: allowed deviation from ``target_speed`` [m/s] (1 mm/s: the speed asked
+            for is the speed delivered; the CLI prints it beside the result).
         nodes: Chebyshev nodes of the quadratures and of the constraints.
         max_iterations: SLSQP iteration limit.
         tolerance: SLSQP convergence tolerance.
@@ -148,7 +149,7 @@ class GaitProblem:
     min_touchdown_speed: float = 0.05
     max_touchdown_swing_speed: float | None = 0.5
     target_speed: float | None = None
-    speed_tolerance: float = 0.01
+    speed_tolerance: float = 0.001
     nodes: int = DEFAULT_NODES
     max_iterations: int = 200
     tolerance: float = 1e-12
@@ -832,6 +833,8 @@ def optimize_gait(
     p = problem if problem is not None else GaitProblem()
     if not isinstance(p, GaitProblem):
         raise ParameterError(f"problem must be a GaitProblem, got {type(p).__name__}")
+    if not hasattr(biped, "description") or not hasattr(biped, "impact_map"):
+        raise ParameterError(f"biped must be a PlanarBiped, got {type(biped).__name__}")
     design = GaitDesign(biped, p)
     evaluator = _evaluator(design)  # private hook: benchmarks swap in a brute-force orbit
     x0 = np.asarray(p.start, dtype=float) if p.start is not None else design.start()

@@ -19,6 +19,7 @@ import numpy as np
 from .._validation import as_vector
 from ..exceptions import ParameterError
 from ..hzd.gait import BezierGait
+from ..robot.model import PlanarBiped
 from .simulation import SimulationOptions, WalkResult, simulate
 
 if TYPE_CHECKING:
@@ -191,6 +192,12 @@ def poincare_analysis(
         A :class:`PoincareResult`; ``converged`` is False (with a message) when a step fails or
         Newton's method does not converge. It does not raise for a walk that fails.
     """
+    if not isinstance(biped, PlanarBiped):
+        raise ParameterError(f"biped must be a PlanarBiped, got {type(biped).__name__}")
+    if not hasattr(controller, "closed_loop") or not hasattr(controller, "gait"):
+        raise ParameterError(
+            f"controller must be a FeedbackLinearization, got {type(controller).__name__}"
+        )
     t_start = time.perf_counter()
     if options is None:
         options = SimulationOptions(rtol=ANALYSIS_RTOL, atol=ANALYSIS_ATOL)

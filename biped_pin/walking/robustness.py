@@ -297,6 +297,16 @@ def _reference(biped, controller, x0, options) -> tuple[np.ndarray, float]:
     return start, reference
 
 
+def _check_pair(biped: object, controller: object) -> None:
+    """Clear errors for a robot or controller of the wrong type."""
+    if not isinstance(biped, PlanarBiped):
+        raise ParameterError(f"biped must be a PlanarBiped, got {type(biped).__name__}")
+    if not isinstance(controller, FeedbackLinearization):
+        raise ParameterError(
+            f"controller must be a FeedbackLinearization, got {type(controller).__name__}"
+        )
+
+
 def _steps(steps: int) -> int:
     if not isinstance(steps, int) or isinstance(steps, bool) or steps < 2:
         raise ParameterError(f"steps must be an integer >= 2, got {steps!r}")
@@ -327,7 +337,13 @@ def kick_study(
         workers: processes (``None``: all cores).
         progress: called as ``progress(done, total)``.
     """
-    k = np.atleast_2d(np.asarray(kicks, dtype=float))
+    _check_pair(biped, controller)
+    try:
+        k = np.atleast_2d(np.asarray(kicks, dtype=float))
+    except (TypeError, ValueError) as exc:
+        raise ParameterError(
+            f"kicks must be a finite (n, {2 * biped.nq}) array of numbers, got {kicks!r}"
+        ) from exc
     if k.ndim != 2 or k.shape[1] != 2 * biped.nq or not np.isfinite(k).all():
         raise ParameterError(
             f"kicks must be a finite (n, {2 * biped.nq}) array, got shape {k.shape}"

@@ -47,6 +47,13 @@ class WalkStatus(enum.Enum):
     STANCE_FOOT_SLIPPED = "stance foot slipped"
     IMPACT_INVALID = "impact invalid"
     INTEGRATION_FAILED = "integration failed"
+    TIME_LIMIT = "time limit"
+
+
+#: Most steps one walk may ask for; recording every sample, fewer (memory: about 30 kB a step).
+MAX_STEPS = 100_000
+MAX_FULL_RECORD_STEPS = 5_000
+RECORDS = ("full", "touchdowns")
 
 
 @dataclass(frozen=True)
@@ -76,6 +83,12 @@ class SimulationOptions:
         contact_checks: end the walk when the stance foot lifts or slips or an impact is
             invalid; ``False`` only records the forces (the report's code checked nothing, so
             reproducing it needs this off).
+        max_walk_duration: the walk ends with status ``TIME_LIMIT`` when its simulated time
+            reaches this [s] (bounds the wall time of very long walks).
+        record: ``"full"`` keeps every accepted integrator sample of every step (at most
+            :data:`MAX_FULL_RECORD_STEPS` steps); ``"touchdowns"`` keeps each step's first and
+            last sample only, so memory grows by a few hundred bytes a step (at most
+            :data:`MAX_STEPS`).
     """
 
     guard: str = "foot"
@@ -91,11 +104,17 @@ class SimulationOptions:
     max_stance_angle: float = 1.2
     min_normal_force: float = 0.0
     contact_checks: bool = True
+    max_walk_duration: float = 3600.0
+    record: str = "full"
 
     def __post_init__(self) -> None:
+        if self.record not in RECORDS:
+            raise ParameterError(f"record must be one of {RECORDS}, got {self.record!r}")
         if self.guard not in GUARDS:
             raise ParameterError(f"guard must be one of {GUARDS}, got {self.guard!r}")
-        for name in ("rtol", "atol", "event_tolerance", "max_step_duration", "mu"):
+        for name in (
+            "rtol", "atol", "event_tolerance", "max_step_duration", "mu", "max_walk_duration"
+        ):  # fmt: skip
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise ParameterError(f"{name} must be a finite number > 0, got {value!r}")
@@ -585,12 +604,30 @@ def simulate(
     x = as_vector(x0, 2 * biped.nq, "x0")
     if not isinstance(steps, int) or isinstance(steps, bool) or steps < 1:
         raise ParameterError(f"steps must be a positive integer, got {steps!r}")
+    if steps > MAX_STEPS:
+        raise ParameterError(f"steps must be at most {MAX_STEPS}, got {steps}")
+    if options is not None and not isinstance(options, SimulationOptions):
+        raise ParameterError(
+            f"options must be a SimulationOptions, got {type(options).__name__} (keyword "
+            "overrides such as rtol=1e-6 go directly to simulate)"
+        )
+    if perturbation is not None and not callable(perturbation):
+        raise ParameterError(
+            "perturbation must be a function f(step_index, x_plus) -> x_plus, got "
+            f"{type(perturbation).__name__}"
+        )
     opts = options if options is not None else SimulationOptions()
     if option_overrides:
         try:
             opts = replace(opts, **option_overrides)
         except TypeError as exc:
             raise ParameterError(f"unknown simulation option: {exc}") from exc
+    if opts.record == "full" and steps > MAX_FULL_RECORD_STEPS:
+        raise ParameterError(
+            f"{steps} steps with record='full' would keep every sample of every step (about "
+            f"{steps * 30 / 1e3:.0f} MB); ask for at most {MAX_FULL_RECORD_STEPS} steps or use "
+            "record='touchdowns'"
+        )
     if opts.scuff_band is None:  # the robot's own: straight legs cross, knees clear
         opts = replace(opts, scuff_band=default_scuff_band(biped))
     runner = _StepRunner(biped, controller, opts)
@@ -601,6 +638,8 @@ def simulate(
     n, m = biped.nq, biped.nu
 
     def record(index, ts, xs, infos, extra) -> Step:
+        if opts.record == "touchdowns" and len(ts) > 2:  # the step's ends only
+            ts, xs, infos = [ts[0], ts[-1]], [xs[0], xs[-1]], [infos[0], infos[-1]]
         info = np.array(infos, dtype=float).reshape(-1, 6 + 3 * m)
         grf = info[:, 3:5]
         fn = grf[:, 1]
@@ -621,6 +660,13 @@ def simulate(
         )
 
     for k in range(steps):
+        if t0 >= opts.max_walk_duration:
+            limit = _Ending(
+                WalkStatus.TIME_LIMIT,
+                f"the walk reached max_walk_duration = {opts.max_walk_duration:g} s",
+                t0,
+            )
+            return _ended(done, limit, k, opts, biped, controller)
         info0 = runner.sample(x)
         failure = runner.failure(t0, x, info0)
         if failure is not None:

@@ -1,0 +1,111 @@
+"""Bad input gets the package's own errors, walks are bounded, and outcomes do not depend on
+where the integrator's steps fall."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+import biped_pin
+from biped_pin import BipedError
+
+
+@pytest.fixture(scope="module")
+def three(biped, gait, controller, orbit):
+    return biped, gait, controller, gait.state(gait.theta_plus, orbit.dtheta_plus)
+
+
+BAD_CALLS = {
+    "phase of a string": lambda b, g, c, x: g.phase("abc"),
+    "h of a string": lambda b, g, c, x: g.h("x"),
+    "h of NaN": lambda b, g, c, x: g.dh(math.nan),
+    "h of a bool": lambda b, g, c, x: g.ddh(True),
+    "state at NaN": lambda b, g, c, x: g.state(math.nan, -1.0),
+    "state of a string": lambda b, g, c, x: g.state("0", -1.0),
+    "controller without a gait": lambda b, g, c, x: biped_pin.FeedbackLinearization(b, None),
+    "controller gain as text": lambda b, g, c, x: biped_pin.FeedbackLinearization(b, g, kp="1"),
+    "options as a dict": lambda b, g, c, x: biped_pin.simulate(b, c, x, 1, options={"rtol": 1}),
+    "perturbation not callable": lambda b, g, c, x: biped_pin.simulate(b, c, x, 2, perturbation=5),
+    "unknown option": lambda b, g, c, x: biped_pin.simulate(b, c, x, 1, warp=2),
+    "steps as a float": lambda b, g, c, x: biped_pin.simulate(b, c, x, 2.0),
+    "robot as an int": lambda b, g, c, x: biped_pin.ThreeLinkBiped(123),
+    "problem with text": lambda b, g, c, x: biped_pin.GaitProblem(target_speed="fast"),
+    "torque as text": lambda b, g, c, x: biped_pin.GaitProblem(max_torque="100"),
+    "start of letters": lambda b, g, c, x: biped_pin.GaitProblem(start=["a"] * 6),
+    "mu as a bool": lambda b, g, c, x: biped_pin.GaitProblem(mu=True),
+    "scuff band of three": lambda b, g, c, x: biped_pin.GaitProblem(scuff_band=(0.1, 0.2, 0.3)),
+    "scuff band a number": lambda b, g, c, x: biped_pin.SimulationOptions(scuff_band=0.5),
+    "record mode unknown": lambda b, g, c, x: biped_pin.SimulationOptions(record="some"),
+    "kicks of letters": lambda b, g, c, x: biped_pin.kick_study(b, c, [["a"] * 6]),
+    "kicks of None": lambda b, g, c, x: biped_pin.kick_study(b, c, None),
+    "kicks without a controller": lambda b, g, c, x: biped_pin.kick_study(b, None, [[0.0] * 6]),
+    "Poincare without a controller": lambda b, g, c, x: biped_pin.poincare_analysis(b, None),
+    "optimize without a robot": lambda b, g, c, x: biped_pin.optimize_gait(None),
+    "save a non-gait": lambda b, g, c, x: biped_pin.save_gait("/nonexistent/x.json", None),
+    "zero dynamics without a gait": lambda b, g, c, x: biped_pin.ZeroDynamics(b, None),
+    "restricted map of text": lambda b, g, c, x: biped_pin.ZeroDynamics(b, g).restricted_map("a"),
+    "impact of text": lambda b, g, c, x: b.impact_map("abc"),
+    "walk of 10^6 steps": lambda b, g, c, x: biped_pin.simulate(b, c, x, 10**6),
+    "full record of 10^4 steps": lambda b, g, c, x: biped_pin.simulate(b, c, x, 10**4),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD_CALLS))
+def test_bad_input_raises_the_packages_own_error(three, case):
+    with pytest.raises(BipedError) as info:
+        BAD_CALLS[case](*three)
+    assert str(info.value)  # a message that says what was wrong
+
+
+def test_deeply_nested_gait_file(tmp_path):
+    path = tmp_path / "deep.json"
+    path.write_text("[" * 100_000 + "]" * 100_000, encoding="utf-8")
+    with pytest.raises(biped_pin.GaitError, match="nested too deeply"):
+        biped_pin.load_gait(path)
+
+
+def test_a_long_walk_is_bounded_in_time_and_memory(three):
+    biped, _, controller, x0 = three
+    walk = biped_pin.simulate(
+        biped, controller, x0, 1000, record="touchdowns", max_walk_duration=5.0
+    )
+    assert walk.status is biped_pin.WalkStatus.TIME_LIMIT
+    assert "max_walk_duration" in walk.message
+    assert walk.steps[-1].t[-1] >= 5.0 - 1.0  # stopped at the first step past the limit
+    assert all(s.t.size == 2 for s in walk.steps)  # only each step's ends are kept
+    full = biped_pin.simulate(biped, controller, x0, 3)
+    short = biped_pin.simulate(biped, controller, x0, 3, record="touchdowns")
+    for a, b in zip(full.steps, short.steps, strict=True):  # the same walk, less kept
+        np.testing.assert_array_equal(a.x_minus, b.x_minus)
+        assert b.period == a.period
+
+
+def test_contact_is_checked_only_up_to_the_located_touchdown(rabbit):
+    """RABBIT's shipped gait: past touchdown, with the foot under the ground, the stance force
+    leaves the friction cone; a sample there must not end the walk (it did before)."""
+    gait = biped_pin.rabbit_gait()
+    orbit = biped_pin.ZeroDynamics(rabbit, gait).periodic_orbit()
+    controller = biped_pin.FeedbackLinearization(rabbit, gait)
+    walk = biped_pin.simulate(rabbit, controller, gait.state(gait.theta_plus, orbit.dtheta_plus), 3)
+    assert walk.completed, walk.message
+    step = walk.steps[0]
+    assert step.friction_ratio.max() < 0.6  # inside the cone up to touchdown
+    # Continue the same closed loop 20 ms past touchdown without the impact: the foot goes
+    # under the ground and the ratio exceeds mu, so a step-size-dependent check would fail.
+    n = rabbit.nq
+
+    def rhs(t, x):
+        return controller.closed_loop(x)[0]
+
+    past = solve_ivp(rhs, (0.0, 0.02), step.x_minus, rtol=1e-9, atol=1e-10, max_step=1e-3)
+    ratios = []
+    for x in past.y.T:
+        ddq = controller.closed_loop(x)[0][n:]
+        st = rabbit.stance_dynamics(x[:n], x[n:])
+        ft, fn = st.grf_matrix @ ddq + st.grf_bias
+        ratios.append(abs(ft) / fn if fn > 0 else math.inf)
+    assert max(ratios) > 0.6
+    assert rabbit.swing_foot_position(past.y[:n, -1])[1] < 0.0
