@@ -5,6 +5,7 @@ The data flows one way: URDF -> model -> gait -> controller -> simulation -> ana
 
 from __future__ import annotations
 
+from ._version import __version__
 from .exceptions import BipedError, GaitError, ModelError, ParameterError, StateError
 from .hzd import bezier
 from .hzd.gait import (
@@ -77,8 +78,6 @@ from .walking.seed import (
     report_walk,
 )
 from .walking.simulation import SimulationOptions, Step, WalkResult, WalkStatus, simulate
-
-__version__ = "0.2.0.dev0"
 
 __all__ = [
     "KNEED_LEG_SCUFF_BAND",

@@ -12,9 +12,11 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import functools
 import hashlib
 import json
 import math
+import os
 import signal
 import sys
 from collections.abc import Sequence
@@ -23,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from ._version import __version__
 from .exceptions import BipedError
 from .hzd.gait import BezierGait
 from .hzd.gait_io import design_robot, load_gait, save_gait, shipped_gait
@@ -48,24 +51,32 @@ INFO_STRIDE = -0.1  # rad: the stance leg ahead of the hip, the swing leg behind
 INFO_IMPACT_STRIDE = 0.25  # rad
 INFO_HIP_RATES = (1.2, -0.3)  # rad/s
 INFO_DQ_SCALE = 0.5  # rad/s, the sample velocity's entries: +-0.5 alternating
-DEFAULT_OUT = "biped-pin-walk"
+DEFAULT_OUT = "biped-pin-walk"  # folder of `walk`'s figures and replay
 #: analyze's velocity kicks: fractions of the orbit's post-impact velocity [-].
-KICK_FRACTIONS = (-0.3, -0.2, -0.1, 0.0, 0.1, 0.2, 0.3)  # folder of `walk`'s figures and replay
+KICK_FRACTIONS = (-0.3, -0.2, -0.1, 0.0, 0.1, 0.2, 0.3)
 
 
 class UsageError(BipedError):
     """A command-line option is malformed."""
 
 
+def _report_error(message: str, json_output: bool) -> int:
+    """One line on stderr, and with ``--json`` the same as a JSON object on stdout."""
+    print(f"biped-pin: error: {message}", file=sys.stderr)
+    if json_output:
+        print(json.dumps({"error": message, "exit_code": EXIT_BAD_INPUT}))
+    return EXIT_BAD_INPUT
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse with a one-line error (and exit code 2) instead of usage plus message."""
 
+    def __init__(self, *args, json_errors: bool = False, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self.json_errors = json_errors
+
     def error(self, message: str) -> None:  # type: ignore[override]
-        print(
-            f"biped-pin: error: {message} (see {self.prog} --help)",
-            file=sys.stderr,
-        )
-        sys.exit(EXIT_BAD_INPUT)
+        sys.exit(_report_error(f"{message} (see {self.prog} --help)", self.json_errors))
 
 
 def _fmt(a: np.ndarray) -> str:
@@ -290,11 +301,13 @@ def _walk_cmd(args: argparse.Namespace) -> int:
     biped, gait = _robot_and_gait(args)  # inputs first: a bad one leaves nothing behind
     controller = _controller(args, biped, gait)
     kicks = _kicks(args.kick, args.steps, biped.nq)
-    try:
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"--out {out} is a file, not a folder")
+    walk, _ = _walk(args, biped, gait, controller, kicks)
+    try:  # only now: a walk that cannot start leaves no folder behind
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise UsageError(f"cannot create the output folder {out}: {exc}") from exc
-    walk, _ = _walk(args, biped, gait, controller, kicks)
     files: dict[str, str] = {}
     if not args.no_figures:
         orbit = ZeroDynamics(biped, gait).periodic_orbit()
@@ -382,6 +395,10 @@ def _optimize(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if not out.parent.is_dir():
         raise UsageError(f"cannot write {out}: folder {out.parent} does not exist")
+    if out.is_dir():
+        raise UsageError(f"--out {out} is a folder; give the gait file's name")
+    if not os.access(out.parent, os.W_OK) or (out.exists() and not os.access(out, os.W_OK)):
+        raise UsageError(f"cannot write {out}: permission denied")
     interactive = sys.stderr.isatty()
 
     def progress(r: IterationReport) -> None:
@@ -672,6 +689,17 @@ def _int_at_least(minimum: int):
     return parse
 
 
+def _nonnegative_seconds(text: str) -> float:
+    """An argparse type: a finite number of seconds >= 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value >= 0):
+        raise argparse.ArgumentTypeError(f"must be a finite number of seconds >= 0, got {text!r}")
+    return value
+
+
 _positive_int = _int_at_least(1)
 _nonnegative_int = _int_at_least(0)
 
@@ -696,10 +724,19 @@ def _add_walk_options(p: argparse.ArgumentParser, steps: int = 10) -> None:
     )
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of ``biped-pin``."""
-    parser = _Parser(prog="biped-pin", description="HZD walking for planar bipeds on Pinocchio.")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+def build_parser(json_errors: bool = False) -> argparse.ArgumentParser:
+    """The argument parser of ``biped-pin`` (``json_errors``: usage errors also as JSON)."""
+    parser = _Parser(
+        prog="biped-pin",
+        description="HZD walking for planar bipeds on Pinocchio.",
+        json_errors=json_errors,
+    )
+    parser.add_argument("--version", action="version", version=f"biped-pin {__version__}")
+    sub = parser.add_subparsers(
+        dest="command",
+        metavar="COMMAND",
+        parser_class=functools.partial(_Parser, json_errors=json_errors),
+    )
 
     walk = sub.add_parser(
         "walk", help="simulate a gait, write figures and an HTML replay (the main job)"
@@ -744,7 +781,7 @@ def build_parser() -> argparse.ArgumentParser:
     view.add_argument("--no-browser", action="store_true", help="print the viewer URL only")
     view.add_argument(
         "--hold",
-        type=float,
+        type=_nonnegative_seconds,
         default=None,
         help="seconds to keep the viewer (default: until Ctrl+C)",
     )
@@ -776,7 +813,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``biped-pin``; returns the exit code."""
-    parser = build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser(json_errors="--json" in argv)
     args, extra = parser.parse_known_args(argv)
     if extra:  # report unknown arguments against the subcommand's own help
         commands = getattr(parser, "commands", {})
@@ -787,8 +825,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return int(args.func(args))
     except BipedError as exc:
-        print(f"biped-pin: error: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+        return _report_error(str(exc), bool(getattr(args, "json", False)))
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -109,3 +109,92 @@ def test_contact_is_checked_only_up_to_the_located_touchdown(rabbit):
         ratios.append(abs(ft) / fn if fn > 0 else math.inf)
     assert max(ratios) > 0.6
     assert rabbit.swing_foot_position(past.y[:n, -1])[1] < 0.0
+
+
+# ------------------------------------------------------------------------------- the CLI
+def _cli(*args, cwd=None):
+    import subprocess
+    import sys
+
+    return subprocess.run(
+        [sys.executable, "-m", "biped_pin", *args],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+        cwd=cwd,
+    )
+
+
+@pytest.mark.parametrize("hold", ["-5", "nan", "inf", "soon"])
+def test_view_hold_must_be_finite_seconds(hold):
+    proc = _cli("view", "--no-browser", "--hold", hold)
+    assert proc.returncode == 2
+    assert proc.stderr.count("\n") == 1 and "--hold" in proc.stderr
+    assert "Traceback" not in proc.stderr
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [["walk", "--gait", "/nonexistent.json"], ["view", "--hold", "-1"], ["info", "--robot", "x"]],
+)
+def test_json_bad_input_prints_a_json_error_object(argv):
+    import json
+
+    proc = _cli(*argv, "--json")
+    assert proc.returncode == 2
+    data = json.loads(proc.stdout)
+    assert data["exit_code"] == 2 and data["error"]
+    assert proc.stderr.strip().startswith("biped-pin: error:")
+
+
+def test_version():
+    proc = _cli("--version")
+    assert proc.returncode == 0 and proc.stdout.strip() == f"biped-pin {biped_pin.__version__}"
+
+
+def test_optimize_out_problems_are_found_before_the_run(tmp_path):
+    folder = tmp_path / "a_folder"
+    folder.mkdir()
+    proc = _cli("optimize", "--out", str(folder))
+    assert proc.returncode == 2 and "is a folder" in proc.stderr
+
+
+def test_a_walk_that_cannot_start_leaves_no_folder(tmp_path):
+    out = tmp_path / "figures"
+    proc = _cli("walk", "--out", str(out), "--perturb", "0,0,0,0,0,x")
+    assert proc.returncode == 2
+    assert not out.exists()
+
+
+def test_a_urdf_with_a_12_mb_comment_loads_quietly(tmp_path, biped):
+    from biped_pin.robot.writers import shipped_urdf_path
+
+    text = shipped_urdf_path().read_text(encoding="utf-8")
+    big = text.replace(
+        '<robot name="three_link_biped">',
+        '<robot name="three_link_biped">\n<!-- ' + "x" * 12_000_000 + " -->",
+        1,
+    )
+    path = tmp_path / "big.urdf"
+    path.write_text(big, encoding="utf-8")
+    proc = _cli("info", "--urdf", str(path), "--json")
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stderr == ""  # no parser noise
+    np.testing.assert_allclose(
+        biped_pin.ThreeLinkBiped(path).mass_matrix([0.1, 0.2, 3.0]),
+        biped.mass_matrix([0.1, 0.2, 3.0]),
+    )
+
+
+def test_parser_noise_stays_out_of_the_one_error_line(tmp_path):
+    """A URDF that urdfdom complains about: one line on stderr, the package's own."""
+    from biped_pin.robot.writers import shipped_urdf_path
+
+    text = shipped_urdf_path().read_text(encoding="utf-8")
+    bad = text.replace('<mass value="5.0"/>', '<mass value="heavy"/>', 1)
+    path = tmp_path / "bad.urdf"
+    path.write_text(bad, encoding="utf-8")
+    proc = _cli("info", "--urdf", str(path))
+    assert proc.returncode == 2
+    assert proc.stderr.count("\n") == 1 and proc.stderr.startswith("biped-pin: error:")

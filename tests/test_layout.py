@@ -17,10 +17,12 @@ import pytest
 PACKAGE = Path(__file__).resolve().parent.parent / "biped_pin"
 
 ORDER = [
+    "_version",
     "exceptions",
     "_validation",
     "_io",
     "_chebyshev",
+    "_quiet",
     "robot.parameters",
     "robot.description",
     "robot.urdf",

@@ -41,6 +41,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from .._quiet import quiet
 from .._validation import as_vector, positive
 from ..exceptions import ModelError
 from .description import MAX_CONDITION_NUMBER, RobotDescription, condition_number
@@ -150,10 +151,12 @@ class PlanarBiped:
         self.axis_sign = signs[description.legs[0].joints[0]]
         self.joint_axis_signs = np.array([self.axis_sign, *signs.values()])
         try:
-            self.model = pin.buildModelFromXML(urdf.xml, _root_joint(), ROOT_JOINT)
+            with quiet() as noise:  # urdfdom prints its warnings to the process's stderr
+                self.model = pin.buildModelFromXML(urdf.xml, _root_joint(), ROOT_JOINT)
         except Exception as exc:  # Pinocchio raises ValueError/RuntimeError with C++ messages
+            said = f" ({noise[0]})" if noise and noise[0] else ""
             raise ModelError(
-                f"Pinocchio could not build a model from {urdf.source}: {exc}"
+                f"Pinocchio could not build a model from {urdf.source}: {exc}{said}"
             ) from exc
         self.model.gravity = pin.Motion(np.array([0.0, 0.0, -self.gravity]), np.zeros(3))
         n = description.nq

@@ -24,7 +24,9 @@ from pathlib import Path
 
 import numpy as np
 import yourdfpy
+from lxml import etree
 
+from .._quiet import quiet
 from ..exceptions import ModelError
 from .description import RobotDescription
 
@@ -256,10 +258,23 @@ def parse_urdf(xml: str, source: str = "<string>") -> URDFInfo:
     """
     if not isinstance(xml, str):
         raise ModelError(f"{source}: URDF text must be a string, got {type(xml).__name__}")
+    # lxml first, with no size limits (a valid URDF may carry megabytes of comments) and no
+    # entity expansion or network access; yourdfpy then reads the cleaned tree, silenced.
+    parser = etree.XMLParser(
+        huge_tree=True, remove_comments=True, resolve_entities=False, no_network=True
+    )
     try:
-        urdf = yourdfpy.URDF.load(
-            io.BytesIO(xml.encode("utf-8")), build_scene_graph=False, load_meshes=False
-        )
+        tree = etree.fromstring(xml.encode("utf-8"), parser)
+    except etree.XMLSyntaxError as exc:
+        raise ModelError(
+            f"{source} is not a valid URDF XML document (XMLSyntaxError: {exc}); the root "
+            "element must be <robot name=...> with <link> and <joint> children"
+        ) from exc
+    try:
+        with quiet():
+            urdf = yourdfpy.URDF.load(
+                io.BytesIO(etree.tostring(tree)), build_scene_graph=False, load_meshes=False
+            )
     except Exception as exc:  # lxml and yourdfpy raise many types; all mean "not a URDF"
         detail = f"{type(exc).__name__}: {exc}"
         raise ModelError(

@@ -27,6 +27,7 @@ import numpy as np
 import pinocchio as pin
 
 from .._io import atomic_write, atomic_write_text
+from .._quiet import quiet
 from ..exceptions import BipedError, ParameterError
 from ..robot.writers import COLORS
 
@@ -193,9 +194,10 @@ def create_visualizer(
     from pinocchio.visualize import MeshcatVisualizer
 
     try:
-        visual_model = pin.buildGeomFromUrdfString(
-            biped.model, biped.urdf_xml, pin.GeometryType.VISUAL
-        )
+        with quiet():  # urdfdom's warnings go to the process's stderr
+            visual_model = pin.buildGeomFromUrdfString(
+                biped.model, biped.urdf_xml, pin.GeometryType.VISUAL
+            )
     except Exception as exc:  # Pinocchio/coal raise RuntimeError with C++ text
         raise VisualizationError(
             f"cannot build the visual geometry of {biped.source}: {exc}"
