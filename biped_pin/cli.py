@@ -582,6 +582,7 @@ def _view(args: argparse.Namespace) -> int:
     else:
         print(walk.summary())
         print(f"meshcat viewer: {url} (the time slider is under 'Animations'; Ctrl+C to quit)")
+    sys.stdout.flush()  # the URL now, also through a pipe: the command then waits
     try:
         if args.hold is None:
             while True:

@@ -98,7 +98,7 @@ def test_visualizer_loads_the_urdf_geometry_and_colours(biped):
         assert isinstance(viz.visual_data, pin.GeometryData)
     finally:
         close_visualizer(viz)
-    assert viz.viewer.window.server_proc.poll() is not None  # the server is gone
+    assert viz.biped_pin_server.poll() is not None  # the server is gone
 
 
 def test_html_export(biped, walk, tmp_path):
