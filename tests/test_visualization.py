@@ -118,3 +118,9 @@ def test_html_export_to_a_missing_folder_raises(biped, walk, tmp_path):
 def test_bad_fps_raises(biped, walk):
     with pytest.raises(biped_pin.ParameterError):
         replay_frames(biped, walk, fps=0)
+
+
+def test_the_same_walk_exports_the_same_bytes(biped, walk, tmp_path):
+    a = export_walk_html(biped, walk, tmp_path / "a.html").read_bytes()
+    b = export_walk_html(biped, walk, tmp_path / "b.html").read_bytes()
+    assert a == b

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import itertools
 import os
 import subprocess
 import sys
@@ -314,19 +315,46 @@ def animate_walk(
     return frames
 
 
+@contextlib.contextmanager
+def _deterministic_ids():
+    """meshcat names its geometry and materials by time-based UUIDs (``uuid.uuid1``); number them
+    instead while a page is built, so that an export is reproducible byte for byte."""
+    import uuid
+
+    import meshcat.geometry
+
+    counter = itertools.count(1)
+
+    class _Numbered:
+        def __getattr__(self, name):
+            return getattr(uuid, name)
+
+        @staticmethod
+        def uuid1(*args, **kwargs):
+            return uuid.UUID(int=next(counter))
+
+    original = meshcat.geometry.uuid
+    meshcat.geometry.uuid = _Numbered()
+    try:
+        yield
+    finally:
+        meshcat.geometry.uuid = original
+
+
 def _export_html(biped: PlanarBiped, path: str | os.PathLike, build, what: str) -> Path:
     """Start a private meshcat server, ``build(viz)`` the scene, save its static page atomically."""
     dest = Path(path)
     if not dest.parent.is_dir():
         raise VisualizationError(f"cannot write {dest}: folder {dest.parent} does not exist")
-    viz = create_visualizer(biped)
-    try:
-        build(viz)
-        html = viz.viewer.static_html()
-    except Exception as exc:
-        raise VisualizationError(f"meshcat could not export the {what}: {exc}") from exc
-    finally:
-        close_visualizer(viz)
+    with _deterministic_ids():  # one numbering for the page: the same walk, the same bytes
+        viz = create_visualizer(biped)
+        try:
+            build(viz)
+            html = viz.viewer.static_html()
+        except Exception as exc:
+            raise VisualizationError(f"meshcat could not export the {what}: {exc}") from exc
+        finally:
+            close_visualizer(viz)
     return atomic_write_text(dest, html, VisualizationError, f"the HTML {what}")
 
 
