@@ -31,6 +31,7 @@ from .hzd.gait import BezierGait
 from .hzd.gait_io import design_robot, load_gait, save_gait, shipped_gait
 from .hzd.optimization import GaitProblem, IterationReport, optimize_gait
 from .hzd.zero_dynamics import ZeroDynamics
+from .robot.description import RobotDescription
 from .robot.model import PlanarBiped, load_robot
 from .robot.robots import ROBOTS, ThreeLinkBiped, shipped_robot
 from .walking.controller import DEFAULT_EPSILON, DEFAULT_KD, DEFAULT_KP, FeedbackLinearization
@@ -172,6 +173,12 @@ def _robot_and_gait(args: argparse.Namespace) -> tuple[PlanarBiped, BezierGait]:
         raise UsageError(
             f"the gait was designed for robot '{model.get('name', '?')}' with another URDF "
             f"(sha256 {digest[:12]}...) than {biped.source} ({mine[:12]}...)"
+        )
+    described = model.get("description")
+    if described is not None and RobotDescription.from_dict(described) != biped.description:
+        raise UsageError(
+            f"the gait was designed for robot '{model.get('name', '?')}' with another description "
+            f"(legs, feet, motors or phase) than the one given"
         )
     if digest is None and params is not None and getattr(biped, "params", None) != params:
         raise UsageError(

@@ -198,3 +198,74 @@ def test_parser_noise_stays_out_of_the_one_error_line(tmp_path):
     proc = _cli("info", "--urdf", str(path))
     assert proc.returncode == 2
     assert proc.stderr.count("\n") == 1 and proc.stderr.startswith("biped-pin: error:")
+
+
+# ------------------------------------------------------------------- review findings, HZD
+def test_rabbit_leg_length_variants_are_walked_not_tripped_at_the_start(rabbit):
+    """A longer thigh starts with the swing toe a hair under the ground, rising: not a trip."""
+    gait = biped_pin.rabbit_gait()
+    controller = biped_pin.FeedbackLinearization(rabbit, gait)
+    study = biped_pin.mismatch_study(
+        rabbit,
+        controller,
+        {"thigh 0.41 m": biped_pin.RabbitParameters(thigh_length=0.41)},
+        steps=4,
+        workers=1,
+    )
+    (trial,) = study.trials
+    assert trial.steps_completed >= 1, trial.status
+
+
+def test_an_infeasible_start_is_a_parameter_error(rabbit):
+    with pytest.raises(biped_pin.ParameterError, match="start does not give a gait"):
+        biped_pin.optimize_gait(rabbit, biped_pin.GaitProblem(theta_minus_bounds=(1.1, 1.2)))
+
+
+def test_a_scuff_band_over_the_whole_step_is_handled(biped):
+    res = biped_pin.optimize_gait(
+        biped, biped_pin.GaitProblem(scuff_band=(0.0, 1.0), max_iterations=3)
+    )
+    assert not any("clearance" in c.name for c in res.constraints)
+
+
+def test_a_phase_variable_that_is_not_zero_at_standing(tmp_path, rabbit):
+    """RABBIT's description without the -pi offset: the same robot, the phase shifted by pi."""
+    from biped_pin import RobotDescription, shipped_robot_files
+
+    urdf, toml = shipped_robot_files("rabbit")
+    text = toml.read_text(encoding="utf-8").replace("offset = -3.141592653589793\n", "")
+    shifted = tmp_path / "rabbit_no_offset.toml"
+    shifted.write_text(text, encoding="utf-8")
+    robot = biped_pin.load_robot(urdf, shifted)
+    assert RobotDescription.from_toml(shifted).phase.offset == 0.0
+    gait = biped_pin.rabbit_gait()
+    moved = biped_pin.BezierGait(
+        gait.alpha,
+        gait.theta_plus + math.pi,
+        gait.theta_minus + math.pi,
+        outputs=biped_pin.OutputMap.of_robot(robot),
+    )
+    orbit = biped_pin.ZeroDynamics(robot, moved).periodic_orbit()
+    controller = biped_pin.FeedbackLinearization(robot, moved)
+    walk = biped_pin.simulate(
+        robot, controller, moved.state(moved.theta_plus, orbit.dtheta_plus), 3
+    )
+    assert walk.completed, walk.message
+    design = biped_pin.GaitDesign(robot, biped_pin.GaitProblem())
+    assert design.theta_bounds == pytest.approx((math.pi + 0.12, math.pi + 0.40))
+
+
+def test_the_cli_refuses_a_gait_designed_for_another_description(tmp_path):
+    from biped_pin import shipped_robot_files
+    from biped_pin.hzd.gait_io import rabbit_gait_path
+
+    urdf, toml = shipped_robot_files("rabbit")
+    moved = tmp_path / "rabbit_short_feet.toml"
+    moved.write_text(
+        toml.read_text(encoding="utf-8").replace("[0.0, 0.0, 0.4]", "[0.0, 0.0, 0.39]"),
+        encoding="utf-8",
+    )
+    proc = _cli(
+        "walk", "--urdf", str(urdf), "--description", str(moved), "--gait", str(rabbit_gait_path())
+    )
+    assert proc.returncode == 2 and "another description" in proc.stderr

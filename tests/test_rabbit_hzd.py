@@ -53,7 +53,7 @@ def test_restricted_map_matches_brute_force(rabbit, rgait, rorbit):
         rate = factor * rorbit.dtheta_minus
         brute, _ = brute_force_map(rabbit, rgait, rate)
         assert np.isfinite(brute)
-        assert zd.restricted_map(rate) == pytest.approx(brute, abs=1e-6)
+        assert zd.restricted_map(rate) == pytest.approx(brute, abs=1e-9)
     # Too slow a touchdown and the robot stalls: both say so.
     slow = 0.5 * rorbit.dtheta_minus
     assert np.isnan(brute_force_map(rabbit, rgait, slow)[0])
@@ -61,9 +61,9 @@ def test_restricted_map_matches_brute_force(rabbit, rgait, rorbit):
 
 
 def test_orbit_fixed_point_slope_and_period(rorbit, check):
-    assert rorbit.dtheta_minus == pytest.approx(check["dtheta_minus"], abs=1e-6)
-    assert rorbit.slope == pytest.approx(check["slope"], abs=1e-6)
-    assert rorbit.period == pytest.approx(check["period"], abs=1e-6)
+    assert rorbit.dtheta_minus == pytest.approx(check["dtheta_minus"], abs=1e-9)
+    assert rorbit.slope == pytest.approx(check["slope"], abs=1e-7)  # a central difference
+    assert rorbit.period == pytest.approx(check["period"], abs=1e-9)
     assert rorbit.step_length == pytest.approx(check["step_length"], abs=1e-12)
 
 
@@ -99,20 +99,22 @@ def test_shipped_gait_passes_an_independent_check_of_every_constraint(rabbit, rg
     assert np.min(check["dtheta"] ** 2) >= p.min_speed_squared - 1e-6
     motor = np.array([rabbit.motor_torques(u) for u in check["u"]])
     assert np.abs(motor).max() <= rabbit.effort_limits().min()
-    # The swing toe clears the ground inside the step (heights from the sympy kinematics).
-    inside = (check["s"] > 0.02) & (check["s"] < 0.98)
-    assert check["height"][inside].min() > 0.0
-    assert check["height"].max() >= 0.02 - 1e-6  # the 2 cm knee-leg clearance at mid-step
-    # Knees within their design range (constraint at the nodes; the orbit between them).
+    # The swing toe clears the ground by the required margin (2 cm at mid-step for legs with
+    # knees, ramping to 0 at the ends), everywhere (heights from the sympy kinematics).
+    s = check["s"]
+    required = 0.02 * np.clip(np.minimum(s, 1.0 - s) / 0.5, 0.0, 1.0)
+    assert np.all(check["height"] >= required - 1e-6)
+    # Knees within their design range, 0 to 2.5 rad (imposed at 101 phases; between them the
+    # stance knee may dip by a few microradians).
     knees = check["q"][:, [2, 4]]
-    assert knees.min() >= -1e-3 and knees.max() <= 2.5
+    assert knees.min() >= -1e-5 and knees.max() <= 2.5
 
 
 def test_full_order_poincare_eigenvalue_equals_the_restricted_slope(rabbit, rgait, rorbit):
     controller = biped_pin.FeedbackLinearization(rabbit, rgait)
     result = biped_pin.poincare_analysis(rabbit, controller)
     assert result.converged and result.stable
-    assert max(abs(result.eigenvalues)) == pytest.approx(rorbit.slope, abs=1e-4)
+    assert max(abs(result.eigenvalues)) == pytest.approx(rorbit.slope, abs=1e-7)
 
 
 def test_rabbit_walks_ten_steps_on_its_orbit(rabbit, rgait, rorbit):
@@ -122,9 +124,9 @@ def test_rabbit_walks_ten_steps_on_its_orbit(rabbit, rgait, rorbit):
     )
     assert walk.completed, walk.message
     periods = [s.period for s in walk.steps]
-    np.testing.assert_allclose(periods, rorbit.period, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(periods, rorbit.period, rtol=0, atol=1e-9)
     np.testing.assert_allclose(
-        [s.dtheta_minus for s in walk.steps], rorbit.dtheta_minus, rtol=0, atol=1e-6
+        [s.dtheta_minus for s in walk.steps], rorbit.dtheta_minus, rtol=0, atol=1e-9
     )
     for s in walk.steps:  # touchdown on the ground, impacts from the KKT system
         assert abs(s.swing_height_at_touchdown) < 1e-9
@@ -174,3 +176,25 @@ def test_frost_style_robot_is_optimized_and_walks_from_the_cli(tmp_path):
     # The gait file records that robot: the shipped RABBIT (another URDF) is refused.
     other = _cli("walk", "--robot", "rabbit", "--gait", str(tmp_path / "g.json"), cwd=tmp_path)
     assert other.returncode == 2 and "another URDF" in other.stderr
+
+
+@pytest.mark.parametrize("u_max", [None, 20.0])
+def test_generic_closed_loop_equals_the_explicit_law_on_rabbit(rabbit, rgait, rorbit, u_max):
+    """RABBIT's z = [theta, y] path (H^-1 not the identity) against control() followed by the
+    forward dynamics, with and without saturation."""
+    controller = biped_pin.FeedbackLinearization(rabbit, rgait, u_max=u_max)
+    rng = np.random.default_rng(5)
+    saturated = 0
+    for theta in np.linspace(rgait.theta_plus, rgait.theta_minus, 40):
+        x = rgait.state(theta, rorbit.dtheta_minus * rng.uniform(0.8, 1.2))
+        x = x + rng.normal(0.0, 0.02, x.size)  # off the surface
+        out = controller.control(x)
+        dx, u, sat = controller.closed_loop(x)
+        scale = max(1.0, float(np.abs(out.u_requested).max()))
+        np.testing.assert_allclose(u, out.u, rtol=0, atol=1e-9 * scale)
+        np.testing.assert_allclose(
+            dx[5:], rabbit.forward_dynamics(x[:5], x[5:], out.u), rtol=0, atol=1e-8 * scale
+        )
+        assert sat == out.saturated
+        saturated += sat
+    assert (saturated > 0) == (u_max is not None)

@@ -166,11 +166,21 @@ def design_robot(gait: BezierGait) -> PlanarBiped | None:
 
 
 def _design_model(gait: BezierGait) -> PlanarBiped:
-    """The model recorded in the gait, else the shipped 3-link biped."""
+    """The model recorded in the gait, else the shipped 3-link biped (for gaits of its shape).
+
+    Raises:
+        GaitError: for another robot's gait that the package cannot rebuild.
+    """
     from ..robot.robots import ThreeLinkBiped
 
     robot = design_robot(gait)
-    return robot if robot is not None else ThreeLinkBiped()
+    if robot is not None:
+        return robot
+    if gait.outputs.coordinates != ("q1", "q2", "q3"):
+        raise GaitError(
+            "the gait's robot is not one the package ships: pass it, save_gait(path, gait, biped)"
+        )
+    return ThreeLinkBiped()
 
 
 def save_gait(path: str | os.PathLike, gait: BezierGait, biped: PlanarBiped | None = None) -> Path:
@@ -397,7 +407,8 @@ def rabbit_gait_path() -> Path:
 
 
 def rabbit_gait() -> BezierGait:
-    """RABBIT's energy-optimal gait shipped with the package (``scripts/make_rabbit_gait.py``)."""
+    """RABBIT's energy-optimal gait shipped with the package
+    (``scripts/make_default_gait.py --robot rabbit``)."""
     return load_gait(rabbit_gait_path())
 
 

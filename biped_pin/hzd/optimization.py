@@ -46,6 +46,8 @@ _FAILED_COST = 1e6  # objective and constraint violation reported for a candidat
 #: Uniform phase samples [-] of the swing-foot clearance constraint (kinematics only, cheap;
 #: the band edges, where the constraint is active, are added to them).
 CLEARANCE_SAMPLES = 101
+#: Phases [-] where joint design limits are imposed (uniform, both ends included).
+LIMIT_PHASES = np.linspace(0.0, 1.0, 101)
 
 
 #: Default clearance margins [m]: straight point-foot legs scuff near mid-step and get 2 mm at
@@ -90,8 +92,8 @@ class GaitProblem:
             step length [N^2 m s], the report's cost made exact) or ``"cost_of_transport"``
             (mechanical cost of transport, integral of ``sum |u_i dy_i| dt / (m g L)`` [-]).
         theta_minus_bounds: bounds of the phase variable at touchdown [rad]; ``None``:
-            magnitude 0.12 to 0.40 rad on the side the robot walks forward (3-link: q1- in
-            (-0.40, -0.12)).
+            0.12 to 0.40 rad from its standing value, on the side the robot walks forward
+            (3-link: q1- in (-0.40, -0.12)).
         output_bounds: bounds of the free coefficients of each output [rad], one pair per
             output; ``None``: the standing posture +- ``output_range``.
         output_range: half-width of the default coefficient box [rad].
@@ -385,13 +387,17 @@ class GaitDesign:
         if p.start_stride > 0 and biped.swing_foot_position(q_minus)[0] <= 0:
             raise GaitError("the robot's standing stride does not put the swing foot ahead")
         self.reference_minus = q_minus
+        # The step angle is measured from the phase variable at the standing posture (0 for the
+        # shipped robots' descriptions, but a description need not centre it).
+        theta_stand = float(omap.theta(standing))
         theta_ref = float(omap.theta(q_minus))
-        self.direction_sign = 1.0 if theta_ref > 0 else -1.0  # sign of theta- walking forward
+        self.direction_sign = 1.0 if theta_ref > theta_stand else -1.0  # theta- walking forward
         if p.theta_minus_bounds is not None:
             self.theta_bounds = p.theta_minus_bounds
         else:
             lo, hi = DEFAULT_STEP_ANGLE_RANGE
-            self.theta_bounds = (lo, hi) if theta_ref > 0 else (-hi, -lo)
+            step = (lo, hi) if self.direction_sign > 0 else (-hi, -lo)
+            self.theta_bounds = (theta_stand + step[0], theta_stand + step[1])
         # The touchdown output solved for the ground contact: the one that moves the swing foot
         # most vertically at the reference touchdown posture.
         Jz = biped.swing_foot_jacobian(q_minus)[1] @ self.Hinv[:, 1:]
@@ -584,7 +590,7 @@ def _constraint_layout(design: GaitDesign, n: int) -> list[str]:
         names += ["touchdown swing speed +", "touchdown swing speed -"]
     names += ["no stall"] * n + ["normal force"] * n + ["friction +"] * n + ["friction -"] * n
     names += ["torque"] * (2 * design.biped.nu * n)
-    names += ["joint limit"] * (2 * len(design.joint_limits) * n)
+    names += ["joint limit"] * (2 * len(design.joint_limits) * LIMIT_PHASES.size)
     names += ["clearance"] * len(_clearance_phases(design.scuff_band))
     if p.target_speed is not None:
         names += ["speed low", "speed high"]
@@ -690,7 +696,10 @@ def evaluate_gait_constraints(
     ]
     joints = []
     if d.joint_limits:
-        generic = (terms.q - biped._p) @ biped._Q.T  # generic coordinates at the nodes
+        # On a dense grid, ends included (kinematics only, cheap): between the Chebyshev nodes
+        # a Bezier curve can cross a limit that it meets at every node.
+        q_dense = gait.configuration(gait.theta_plus + LIMIT_PHASES * gait.delta_theta)
+        generic = (q_dense - biped._p) @ biped._Q.T
         for k, lo, hi in d.joint_limits:
             joints += [generic[:, k] - lo, hi - generic[:, k]]
     gvec = np.concatenate(
@@ -787,16 +796,17 @@ def evaluate_gait_constraints(
                 "rad",
             )
         )
-    summary.append(
-        ConstraintValue(
-            f"min swing-foot height over {1e3 * d.min_clearance:g} mm clearance outside s in "
-            f"{list(d.scuff_band)}",
-            float(clearance_margin.min()),
-            0.0,
-            ">=",
-            "m",
+    if clearance_margin.size:  # a band over the whole step leaves nothing to clear
+        summary.append(
+            ConstraintValue(
+                f"min swing-foot height over {1e3 * d.min_clearance:g} mm clearance outside s in "
+                f"{list(d.scuff_band)}",
+                float(clearance_margin.min()),
+                0.0,
+                ">=",
+                "m",
+            )
         )
-    )
     if p.target_speed is not None:
         summary.append(
             ConstraintValue(
@@ -826,8 +836,8 @@ def optimize_gait(
         ``message``) when no feasible gait was found. It never raises for an infeasible problem.
 
     Raises:
-        ParameterError: for a problem that is not a :class:`GaitProblem` or does not fit the
-            robot.
+        ParameterError: for a problem that is not a :class:`GaitProblem`, does not fit the
+            robot, or whose start gives no gait.
         GaitError: when the robot has no phase variable.
     """
     p = problem if problem is not None else GaitProblem()
@@ -840,6 +850,13 @@ def optimize_gait(
     x0 = np.asarray(p.start, dtype=float) if p.start is not None else design.start()
     bounds = design.bounds()
     x0 = np.clip(x0, [b[0] for b in bounds], [b[1] for b in bounds])
+    try:
+        design.decode(x0)
+    except GaitError as exc:
+        raise ParameterError(
+            f"the problem's start does not give a gait on {biped.description.name}: {exc} "
+            "(check theta_minus_bounds, start_stride or start)"
+        ) from exc
     t0 = time.perf_counter()
     iteration = [0]
 
@@ -871,7 +888,11 @@ def optimize_gait(
     )
     wall = time.perf_counter() - t0
     x = np.asarray(res.x, dtype=float)
-    gait = design.decode(x)
+    try:
+        gait = design.decode(x)
+    except GaitError:  # the optimizer ended where no gait exists: report the start instead
+        x = x0
+        gait = design.decode(x)
     zd = ZeroDynamics(biped, gait, nodes=p.nodes)
     cost, _, summary = evaluate_gait_constraints(zd, p, design)
     orbit = zd.periodic_orbit()

@@ -635,9 +635,11 @@ class PlanarBiped:
         Jg = (J - Js)[:, self._vsel] * self._vsign
         return Jg if self._identity else Jg @ self._Q
 
-    def _swing_foot_state(self, q: np.ndarray, dq: np.ndarray) -> tuple[float, float, float, float]:
-        """(foot x, foot z, foot dz/dt, hip z) in one kinematics pass (internal; the
-        simulator's guard and watchers)."""
+    def _swing_foot_state(
+        self, q: np.ndarray, dq: np.ndarray
+    ) -> tuple[float, float, float, float, float]:
+        """(foot x, foot z, foot dz/dt, hip z, hip x) in one kinematics pass (internal; the
+        simulator's guard and watchers), relative to the stance foot."""
         model, data = self.model, self.data
         qf = self._config(q if self._identity else self._Q @ (q - self._p))
         pin.computeJointJacobians(model, data, qf)
@@ -648,12 +650,13 @@ class PlanarBiped:
             pin.getFrameJacobian(model, data, fw, _LWA)[2]
             - pin.getFrameJacobian(model, data, fs, _LWA)[2]
         )
-        hip_z = data.oMf[self._fid["hip"]].translation[2] - stance[2]
+        hip = data.oMf[self._fid["hip"]].translation
         return (
             float(swing[0] - stance[0]),
             float(swing[2] - stance[2]),
             float(Jz @ (self._T0Q @ dq)),
-            float(hip_z),
+            float(hip[2] - stance[2]),
+            float(hip[0] - stance[0]),
         )
 
     def torso_lean(self, q: object) -> float:

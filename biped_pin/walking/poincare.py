@@ -71,7 +71,7 @@ class PoincareResult:
         converged: True when Newton's method reached ``tol``.
         message: what happened.
         fixed_point: the pre-impact state on the section [rad, rad/s].
-        jacobian: the return map's Jacobian in section coordinates, shape (5, 5).
+        jacobian: the return map's Jacobian in section coordinates, shape (2n - 1, 2n - 1).
         eigenvalues: its eigenvalues, largest modulus first.
         stable: True when the fixed point converged and every |lambda| < 1.
         section_coordinates: indices of the state kept as section coordinates.

@@ -91,7 +91,7 @@ class PerturbationStudy:
     """Walks from perturbed post-impact states (kicks).
 
     Attributes:
-        kicks: the state offsets applied to the first post-impact state, shape (n, 6).
+        kicks: the state offsets applied to the first post-impact state, shape (k, 2 n).
         trials: one :class:`Trial` per kick.
         reference_dtheta_minus: the unperturbed fixed point's touchdown rate [rad/s].
         steps: steps requested per walk.
@@ -329,7 +329,7 @@ def kick_study(
     Args:
         biped: the robot.
         controller: the controller and its gait.
-        kicks: offsets added to the post-impact start state, shape (n, 6) [rad, rad/s]
+        kicks: offsets added to the post-impact start state, shape (k, 2 n) [rad, rad/s]
             (a velocity kick has zeros in the first three columns).
         steps: steps per walk (>= 2).
         x0: unperturbed post-impact start; ``None`` for the gait's periodic orbit.
@@ -357,7 +357,7 @@ def kick_study(
 
 
 def mismatch_study(
-    design: ThreeLinkBiped,
+    design: PlanarBiped,
     controller: FeedbackLinearization,
     variants: dict[str, object] | Sequence[object],
     steps: int = 20,

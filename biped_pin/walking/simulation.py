@@ -77,8 +77,8 @@ class SimulationOptions:
         min_hip_height: the robot has fallen when the hip is lower than this fraction of its
             standing hip height [-] (0.6: 0.6 m for the 3-link biped).
         max_torso_lean: ... or the torso leans further from upright (either way) [rad].
-        max_stance_angle: ... or the phase variable (the stance leg's angle) exceeds this in
-            magnitude [rad].
+        max_stance_angle: ... or the line from the stance foot to the hip leans further than
+            this from vertical [rad] (for the 3-link biped ``|q1|``).
         min_normal_force: the stance foot lifts when the normal force drops below this [N].
         contact_checks: end the walk when the stance foot lifts or slips or an impact is
             invalid; ``False`` only records the forces (the report's code checked nothing, so
@@ -375,7 +375,7 @@ class _StepRunner:
 
     # -- one sample: everything the watchers and the step record need -----------------------
     def sample(self, x: np.ndarray) -> tuple:
-        """(foot_x, foot_z, hip_z, grf_T, grf_N, saturated, *u, *y, *dy) as floats."""
+        """(foot_x, foot_z, hip_z, grf_T, grf_N, saturated, foot_vz, hip_x, *u, *y, *dy)."""
         b = self.biped
         n = self.n
         q, dq = x[:n], x[n:]
@@ -383,13 +383,15 @@ class _StepRunner:
         # The ground reaction is the stance constraint's force on the simulated robot.
         _, _, W, w = b._stance(q, dq)
         grf_t, grf_n = (W @ dx[n:] + w).tolist()
-        foot_x, foot_z, _, hip_z = b._swing_foot_state(q, dq)
+        foot_x, foot_z, foot_vz, hip_z, hip_x = b._swing_foot_state(q, dq)
         g = self.gait
         h, dh, _ = g.evaluate(self.phase(x))
         rate = float(self._c @ dq) / g.delta_theta
         y = self._H0 @ q - h
         dy = self._H0 @ dq - np.array(dh) * rate
-        return (foot_x, foot_z, hip_z, grf_t, grf_n, float(sat), *u.tolist(), *y, *dy)
+        return (
+            foot_x, foot_z, hip_z, grf_t, grf_n, float(sat), foot_vz, hip_x, *u.tolist(), *y, *dy
+        )  # fmt: skip
 
     def phase(self, x: np.ndarray) -> float:
         return (float(self._c @ x[: self.n]) + self._c0 - self.gait.theta_plus) / (
@@ -405,7 +407,7 @@ class _StepRunner:
         n = self.n
         if self.opts.guard == "phase":
             return 1.0 - self.phase(x), -float(self._c @ x[n:]) / self.gait.delta_theta
-        _, height, rate, _ = self.biped._swing_foot_state(x[:n], x[n:])
+        _, height, rate, _, _ = self.biped._swing_foot_state(x[:n], x[n:])
         return height, rate
 
     def armed(self, x: np.ndarray, info: tuple) -> bool:
@@ -419,14 +421,18 @@ class _StepRunner:
         q = x[: self.n]
         _, foot_z, hip_z, ft, fn = info[:5]
         lean = self.biped._torso_lean(q)
-        theta = float(self._c @ q) + self._c0
+        foot_vz, hip_x = info[6], info[7]
+        # The stance leg's angle from vertical: the line from the stance foot to the hip.
+        stance_angle = math.atan2(hip_x, hip_z)
         if hip_z < self.min_hip_height:
             return _Ending(WalkStatus.FELL, f"the hip dropped to {hip_z:.3f} m", t)
         if abs(lean) > o.max_torso_lean:
             return _Ending(WalkStatus.FELL, f"the torso leans {lean:+.3f} rad from upright", t)
-        if abs(theta) > o.max_stance_angle:
+        if abs(stance_angle) > o.max_stance_angle:
             return _Ending(
-                WalkStatus.FELL, f"the stance leg is at theta = {theta:+.3f} rad from vertical", t
+                WalkStatus.FELL,
+                f"the stance leg is {stance_angle:+.3f} rad from vertical (foot to hip)",
+                t,
             )
         s = self.phase(x)
         if o.guard == "foot" and s < 0.0 and foot_z < -o.ground_tolerance:
@@ -436,7 +442,14 @@ class _StepRunner:
                 "foot struck the ground behind: it stalled and fell back",
                 t,
             )
-        if o.guard == "foot" and s < self.scuff_band[0] and foot_z < -o.ground_tolerance:
+        # A trip is the swing foot striking the ground on its way down; a foot that starts a
+        # hair under the ground and rises (a mismatched robot's first instant) is not one.
+        if (
+            o.guard == "foot"
+            and s < self.scuff_band[0]
+            and foot_z < -o.ground_tolerance
+            and foot_vz < 0.0
+        ):
             return _Ending(
                 WalkStatus.FELL,
                 f"the swing foot struck the ground before mid-stance (s = {s:.3f}): tripped",
@@ -640,7 +653,7 @@ def simulate(
     def record(index, ts, xs, infos, extra) -> Step:
         if opts.record == "touchdowns" and len(ts) > 2:  # the step's ends only
             ts, xs, infos = [ts[0], ts[-1]], [xs[0], xs[-1]], [infos[0], infos[-1]]
-        info = np.array(infos, dtype=float).reshape(-1, 6 + 3 * m)
+        info = np.array(infos, dtype=float).reshape(-1, 8 + 3 * m)
         grf = info[:, 3:5]
         fn = grf[:, 1]
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -649,9 +662,9 @@ def simulate(
             index=index,
             t=np.array(ts, dtype=float),
             x=np.array(xs, dtype=float).reshape(-1, 2 * n),
-            u=info[:, 6 : 6 + m].copy(),
-            y=info[:, 6 + m : 6 + 2 * m].copy(),
-            dy=info[:, 6 + 2 * m : 6 + 3 * m].copy(),
+            u=info[:, 8 : 8 + m].copy(),
+            y=info[:, 8 + m : 8 + 2 * m].copy(),
+            dy=info[:, 8 + 2 * m : 8 + 3 * m].copy(),
             grf=grf.copy(),
             friction_ratio=ratio,
             saturated=info[:, 5].astype(bool),
