@@ -53,6 +53,10 @@ INFO_IMPACT_STRIDE = 0.25  # rad
 INFO_HIP_RATES = (1.2, -0.3)  # rad/s
 INFO_DQ_SCALE = 0.5  # rad/s, the sample velocity's entries: +-0.5 alternating
 DEFAULT_OUT = "biped-pin-walk"  # folder of `walk`'s figures and replay
+#: Width of optimize's progress bar [characters].
+PROGRESS_WIDTH = 30
+#: A constraint whose margin is smaller than this (in its unit) is shown as active.
+ACTIVE_MARGIN = 1e-9
 #: analyze's velocity kicks: fractions of the orbit's post-impact velocity [-].
 KICK_FRACTIONS = (-0.3, -0.2, -0.1, 0.0, 0.1, 0.2, 0.3)
 
@@ -408,24 +412,29 @@ def _optimize(args: argparse.Namespace) -> int:
         raise UsageError(f"cannot write {out}: permission denied")
     interactive = sys.stderr.isatty()
 
-    def progress(r: IterationReport) -> None:
-        width = 30
-        done = min(r.iteration / problem.max_iterations, 1.0)
-        bar = "#" * int(width * done) + "-" * (width - int(width * done))
-        line = (
-            f"[{bar}] iter {r.iteration:3d}  cost {r.cost:11.5g}  "
-            f"worst: {r.worst_constraint} ({r.worst_margin:+.2e})"
-        )
+    def show(done: float, text: str) -> None:
+        bar = "#" * int(PROGRESS_WIDTH * done) + "-" * (PROGRESS_WIDTH - int(PROGRESS_WIDTH * done))
         print(
-            ("\r" if interactive else "") + line,
+            ("\r\033[K" if interactive else "") + f"[{bar}] {text}",
             end="" if interactive else "\n",
             file=sys.stderr,
             flush=True,
         )
 
+    def progress(r: IterationReport) -> None:
+        done = min(r.iteration / problem.max_iterations, 1.0)
+        if not math.isfinite(r.worst_margin):  # this iterate gives no gait: SLSQP backs off
+            show(done, f"iter {r.iteration:3d}  no gait at this iterate (stepping back)")
+            return
+        margin = "active" if abs(r.worst_margin) <= ACTIVE_MARGIN else f"{r.worst_margin:+.2e}"
+        show(done, f"iter {r.iteration:3d}  cost {r.cost:11.5g}  tightest: {r.worst_constraint} "
+                   f"({margin})")  # fmt: skip
+
     result = optimize_gait(biped, problem, callback=None if args.json else progress)
-    if interactive and not args.json:
-        print(file=sys.stderr)
+    if not args.json:  # the bar ends full, whatever the iteration count
+        show(1.0, f"done: {result.iterations} iterations, {result.wall_time:.2f} s")
+        if interactive:
+            print(file=sys.stderr)
     if result.success:
         save_gait(out, result.gait, biped)
     if args.json:
@@ -458,11 +467,13 @@ def _optimize(args: argparse.Namespace) -> int:
             f"cost {result.cost:.6g}; {result.iterations} iterations, "
             f"{result.evaluations} evaluations, {result.wall_time:.2f} s"
         )
-        print(f"{'constraint':50s} {'value':>12s} {'limit':>14s} {'margin':>12s}")
+        width = max(len("constraint"), *(len(c.name) for c in result.constraints))
+        print(f"{'constraint':{width}s} {'value':>12s} {'limit':>14s} {'margin':>12s}  unit")
         for c in result.constraints:
+            margin = "active" if abs(c.margin) <= ACTIVE_MARGIN else format(c.margin, "+.4g")
             print(
-                f"{c.name:50s} {c.value:12.5g} {c.kind + ' ' + format(c.bound, '.4g'):>14s} "
-                f"{c.margin:+12.4g}  {c.unit}"
+                f"{c.name:{width}s} {c.value:12.5g} {c.kind + ' ' + format(c.bound, '.4g'):>14s} "
+                f"{margin:>12s}  {c.unit}"
             )
         o = result.orbit
         if o.exists:

@@ -61,6 +61,15 @@ def strict_json(text: str):
     return json.loads(text, parse_constant=reject)
 
 
+def json_error_or_nothing(out: str, argv) -> None:
+    """With --json a bad input also prints {"error": ..., "exit_code": 2}; without, nothing."""
+    if "--json" in argv:
+        data = json.loads(out)
+        assert data["exit_code"] == 2 and data["error"]
+    else:
+        assert out == ""
+
+
 def one_line_error(err: str) -> str:
     lines = err.strip().splitlines()
     assert len(lines) == 1, err
@@ -585,7 +594,7 @@ def test_bad_input_exits_2_with_one_line(capsys, tmp_path, argv, needles):
         args += ["--out", str(tmp_path / "out"), "--no-html", "--no-figures"]
     code, out, err = run(capsys, *args, "--json")
     assert code == 2
-    assert out == ""
+    json_error_or_nothing(out, [*args, "--json"])
     line = one_line_error(err)
     for needle in needles:
         assert needle in line
