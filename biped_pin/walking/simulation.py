@@ -54,6 +54,9 @@ class WalkStatus(enum.Enum):
 MAX_STEPS = 100_000
 MAX_FULL_RECORD_STEPS = 5_000
 RECORDS = ("full", "touchdowns")
+#: A swing foot rising out of the ground from less than this depth is not a trip [m] (a robot
+#: whose legs differ from the gait's design model starts a fraction of a millimetre under it).
+RISING_FOOT_PENETRATION = 1e-3
 
 
 @dataclass(frozen=True)
@@ -442,13 +445,14 @@ class _StepRunner:
                 "foot struck the ground behind: it stalled and fell back",
                 t,
             )
-        # A trip is the swing foot striking the ground on its way down; a foot that starts a
-        # hair under the ground and rises (a mismatched robot's first instant) is not one.
+        # A trip is the swing foot striking the ground; a foot that rises out of less than
+        # RISING_FOOT_PENETRATION (a mismatched robot's first instant) is not one.
+        rising_out = foot_vz > 0.0 and foot_z > -RISING_FOOT_PENETRATION
         if (
             o.guard == "foot"
             and s < self.scuff_band[0]
             and foot_z < -o.ground_tolerance
-            and foot_vz < 0.0
+            and not rising_out
         ):
             return _Ending(
                 WalkStatus.FELL,
