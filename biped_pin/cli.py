@@ -53,6 +53,9 @@ INFO_IMPACT_STRIDE = 0.25  # rad
 INFO_HIP_RATES = (1.2, -0.3)  # rad/s
 INFO_DQ_SCALE = 0.5  # rad/s, the sample velocity's entries: +-0.5 alternating
 DEFAULT_OUT = "biped-pin-walk"  # folder of `walk`'s figures and replay
+DEFAULT_ANALYZE_OUT = "biped-pin-analyze"  # folder of `analyze`'s figures
+#: walk's figures of an on-orbit walk start this much faster than the orbit [-].
+FIGURE_SPEEDUP = 0.1
 #: Width of optimize's progress bar [characters].
 PROGRESS_WIDTH = 30
 #: A constraint whose margin is smaller than this (in its unit) is shown as active.
@@ -314,7 +317,7 @@ def _walk_cmd(args: argparse.Namespace) -> int:
     kicks = _kicks(args.kick, args.steps, biped.nq)
     if out.exists() and not out.is_dir():
         raise UsageError(f"--out {out} is a file, not a folder")
-    walk, _ = _walk(args, biped, gait, controller, kicks)
+    walk, x0 = _walk(args, biped, gait, controller, kicks)
     try:  # only now: a walk that cannot start leaves no folder behind
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
@@ -322,10 +325,20 @@ def _walk_cmd(args: argparse.Namespace) -> int:
     files: dict[str, str] = {}
     if not args.no_figures:
         orbit = ZeroDynamics(biped, gait).periodic_orbit()
+        # On the orbit every step looks the same: the figures then show a start FIGURE_SPEEDUP
+        # faster converging to it, and Newton's method from a guess as far off.
+        shown = walk
+        if not args.perturb and not kicks:
+            fast = x0.copy()
+            fast[biped.nq :] *= 1.0 + FIGURE_SPEEDUP
+            shown = simulate(biped, controller, fast, steps=args.steps, guard=args.guard)
+        guess = gait.pre_impact_state((1.0 + FIGURE_SPEEDUP) * orbit.dtheta_minus)
         poincare = (
-            poincare_analysis(biped, controller, guard=args.guard) if walk.completed else None
+            poincare_analysis(biped, controller, x_minus=guess, guard=args.guard)
+            if walk.completed
+            else None
         )
-        figs = save_walk_figures(out, biped, walk, gait, poincare, orbit.slope, controller.u_max)
+        figs = save_walk_figures(out, biped, shown, gait, poincare, orbit.slope, controller.u_max)
         files.update({k: str(v) for k, v in figs.items()})
     if not args.no_html:
         files["replay"] = str(export_walk_html(biped, walk, out / "walk.html", fps=args.fps))
@@ -354,6 +367,11 @@ def _walk_cmd(args: argparse.Namespace) -> int:
         )
     else:
         print(walk.summary())
+        if not args.no_figures and not args.perturb and not kicks:
+            print(
+                f"figures: a start {FIGURE_SPEEDUP:.0%} faster than the orbit converging to it, "
+                f"and Newton's method from a touchdown rate {FIGURE_SPEEDUP:.0%} off"
+            )
         for name, path in files.items():
             print(f"wrote {name}: {path}")
     return EXIT_OK if walk.completed else EXIT_FAILED
@@ -491,6 +509,7 @@ def _optimize(args: argparse.Namespace) -> int:
 
 
 def _analyze(args: argparse.Namespace) -> int:
+    from .views.plots import save_analysis_figures
     from .walking.poincare import poincare_analysis
     from .walking.robustness import basin_of_attraction, kick_study
 
@@ -518,6 +537,25 @@ def _analyze(args: argparse.Namespace) -> int:
         if orbit.exists and args.basin_points > 0
         else None
     )
+    out = Path(args.out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UsageError(f"cannot create the output folder {out}: {exc}") from exc
+    guess = (
+        gait.pre_impact_state((1.0 + FIGURE_SPEEDUP) * orbit.dtheta_minus) if orbit.exists else None
+    )
+    shown = (
+        poincare_analysis(biped, controller, x_minus=guess, guard=args.guard)
+        if guess is not None
+        else poincare
+    )
+    figures = {
+        k: str(v)
+        for k, v in save_analysis_figures(
+            out, shown, orbit.slope if orbit.exists else None, basin
+        ).items()
+    }
     verdict = "stable" if poincare.stable else "not stable"
     if args.json:
         _emit(
@@ -533,6 +571,7 @@ def _analyze(args: argparse.Namespace) -> int:
                     "history": poincare.history,
                 },
                 "verdict": verdict,
+                "files": figures,
                 "kicks": None
                 if study is None
                 else [
@@ -576,6 +615,8 @@ def _analyze(args: argparse.Namespace) -> int:
                 f"basin of attraction ({basin.axes[0]} x {basin.axes[1]}): "
                 f"{basin.fraction_converged:.0%} of the grid converges"
             )
+        for name, path in figures.items():
+            print(f"wrote {name}: {path}")
     return EXIT_OK if poincare.stable else EXIT_FAILED
 
 
@@ -792,6 +833,9 @@ def build_parser(json_errors: bool = False) -> argparse.ArgumentParser:
         help="grid points per basin axis (0: skip)",
     )
     ana.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
+    ana.add_argument(
+        "--out", default=DEFAULT_ANALYZE_OUT, help=f"figures folder (default {DEFAULT_ANALYZE_OUT})"
+    )
     ana.set_defaults(func=_analyze)
 
     view = sub.add_parser("view", help="play the walk in the live meshcat viewer")

@@ -397,10 +397,11 @@ def test_bad_fps_is_rejected_before_any_work(capsys, tmp_path):
 
 
 # ----------------------------------------------------------------------------------- analyze
-def test_analyze_json_is_stable_with_the_zero_dynamics_eigenvalue(capsys, biped, gait):
+def test_analyze_json_is_stable_with_the_zero_dynamics_eigenvalue(capsys, biped, gait, tmp_path):
     code, out, err = run(
-        capsys, "analyze", "--basin-points", "3", "--steps", "6", "--workers", "2", "--json"
-    )
+        capsys, "analyze", "--basin-points", "3", "--steps", "6", "--workers", "2", "--json",
+        "--out", str(tmp_path),
+    )  # fmt: skip
     assert code == 0, err
     data = strict_json(out)
     assert data["verdict"] == "stable"
@@ -413,6 +414,10 @@ def test_analyze_json_is_stable_with_the_zero_dynamics_eigenvalue(capsys, biped,
     assert len(data["kicks"]) == 7
     assert np.asarray(data["basin"]["values"][0]).size == 3
     assert np.asarray(data["basin"]["converged"]).shape == (3, 3)
+    # analyze writes its figures: Newton from a 10 % off guess, the eigenvalues, the basin.
+    assert data["files"] == {"poincare": str(tmp_path / "poincare.png"),
+                             "basin": str(tmp_path / "basin.png")}  # fmt: skip
+    assert all((tmp_path / f"{n}.png").stat().st_size > 1000 for n in ("poincare", "basin"))
 
 
 # ------------------------------------------------------------------------------ seed, view
@@ -576,7 +581,10 @@ def _not_a_gait(tmp_path: Path) -> Path:
         (["walk", "--urdf", "{tmp}/nope.urdf"], ["URDF file not found"]),
         (["optimize", "--out", "{tmp}/no/such/folder/g.json"], ["does not exist"]),
         (["optimize", "--order", "2", "--out", "{tmp}/g.json"], ["order"]),
-        (["analyze", "--workers", "0", "--basin-points", "0", "--steps", "2"], ["workers"]),
+        (
+            ["analyze", "--workers", "0", "--basin-points", "0", "--steps", "2", "--out", "{tmp}"],
+            ["workers"],
+        ),
     ],
 )
 def test_bad_input_exits_2_with_one_line(capsys, tmp_path, argv, needles):
@@ -713,7 +721,7 @@ def test_walk_analyze_and_view_take_the_robot(capsys, tmp_path, new_meshcat_serv
     assert len(data["steps"]) == 2 and data["steps"][0]["dtheta_minus"] > 0  # RABBIT's theta rises
     code, out, _ = run(
         capsys, "analyze", "--robot", "rabbit", "--basin-points", "0", "--steps", "3",
-        "--workers", "1", "--json",
+        "--workers", "1", "--json", "--out", str(tmp_path / "analysis"),
     )  # fmt: skip
     assert code == 0
     data = strict_json(out)

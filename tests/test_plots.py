@@ -52,7 +52,8 @@ def step_boundaries(ax):
     xs = []
     for line in ax.get_lines():
         x = np.asarray(line.get_xdata(), dtype=float)
-        if line.get_label().startswith("_") and x.size == 2 and x[0] == x[1]:
+        label = line.get_label()
+        if (label.startswith("_") or label == "impact") and x.size == 2 and x[0] == x[1]:
             xs.append(float(x[0]))
     return xs
 
@@ -102,7 +103,7 @@ def test_all_helpers_are_exported():
 @pytest.mark.parametrize(
     ("helper", "offset", "labels"),
     [
-        (plots.plot_joint_angles, 0, ["$q_1$", "$q_2$", "$q_3$"]),
+        (plots.plot_joint_angles, 0, ["$q_1$", "$q_2$", r"$q_3$ $-$ $\pi$"]),
         (plots.plot_joint_velocities, 3, [r"$\dot q_1$", r"$\dot q_2$", r"$\dot q_3$"]),
     ],
     ids=["angles", "velocities"],
@@ -110,10 +111,12 @@ def test_all_helpers_are_exported():
 def test_joint_plots_show_the_concatenated_steps(ax, walk, helper, offset, labels):
     helper(ax, walk)
     t, x = concat(walk, "x")
+    shift = np.round(np.mean(x[:, :3], axis=0) / np.pi) * np.pi if offset == 0 else np.zeros(3)
+    assert shift.tolist() == ([0.0, 0.0, np.pi] if offset == 0 else [0.0, 0.0, 0.0])
     for i, label in enumerate(labels):
         line = labelled(ax, label)
         np.testing.assert_array_equal(line.get_xdata(), t)
-        np.testing.assert_array_equal(line.get_ydata(), x[:, offset + i])
+        np.testing.assert_array_equal(line.get_ydata(), x[:, offset + i] - shift[i])
     assert step_boundaries(ax) == [s.t[0] for s in walk.steps[1:]]
 
 
@@ -157,7 +160,7 @@ def test_ground_reaction_plot_shows_forces_and_friction_ratio(ax, walk):
     np.testing.assert_array_equal(labelled(ax, "$F_N$").get_xdata(), t)
     (twin,) = [other for other in ax.figure.axes if other is not ax]
     np.testing.assert_array_equal(labelled(twin, "$|F_T|/F_N$").get_ydata(), ratio)
-    mu_line = labelled(twin, rf"$\mu$ = {walk.options.mu:g}")
+    mu_line = labelled(twin, rf"$\mu$ = {walk.options.mu:g} (limit of the ratio)")
     assert list(mu_line.get_ydata()) == [walk.options.mu] * 2
     assert twin.get_ylim()[1] >= max(1.2 * walk.options.mu, ratio.max())
 

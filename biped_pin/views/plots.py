@@ -42,6 +42,7 @@ __all__ = [
     "plot_poincare_convergence",
     "plot_strobe",
     "plot_torques",
+    "save_analysis_figures",
     "save_walk_figures",
 ]
 
@@ -62,8 +63,9 @@ def _concat(walk: WalkResult, field: str) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _step_lines(ax: Axes, walk: WalkResult) -> None:
-    for s in walk.steps[1:]:
-        ax.axvline(s.t[0], color="0.85", lw=0.6, zorder=0)
+    """A thin grey line at every impact (one legend entry for them all)."""
+    for k, s in enumerate(walk.steps[1:]):
+        ax.axvline(s.t[0], color="0.8", lw=0.6, zorder=0, label="impact" if k == 0 else None)
 
 
 def _names(walk: WalkResult, field: str, count: int, prefix: str) -> tuple[str, ...]:
@@ -91,12 +93,32 @@ def _phase(walk: WalkResult, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return x[..., :n] @ c + walk.phase_offset, x[..., n:] @ c
 
 
+def _offsets(x: np.ndarray) -> np.ndarray:
+    """Per coordinate, the multiple of pi nearest its mean: q3 near pi is drawn as q3 - pi, so
+    that it shares an axis with angles near 0 without squashing them."""
+    return np.round(np.mean(x, axis=0) / np.pi) * np.pi
+
+
+def _offset_label(name: str, offset: float) -> str:
+    if offset == 0:
+        return _tex(name)
+    k = round(offset / np.pi)
+    return (
+        f"{_tex(name)} $-$ {'' if k == 1 else k}$\\pi$"
+        if k > 0
+        else (f"{_tex(name)} + {'' if k == -1 else -k}$\\pi$")
+    )
+
+
 def plot_joint_angles(ax: Axes, walk: WalkResult) -> Axes:
-    """The coordinates against time (the report's Fig. 4, left)."""
+    """The coordinates against time (the report's Fig. 4, left); a coordinate near a multiple
+    of pi (3-link: q3, the torso, near pi) is drawn less that multiple."""
     t, x = _concat(walk, "x")
     n = x.shape[1] // 2
+    offsets = _offsets(x[:, :n])
     for i, name in enumerate(_names(walk, "coordinate_names", n, "q")):
-        ax.plot(t, x[:, i], color=_color(i), lw=1.2, label=_tex(name))
+        label = _offset_label(name, offsets[i])
+        ax.plot(t, x[:, i] - offsets[i], color=_color(i), lw=1.2, label=label)
     _step_lines(ax, walk)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("angle [rad]")
@@ -180,8 +202,11 @@ def plot_ground_reaction(ax: Axes, walk: WalkResult, mu: float | None = None) ->
         label="$|F_T|/F_N$",
     )
     limit = mu if mu is not None else walk.options.mu
-    twin.axhline(limit, color="tab:red", lw=0.8, ls="--", label=rf"$\mu$ = {limit:g}")
-    twin.set_ylabel("friction ratio [-]")
+    twin.axhline(
+        limit, color="tab:red", lw=0.8, ls="--", label=rf"$\mu$ = {limit:g} (limit of the ratio)"
+    )
+    twin.set_ylabel("friction ratio $|F_T|/F_N$ [-] (grey, red limit)", color="tab:gray")
+    twin.tick_params(axis="y", colors="tab:gray")
     twin.set_ylim(
         0, max(1.2 * limit, float(np.nanmax(np.where(np.isfinite(ratio), ratio, 0))) * 1.1)
     )
@@ -284,6 +309,21 @@ def plot_strobe(ax: Axes, biped: PlanarBiped, walk: WalkResult, interval: float 
             torso = pts["torso"]
             ax.plot(torso[:, 0], torso[:, 1], color=TORSO_COLOR, lw=1.0, alpha=0.8)
         ax.plot([step.stance_foot_x], [0.0], "^", color=LEG_COLORS[leg], ms=7)
+    # One legend entry per physical leg, the torso and the footprints (proxy artists).
+    from matplotlib.lines import Line2D
+
+    legs = biped.description.legs
+    ax.legend(
+        handles=[
+            Line2D([], [], color=LEG_COLORS[0], label=f"{legs[0].name} leg"),
+            Line2D([], [], color=LEG_COLORS[1], label=f"{legs[1].name} leg"),
+            Line2D([], [], color=TORSO_COLOR, label="torso"),
+            Line2D([], [], color="0.3", marker="^", ls="", label="footprint"),
+        ],
+        loc="upper left",
+        fontsize="small",
+        ncols=4,
+    )
     ax.axhline(0.0, color="0.3", lw=1.0)
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
@@ -387,4 +427,34 @@ def save_walk_figures(
         figure("poincare", pc, size=(10.0, 4.5), ncols=2)
     figure("bezier", lambda ax: plot_bezier(ax, gait))
     figure("strobe", lambda ax: plot_strobe(ax, biped, walk), size=(12.0, 3.0))
+    return files
+
+
+def save_analysis_figures(
+    out_dir: str | os.PathLike,
+    poincare: PoincareResult,
+    zd_slope: float | None = None,
+    basin: BasinResult | None = None,
+) -> dict[str, Path]:
+    """Write the figures of a stability analysis as PNG files into ``out_dir``: ``poincare``
+    (Newton's convergence and the eigenvalues) and, when given, ``basin``.
+
+    Returns:
+        A map from figure name to the file written.
+    """
+    out = Path(out_dir)
+    if not out.is_dir():
+        raise PlotError(f"output folder {out} does not exist")
+    files: dict[str, Path] = {}
+    fig = Figure(figsize=(10.0, 4.5))
+    axes = fig.subplots(1, 2)
+    plot_poincare_convergence(axes[0], poincare)
+    plot_eigenvalues(axes[1], poincare, zd_slope)
+    fig.tight_layout()
+    files["poincare"] = _save(fig, out / "poincare.png")
+    if basin is not None:
+        fig = Figure(figsize=(6.5, 5.0))
+        plot_basin(fig.subplots(), basin)
+        fig.tight_layout()
+        files["basin"] = _save(fig, out / "basin.png")
     return files
