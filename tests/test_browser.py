@@ -68,31 +68,42 @@ def html(request, tmp_path_factory):
     return export_walk_html(biped, walk, tmp_path_factory.mktemp("html") / "walk.html")
 
 
-def _screenshots(page_path, times_s: tuple[float, ...]) -> tuple[list[np.ndarray], list[str]]:
-    """Screenshots of a page at the given seconds after it drew, and the errors it logged."""
+def _open(page_path, body, animated: bool = True):
+    """Run ``body(page)`` on the loaded page in headless Chromium; returns it and the errors."""
     exe = chromium()
     try:
         from playwright.sync_api import sync_playwright
     except ImportError:
         require("playwright", "pip install -e '.[test]'")
-    from PIL import Image
-
     errors: list[str] = []
-    pngs = []
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path=exe, args=CHROMIUM_ARGS)
         try:
             page = browser.new_page(viewport=VIEWPORT)
             page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
             page.on("pageerror", lambda e: errors.append(str(e)))
-            page.goto(page_path.as_uri())  # file:// and no server
+            page.goto(page_path.as_uri())
             page.wait_for_selector("canvas", timeout=20_000)
-            start = time.monotonic()
-            for when in times_s:
-                time.sleep(max(0.0, when - (time.monotonic() - start)))
-                pngs.append(page.screenshot())
+            if animated:  # the replay's clip is loaded
+                page.wait_for_function("viewer.animator.duration > 0", timeout=20_000)
+            return body(page), errors
         finally:
             browser.close()
+
+
+def _screenshots(page_path, times_s: tuple[float, ...]) -> tuple[list[np.ndarray], list[str]]:
+    """Screenshots of a page at the given seconds after it drew, and the errors it logged."""
+    from PIL import Image
+
+    def shoot(page):
+        start = time.monotonic()
+        pngs = []
+        for when in times_s:
+            time.sleep(max(0.0, when - (time.monotonic() - start)))
+            pngs.append(page.screenshot())
+        return pngs
+
+    pngs, errors = _open(page_path, shoot, animated=False)
     return [np.asarray(Image.open(io.BytesIO(png)).convert("RGB")) for png in pngs], errors
 
 
@@ -133,3 +144,77 @@ def test_rabbit_pose_with_bent_knees_is_drawn(rabbit, tmp_path):
     knee_band = np.abs(rows["l"] - np.percentile(rows["l"], 50)) < 5
     assert cols["l"][low].mean() < cols["l"][knee_band].mean()
     assert not errors, f"the page logged errors: {errors}"
+
+
+CLIP_TIME = "viewer.animator.actions.reduce((m, a) => Math.max(m, a.time), 0)"
+HUD_TIMEOUT_MS = 20_000
+
+
+def test_the_replay_lasts_as_long_as_the_walk_and_says_how_it_ended(html):
+    page_path = html
+    import json
+    import re
+
+    data = json.loads(
+        re.search(
+            r'id="biped-pin-walk">(.*?)</script>', page_path.read_text(encoding="utf-8")
+        ).group(1)
+    )
+
+    def body(page):
+        duration = page.evaluate("viewer.animator.duration")
+        title = page.title()
+        page.evaluate("viewer.animator.seek(viewer.animator.duration * 0.5)")
+        mid = page.inner_text("#biped-pin-hud")
+        return duration, title, mid
+
+    (duration, title, mid), errors = _open(page_path, body)
+    # meshcat's clip runs on the walk's clock: as long as the walk, to float precision.
+    assert duration == pytest.approx(data["duration"], abs=1e-6)
+    assert title.startswith("biped-pin: ") and "walk, 6 steps, completed" in title
+    assert "walking" in mid and "step " in mid
+    assert not errors, errors
+
+
+@pytest.fixture(scope="module")
+def fall_html(tmp_path_factory):
+    """A walk that falls early: the 3-link robot started at 30 % of the orbit's speed."""
+    biped = biped_pin.shipped_robot("three_link")
+    gait = biped_pin.shipped_gait("three_link")
+    controller = biped_pin.FeedbackLinearization(biped, gait)
+    orbit = biped_pin.ZeroDynamics(biped, gait).periodic_orbit()
+    x = gait.state(gait.theta_plus, 0.3 * orbit.dtheta_plus)
+    walk = biped_pin.simulate(biped, controller, x, 10)
+    assert walk.status is biped_pin.WalkStatus.FELL
+    return export_walk_html(biped, walk, tmp_path_factory.mktemp("fall") / "fall.html"), walk
+
+
+def test_a_fall_stays_on_screen_in_red_and_loop_replays_it(fall_html):
+    page_path, walk = fall_html
+
+    def body(page):
+        # Played to the end: the HUD turns red with the walk's message, the last frame held.
+        page.wait_for_function(
+            "document.getElementById('biped-pin-hud').className === 'failed'",
+            timeout=HUD_TIMEOUT_MS,
+        )
+        end = {
+            "text": page.inner_text("#biped-pin-hud"),
+            "time": page.evaluate(CLIP_TIME),
+            "duration": page.evaluate("viewer.animator.duration"),
+            "playing": page.evaluate("viewer.animator.playing"),
+        }
+        # Loop on and play: the replay starts again (and keeps playing).
+        page.check("#biped-pin-hud .loop")
+        page.click("#biped-pin-hud .play")
+        page.wait_for_function("viewer.animator.playing", timeout=HUD_TIMEOUT_MS)
+        page.wait_for_timeout(int(2500 * end["duration"]) + 500)  # more than two passes
+        looping = page.evaluate("viewer.animator.playing")
+        return end, looping
+
+    (end, looping), errors = _open(page_path, body)
+    assert walk.message in end["text"]
+    assert end["time"] == pytest.approx(end["duration"], abs=1e-6)  # not rewound to the start
+    assert not end["playing"]
+    assert looping, "with loop on, the replay is still playing after two passes"
+    assert not errors, errors

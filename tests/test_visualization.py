@@ -63,7 +63,11 @@ def test_displayed_pose_is_the_physical_pose_with_fixed_legs(biped, walk):
 
 def test_parity_and_footprints(biped, walk):
     frames = replay_frames(biped, walk, fps=20)
-    steps_of_frames = np.searchsorted([s.t[0] for s in walk.steps], frames.t, side="right") - 1
+    # A frame shows the first step that has not ended by its time (a touchdown ends its step).
+    steps_of_frames = np.array(
+        [next(s.index for s in walk.steps if t <= s.t[-1] + 1e-9) for t in frames.t]
+    )
+    np.testing.assert_array_equal(frames.step, steps_of_frames)
     np.testing.assert_array_equal(frames.first_leg_stance, steps_of_frames % 2 == 0)
     xs = [x for x, _ in frames.footprints]
     legs = [leg for _, leg in frames.footprints]
@@ -124,3 +128,67 @@ def test_the_same_walk_exports_the_same_bytes(biped, walk, tmp_path):
     a = export_walk_html(biped, walk, tmp_path / "a.html").read_bytes()
     b = export_walk_html(biped, walk, tmp_path / "b.html").read_bytes()
     assert a == b
+
+
+def test_frames_keep_the_walks_clock_and_show_every_touchdown(biped, walk):
+    """One uniform grid over the whole walk (no frames lost at a step's end) plus each touchdown:
+    the replay lasts as long as the walk and every touchdown is a frame of its own."""
+    fps = 30
+    frames = replay_frames(biped, walk, fps=fps)
+    t0, t_end = walk.steps[0].t[0], walk.steps[-1].t[-1]
+    assert frames.t[0] == t0 and frames.t[-1] == pytest.approx(t_end, abs=1e-12)
+    grid = t0 + np.arange(int(np.floor((t_end - t0) * fps)) + 1) / fps
+    ends = np.array([s.t[-1] for s in walk.steps])
+    for t in np.concatenate([grid, ends]):
+        assert np.abs(frames.t - t).min() < 1e-9  # every grid point and every step end is a frame
+    assert np.diff(frames.t).max() <= 1 / fps + 1e-12
+    np.testing.assert_allclose(frames.step_ends, ends)
+    # At each touchdown frame both feet are on the ground (the pose at the touchdown itself).
+    for end in ends:
+        k = int(np.argmin(np.abs(frames.t - end)))
+        _, _, right, left = displayed_points(biped, frames.configurations[k])
+        assert abs(right[1]) < 1e-9 and abs(left[1]) < 1e-9
+        assert frames.step[k] == walk.steps[int(np.searchsorted(ends, end))].index
+
+
+def test_a_walk_recorded_at_touchdowns_only_cannot_be_replayed(biped):
+    gait = biped_pin.default_gait()
+    controller = biped_pin.FeedbackLinearization(biped, gait)
+    orbit = biped_pin.ZeroDynamics(biped, gait).periodic_orbit()
+    opts = biped_pin.SimulationOptions(record="touchdowns")
+    short = biped_pin.simulate(
+        biped, controller, gait.state(gait.theta_plus, orbit.dtheta_plus), 2, options=opts
+    )
+    with pytest.raises(biped_pin.ParameterError, match="record='full'"):
+        replay_frames(biped, short)
+
+
+def test_the_page_has_a_title_and_a_heads_up_display(biped, walk, tmp_path):
+    import json
+    import re
+
+    html = export_walk_html(biped, walk, tmp_path / "walk.html").read_text(encoding="utf-8")
+    title = re.search(r"<title>(.*?)</title>", html).group(1)
+    assert title == f"biped-pin: {biped.model.name} walk, {len(walk.steps)} steps, completed"
+    assert 'id="biped-pin-hud"' in html
+    for control in ("play", "restart", "loop", "speed"):
+        assert f'class="{control}"' in html
+    blob = re.search(r'<script type="application/json" id="biped-pin-walk">(.*?)</script>', html)
+    data = json.loads(blob.group(1))
+    t0 = walk.steps[0].t[0]
+    np.testing.assert_allclose(data["ends"], [s.t[-1] - t0 for s in walk.steps], atol=1e-12)
+    assert data["duration"] == pytest.approx(walk.steps[-1].t[-1] - t0, abs=1e-12)
+    assert data["completed"] is True and walk.message in data["outcome"]
+    # The HUD comes after meshcat's viewer script (it uses the viewer object).
+    assert html.index("new MeshCat.Viewer") < html.index('id="biped-pin-hud"')
+
+
+def test_the_leg_masses_are_not_drawn_like_joints(biped):
+    """A point mass on a leg is a block, joints (the hip here, RABBIT's knees) are balls."""
+    viz = create_visualizer(biped)
+    try:
+        kinds = {g.name: type(g.geometry).__name__ for g in viz.visual_model.geometryObjects}
+    finally:
+        close_visualizer(viz)
+    masses = {name: kind for name, kind in kinds.items() if name.endswith("_1") and "leg" in name}
+    assert masses and set(masses.values()) == {"Box"}, kinds

@@ -58,7 +58,7 @@
     </visual>
     <visual name="right_leg_mass">
       <geometry>
-        <sphere radius="0.05"/>
+        <box size="0.08 0.05 0.08"/>
       </geometry>
       <origin xyz="0.0 0.0 -0.5" rpy="0.0 -0.0 0.0"/>
       <material name="stance_leg">
@@ -94,7 +94,7 @@
     </visual>
     <visual name="left_leg_mass">
       <geometry>
-        <sphere radius="0.05"/>
+        <box size="0.08 0.05 0.08"/>
       </geometry>
       <origin xyz="0.0 0.0 -0.5" rpy="0.0 -0.0 0.0"/>
       <material name="swing_leg">

@@ -50,7 +50,9 @@ __all__ = [
 # Visual geometry only (the dynamics come from the inertials): radii in metres, RGBA colours.
 _LEG_RADIUS = 0.025  # m, rod radius of a leg
 _TORSO_RADIUS = 0.02  # m, rod radius of the torso
-_LEG_MASS_RADIUS = 0.05  # m, sphere drawn at a leg's point mass
+# m (x, y, z): a square block drawn at a leg's point mass, so that in the side view it does not
+# read as a joint (joints, like RABBIT's knees, are drawn as balls)
+_LEG_MASS_BLOCK = (0.08, 0.05, 0.08)
 _HIP_RADIUS = 0.08  # m, sphere drawn at the hip mass
 _TORSO_MASS_RADIUS = 0.07  # m, sphere drawn at the torso mass
 _FOOT_RADIUS = 0.02  # m, sphere drawn at a foot
@@ -88,6 +90,15 @@ def _rod(name: str, length: float, radius: float, direction: float, material: st
         name=name,
         origin=_origin((0.0, 0.0, direction * length / 2)),
         geometry=yourdfpy.Geometry(cylinder=yourdfpy.Cylinder(radius=radius, length=length)),
+        material=_material(material),
+    )
+
+
+def _block(name: str, z: float, size: tuple[float, float, float], material: str):
+    return yourdfpy.Visual(
+        name=name,
+        origin=_origin((0.0, 0.0, z)),
+        geometry=yourdfpy.Geometry(box=yourdfpy.Box(size=np.array(size))),
         material=_material(material),
     )
 
@@ -150,7 +161,7 @@ def three_link_urdf(params: BipedParameters | None = None) -> str:
             inertial=_inertial(p.leg_mass, -r / 2),
             visuals=[
                 _rod(f"{side}_leg_rod", r, _LEG_RADIUS, -1.0, colour),
-                _ball(f"{side}_leg_mass", -r / 2, _LEG_MASS_RADIUS, colour),
+                _block(f"{side}_leg_mass", -r / 2, _LEG_MASS_BLOCK, colour),
             ],
         )
 

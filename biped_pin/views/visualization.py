@@ -20,7 +20,7 @@ import os
 import subprocess
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -73,13 +73,17 @@ class ReplayFrames:
     """A walk resampled for display.
 
     Attributes:
-        t: frame times [s], uniform at ``fps``.
+        t: frame times [s]: a uniform grid at ``fps`` over the whole walk (the walk's own time,
+            so that a replay played at speed 1 takes as long as the walk), with every step's end
+            (each touchdown, and the instant of a failure) inserted as a frame of its own.
         configurations: Pinocchio configurations of the floating model, one per frame (the
             physical pose: the first physical leg always in the first leg's joints, the base
             placed so that the stance foot is where it stands on the ground).
         first_leg_stance: True where the physical leg that started as stance leg is the stance leg.
         footprints: ``(x, leg)`` of every stance-foot position, leg 0 or 1 [m].
-        fps: frames per second.
+        fps: frames per second of the uniform grid.
+        step: index of the walk's step each frame shows (a touchdown frame ends its step).
+        step_ends: time at which each step of the walk ends [s].
     """
 
     t: np.ndarray
@@ -87,43 +91,63 @@ class ReplayFrames:
     first_leg_stance: np.ndarray
     footprints: list[tuple[float, int]]
     fps: int
+    step: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
+    step_ends: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+
+# Two frame times closer than this are one frame [s] (a touchdown on a grid point).
+_SAME_FRAME_S = 1e-9
 
 
 def replay_frames(biped: PlanarBiped, walk: WalkResult, fps: int = DEFAULT_FPS) -> ReplayFrames:
-    """Resample ``walk`` at ``fps`` and express each frame as the physical pose."""
-    if not isinstance(fps, int) or fps < 1:
+    """Resample ``walk`` at ``fps`` and express each frame as the physical pose.
+
+    The frames lie on one uniform grid over the walk's time plus the end of every step, so the
+    replay keeps the walk's timing (no frames lost at each step's end) and shows each touchdown.
+    """
+    if isinstance(fps, bool) or not isinstance(fps, int) or fps < 1:
         raise ParameterError(f"fps must be a positive integer, got {fps!r}")
     if not walk.steps:
         raise ParameterError("the walk has no steps to replay")
+    if walk.options.record != "full":
+        raise ParameterError(
+            f"the walk was recorded with record={walk.options.record!r}, which keeps no "
+            "trajectory to replay: simulate it with record='full'"
+        )
     n = biped.nq
-    ts, configs, parity = [], [], []
-    footprints = []
-    for step in walk.steps:
+    starts = np.array([float(step.t[0]) for step in walk.steps])
+    ends = np.array([float(step.t[-1]) for step in walk.steps])
+    count = int(np.floor((ends[-1] - starts[0]) * fps + _SAME_FRAME_S)) + 1
+    grid = starts[0] + np.arange(count) / fps
+    times = np.union1d(grid, ends)
+    times = times[np.concatenate([[True], np.diff(times) > _SAME_FRAME_S])]
+    # A frame belongs to the first step whose end it does not pass: a touchdown frame shows the
+    # pose at the touchdown, which is the same physical pose before and after the impact.
+    which = np.minimum(np.searchsorted(ends + _SAME_FRAME_S, times), len(walk.steps) - 1)
+    configs, parity = [], []
+    for t, k in zip(times, which, strict=True):
+        step = walk.steps[k]
         leg = step.index % 2  # 0: the first stance leg is on the ground
-        footprints.append((float(step.stance_foot_x), leg))
-        t0, t1 = float(step.t[0]), float(step.t[-1])
-        count = max(int(np.floor((t1 - t0) * fps)), 1)
-        grid = t0 + np.arange(count) / fps
-        q = np.column_stack([np.interp(grid, step.t, step.x[:, i]) for i in range(n)])
-        for k in range(count):
-            # On the other leg's steps the model's first-leg slots hold the other physical leg:
-            # show the mirrored joint values, rooted at the same stance foot.
-            configs.append(
-                biped.floating_configuration(
-                    q[k], foot_at=(step.stance_foot_x, 0.0), mirrored=leg == 1
-                )
-            )
-            parity.append(leg == 0)
-        ts.extend(grid.tolist())
+        tk = min(max(t, step.t[0]), step.t[-1])
+        q = np.array([np.interp(tk, step.t, step.x[:, i]) for i in range(n)])
+        # On the other leg's steps the model's first-leg slots hold the other physical leg:
+        # show the mirrored joint values, rooted at the same stance foot.
+        configs.append(
+            biped.floating_configuration(q, foot_at=(step.stance_foot_x, 0.0), mirrored=leg == 1)
+        )
+        parity.append(leg == 0)
+    footprints = [(float(step.stance_foot_x), step.index % 2) for step in walk.steps]
     last = walk.steps[-1]
     if last.x_plus is not None:  # the final touchdown: the new stance foot's print
         footprints.append((float(last.stance_foot_x + last.step_length), (last.index + 1) % 2))
     return ReplayFrames(
-        t=np.array(ts),
+        t=times,
         configurations=np.array(configs),
         first_leg_stance=np.array(parity),
         footprints=footprints,
         fps=fps,
+        step=np.array([walk.steps[k].index for k in which], dtype=int),
+        step_ends=ends,
     )
 
 
@@ -304,8 +328,9 @@ def animate_walk(
     frames = replay_frames(biped, walk, fps)
     _scene(viz, biped, frames)
     anim = ma.Animation(default_framerate=fps)
-    for k, configuration in enumerate(frames.configurations):
-        with anim.at_frame(viz.viewer, k) as frame:
+    for t, configuration in zip(frames.t, frames.configurations, strict=True):
+        # meshcat's clip time is frame / fps: a (fractional) frame number on the walk's clock.
+        with anim.at_frame(viz.viewer, float((t - frames.t[0]) * fps)) as frame:
             for name, T in _placements(viz, configuration):
                 frame[name].set_transform(T)
     # The first frame also as the static pose (what a paused page shows).
@@ -341,21 +366,133 @@ def _deterministic_ids():
         meshcat.geometry.uuid = original
 
 
-def _export_html(biped: PlanarBiped, path: str | os.PathLike, build, what: str) -> Path:
-    """Start a private meshcat server, ``build(viz)`` the scene, save its static page atomically."""
+# The replay page's heads-up display and controls, added to meshcat's static page. meshcat's own
+# animator rewinds to the first frame when a clip ends and hides play/loop in its menu; this
+# script shows the walk's clock, step and status over the scene, gives play/pause, restart, loop
+# and speed buttons, and holds the last frame (a fall stays on screen, the display turns red).
+_HUD_STYLE = """
+#biped-pin-hud {position: fixed; left: 12px; bottom: 12px; z-index: 10; padding: 8px 12px;
+  font: 14px/1.5 system-ui, sans-serif; color: #222; background: rgba(255, 255, 255, 0.88);
+  border: 2px solid #888; border-radius: 6px; min-width: 22em; max-width: 40em}
+#biped-pin-hud.completed {border-color: #2a8a2a}
+#biped-pin-hud.failed {border-color: #c0392b; background: rgba(255, 225, 220, 0.95)}
+#biped-pin-hud .title {font-weight: 600}
+#biped-pin-hud .status {font-weight: 600}
+#biped-pin-hud.failed .status {color: #c0392b}
+#biped-pin-hud button, #biped-pin-hud select {font: inherit; margin-right: 4px}
+"""
+_HUD_SCRIPT = """
+(function () {
+  const data = JSON.parse(document.getElementById("biped-pin-walk").textContent);
+  const hud = document.getElementById("biped-pin-hud");
+  const clock = hud.querySelector(".clock"), step = hud.querySelector(".step");
+  const status = hud.querySelector(".status"), loop = hud.querySelector(".loop");
+  const speed = hud.querySelector(".speed"), play = hud.querySelector(".play");
+  const a = viewer.animator;
+  const at = () => a.actions.reduce((m, x) => Math.max(m, x.time), 0);
+  const finished = () => a.actions.length > 0 && a.actions.every((x) => x.paused);
+  // meshcat's update, except that a finished clip loops or stays on its last frame.
+  a.update = function () {
+    if (!this.playing) return;
+    this.mixer.timeScale = Number(speed.value);
+    this.mixer.update(this.clock.getDelta());
+    this.viewer.set_dirty();
+    if (finished()) {
+      if (loop.checked) { this.reset(); this.play(); } else { this.pause(); }
+    }
+    this.display_progress(at());
+  };
+  play.onclick = () => {
+    if (a.playing) { a.pause(); return; }
+    if (finished() || at() >= a.duration) a.reset();
+    a.play();
+  };
+  hud.querySelector(".restart").onclick = () => { a.reset(); a.play(); };
+  function draw() {
+    const t = at();
+    const k = data.ends.findIndex((end) => t <= end + 1e-9);
+    const index = k < 0 ? data.ends.length - 1 : k;
+    clock.textContent = "t = " + t.toFixed(2) + " s of " + data.duration.toFixed(2) + " s";
+    // 0-based, as the walk's messages count steps
+    step.textContent = "step " + index + " (" + data.ends.length + " in all)";
+    const over = t >= data.duration - 1e-6;
+    status.textContent = over ? data.outcome : "walking";
+    hud.className = over ? (data.completed ? "completed" : "failed") : "";
+    play.textContent = a.playing ? "pause" : "play";
+    requestAnimationFrame(draw);
+  }
+  draw();
+})();
+"""
+
+
+def _hud(biped: PlanarBiped, walk: WalkResult, frames: ReplayFrames) -> str:
+    """The HTML of the replay's heads-up display, its data and its script."""
+    import html
+    import json
+
+    t0 = float(frames.t[0])
+    data = {
+        "ends": [float(end - t0) for end in frames.step_ends],
+        "duration": float(frames.t[-1] - t0),
+        "completed": walk.completed,
+        "outcome": walk.message if not walk.completed else f"completed: {walk.message}",
+    }
+    blob = json.dumps(data).replace("</", "<\\/")  # nothing in it may close the script element
+    name = html.escape(_robot_label(biped))
+    return (
+        f"<style>{_HUD_STYLE}</style>"
+        '<div id="biped-pin-hud">'
+        f'<div class="title">{name}</div>'
+        '<div><span class="clock"></span> &middot; <span class="step"></span></div>'
+        '<div class="status"></div>'
+        '<div><button class="play">pause</button><button class="restart">restart</button>'
+        '<label><input type="checkbox" class="loop"> loop</label> '
+        '<label>speed <select class="speed"><option value="0.25">0.25&times;</option>'
+        '<option value="0.5">0.5&times;</option><option value="1" selected>1&times;</option>'
+        '<option value="2">2&times;</option></select></label></div>'
+        "</div>"
+        f'<script type="application/json" id="biped-pin-walk">{blob}</script>'
+        f"<script>{_HUD_SCRIPT}</script>"
+    )
+
+
+def _robot_label(biped: PlanarBiped) -> str:
+    return f"biped-pin: {biped.model.name or 'robot'}"
+
+
+def _decorate(page: str, title: str, body: str = "") -> str:
+    """meshcat's static page with our title and extra body content (after meshcat's scripts)."""
+    import html
+
+    page = page.replace("<title>MeshCat</title>", f"<title>{html.escape(title)}</title>", 1)
+    cut = page.rfind("</body>")
+    if cut < 0:
+        raise VisualizationError("meshcat's page has no </body>: this meshcat is not supported")
+    return page[:cut] + body + page[cut:]
+
+
+def _export_html(
+    biped: PlanarBiped, path: str | os.PathLike, build, what: str, title: str, body=None
+) -> Path:
+    """Start a private meshcat server, ``build(viz)`` the scene, save its static page atomically.
+
+    ``body(result)``, given the value ``build`` returned, gives HTML added to the page.
+    """
     dest = Path(path)
     if not dest.parent.is_dir():
         raise VisualizationError(f"cannot write {dest}: folder {dest.parent} does not exist")
     with _deterministic_ids():  # one numbering for the page: the same walk, the same bytes
         viz = create_visualizer(biped)
         try:
-            build(viz)
-            html = viz.viewer.static_html()
+            built = build(viz)
+            page = viz.viewer.static_html()
         except Exception as exc:
             raise VisualizationError(f"meshcat could not export the {what}: {exc}") from exc
         finally:
             close_visualizer(viz)
-    return atomic_write_text(dest, html, VisualizationError, f"the HTML {what}")
+    page = _decorate(page, title, body(built) if body is not None else "")
+    return atomic_write_text(dest, page, VisualizationError, f"the HTML {what}")
 
 
 def export_walk_html(
@@ -364,12 +501,24 @@ def export_walk_html(
     """Write the walk as a self-contained HTML animation (plays from ``file://``).
 
     Starts a private meshcat server on the loopback interface, builds the scene and animation,
-    and saves meshcat's static page atomically.
+    and saves meshcat's static page atomically. The page plays the walk on its own clock (1 s of
+    walk in 1 s, each touchdown a frame), with a heads-up display over the scene: the time, the
+    step, and at the end how the walk ended (red for a fall), and play/pause, restart, loop and
+    speed controls; the last frame stays on screen when the replay ends.
 
     Raises:
         VisualizationError: when meshcat fails or the file cannot be written.
     """
-    return _export_html(biped, path, lambda viz: animate_walk(viz, biped, walk, fps), "animation")
+    n = len(walk.steps)
+    title = f"{_robot_label(biped)} walk, {n} step{'s' if n != 1 else ''}, {walk.status.value}"
+    return _export_html(
+        biped,
+        path,
+        lambda viz: animate_walk(viz, biped, walk, fps),
+        "animation",
+        title,
+        lambda frames: _hud(biped, walk, frames),
+    )
 
 
 def export_pose_html(
@@ -403,7 +552,7 @@ def export_pose_html(
         for name, T in _placements(viz, configuration):
             viz.viewer[name].set_transform(T)
 
-    return _export_html(biped, path, build, "pose")
+    return _export_html(biped, path, build, "pose", f"{_robot_label(biped)} pose")
 
 
 #: Chromium flags for a headless screenshot on a machine without a GPU or a network.
