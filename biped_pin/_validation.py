@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+import os
+from pathlib import Path
 
 import numpy as np
 
@@ -59,3 +61,42 @@ def positive(value: float, name: str, unit: str) -> float:
 def nonnegative(value: float, name: str, unit: str) -> float:
     """Check that ``value`` is a finite number >= 0 and return it as float."""
     return _number(value, name, unit, strict=False)
+
+
+def instance(value: object, kind: type | tuple[type, ...], name: str) -> None:
+    """Raise :class:`ParameterError` unless ``value`` is a ``kind``."""
+    if not isinstance(value, kind):
+        names = kind.__name__ if isinstance(kind, type) else " or ".join(k.__name__ for k in kind)
+        raise ParameterError(f"{name} must be a {names}, got {type(value).__name__}")
+
+
+def as_path(value: object, name: str) -> Path:
+    """``value`` as a path: a string or an ``os.PathLike``, else :class:`ParameterError`."""
+    if isinstance(value, bytes) or not isinstance(value, (str, os.PathLike)):
+        raise ParameterError(f"{name} must be a file path, got {value!r}")
+    return Path(value)
+
+
+def finite(value: object, name: str, unit: str, error: type = ParameterError) -> float:
+    """``value`` as a finite float (not a boolean or a string), else ``error``."""
+    said = f"{name} must be a finite number" + (f" in {unit}" if unit else "")
+    if isinstance(value, (str, bytes, bool, np.bool_)):
+        raise error(f"{said}, got {value!r}")
+    try:
+        val = float(value)
+    except (TypeError, ValueError) as exc:
+        raise error(f"{said}, got {value!r}") from exc
+    if not math.isfinite(val):
+        raise error(f"{said}, got {value!r}")
+    return val
+
+
+def real_array(value: object, name: str, error: type = StateError) -> np.ndarray:
+    """``value`` as a new float array of real numbers (no strings, booleans, objects)."""
+    try:
+        raw = np.asarray(value)
+    except (TypeError, ValueError) as exc:  # ragged nested sequences
+        raise error(f"{name} must be real numbers, got {value!r}") from exc
+    if raw.dtype.kind not in "iuf":
+        raise error(f"{name} must be real numbers, got {value!r}")
+    return np.array(raw, dtype=float)

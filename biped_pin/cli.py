@@ -228,7 +228,14 @@ def _kicks(specs: list[str] | None, steps: int, n: int = 3) -> dict[int, np.ndar
     return kicks
 
 
-def _walk(args, biped, gait, controller, kicks) -> tuple[WalkResult, np.ndarray]:
+def _walk(args, biped, gait, controller, kicks, record="full") -> tuple[WalkResult, np.ndarray]:
+    from .walking.simulation import MAX_FULL_RECORD_STEPS
+
+    if record == "full" and args.steps > MAX_FULL_RECORD_STEPS:
+        raise UsageError(
+            f"--steps {args.steps}: figures and the replay keep every sample, so at most "
+            f"{MAX_FULL_RECORD_STEPS} steps; with --no-figures --no-html a walk may be longer"
+        )
     orbit = ZeroDynamics(biped, gait).periodic_orbit()
     if not orbit.exists:
         raise UsageError(f"the gait has no periodic orbit to start on: {orbit.message}")
@@ -246,6 +253,7 @@ def _walk(args, biped, gait, controller, kicks) -> tuple[WalkResult, np.ndarray]
         steps=args.steps,
         guard=args.guard,
         perturbation=perturbation if kicks else None,
+        record=record,
     )
     return walk, x0
 
@@ -317,11 +325,14 @@ def _walk_cmd(args: argparse.Namespace) -> int:
     kicks = _kicks(args.kick, args.steps, biped.nq)
     if out.exists() and not out.is_dir():
         raise UsageError(f"--out {out} is a file, not a folder")
-    walk, x0 = _walk(args, biped, gait, controller, kicks)
-    try:  # only now: a walk that cannot start leaves no folder behind
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise UsageError(f"cannot create the output folder {out}: {exc}") from exc
+    writes = not (args.no_figures and args.no_html)
+    # Nothing to keep but the table: only the touchdowns are recorded (any number of steps).
+    walk, x0 = _walk(args, biped, gait, controller, kicks, "full" if writes else "touchdowns")
+    if writes:
+        try:  # only now: a walk that cannot start leaves no folder behind
+            out.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise UsageError(f"cannot create the output folder {out}: {exc}") from exc
     files: dict[str, str] = {}
     if not args.no_figures:
         orbit = ZeroDynamics(biped, gait).periodic_orbit()
@@ -354,7 +365,7 @@ def _walk_cmd(args: argparse.Namespace) -> int:
                         "period": s.period,
                         "step_length": s.step_length,
                         "peak_torque": s.peak_torque,
-                        "max_friction_ratio": float(np.max(s.friction_ratio)),
+                        "max_friction_ratio": s.max_friction_ratio,
                         "impulse": s.impulse,
                     }
                     for s in walk.steps
@@ -511,8 +522,13 @@ def _optimize(args: argparse.Namespace) -> int:
 def _analyze(args: argparse.Namespace) -> int:
     from .views.plots import save_analysis_figures
     from .walking.poincare import poincare_analysis
-    from .walking.robustness import basin_of_attraction, kick_study
+    from .walking.robustness import MAX_STUDY_WALKS, basin_of_attraction, kick_study
 
+    if args.basin_points**2 > MAX_STUDY_WALKS:  # before any walk
+        raise UsageError(
+            f"--basin-points {args.basin_points} makes {args.basin_points**2} walks; at most "
+            f"{MAX_STUDY_WALKS} (--basin-points {int(MAX_STUDY_WALKS**0.5)})"
+        )
     biped, gait = _robot_and_gait(args)
     controller = _controller(args, biped, gait)
     orbit = ZeroDynamics(biped, gait).periodic_orbit()
@@ -749,14 +765,20 @@ def _int_at_least(minimum: int):
     return parse
 
 
+#: Longest ``view --hold`` [s]: a week (time.sleep cannot take much longer ones).
+MAX_HOLD_S = 7 * 24 * 3600.0
+
+
 def _nonnegative_seconds(text: str) -> float:
-    """An argparse type: a finite number of seconds >= 0."""
+    """An argparse type: a finite number of seconds from 0 to a week."""
     try:
         value = float(text)
     except ValueError:
         value = math.nan
-    if not (math.isfinite(value) and value >= 0):
-        raise argparse.ArgumentTypeError(f"must be a finite number of seconds >= 0, got {text!r}")
+    if not (math.isfinite(value) and 0 <= value <= MAX_HOLD_S):
+        raise argparse.ArgumentTypeError(
+            f"must be a number of seconds from 0 to {MAX_HOLD_S:g} (a week), got {text!r}"
+        )
     return value
 
 

@@ -11,6 +11,7 @@ from scipy.integrate import solve_ivp
 
 import biped_pin
 from biped_pin import BipedError
+from biped_pin.hzd import bezier
 
 
 @pytest.fixture(scope="module")
@@ -50,6 +51,64 @@ BAD_CALLS = {
     "impact of text": lambda b, g, c, x: b.impact_map("abc"),
     "walk of 10^6 steps": lambda b, g, c, x: biped_pin.simulate(b, c, x, 10**6),
     "full record of 10^4 steps": lambda b, g, c, x: biped_pin.simulate(b, c, x, 10**4),
+    "configuration of text": lambda b, g, c, x: g.configuration("x"),
+    "phase of theta as text": lambda b, g, c, x: g.phase_of_theta("x"),
+    "fast path of text": lambda b, g, c, x: g.evaluate("x"),
+    "fast path of NaN": lambda b, g, c, x: g.evaluate(math.nan),
+    "phase of NaN": lambda b, g, c, x: g.phase([math.nan, 0.0, 3.0]),
+    "phase of booleans": lambda b, g, c, x: g.phase([True, False, True]),
+    "velocity of mismatched shapes": lambda b, g, c, x: g.velocity([1.0, 2.0], [1.0, 2.0, 3.0]),
+    "load a None path": lambda b, g, c, x: biped_pin.load_gait(None),
+    "save to a None path": lambda b, g, c, x: biped_pin.save_gait(None, g, b),
+    "standing stride of text": lambda b, g, c, x: b.standing_configuration(stride="x"),
+    "standing stride of NaN": lambda b, g, c, x: b.standing_configuration(stride=math.nan),
+    "standing stride of 100 rad": lambda b, g, c, x: b.standing_configuration(stride=100.0),
+    "Bezier of text": lambda b, g, c, x: bezier.bezier("abc", 0.5),
+    "Bernstein of order -1": lambda b, g, c, x: bezier.bernstein(-1, 0.5),
+    "gait of order 1000": lambda b, g, c, x: biped_pin.BezierGait(np.zeros((2, 1001)), 0.2, -0.2),
+    "problem of order 1000": lambda b, g, c, x: biped_pin.GaitProblem(order=1000),
+    "problem of 10^9 nodes": lambda b, g, c, x: biped_pin.GaitProblem(nodes=10**9),
+    "problem of 10^12 iterations": lambda b, g, c, x: biped_pin.GaitProblem(max_iterations=10**12),
+    "zero dynamics of 10^8 nodes": lambda b, g, c, x: biped_pin.ZeroDynamics(b, g, nodes=10**8),
+    "kicks with a progress number": lambda b, g, c, x: biped_pin.kick_study(
+        b, c, [[0.0] * 6], progress=5
+    ),
+    "kicks with options as a dict": lambda b, g, c, x: biped_pin.kick_study(
+        b, c, [[0.0] * 6], options={"guard": "bogus"}
+    ),
+    "kicks with 10^6 workers": lambda b, g, c, x: biped_pin.kick_study(
+        b, c, [[0.0] * 6], workers=10**6
+    ),
+    "10^7 kicks": lambda b, g, c, x: biped_pin.kick_study(b, c, np.zeros((10**7, 6)), 3),
+    "basin points a number": lambda b, g, c, x: biped_pin.basin_of_attraction(b, c, points=5),
+    "basin of 10^10 points": lambda b, g, c, x: biped_pin.basin_of_attraction(
+        b, c, points=(10**5, 10**5)
+    ),
+    "basin ranges as text": lambda b, g, c, x: biped_pin.basin_of_attraction(b, c, ranges="x"),
+    "basin range reversed": lambda b, g, c, x: biped_pin.basin_of_attraction(
+        b, c, ranges=((1.0, 0.0), (0.0, 1.0))
+    ),
+    "basin range of NaN": lambda b, g, c, x: biped_pin.basin_of_attraction(
+        b, c, ranges=((math.nan, 0.0), (0.0, 1.0))
+    ),
+    "mismatch variants a number": lambda b, g, c, x: biped_pin.mismatch_study(b, c, 5),
+    "phase portrait of None": lambda b, g, c, x: biped_pin.phase_portrait(None),
+    "phase portrait of text": lambda b, g, c, x: biped_pin.phase_portrait("walk"),
+    "design robot of None": lambda b, g, c, x: biped_pin.design_robot(None),
+    "invariance residual of None": lambda b, g, c, x: biped_pin.impact_invariance_residual(b, None),
+    "constraints of text": lambda b, g, c, x: biped_pin.evaluate_gait_constraints(
+        "zd", biped_pin.GaitProblem()
+    ),
+    "constraints without a problem": lambda b, g, c, x: biped_pin.evaluate_gait_constraints(
+        biped_pin.ZeroDynamics(b, g), None
+    ),
+    "scuff band of None": lambda b, g, c, x: biped_pin.default_scuff_band(None),
+    "simulate mu as a bool": lambda b, g, c, x: biped_pin.simulate(b, c, x, 1, mu=True),
+    "options mu as a bool": lambda b, g, c, x: biped_pin.SimulationOptions(mu=True),
+    "hip height above standing": lambda b, g, c, x: biped_pin.SimulationOptions(min_hip_height=5),
+    "robot written outside its folder": lambda b, g, c, x: biped_pin.write_robot(
+        "/tmp", "../evil", b.urdf_xml, b.description
+    ),
 }
 
 
@@ -74,13 +133,29 @@ def test_a_long_walk_is_bounded_in_time_and_memory(three):
     )
     assert walk.status is biped_pin.WalkStatus.TIME_LIMIT
     assert "max_walk_duration" in walk.message
-    assert walk.steps[-1].t[-1] >= 5.0 - 1.0  # stopped at the first step past the limit
+    assert walk.steps[-1].t[-1] == pytest.approx(5.0, abs=1e-12)  # ends at the limit itself
     assert all(s.t.size == 2 for s in walk.steps)  # only each step's ends are kept
     full = biped_pin.simulate(biped, controller, x0, 3)
     short = biped_pin.simulate(biped, controller, x0, 3, record="touchdowns")
     for a, b in zip(full.steps, short.steps, strict=True):  # the same walk, less kept
         np.testing.assert_array_equal(a.x_minus, b.x_minus)
         assert b.period == a.period
+        # Figures of the whole step come from every sample, whatever was kept.
+        assert b.work == a.work and b.peak_torque == a.peak_torque
+        assert b.max_friction_ratio == a.max_friction_ratio
+    assert short.cost_of_transport == full.cost_of_transport
+    # ... and they are those of the full record's samples (trapezoid, max).
+    a = full.steps[1]
+    power = np.abs(a.u * (a.x[:, biped.nq :] @ biped.input_matrix)).sum(axis=1)
+    assert a.work == pytest.approx(np.trapezoid(power, a.t), rel=1e-12)
+    assert a.peak_torque == np.abs(a.u).max()
+    assert a.max_friction_ratio == a.friction_ratio.max()
+
+
+def test_steps_may_be_any_integer_type(three):
+    biped, _, controller, x0 = three
+    walk = biped_pin.simulate(biped, controller, x0, np.int64(2))
+    assert walk.completed and len(walk.steps) == 2
 
 
 def test_contact_is_checked_only_up_to_the_located_touchdown(rabbit):
@@ -126,7 +201,7 @@ def _cli(*args, cwd=None):
     )
 
 
-@pytest.mark.parametrize("hold", ["-5", "nan", "inf", "soon"])
+@pytest.mark.parametrize("hold", ["-5", "nan", "inf", "soon", "1e300"])
 def test_view_hold_must_be_finite_seconds(hold):
     proc = _cli("view", "--no-browser", "--hold", hold)
     assert proc.returncode == 2
@@ -158,6 +233,28 @@ def test_optimize_out_problems_are_found_before_the_run(tmp_path):
     folder.mkdir()
     proc = _cli("optimize", "--out", str(folder))
     assert proc.returncode == 2 and "is a folder" in proc.stderr
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["optimize", "--order", "1000"],
+        ["analyze", "--basin-points", "100000"],
+        ["walk", "--steps", "6000"],
+    ],
+)
+def test_requests_beyond_the_bounds_are_one_line_errors(argv, tmp_path):
+    proc = _cli(*argv, "--out", str(tmp_path / "out"))
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_walk_with_nothing_to_write_makes_no_folder(tmp_path):
+    out = tmp_path / "table_only"
+    proc = _cli("walk", "--steps", "2", "--no-figures", "--no-html", "--out", str(out))
+    assert proc.returncode == 0 and "walked 2 steps" in proc.stdout
+    assert not out.exists()
 
 
 def test_a_walk_that_cannot_start_leaves_no_folder(tmp_path):

@@ -33,8 +33,24 @@ def _phases(s: object) -> np.ndarray:
     return out
 
 
+def _coefficients(alpha: object) -> np.ndarray:
+    """``alpha`` as a finite float array of shape (n_outputs, M + 1)."""
+    try:
+        raw = np.asarray(alpha)
+    except (TypeError, ValueError) as exc:
+        raise StateError(f"alpha must be real numbers of shape (n, M + 1), got {alpha!r}") from exc
+    if raw.dtype.kind not in "iuf" or raw.ndim != 2:
+        raise StateError(f"alpha must be real numbers of shape (n, M + 1), got {alpha!r}")
+    out = np.asarray(raw, dtype=float)
+    if not np.isfinite(out).all():
+        raise StateError("alpha has non-finite entries")
+    return out
+
+
 def bernstein(order: int, s: np.ndarray) -> np.ndarray:
     """Bernstein basis ``C(M, k) s^k (1 - s)^(M - k)``, shape ``(M + 1,) + s.shape``."""
+    if not isinstance(order, (int, np.integer)) or isinstance(order, bool) or order < 0:
+        raise StateError(f"order must be an integer >= 0, got {order!r}")
     s = _phases(s)
     k = np.arange(order + 1).reshape((-1,) + (1,) * s.ndim)
     return comb(order, k) * s**k * (1.0 - s) ** (order - k)
@@ -50,18 +66,18 @@ def _evaluate(alpha: np.ndarray, s: np.ndarray) -> np.ndarray:
 
 def bezier(alpha: np.ndarray, s: np.ndarray | float) -> np.ndarray:
     """Value of the Bezier polynomials with control points ``alpha`` at phase ``s``."""
-    return _evaluate(np.asarray(alpha, dtype=float), s)
+    return _evaluate(_coefficients(alpha), s)
 
 
 def bezier_derivative(alpha: np.ndarray, s: np.ndarray | float) -> np.ndarray:
     """dh/ds: a Bezier polynomial of order M - 1 with points ``M (alpha_{k+1} - alpha_k)``."""
-    a = np.asarray(alpha, dtype=float)
+    a = _coefficients(alpha)
     order = a.shape[1] - 1
     return _evaluate(order * np.diff(a, axis=1), s)
 
 
 def bezier_second_derivative(alpha: np.ndarray, s: np.ndarray | float) -> np.ndarray:
     """d2h/ds2: order M - 2 with points ``M (M - 1) (alpha_{k+2} - 2 alpha_{k+1} + alpha_k)``."""
-    a = np.asarray(alpha, dtype=float)
+    a = _coefficients(alpha)
     order = a.shape[1] - 1
     return _evaluate(order * (order - 1) * np.diff(a, n=2, axis=1), s)

@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .._validation import as_vector
+from .._validation import as_vector, finite, instance, real_array
 from ..exceptions import GaitError, StateError
 from .bezier import bezier, bezier_derivative, bezier_second_derivative
 
@@ -183,12 +183,17 @@ KNEED_LEG_SCUFF_BAND = (0.5, 0.5)
 def default_scuff_band(biped: PlanarBiped) -> tuple[float, float]:
     """The phases where the swing foot may brush the ground: straight legs cross near
     mid-step (0.4, 0.6); legs with knees clear the ground, so the band is empty (0.5, 0.5)."""
+    from ..robot.model import PlanarBiped
+
+    instance(biped, PlanarBiped, "biped")
     straight = len(biped.description.legs[0].joints) == 1
     return STRAIGHT_LEG_SCUFF_BAND if straight else KNEED_LEG_SCUFF_BAND
 
 
 #: Lowest Bezier order for which an impact-invariant gait has free coefficients.
 MIN_BEZIER_ORDER = 3
+#: Highest Bezier order (the binomials C(M, k) in floating point lose digits, then overflow).
+MAX_BEZIER_ORDER = 30
 #: The report's optimum f (equation 73) with the sign of f1 restored (seed README).
 REPORT_SEED_VECTOR = (-0.2819, -1.8221, 0.0414, 0.3391, 0.5341, 2.6617, 2.4783, 2.3184)
 # Tolerance [m] on the swing-foot height at touchdown for an impact-invariant construction.
@@ -196,26 +201,24 @@ _GROUND_TOLERANCE = 1e-9
 
 
 def _finite(value: Any, name: str) -> float:
-    if isinstance(value, (str, bytes, bool, np.bool_)):
-        raise GaitError(f"{name} must be a number, got {value!r}")
-    try:
-        val = float(value)
-    except (TypeError, ValueError) as exc:
-        raise GaitError(f"{name} must be a number, got {value!r}") from exc
-    if not math.isfinite(val):
-        raise GaitError(f"{name} must be finite, got {value!r}")
-    return val
+    return finite(value, name, "", GaitError)
+
+
+def _reals(value: Any, name: str) -> np.ndarray:
+    """``value`` as a float array of finite real numbers (no strings, booleans, NaN).
+
+    Raises:
+        StateError: otherwise, naming ``name``.
+    """
+    out = real_array(value, name, StateError)
+    if not np.isfinite(out).all():
+        raise StateError(f"{name} must be finite, got {value!r}")
+    return out
 
 
 def _numeric_array(value: Any, name: str, expected: str) -> np.ndarray:
     """``value`` as a new float array; only real numbers (no strings, booleans, objects)."""
-    try:
-        raw = np.asarray(value)
-    except (TypeError, ValueError) as exc:  # ragged nested sequences
-        raise GaitError(f"{name} must be {expected} of numbers, got {value!r}") from exc
-    if raw.dtype.kind not in "iuf":
-        raise GaitError(f"{name} must be {expected} of real numbers, got dtype {raw.dtype}")
-    return np.array(raw, dtype=float)
+    return real_array(value, f"{name} ({expected})", GaitError)
 
 
 def _power_basis(alpha: np.ndarray) -> tuple[tuple[float, ...], tuple[float, ...]]:
@@ -282,6 +285,10 @@ class BezierGait:
                 f"Bezier order M = {alpha.shape[1] - 1} is too low; use M >= {MIN_BEZIER_ORDER} "
                 f"(alpha with at least {MIN_BEZIER_ORDER + 1} columns)"
             )
+        if alpha.shape[1] - 1 > MAX_BEZIER_ORDER:
+            raise GaitError(
+                f"Bezier order M = {alpha.shape[1] - 1} is too high; use M <= {MAX_BEZIER_ORDER}"
+            )
         if not np.isfinite(alpha).all():
             raise GaitError("alpha has non-finite entries")
         outputs = self.outputs if self.outputs is not None else OutputMap.default(alpha.shape[0])
@@ -332,10 +339,7 @@ class BezierGait:
 
     def phase(self, q: object) -> np.ndarray | float:
         """Phase ``s(q)`` of a configuration (shape (n,)) or of configurations (shape (N, n))."""
-        try:
-            qa = np.asarray(q, dtype=float)
-        except (TypeError, ValueError) as exc:
-            raise StateError(f"q must be numbers of shape ({self.nq},) or (N, {self.nq})") from exc
+        qa = _reals(q, f"q (shape ({self.nq},) or (N, {self.nq}))")
         if qa.shape[-1:] != (self.nq,):
             raise StateError(f"q must have shape ({self.nq},) or (N, {self.nq}), got {qa.shape}")
         s = (self.outputs.theta(qa) - self.theta_plus) / self.delta_theta
@@ -343,7 +347,7 @@ class BezierGait:
 
     def phase_of_theta(self, theta: object) -> np.ndarray | float:
         """Phase ``s`` of phase-variable values ``theta`` [rad] (scalar or array)."""
-        s = (np.asarray(theta, dtype=float) - self.theta_plus) / self.delta_theta
+        s = (_reals(theta, "theta") - self.theta_plus) / self.delta_theta
         return float(s) if s.ndim == 0 else s
 
     def h(self, s: object) -> np.ndarray:
@@ -364,13 +368,15 @@ class BezierGait:
         The fast path of controllers and simulators; equal to :meth:`h`, :meth:`dh` and
         :meth:`ddh` to round-off.
         """
+        if type(s) is not float or s != s:  # the fast path takes plain finite floats as they are
+            s = _finite(s, "s")
         rows = [_horner3(coeffs, s) for coeffs in self._power]
         return tuple(r[0] for r in rows), tuple(r[1] for r in rows), tuple(r[2] for r in rows)
 
     # ------------------------------------------------------------------- constraint surface
     def configuration(self, theta: object) -> np.ndarray:
         """Configuration on the surface at phase variable ``theta``; shape (n,) or (N, n)."""
-        ta = np.asarray(theta, dtype=float)
+        ta = _reals(theta, "theta")
         hq = self.h(self.phase_of_theta(ta))
         z = np.concatenate([(ta - self.outputs.phase_offset)[None, ...], hq], axis=0)
         q = self.outputs.Hinv @ z.reshape(self.nq, -1)
@@ -378,9 +384,10 @@ class BezierGait:
 
     def velocity(self, theta: object, dtheta: object) -> np.ndarray:
         """Velocity ``Hinv [1, h'(s) / delta] dtheta`` [rad/s] on the surface."""
-        ta, da = np.broadcast_arrays(
-            np.asarray(theta, dtype=float), np.asarray(dtheta, dtype=float)
-        )
+        try:
+            ta, da = np.broadcast_arrays(_reals(theta, "theta"), _reals(dtheta, "dtheta"))
+        except ValueError as exc:
+            raise StateError(f"theta and dtheta have shapes that do not match: {exc}") from exc
         slope = self.dh(self.phase_of_theta(ta)) / self.delta_theta
         z = np.concatenate([np.ones_like(ta)[None, ...], slope], axis=0).reshape(self.nq, -1)
         dq = (self.outputs.Hinv @ z) * da.reshape(1, -1)
@@ -577,6 +584,10 @@ class InvarianceResidual:
 
 def impact_invariance_residual(biped: PlanarBiped, gait: BezierGait) -> InvarianceResidual:
     """Measure how far ``gait`` is from impact invariance on ``biped``."""
+    from ..robot.model import PlanarBiped
+
+    instance(biped, PlanarBiped, "biped")
+    instance(gait, BezierGait, "gait")
     omap = gait.outputs
     omap.check_robot(biped, "impact_invariance_residual")
     n = omap.n

@@ -26,9 +26,10 @@ else:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
 from .._io import atomic_write_text
+from .._validation import as_path, instance
 from ..exceptions import GaitError
 from ..robot.parameters import BipedParameters
-from .gait import MIN_BEZIER_ORDER, BezierGait, OutputMap
+from .gait import MAX_BEZIER_ORDER, MIN_BEZIER_ORDER, BezierGait, OutputMap
 
 if TYPE_CHECKING:
     from ..robot.model import PlanarBiped
@@ -50,8 +51,6 @@ FORMAT_VERSION = 2
 READABLE_VERSIONS = (1, 2)
 DEFAULT_GAIT_NAME = "default_gait.json"
 RABBIT_GAIT_NAME = "rabbit_gait.json"
-#: Highest Bezier order a gait file may have (higher orders overflow the binomials).
-MAX_BEZIER_ORDER = 30
 CONVENTION = {
     "document": "biped-pin CONVENTIONS.md",
     "units": "SI, angles in rad",
@@ -149,6 +148,7 @@ def design_robot(gait: BezierGait) -> PlanarBiped | None:
     """
     from ..robot.robots import ROBOTS, ThreeLinkBiped, shipped_robot
 
+    instance(gait, BezierGait, "gait")
     model = gait.metadata.get("model")
     if not isinstance(model, dict):
         return None
@@ -194,7 +194,7 @@ def save_gait(path: str | os.PathLike, gait: BezierGait, biped: PlanarBiped | No
     """
     if not isinstance(gait, BezierGait):
         raise GaitError(f"gait must be a BezierGait, got {type(gait).__name__}")
-    dest = Path(path)
+    dest = as_path(path, "path")
     if biped is None:
         biped = _design_model(gait)
     try:
@@ -375,7 +375,7 @@ def load_gait(path: str | os.PathLike) -> BezierGait:
     Raises:
         GaitError: for a missing or unreadable file, invalid JSON, or any invalid field.
     """
-    p = Path(path)
+    p = as_path(path, "path")
     if not p.is_file():
         raise GaitError(f"gait file not found: {p}")
     try:

@@ -23,9 +23,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 from scipy.optimize import minimize
 
+from .._validation import instance
 from ..exceptions import BipedError, GaitError, ParameterError
-from .gait import BezierGait, OutputMap, default_scuff_band
-from .zero_dynamics import DEFAULT_NODES, PeriodicOrbit, ZeroDynamics
+from .gait import MAX_BEZIER_ORDER, BezierGait, OutputMap, default_scuff_band
+from .zero_dynamics import DEFAULT_NODES, MAX_NODES, PeriodicOrbit, ZeroDynamics
 
 if TYPE_CHECKING:
     from ..robot.model import PlanarBiped
@@ -78,6 +79,10 @@ def _pair(value: object, name: str, unit: str) -> tuple[float, float]:
             f"with low < high, got {value!r}"
         )
     return float(value[0]), float(value[1])
+
+
+#: Most SLSQP iterations one optimization may ask for.
+MAX_ITERATIONS = 100_000
 
 
 @dataclass(frozen=True)
@@ -158,8 +163,16 @@ class GaitProblem:
     start: tuple[float, ...] | None = None
 
     def __post_init__(self) -> None:
-        if not isinstance(self.order, int) or isinstance(self.order, bool) or self.order < 3:
-            raise ParameterError(f"order must be an integer >= 3, got {self.order!r}")
+        for name, low, high in (
+            ("order", 3, MAX_BEZIER_ORDER),
+            ("nodes", 16, MAX_NODES),
+            ("max_iterations", 1, MAX_ITERATIONS),
+        ):
+            value = getattr(self, name)
+            if not isinstance(value, int) or isinstance(value, bool) or not low <= value <= high:
+                raise ParameterError(
+                    f"{name} must be an integer from {low} to {high}, got {value!r}"
+                )
         if self.objective not in OBJECTIVES:
             raise ParameterError(f"objective must be one of {OBJECTIVES}, got {self.objective!r}")
         if self.theta_minus_bounds is not None:
@@ -243,16 +256,6 @@ class GaitProblem:
                 or not (math.isfinite(value) and value > 0)
             ):
                 raise ParameterError(f"{name} must be > 0 {unit} or None, got {value!r}")
-        if not isinstance(self.nodes, int) or isinstance(self.nodes, bool) or self.nodes < 16:
-            raise ParameterError(f"nodes must be an integer >= 16, got {self.nodes!r}")
-        if (
-            not isinstance(self.max_iterations, int)
-            or isinstance(self.max_iterations, bool)
-            or self.max_iterations < 1
-        ):
-            raise ParameterError(
-                f"max_iterations must be a positive integer, got {self.max_iterations!r}"
-            )
         if self.start is not None:
             try:
                 start = np.asarray(self.start, dtype=float)
@@ -652,6 +655,10 @@ def evaluate_gait_constraints(
         orbit: ``(slope, w-, w at the nodes)`` of the fixed point; ``None`` computes them in
             closed form (:func:`closed_form_orbit`).
     """
+    instance(zd, ZeroDynamics, "zd")
+    instance(problem, GaitProblem, "problem")
+    if design is not None:
+        instance(design, GaitDesign, "design")
     p = problem
     d = design if design is not None else GaitDesign(zd.biped, p)
     gait = zd.gait

@@ -45,6 +45,8 @@ __all__ = ["DEFAULT_NODES", "PeriodicOrbit", "SurfaceTerms", "ZeroDynamics"]
 #: Chebyshev nodes of the step quadratures (degree 47 interpolation: round-off accuracy for
 #: Bezier gaits of order <= 8 on this robot; tests compare against brute-force integration).
 DEFAULT_NODES = 48
+#: Most Chebyshev nodes a step may use (beyond, round-off grows and memory runs out).
+MAX_NODES = 4096
 #: Default number of samples of the orbit returned to users (uniform in s, ends included).
 DEFAULT_SAMPLES = 101
 # Dense grid [-] on which w(s) > 0 is checked (stall detection).
@@ -168,8 +170,8 @@ class ZeroDynamics:
         if not isinstance(gait, BezierGait):
             raise GaitError(f"gait must be a BezierGait, got {type(gait).__name__}")
         gait.outputs.check_robot(biped, "ZeroDynamics")
-        if not isinstance(nodes, int) or isinstance(nodes, bool) or nodes < 8:
-            raise ParameterError(f"nodes must be an integer >= 8, got {nodes!r}")
+        if not isinstance(nodes, int) or isinstance(nodes, bool) or not 8 <= nodes <= MAX_NODES:
+            raise ParameterError(f"nodes must be an integer from 8 to {MAX_NODES}, got {nodes!r}")
         self.biped = biped
         self.gait = gait
         self._Hinv = gait.outputs.Hinv

@@ -42,8 +42,8 @@ import numpy as np
 import pinocchio as pin
 
 from .._quiet import quiet
-from .._validation import as_vector, positive
-from ..exceptions import ModelError
+from .._validation import as_vector, finite, positive
+from ..exceptions import ModelError, ParameterError
 from .description import MAX_CONDITION_NUMBER, RobotDescription, condition_number
 from .impact import ImpactResult
 from .parameters import STANDARD_GRAVITY
@@ -727,7 +727,10 @@ class PlanarBiped:
         Returns:
             q in the model's coordinates [rad].
         """
-        stride = float(stride)
+        # A stride is a hip angle: beyond a right angle the legs point up, not a posture.
+        stride = finite(stride, "stride", "rad")
+        if abs(stride) > np.pi / 2:
+            raise ParameterError(f"stride must be at most pi/2 rad in size, got {stride!r}")
         d = self.description
         g = np.zeros(self.nq)
         model, data = self.model, self.data

@@ -427,6 +427,14 @@ def write_robot(
     Raises:
         ModelError: when the folder does not exist or is not writable.
     """
+    if not isinstance(stem, str) or not stem or Path(stem).name != stem or stem in (".", ".."):
+        raise ModelError(f"stem must be a plain file name (no folders), got {stem!r}")
+    if not isinstance(urdf, str):
+        raise ModelError(f"urdf must be the URDF's text, got {type(urdf).__name__}")
+    if not isinstance(description, RobotDescription):
+        raise ModelError(
+            f"description must be a RobotDescription, got {type(description).__name__}"
+        )
     folder = Path(folder)
     u = atomic_write_text(folder / f"{stem}.urdf", urdf, ModelError, "URDF")
     t = atomic_write_text(folder / f"{stem}.toml", description.to_toml(), ModelError, "TOML")

@@ -481,7 +481,8 @@ def _export_html(
     """
     dest = Path(path)
     if not dest.parent.is_dir():
-        raise VisualizationError(f"cannot write {dest}: folder {dest.parent} does not exist")
+        why = "is a file, not a folder" if dest.parent.exists() else "does not exist"
+        raise VisualizationError(f"cannot write {dest}: folder {dest.parent} {why}")
     with _deterministic_ids():  # one numbering for the page: the same walk, the same bytes
         viz = create_visualizer(biped)
         try:

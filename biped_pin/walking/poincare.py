@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .._validation import as_vector
+from .._validation import as_vector, instance
 from ..exceptions import ParameterError
 from ..hzd.gait import BezierGait
 from ..robot.model import PlanarBiped
@@ -53,6 +53,14 @@ class PhasePortrait:
 def phase_portrait(walk: WalkResult, gait: BezierGait | None = None) -> PhasePortrait:
     """The (theta, dtheta) curves of every step of ``walk``; ``gait`` gives the phase variable
     (``None``: the first coordinate, the 3-link biped's q1)."""
+    instance(walk, WalkResult, "walk")
+    if gait is not None:
+        instance(gait, BezierGait, "gait")
+        mine = tuple(gait.outputs.coordinates)
+        if walk.coordinate_names and mine != tuple(walk.coordinate_names):
+            raise ParameterError(
+                f"the gait's coordinates {mine} are not the walk's {tuple(walk.coordinate_names)}"
+            )
     n = walk.steps[0].x.shape[1] // 2 if walk.steps else 0
     c = np.array(gait.outputs.c) if gait is not None else np.eye(max(n, 1))[0]
     c0 = gait.outputs.phase_offset if gait is not None else 0.0

@@ -27,7 +27,7 @@ from ..robot.robots import ThreeLinkBiped
 from ..robot.urdf import parse_urdf
 from ..robot.writers import RabbitParameters, rabbit_description, rabbit_urdf, three_link_urdf
 from .controller import FeedbackLinearization
-from .simulation import SimulationOptions, simulate
+from .simulation import MAX_STEPS, SimulationOptions, simulate
 
 __all__ = [
     "STATE_NAMES",
@@ -297,6 +297,30 @@ def _reference(biped, controller, x0, options) -> tuple[np.ndarray, float]:
     return start, reference
 
 
+#: Most walks one study may ask for (each is a whole walk; a bigger study is a batch of these).
+MAX_STUDY_WALKS = 100_000
+#: Most worker processes a study may start.
+MAX_WORKERS = 1024
+
+
+def _check_study(workers: object, progress: object, options: object) -> None:
+    """Clear errors for the arguments every study shares."""
+    if workers is not None and (
+        not isinstance(workers, int) or isinstance(workers, bool) or not 1 <= workers <= MAX_WORKERS
+    ):
+        raise ParameterError(
+            f"workers must be None or an integer from 1 to {MAX_WORKERS}, got {workers!r}"
+        )
+    if progress is not None and not callable(progress):
+        raise ParameterError(
+            f"progress must be None or a function progress(done, total), got {progress!r}"
+        )
+    if options is not None and not isinstance(options, SimulationOptions):
+        raise ParameterError(
+            f"options must be None or a SimulationOptions, got {type(options).__name__}"
+        )
+
+
 def _check_pair(biped: object, controller: object) -> None:
     """Clear errors for a robot or controller of the wrong type."""
     if not isinstance(biped, PlanarBiped):
@@ -308,8 +332,8 @@ def _check_pair(biped: object, controller: object) -> None:
 
 
 def _steps(steps: int) -> int:
-    if not isinstance(steps, int) or isinstance(steps, bool) or steps < 2:
-        raise ParameterError(f"steps must be an integer >= 2, got {steps!r}")
+    if not isinstance(steps, int) or isinstance(steps, bool) or not 2 <= steps <= MAX_STEPS:
+        raise ParameterError(f"steps must be an integer from 2 to {MAX_STEPS}, got {steps!r}")
     return steps
 
 
@@ -338,6 +362,7 @@ def kick_study(
         progress: called as ``progress(done, total)``.
     """
     _check_pair(biped, controller)
+    _check_study(workers, progress, options)
     try:
         k = np.atleast_2d(np.asarray(kicks, dtype=float))
     except (TypeError, ValueError) as exc:
@@ -347,6 +372,10 @@ def kick_study(
     if k.ndim != 2 or k.shape[1] != 2 * biped.nq or not np.isfinite(k).all():
         raise ParameterError(
             f"kicks must be a finite (n, {2 * biped.nq}) array, got shape {k.shape}"
+        )
+    if len(k) > MAX_STUDY_WALKS:
+        raise ParameterError(
+            f"{len(k)} kicks: a study runs at most {MAX_STUDY_WALKS} walks; split it into batches"
         )
     opts = options or SimulationOptions()
     start, reference = _reference(biped, controller, x0, opts)
@@ -370,11 +399,19 @@ def mismatch_study(
     The controller (model-based feedback linearization) and the gait stay those of the design
     model; each variant robot starts from the design orbit's post-impact state.
     """
+    _check_pair(design, controller)
+    _check_study(workers, progress, options)
     if isinstance(variants, dict):
         labels, params = list(variants), list(variants.values())
-    else:
+    elif isinstance(variants, (list, tuple)):
         params = list(variants)
         labels = [f"variant {i}" for i in range(len(params))]
+    else:
+        raise ParameterError(
+            f"variants must be a dict or a list of robot parameters, got {type(variants).__name__}"
+        )
+    if len(params) > MAX_STUDY_WALKS:
+        raise ParameterError(f"a study runs at most {MAX_STUDY_WALKS} walks, got {len(params)}")
     for p in params:
         if not isinstance(p, (BipedParameters, RabbitParameters)):
             raise ParameterError(
@@ -427,9 +464,32 @@ def basin_of_attraction(
             raise ParameterError(f"axes must be names from {names}, got {a!r}")
     if axes[0] == axes[1]:
         raise ParameterError("the two axes must differ")
-    if len(points) != 2 or any(not isinstance(p, int) or p < 1 for p in points):
+    _check_study(workers, progress, options)
+    if (
+        not isinstance(points, (tuple, list))
+        or len(points) != 2
+        or any(not isinstance(p, int) or isinstance(p, bool) or p < 1 for p in points)
+    ):
         raise ParameterError(f"points must be two positive integers, got {points!r}")
-    grids = tuple(np.linspace(lo, hi, n) for (lo, hi), n in zip(ranges, points, strict=True))
+    if points[0] * points[1] > MAX_STUDY_WALKS:
+        raise ParameterError(
+            f"points {tuple(points)} make {points[0] * points[1]} walks; a study runs at most "
+            f"{MAX_STUDY_WALKS}"
+        )
+    try:
+        bounds = np.asarray(ranges, dtype=float)
+    except (TypeError, ValueError):
+        bounds = np.full(1, np.nan)
+    if (
+        bounds.shape != (2, 2)
+        or not np.isfinite(bounds).all()
+        or (bounds[:, 0] > bounds[:, 1]).any()
+    ):
+        raise ParameterError(
+            "ranges must be two (low, high) pairs of finite numbers with low <= high, got "
+            f"{ranges!r}"
+        )
+    grids = tuple(np.linspace(lo, hi, n) for (lo, hi), n in zip(bounds, points, strict=True))
     i0, i1 = names.index(axes[0]), names.index(axes[1])
     kicks = []
     for b in grids[1]:

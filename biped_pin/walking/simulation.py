@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import enum
 import math
+import numbers
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
@@ -57,6 +58,11 @@ RECORDS = ("full", "touchdowns")
 #: A swing foot rising out of the ground from less than this depth is not a trip [m] (a robot
 #: whose legs differ from the gait's design model starts a fraction of a millimetre under it).
 RISING_FOOT_PENETRATION = 1e-3
+
+
+def _real(value: object) -> bool:
+    """A real number, not a boolean (True is an int to Python, not a friction coefficient)."""
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
 @dataclass(frozen=True)
@@ -119,7 +125,7 @@ class SimulationOptions:
             "rtol", "atol", "event_tolerance", "max_step_duration", "mu", "max_walk_duration"
         ):  # fmt: skip
             value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+            if not (_real(value) and math.isfinite(value) and value > 0):
                 raise ParameterError(f"{name} must be a finite number > 0, got {value!r}")
         for name in (
             "ground_tolerance",
@@ -129,8 +135,13 @@ class SimulationOptions:
             "min_normal_force",
         ):
             value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+            if not (_real(value) and math.isfinite(value) and value >= 0):
                 raise ParameterError(f"{name} must be a finite number >= 0, got {value!r}")
+        if self.min_hip_height >= 1.0:  # a fraction of the standing hip height
+            raise ParameterError(
+                "min_hip_height is a fraction of the standing hip height and must be < 1, got "
+                f"{self.min_hip_height!r}"
+            )
         if not isinstance(self.contact_checks, bool):
             raise ParameterError(
                 f"contact_checks must be True or False, got {self.contact_checks!r}"
@@ -176,6 +187,10 @@ class Step:
         step_length: horizontal distance from the stance foot to the touchdown point [m].
         swing_height_at_touchdown: swing-foot height at the touchdown event [m].
         dtheta_minus: phase-variable rate at touchdown [rad/s] (NaN without touchdown).
+        work: actuator work ``int sum |u_i dq_i| dt`` over the step [J], by the trapezoidal
+            rule on every accepted integrator sample (also when only the ends are recorded).
+        peak_torque: max |u| over every sample of the step [N m] (likewise).
+        max_friction_ratio: max ``|F_T| / F_N`` over every sample of the step [-] (likewise).
     """
 
     index: int
@@ -195,16 +210,14 @@ class Step:
     step_length: float = math.nan
     swing_height_at_touchdown: float = math.nan
     dtheta_minus: float = math.nan
+    work: float = math.nan
+    peak_torque: float = math.nan
+    max_friction_ratio: float = math.nan
 
     @property
     def impulse(self) -> np.ndarray:
         """``[F_T, F_N]`` of the impact [N s] (NaN when there was none)."""
         return self.impact.impulse if self.impact is not None else np.full(2, np.nan)
-
-    @property
-    def peak_torque(self) -> float:
-        """max |u| over the step [N m]."""
-        return float(np.abs(self.u).max()) if self.u.size else math.nan
 
 
 @dataclass(frozen=True)
@@ -267,17 +280,13 @@ class WalkResult:
     def cost_of_transport(self) -> float:
         """Mechanical cost of transport ``int sum |u_i dq_i| dt / (m g distance)`` [-].
 
-        Trapezoidal rule on the steps' samples (the integrator's accepted steps).
+        The finished steps' :attr:`Step.work` (trapezoidal rule on every accepted integrator
+        sample, whatever was recorded).
         """
         done = self.finished_steps
         if not done or self.distance <= 0:
             return math.nan
-        work = 0.0
-        B = self.input_matrix
-        for s in done:
-            n = s.x.shape[1] // 2
-            power = np.abs(s.u * (s.x[:, n:] @ B)).sum(axis=1)  # u times its coordinates' rates
-            work += float(np.trapezoid(power, s.t))
+        work = float(sum(s.work for s in done))
         return work / (self.robot_mass * self.gravity * self.distance)
 
     def x_minus(self) -> np.ndarray:
@@ -475,7 +484,7 @@ class _StepRunner:
 
     # -- one continuous phase ----------------------------------------------------------------
     def run(self, t0: float, x0: np.ndarray):
-        """Integrate from (t0, x0) to touchdown or failure.
+        """Integrate from (t0, x0) to touchdown, failure or the walk's time limit.
 
         Returns (ts, xs, infos, event) with event = ("touchdown", t, x, info) or
         ("failure", _Ending).
@@ -485,7 +494,9 @@ class _StepRunner:
         infos: list[tuple] = []
         guards: list[float] = []
         outcome: list = []
-        t_limit = t0 + self.opts.max_step_duration
+        # The step's own limit, or the walk's if that comes first (the walk ends there exactly).
+        walk_ends = self.opts.max_walk_duration < t0 + self.opts.max_step_duration
+        t_limit = min(t0 + self.opts.max_step_duration, self.opts.max_walk_duration)
 
         def solout(t: float, x: np.ndarray) -> int:
             xc = np.array(x, dtype=float)
@@ -524,6 +535,13 @@ class _StepRunner:
                         WalkStatus.INTEGRATION_FAILED, "the integrator failed", float(r.t)
                     )
                     return ts, xs, infos, ("failure", failed)
+                if walk_ends:
+                    limit = _Ending(
+                        WalkStatus.TIME_LIMIT,
+                        f"the walk reached max_walk_duration = {self.opts.max_walk_duration:g} s",
+                        t_limit,
+                    )
+                    return ts, xs, infos, ("failure", limit)
                 stalled = _Ending(
                     WalkStatus.STALLED,
                     f"no touchdown within {self.opts.max_step_duration} s (the robot stalled)",
@@ -619,8 +637,9 @@ def simulate(
         )
     gait.outputs.check_robot(biped, "simulate")
     x = as_vector(x0, 2 * biped.nq, "x0")
-    if not isinstance(steps, int) or isinstance(steps, bool) or steps < 1:
+    if not isinstance(steps, numbers.Integral) or isinstance(steps, bool) or steps < 1:
         raise ParameterError(f"steps must be a positive integer, got {steps!r}")
+    steps = int(steps)
     if steps > MAX_STEPS:
         raise ParameterError(f"steps must be at most {MAX_STEPS}, got {steps}")
     if options is not None and not isinstance(options, SimulationOptions):
@@ -654,14 +673,23 @@ def simulate(
 
     n, m = biped.nq, biped.nu
 
+    B = biped.input_matrix
+
     def record(index, ts, xs, infos, extra) -> Step:
-        if opts.record == "touchdowns" and len(ts) > 2:  # the step's ends only
-            ts, xs, infos = [ts[0], ts[-1]], [xs[0], xs[-1]], [infos[0], infos[-1]]
         info = np.array(infos, dtype=float).reshape(-1, 8 + 3 * m)
+        # The work from every sample, before a "touchdowns" record drops the inner ones.
+        rates = np.array(xs, dtype=float).reshape(-1, 2 * n)[:, n:] @ B
+        power = np.abs(info[:, 8 : 8 + m] * rates).sum(axis=1)  # u times its coordinates' rates
+        work = float(np.trapezoid(power, np.asarray(ts, dtype=float))) if len(ts) > 1 else 0.0
         grf = info[:, 3:5]
         fn = grf[:, 1]
         with np.errstate(divide="ignore", invalid="ignore"):
             ratio = np.where(fn > 0, np.abs(grf[:, 0]) / fn, np.inf)
+        peak = float(np.abs(info[:, 8 : 8 + m]).max()) if len(info) else math.nan
+        worst = float(ratio.max()) if len(ratio) else math.nan
+        if opts.record == "touchdowns" and len(ts) > 2:  # the step's ends only
+            ts, xs = [ts[0], ts[-1]], [xs[0], xs[-1]]
+            info, grf, ratio = info[[0, -1]], grf[[0, -1]], ratio[[0, -1]]
         return Step(
             index=index,
             t=np.array(ts, dtype=float),
@@ -673,6 +701,9 @@ def simulate(
             friction_ratio=ratio,
             saturated=info[:, 5].astype(bool),
             stance_foot_x=foot_x,
+            work=work,
+            peak_torque=peak,
+            max_friction_ratio=worst,
             **extra,
         )
 
