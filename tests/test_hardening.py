@@ -27,6 +27,7 @@ BAD_CALLS = {
     "state at NaN": lambda b, g, c, x: g.state(math.nan, -1.0),
     "state of a string": lambda b, g, c, x: g.state("0", -1.0),
     "controller without a gait": lambda b, g, c, x: biped_pin.FeedbackLinearization(b, None),
+    "controller without a robot": lambda b, g, c, x: biped_pin.FeedbackLinearization(None, g),
     "controller gain as text": lambda b, g, c, x: biped_pin.FeedbackLinearization(b, g, kp="1"),
     "options as a dict": lambda b, g, c, x: biped_pin.simulate(b, c, x, 1, options={"rtol": 1}),
     "perturbation not callable": lambda b, g, c, x: biped_pin.simulate(b, c, x, 2, perturbation=5),

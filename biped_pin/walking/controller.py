@@ -14,16 +14,13 @@ so that, unsaturated, ``ddy + (kd/eps) dy + (kp/eps^2) y = 0``. An optional torq
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .._validation import as_vector, positive
-from ..exceptions import GaitError
+from ..exceptions import GaitError, ParameterError
 from ..hzd.gait import BezierGait
-
-if TYPE_CHECKING:
-    from ..robot.model import PlanarBiped
+from ..robot.model import PlanarBiped
 
 __all__ = [
     "DEFAULT_EPSILON",
@@ -92,6 +89,8 @@ class FeedbackLinearization:
         epsilon: float = DEFAULT_EPSILON,
         u_max: float | None = None,
     ) -> None:
+        if not isinstance(biped, PlanarBiped):
+            raise ParameterError(f"biped must be a PlanarBiped, got {type(biped).__name__}")
         if not isinstance(gait, BezierGait):
             raise GaitError(f"gait must be a BezierGait, got {type(gait).__name__}")
         gait.outputs.check_robot(biped, "FeedbackLinearization")
