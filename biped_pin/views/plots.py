@@ -62,6 +62,16 @@ def _concat(walk: WalkResult, field: str) -> tuple[np.ndarray, np.ndarray]:
     return t, v
 
 
+def _time_axes(ax: Axes, walk: WalkResult, ylabel: str, title: str) -> Axes:
+    """Finish a plot against time: the impact lines, labels, title and legend."""
+    _step_lines(ax, walk)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.legend(loc="best", fontsize="small")
+    return ax
+
+
 def _step_lines(ax: Axes, walk: WalkResult) -> None:
     """A thin grey line at every impact (one legend entry for them all)."""
     for k, s in enumerate(walk.steps[1:]):
@@ -119,12 +129,7 @@ def plot_joint_angles(ax: Axes, walk: WalkResult) -> Axes:
     for i, name in enumerate(_names(walk, "coordinate_names", n, "q")):
         label = _offset_label(name, offsets[i])
         ax.plot(t, x[:, i] - offsets[i], color=_color(i), lw=1.2, label=label)
-    _step_lines(ax, walk)
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("angle [rad]")
-    ax.set_title("Joint angles")
-    ax.legend(loc="best", fontsize="small")
-    return ax
+    return _time_axes(ax, walk, "angle [rad]", "Joint angles")
 
 
 def plot_joint_velocities(ax: Axes, walk: WalkResult) -> Axes:
@@ -133,12 +138,7 @@ def plot_joint_velocities(ax: Axes, walk: WalkResult) -> Axes:
     n = x.shape[1] // 2
     for i, name in enumerate(_names(walk, "coordinate_names", n, "q")):
         ax.plot(t, x[:, n + i], color=_color(i), lw=1.2, label=_tex(name, rate=True))
-    _step_lines(ax, walk)
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("velocity [rad/s]")
-    ax.set_title("Joint velocities")
-    ax.legend(loc="best", fontsize="small")
-    return ax
+    return _time_axes(ax, walk, "velocity [rad/s]", "Joint velocities")
 
 
 def plot_phase_portrait(ax: Axes, walk: WalkResult, limit_cycle: WalkResult | None = None) -> Axes:
@@ -176,12 +176,7 @@ def plot_torques(ax: Axes, walk: WalkResult, u_max: float | None = None) -> Axes
     if u_max is not None:
         for sign in (-1, 1):
             ax.axhline(sign * u_max, color="tab:red", lw=0.8, ls="--")
-    _step_lines(ax, walk)
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("torque [N m]")
-    ax.set_title("Torques")
-    ax.legend(loc="best", fontsize="small")
-    return ax
+    return _time_axes(ax, walk, "torque [N m]", "Torques")
 
 
 def plot_ground_reaction(ax: Axes, walk: WalkResult, mu: float | None = None) -> Axes:
@@ -229,12 +224,7 @@ def plot_constraint_errors(ax: Axes, walk: WalkResult) -> Axes:
             lw=1.0,
             label=f"$|y_{j + 1}|$ ({_tex(name)})",
         )
-    _step_lines(ax, walk)
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("error [rad]")
-    ax.set_title("Virtual-constraint errors")
-    ax.legend(loc="best", fontsize="small")
-    return ax
+    return _time_axes(ax, walk, "error [rad]", "Virtual-constraint errors")
 
 
 def plot_poincare_convergence(ax: Axes, result: PoincareResult) -> Axes:
