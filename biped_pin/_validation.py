@@ -100,3 +100,35 @@ def real_array(value: object, name: str, error: type = StateError) -> np.ndarray
     if raw.dtype.kind not in "iuf":
         raise error(f"{name} must be real numbers, got {value!r}")
     return np.array(raw, dtype=float)
+
+
+def finite_array(value: object, name: str, error: type = StateError) -> np.ndarray:
+    """``value`` as a new float array of finite real numbers (no strings, booleans, NaN)."""
+    out = real_array(value, name, error)
+    if not np.isfinite(out).all():
+        raise error(f"{name} must be finite, got {value!r}")
+    return out
+
+
+def is_real(value: object) -> bool:
+    """A real Python or numpy number, not a boolean (True is an int to Python, not a number of
+    kilograms)."""
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def phase_band(band: object, name: str) -> tuple[float, float]:
+    """``band`` as a pair ``(low, high)`` of phases with ``0 <= low <= high <= 1``.
+
+    Raises:
+        ParameterError: otherwise, naming ``name``.
+    """
+    if (
+        not isinstance(band, (tuple, list))
+        or len(band) != 2
+        or not all(is_real(v) and math.isfinite(v) for v in band)
+        or not 0.0 <= band[0] <= band[1] <= 1.0
+    ):
+        raise ParameterError(
+            f"{name} must be a pair (low, high) of numbers with 0 <= low <= high <= 1, got {band!r}"
+        )
+    return float(band[0]), float(band[1])

@@ -10,40 +10,22 @@ from __future__ import annotations
 import numpy as np
 from scipy.special import comb
 
+from .._validation import finite_array
 from ..exceptions import StateError
 
 __all__ = ["bernstein", "bezier", "bezier_derivative", "bezier_second_derivative"]
 
 
 def _phases(s: object) -> np.ndarray:
-    """``s`` as a float array of finite phases.
-
-    Raises:
-        StateError: for anything but finite real numbers.
-    """
-    try:
-        raw = np.asarray(s)
-    except (TypeError, ValueError) as exc:
-        raise StateError(f"phase s must be real numbers, got {s!r}") from exc
-    if raw.dtype.kind not in "iuf":  # no strings, booleans, objects
-        raise StateError(f"phase s must be real numbers, got {s!r}")
-    out = np.asarray(raw, dtype=float)
-    if not np.isfinite(out).all():
-        raise StateError(f"phase s must be finite, got {s!r}")
-    return out
+    """``s`` as a float array of finite phases (:class:`StateError` otherwise)."""
+    return finite_array(s, "phase s")
 
 
 def _coefficients(alpha: object) -> np.ndarray:
     """``alpha`` as a finite float array of shape (n_outputs, M + 1)."""
-    try:
-        raw = np.asarray(alpha)
-    except (TypeError, ValueError) as exc:
-        raise StateError(f"alpha must be real numbers of shape (n, M + 1), got {alpha!r}") from exc
-    if raw.dtype.kind not in "iuf" or raw.ndim != 2:
-        raise StateError(f"alpha must be real numbers of shape (n, M + 1), got {alpha!r}")
-    out = np.asarray(raw, dtype=float)
-    if not np.isfinite(out).all():
-        raise StateError("alpha has non-finite entries")
+    out = finite_array(alpha, "alpha")
+    if out.ndim != 2:
+        raise StateError(f"alpha must have shape (n, M + 1), got shape {out.shape}")
     return out
 
 

@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .._validation import as_vector, finite, instance, real_array
+from .._validation import as_vector, finite, finite_array, instance, real_array
 from ..exceptions import GaitError, StateError
 from .bezier import bezier, bezier_derivative, bezier_second_derivative
 
@@ -204,18 +204,6 @@ def _finite(value: Any, name: str) -> float:
     return finite(value, name, "", GaitError)
 
 
-def _reals(value: Any, name: str) -> np.ndarray:
-    """``value`` as a float array of finite real numbers (no strings, booleans, NaN).
-
-    Raises:
-        StateError: otherwise, naming ``name``.
-    """
-    out = real_array(value, name, StateError)
-    if not np.isfinite(out).all():
-        raise StateError(f"{name} must be finite, got {value!r}")
-    return out
-
-
 def _numeric_array(value: Any, name: str, expected: str) -> np.ndarray:
     """``value`` as a new float array; only real numbers (no strings, booleans, objects)."""
     return real_array(value, f"{name} ({expected})", GaitError)
@@ -339,7 +327,7 @@ class BezierGait:
 
     def phase(self, q: object) -> np.ndarray | float:
         """Phase ``s(q)`` of a configuration (shape (n,)) or of configurations (shape (N, n))."""
-        qa = _reals(q, f"q (shape ({self.nq},) or (N, {self.nq}))")
+        qa = finite_array(q, f"q (shape ({self.nq},) or (N, {self.nq}))")
         if qa.shape[-1:] != (self.nq,):
             raise StateError(f"q must have shape ({self.nq},) or (N, {self.nq}), got {qa.shape}")
         s = (self.outputs.theta(qa) - self.theta_plus) / self.delta_theta
@@ -347,7 +335,7 @@ class BezierGait:
 
     def phase_of_theta(self, theta: object) -> np.ndarray | float:
         """Phase ``s`` of phase-variable values ``theta`` [rad] (scalar or array)."""
-        s = (_reals(theta, "theta") - self.theta_plus) / self.delta_theta
+        s = (finite_array(theta, "theta") - self.theta_plus) / self.delta_theta
         return float(s) if s.ndim == 0 else s
 
     def h(self, s: object) -> np.ndarray:
@@ -376,7 +364,7 @@ class BezierGait:
     # ------------------------------------------------------------------- constraint surface
     def configuration(self, theta: object) -> np.ndarray:
         """Configuration on the surface at phase variable ``theta``; shape (n,) or (N, n)."""
-        ta = _reals(theta, "theta")
+        ta = finite_array(theta, "theta")
         hq = self.h(self.phase_of_theta(ta))
         z = np.concatenate([(ta - self.outputs.phase_offset)[None, ...], hq], axis=0)
         q = self.outputs.Hinv @ z.reshape(self.nq, -1)
@@ -385,7 +373,9 @@ class BezierGait:
     def velocity(self, theta: object, dtheta: object) -> np.ndarray:
         """Velocity ``Hinv [1, h'(s) / delta] dtheta`` [rad/s] on the surface."""
         try:
-            ta, da = np.broadcast_arrays(_reals(theta, "theta"), _reals(dtheta, "dtheta"))
+            ta, da = np.broadcast_arrays(
+                finite_array(theta, "theta"), finite_array(dtheta, "dtheta")
+            )
         except ValueError as exc:
             raise StateError(f"theta and dtheta have shapes that do not match: {exc}") from exc
         slope = self.dh(self.phase_of_theta(ta)) / self.delta_theta

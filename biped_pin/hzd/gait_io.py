@@ -26,7 +26,7 @@ else:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
 from .._io import atomic_write_text
-from .._validation import as_path, instance
+from .._validation import as_path, instance, is_real
 from ..exceptions import GaitError
 from ..robot.parameters import BipedParameters
 from .gait import MAX_BEZIER_ORDER, MIN_BEZIER_ORDER, BezierGait, OutputMap
@@ -309,9 +309,7 @@ def gait_from_document(doc: Any, where: str = "gait document") -> BezierGait:
     alpha_raw = _require(doc, "alpha", list, where)
     rows_ok = all(isinstance(row, list) for row in alpha_raw)
     entries = [v for row in alpha_raw for v in row] if rows_ok else []
-    if not rows_ok or not all(
-        isinstance(v, (int, float)) and not isinstance(v, bool) for v in entries
-    ):
+    if not rows_ok or not all(is_real(v) for v in entries):
         raise GaitError(f"{where}: field 'alpha' must be a {m} x (M+1) array of numbers")
     try:
         alpha = np.array(alpha_raw, dtype=float)
@@ -349,7 +347,7 @@ def gait_from_document(doc: Any, where: str = "gait document") -> BezierGait:
         value = orbit.get(key)
         if value is None and not exists:
             continue  # no orbit: its figures are null
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
+        if not is_real(value):
             raise GaitError(f"{where}: orbit field '{key}' must be a number, got {value!r}")
     metadata = doc.get("metadata", {})
     if not isinstance(metadata, dict):

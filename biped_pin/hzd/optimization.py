@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from scipy.optimize import minimize
 
-from .._validation import instance
+from .._validation import instance, is_real, phase_band
 from ..exceptions import BipedError, GaitError, ParameterError
 from .gait import MAX_BEZIER_ORDER, BezierGait, OutputMap, default_scuff_band
 from .zero_dynamics import DEFAULT_NODES, MAX_NODES, PeriodicOrbit, ZeroDynamics
@@ -70,8 +70,7 @@ def _pair(value: object, name: str, unit: str) -> tuple[float, float]:
     if (
         not isinstance(value, (tuple, list))
         or len(value) != 2
-        or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
-        or not all(math.isfinite(v) for v in value)
+        or not all(is_real(v) and math.isfinite(v) for v in value)
         or not value[0] < value[1]
     ):
         raise ParameterError(
@@ -193,19 +192,7 @@ class GaitProblem:
                 ),
             )
         if self.scuff_band is not None:
-            band = self.scuff_band
-            if (
-                not isinstance(band, (tuple, list))
-                or len(band) != 2
-                or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in band)
-                or not all(math.isfinite(v) for v in band)
-                or not 0 <= band[0] <= band[1] <= 1
-            ):
-                raise ParameterError(
-                    "scuff_band must be a pair (low, high) with 0 <= low <= high <= 1, got "
-                    f"{band!r}"
-                )
-            object.__setattr__(self, "scuff_band", (float(band[0]), float(band[1])))
+            object.__setattr__(self, "scuff_band", phase_band(self.scuff_band, "scuff_band"))
         positive = (
             "max_slope",
             "min_speed_squared",
@@ -216,9 +203,7 @@ class GaitProblem:
         )
         for name in positive:
             value = getattr(self, name)
-            if isinstance(value, bool) or not (
-                isinstance(value, (int, float)) and math.isfinite(value) and value > 0
-            ):
+            if not (is_real(value) and math.isfinite(value) and value > 0):
                 raise ParameterError(f"{name} must be a finite number > 0, got {value!r}")
         nonnegative = (
             "min_normal_force",
@@ -228,21 +213,16 @@ class GaitProblem:
         )
         for name in nonnegative:
             value = getattr(self, name)
-            if isinstance(value, bool) or not (
-                isinstance(value, (int, float)) and math.isfinite(value) and value >= 0
-            ):
+            if not (is_real(value) and math.isfinite(value) and value >= 0):
                 raise ParameterError(f"{name} must be a finite number >= 0, got {value!r}")
         if self.min_clearance is not None and (
-            isinstance(self.min_clearance, bool)
-            or not isinstance(self.min_clearance, (int, float))
+            not is_real(self.min_clearance)
             or not (math.isfinite(self.min_clearance) and self.min_clearance >= 0)
         ):
             raise ParameterError(
                 f"min_clearance must be a finite number >= 0 m or None, got {self.min_clearance!r}"
             )
-        if isinstance(self.start_lean, bool) or not (
-            isinstance(self.start_lean, (int, float)) and math.isfinite(self.start_lean)
-        ):
+        if not (is_real(self.start_lean) and math.isfinite(self.start_lean)):
             raise ParameterError(f"start_lean must be a finite number, got {self.start_lean!r}")
         for name, unit in (
             ("max_torque", "N m"),
@@ -251,9 +231,7 @@ class GaitProblem:
         ):
             value = getattr(self, name)
             if value is not None and (
-                isinstance(value, bool)
-                or not isinstance(value, (int, float))
-                or not (math.isfinite(value) and value > 0)
+                not is_real(value) or not (math.isfinite(value) and value > 0)
             ):
                 raise ParameterError(f"{name} must be > 0 {unit} or None, got {value!r}")
         if self.start is not None:

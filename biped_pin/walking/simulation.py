@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from scipy.integrate import ode
 
-from .._validation import as_vector
+from .._validation import as_vector, is_real, phase_band
 from ..exceptions import BipedError, ParameterError
 from ..hzd.gait import BezierGait, default_scuff_band
 from ..robot.impact import ImpactResult
@@ -58,11 +58,6 @@ RECORDS = ("full", "touchdowns")
 #: A swing foot rising out of the ground from less than this depth is not a trip [m] (a robot
 #: whose legs differ from the gait's design model starts a fraction of a millimetre under it).
 RISING_FOOT_PENETRATION = 1e-3
-
-
-def _real(value: object) -> bool:
-    """A real number, not a boolean (True is an int to Python, not a friction coefficient)."""
-    return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
 @dataclass(frozen=True)
@@ -125,7 +120,7 @@ class SimulationOptions:
             "rtol", "atol", "event_tolerance", "max_step_duration", "mu", "max_walk_duration"
         ):  # fmt: skip
             value = getattr(self, name)
-            if not (_real(value) and math.isfinite(value) and value > 0):
+            if not (is_real(value) and math.isfinite(value) and value > 0):
                 raise ParameterError(f"{name} must be a finite number > 0, got {value!r}")
         for name in (
             "ground_tolerance",
@@ -135,7 +130,7 @@ class SimulationOptions:
             "min_normal_force",
         ):
             value = getattr(self, name)
-            if not (_real(value) and math.isfinite(value) and value >= 0):
+            if not (is_real(value) and math.isfinite(value) and value >= 0):
                 raise ParameterError(f"{name} must be a finite number >= 0, got {value!r}")
         if self.min_hip_height >= 1.0:  # a fraction of the standing hip height
             raise ParameterError(
@@ -149,19 +144,7 @@ class SimulationOptions:
         band = self.scuff_band
         if band is None:
             return
-        if (
-            not isinstance(band, (tuple, list))
-            or len(band) != 2
-            or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in band)
-            or not all(math.isfinite(v) for v in band)
-        ):
-            raise ParameterError(f"scuff_band must be a pair (low, high) of numbers, got {band!r}")
-        lo, hi = band
-        if not 0.0 <= lo <= hi <= 1.0:
-            raise ParameterError(
-                f"scuff_band must satisfy 0 <= low <= high <= 1, got {self.scuff_band}"
-            )
-        object.__setattr__(self, "scuff_band", (float(lo), float(hi)))
+        object.__setattr__(self, "scuff_band", phase_band(band, "scuff_band"))
 
 
 @dataclass(frozen=True)
@@ -676,28 +659,30 @@ def simulate(
     B = biped.input_matrix
 
     def record(index, ts, xs, infos, extra) -> Step:
+        t = np.array(ts, dtype=float)
+        x = np.array(xs, dtype=float).reshape(-1, 2 * n)
         info = np.array(infos, dtype=float).reshape(-1, 8 + 3 * m)
-        # The work from every sample, before a "touchdowns" record drops the inner ones.
-        rates = np.array(xs, dtype=float).reshape(-1, 2 * n)[:, n:] @ B
-        power = np.abs(info[:, 8 : 8 + m] * rates).sum(axis=1)  # u times its coordinates' rates
-        work = float(np.trapezoid(power, np.asarray(ts, dtype=float))) if len(ts) > 1 else 0.0
+        u = info[:, 8 : 8 + m]
+        # The step's figures from every sample, before a "touchdowns" record drops the inner ones.
+        power = np.abs(u * (x[:, n:] @ B)).sum(axis=1)  # u times its coordinates' rates
+        work = float(np.trapezoid(power, t)) if len(t) > 1 else 0.0
         grf = info[:, 3:5]
         fn = grf[:, 1]
         with np.errstate(divide="ignore", invalid="ignore"):
             ratio = np.where(fn > 0, np.abs(grf[:, 0]) / fn, np.inf)
-        peak = float(np.abs(info[:, 8 : 8 + m]).max()) if len(info) else math.nan
+        peak = float(np.abs(u).max()) if len(u) else math.nan
         worst = float(ratio.max()) if len(ratio) else math.nan
-        if opts.record == "touchdowns" and len(ts) > 2:  # the step's ends only
-            ts, xs = [ts[0], ts[-1]], [xs[0], xs[-1]]
-            info, grf, ratio = info[[0, -1]], grf[[0, -1]], ratio[[0, -1]]
+        if opts.record == "touchdowns" and len(t) > 2:  # the step's ends only
+            ends = [0, -1]
+            t, x, info, ratio = t[ends], x[ends], info[ends], ratio[ends]
         return Step(
             index=index,
-            t=np.array(ts, dtype=float),
-            x=np.array(xs, dtype=float).reshape(-1, 2 * n),
+            t=t,
+            x=x,
             u=info[:, 8 : 8 + m].copy(),
             y=info[:, 8 + m : 8 + 2 * m].copy(),
             dy=info[:, 8 + 2 * m : 8 + 3 * m].copy(),
-            grf=grf.copy(),
+            grf=info[:, 3:5].copy(),
             friction_ratio=ratio,
             saturated=info[:, 5].astype(bool),
             stance_foot_x=foot_x,
