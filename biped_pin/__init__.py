@@ -24,6 +24,7 @@ from .hzd.gait_io import (
     design_robot,
     load_gait,
     rabbit_gait,
+    robot_mismatch,
     save_gait,
     shipped_gait,
 )
@@ -151,6 +152,7 @@ __all__ = [
     "report_pre_impact_state",
     "report_walk",
     "return_map",
+    "robot_mismatch",
     "save_gait",
     "shipped_gait",
     "shipped_robot",

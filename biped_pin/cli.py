@@ -13,7 +13,6 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import functools
-import hashlib
 import json
 import math
 import os
@@ -28,10 +27,9 @@ import numpy as np
 from ._version import __version__
 from .exceptions import BipedError
 from .hzd.gait import BezierGait
-from .hzd.gait_io import design_robot, load_gait, save_gait, shipped_gait
+from .hzd.gait_io import design_robot, load_gait, robot_mismatch, save_gait, shipped_gait
 from .hzd.optimization import GaitProblem, IterationReport, optimize_gait
 from .hzd.zero_dynamics import ZeroDynamics
-from .robot.description import RobotDescription
 from .robot.model import PlanarBiped, load_robot
 from .robot.robots import ROBOTS, ThreeLinkBiped, shipped_robot
 from .walking.controller import DEFAULT_EPSILON, DEFAULT_KD, DEFAULT_KP, FeedbackLinearization
@@ -172,25 +170,9 @@ def _robot_and_gait(args: argparse.Namespace) -> tuple[PlanarBiped, BezierGait]:
             )
         return recorded, gait
     biped = _any_robot(args)
-    model = gait.metadata.get("model", {})
-    digest = model.get("urdf_sha256")
-    mine = hashlib.sha256(biped.urdf_xml.encode("utf-8")).hexdigest()
-    params = model.get("parameters")
-    if digest is not None and digest != mine:
-        raise UsageError(
-            f"the gait was designed for robot '{model.get('name', '?')}' with another URDF "
-            f"(sha256 {digest[:12]}...) than {biped.source} ({mine[:12]}...)"
-        )
-    described = model.get("description")
-    if described is not None and RobotDescription.from_dict(described) != biped.description:
-        raise UsageError(
-            f"the gait was designed for robot '{model.get('name', '?')}' with another description "
-            f"(legs, feet, motors or phase) than the one given"
-        )
-    if digest is None and params is not None and getattr(biped, "params", None) != params:
-        raise UsageError(
-            f"the gait was designed for 3-link parameters {params}, not those of {biped.source}"
-        )
+    mismatch = robot_mismatch(gait, biped)
+    if mismatch is not None:
+        raise UsageError(mismatch)
     return biped, gait
 
 

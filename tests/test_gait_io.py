@@ -478,3 +478,14 @@ def test_version_1_files_of_biped_pin_0_1_still_load(biped):
     assert (old.theta_plus, old.theta_minus) == (new.theta_plus, new.theta_minus)
     assert old.outputs == new.outputs
     assert gait_io.design_robot(old).params == biped.params
+
+
+def test_robot_mismatch_names_what_differs(biped, rabbit):
+    """A gait's recorded robot against another: the URDF digest differs (RABBIT's gait on the
+    3-link robot and back); against its own robot nothing differs."""
+    three_link_gait, rabbit_gait = biped_pin.default_gait(), biped_pin.rabbit_gait()
+    assert biped_pin.robot_mismatch(three_link_gait, biped) is None
+    assert biped_pin.robot_mismatch(rabbit_gait, rabbit) is None
+    for gait, other in ((rabbit_gait, biped), (three_link_gait, rabbit)):
+        reason = biped_pin.robot_mismatch(gait, other)
+        assert reason is not None and "another URDF" in reason and "sha256" in reason

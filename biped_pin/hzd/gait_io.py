@@ -41,6 +41,7 @@ __all__ = [
     "design_robot",
     "load_gait",
     "rabbit_gait",
+    "robot_mismatch",
     "save_gait",
     "shipped_gait",
 ]
@@ -75,12 +76,45 @@ def _orbit_figures(biped: PlanarBiped, gait: BezierGait) -> dict:
     return ZeroDynamics(biped, gait).periodic_orbit().figures()
 
 
+def urdf_digest(biped: PlanarBiped) -> str:
+    """SHA-256 of the robot's URDF text, as gait files record it."""
+    return hashlib.sha256(biped.urdf_xml.encode("utf-8")).hexdigest()
+
+
+def robot_mismatch(gait: BezierGait, biped: PlanarBiped) -> str | None:
+    """Why ``gait``'s recorded robot is not ``biped`` (another URDF, description or 3-link
+    parameters), or None when it is (or the gait records nothing to compare)."""
+    from ..robot.description import RobotDescription
+
+    model = gait.metadata.get("model", {})
+    if not isinstance(model, dict):
+        return None
+    name = model.get("name", "?")
+    digest = model.get("urdf_sha256")
+    mine = urdf_digest(biped)
+    if digest is not None and digest != mine:
+        return (
+            f"the gait was designed for robot '{name}' with another URDF "
+            f"(sha256 {digest[:12]}...) than {biped.source} ({mine[:12]}...)"
+        )
+    described = model.get("description")
+    if described is not None and RobotDescription.from_dict(described) != biped.description:
+        return (
+            f"the gait was designed for robot '{name}' with another description "
+            f"(legs, feet, motors or phase) than the one given"
+        )
+    params = model.get("parameters")
+    if digest is None and params is not None and getattr(biped, "params", None) != params:
+        return f"the gait was designed for 3-link parameters {params}, not those of {biped.source}"
+    return None
+
+
 def robot_record(biped: PlanarBiped) -> dict:
     """What a gait file records of its robot: name, URDF digest, description, parameters."""
     params = getattr(biped, "params", None)
     return {
         "name": biped.description.name,
-        "urdf_sha256": hashlib.sha256(biped.urdf_xml.encode("utf-8")).hexdigest(),
+        "urdf_sha256": urdf_digest(biped),
         "description": tomllib.loads(biped.description.to_toml()),
         "parameters": None if params is None else dict(params.__dict__),
         "relabel": biped.relabel_matrix.tolist(),
@@ -160,7 +194,7 @@ def design_robot(gait: BezierGait) -> PlanarBiped | None:
         robot = shipped_robot(name)
         if digest is None and model.get("name") == robot.description.name:
             return robot  # a version 1 file: the shipped 3-link biped
-        if digest == hashlib.sha256(robot.urdf_xml.encode("utf-8")).hexdigest():
+        if digest == urdf_digest(robot):
             return robot
     return None
 
