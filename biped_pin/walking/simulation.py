@@ -27,6 +27,7 @@ from ..exceptions import BipedError, ParameterError
 from ..hzd.gait import BezierGait, default_scuff_band
 from ..robot.impact import ImpactResult
 from ..robot.model import PlanarBiped
+from .backends import BACKENDS
 
 if TYPE_CHECKING:
     from .controller import FeedbackLinearization
@@ -313,6 +314,113 @@ class _Ending:
     t: float
 
 
+class _Failure(enum.IntEnum):
+    """Internal: the ways a step ends early (shared with the compiled backend's kernels)."""
+
+    NONE = 0
+    HIP = 1
+    LEAN = 2
+    STANCE = 3
+    ROCK = 4
+    TRIP = 5
+    LIFT = 6
+    SLIP = 7
+    INTEGRATOR = 8
+    TIME_STEP = 9
+    STALL = 10
+    IMPACT = 11
+    TIME_WALK = 12
+
+
+_STATUS_OF_FAILURE = {
+    _Failure.HIP: WalkStatus.FELL,
+    _Failure.LEAN: WalkStatus.FELL,
+    _Failure.STANCE: WalkStatus.FELL,
+    _Failure.ROCK: WalkStatus.FELL,
+    _Failure.TRIP: WalkStatus.FELL,
+    _Failure.LIFT: WalkStatus.STANCE_FOOT_LIFTED,
+    _Failure.SLIP: WalkStatus.STANCE_FOOT_SLIPPED,
+    _Failure.INTEGRATOR: WalkStatus.INTEGRATION_FAILED,
+    _Failure.TIME_STEP: WalkStatus.TIME_LIMIT,
+    _Failure.STALL: WalkStatus.STALLED,
+    _Failure.IMPACT: WalkStatus.IMPACT_INVALID,
+    _Failure.TIME_WALK: WalkStatus.TIME_LIMIT,
+}
+
+
+def _ending(code: int, figure: float, t: float, opts: SimulationOptions) -> _Ending:
+    """The ending of a failure code and its figure (hip height, lean, phase, force, ratio)."""
+    code = _Failure(code)
+    reason = {
+        _Failure.HIP: lambda: f"the hip dropped to {figure:.3f} m",
+        _Failure.LEAN: lambda: f"the torso leans {figure:+.3f} rad from upright",
+        _Failure.STANCE: lambda: f"the stance leg is {figure:+.3f} rad from vertical (foot to hip)",
+        _Failure.ROCK: lambda: (
+            f"the robot rocked back past the start of the step (s = {figure:.3f}) and its swing "
+            "foot struck the ground behind: it stalled and fell back"
+        ),
+        _Failure.TRIP: lambda: (
+            f"the swing foot struck the ground before mid-stance (s = {figure:.3f}): tripped"
+        ),
+        _Failure.LIFT: lambda: f"the stance foot's normal force is {figure:.3f} N",
+        _Failure.SLIP: lambda: f"|F_T|/F_N = {figure:.3f} exceeds mu = {opts.mu}",
+        _Failure.INTEGRATOR: lambda: "the integrator failed",
+        _Failure.TIME_STEP: lambda: (
+            f"the walk reached max_walk_duration = {opts.max_walk_duration:g} s"
+        ),
+        _Failure.TIME_WALK: lambda: (
+            f"the walk reached max_walk_duration = {opts.max_walk_duration:g} s"
+        ),
+        _Failure.STALL: lambda: (
+            f"no touchdown within {opts.max_step_duration} s (the robot stalled)"
+        ),
+    }[code]()
+    return _Ending(_STATUS_OF_FAILURE[code], reason, t)
+
+
+def _impact_ending(impact: ImpactResult, t: float, opts: SimulationOptions) -> _Ending:
+    why = (
+        f"impulse F_N = {impact.normal_impulse:.4g} N s, |F_T|/F_N = "
+        f"{impact.friction_ratio:.3f} (mu = {opts.mu}), new swing foot vz = "
+        f"{impact.swing_foot_velocity[1]:+.4f} m/s"
+    )
+    return _Ending(WalkStatus.IMPACT_INVALID, why, t)
+
+
+def _step(
+    index: int,
+    t: np.ndarray,
+    x: np.ndarray,
+    info: np.ndarray,
+    m: int,
+    foot_x: float,
+    figures: tuple[float, float, float],
+    extra: dict,
+) -> Step:
+    """A :class:`Step` from its recorded samples and its figures (work, peak, ratio)."""
+    grf = info[:, 3:5]
+    fn = grf[:, 1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(fn > 0, np.abs(grf[:, 0]) / fn, np.inf)
+    work, peak, worst = figures
+    return Step(
+        index=index,
+        t=t,
+        x=x,
+        u=info[:, 8 : 8 + m].copy(),
+        y=info[:, 8 + m : 8 + 2 * m].copy(),
+        dy=info[:, 8 + 2 * m : 8 + 3 * m].copy(),
+        grf=grf.copy(),
+        friction_ratio=ratio,
+        saturated=info[:, 5].astype(bool),
+        stance_foot_x=foot_x,
+        work=work,
+        peak_torque=peak,
+        max_friction_ratio=worst,
+        **extra,
+    )
+
+
 class _StepRunner:
     """Integrates one continuous phase; the watchers run at every accepted integrator step."""
 
@@ -412,6 +520,11 @@ class _StepRunner:
 
     def failure(self, t: float, x: np.ndarray, info: tuple) -> _Ending | None:
         """The failure the sample shows, if any."""
+        code, figure = self.failure_code(x, info)
+        return None if code == _Failure.NONE else _ending(code, figure, t, self.opts)
+
+    def failure_code(self, x: np.ndarray, info: tuple) -> tuple[_Failure, float]:
+        """(failure code, its figure) of a sample; ``_Failure.NONE`` when it is fine."""
         o = self.opts
         q = x[: self.n]
         _, foot_z, hip_z, ft, fn = info[:5]
@@ -420,23 +533,14 @@ class _StepRunner:
         # The stance leg's angle from vertical: the line from the stance foot to the hip.
         stance_angle = math.atan2(hip_x, hip_z)
         if hip_z < self.min_hip_height:
-            return _Ending(WalkStatus.FELL, f"the hip dropped to {hip_z:.3f} m", t)
+            return _Failure.HIP, hip_z
         if abs(lean) > o.max_torso_lean:
-            return _Ending(WalkStatus.FELL, f"the torso leans {lean:+.3f} rad from upright", t)
+            return _Failure.LEAN, lean
         if abs(stance_angle) > o.max_stance_angle:
-            return _Ending(
-                WalkStatus.FELL,
-                f"the stance leg is {stance_angle:+.3f} rad from vertical (foot to hip)",
-                t,
-            )
+            return _Failure.STANCE, stance_angle
         s = self.phase(x)
         if o.guard == "foot" and s < 0.0 and foot_z < -o.ground_tolerance:
-            return _Ending(
-                WalkStatus.FELL,
-                f"the robot rocked back past the start of the step (s = {s:.3f}) and its swing "
-                "foot struck the ground behind: it stalled and fell back",
-                t,
-            )
+            return _Failure.ROCK, s
         # A trip is the swing foot striking the ground; a foot that rises out of less than
         # RISING_FOOT_PENETRATION (a mismatched robot's first instant) is not one.
         rising_out = foot_vz > 0.0 and foot_z > -RISING_FOOT_PENETRATION
@@ -446,24 +550,14 @@ class _StepRunner:
             and foot_z < -o.ground_tolerance
             and not rising_out
         ):
-            return _Ending(
-                WalkStatus.FELL,
-                f"the swing foot struck the ground before mid-stance (s = {s:.3f}): tripped",
-                t,
-            )
+            return _Failure.TRIP, s
         if not o.contact_checks:
-            return None
+            return _Failure.NONE, 0.0
         if fn < o.min_normal_force:
-            return _Ending(
-                WalkStatus.STANCE_FOOT_LIFTED, f"the stance foot's normal force is {fn:.3f} N", t
-            )
+            return _Failure.LIFT, fn
         if abs(ft) > o.mu * fn:
-            return _Ending(
-                WalkStatus.STANCE_FOOT_SLIPPED,
-                f"|F_T|/F_N = {abs(ft) / fn:.3f} exceeds mu = {o.mu}",
-                t,
-            )
-        return None
+            return _Failure.SLIP, abs(ft) / fn
+        return _Failure.NONE, 0.0
 
     # -- one continuous phase ----------------------------------------------------------------
     def run(self, t0: float, x0: np.ndarray):
@@ -514,30 +608,17 @@ class _StepRunner:
             r.integrate(t_limit)
             if not outcome:
                 if not r.successful():
-                    failed = _Ending(
-                        WalkStatus.INTEGRATION_FAILED, "the integrator failed", float(r.t)
-                    )
+                    failed = _ending(_Failure.INTEGRATOR, 0.0, float(r.t), self.opts)
                     return ts, xs, infos, ("failure", failed)
-                if walk_ends:
-                    limit = _Ending(
-                        WalkStatus.TIME_LIMIT,
-                        f"the walk reached max_walk_duration = {self.opts.max_walk_duration:g} s",
-                        t_limit,
-                    )
-                    return ts, xs, infos, ("failure", limit)
-                stalled = _Ending(
-                    WalkStatus.STALLED,
-                    f"no touchdown within {self.opts.max_step_duration} s (the robot stalled)",
-                    t_limit,
-                )
-                return ts, xs, infos, ("failure", stalled)
+                code = _Failure.TIME_WALK if walk_ends else _Failure.STALL
+                return ts, xs, infos, ("failure", _ending(code, 0.0, t_limit, self.opts))
             if outcome[0][0] == "failure":
                 return ts, xs, infos, outcome[0]
             _, ta, xa, tb, xb = outcome.pop()
             try:
                 t_event, x_event = self.locate(ta, xa, tb, xb)
             except _IntegrationFailedError as exc:
-                failed = _Ending(WalkStatus.INTEGRATION_FAILED, "the integrator failed", exc.t)
+                failed = _ending(_Failure.INTEGRATOR, 0.0, exc.t, self.opts)
                 return ts, xs, infos, ("failure", failed)
             info_event = self.sample(x_event)
             if self.armed(x_event, info_event):
@@ -589,6 +670,7 @@ def simulate(
     steps: int = 10,
     options: SimulationOptions | None = None,
     perturbation: Callable[[int, np.ndarray], np.ndarray] | None = None,
+    backend: str = "pinocchio",
     **option_overrides: object,
 ) -> WalkResult:
     """Walk ``steps`` steps from the post-impact state ``x0``.
@@ -603,6 +685,10 @@ def simulate(
             are applied on top.
         perturbation: optional ``f(step_index, x_plus) -> x_plus`` applied to each post-impact
             state before the next step (velocity kicks, state perturbations).
+        backend: ``"pinocchio"`` (the reference: Pinocchio's algorithms and SciPy's DOP853 in
+            every sample) or ``"numba"`` (the same walk compiled, see
+            :mod:`biped_pin.walking.backends`; equal to the reference to about 1e-9, tens of
+            times faster once compiled; the first use in a fresh environment compiles it).
 
     Returns:
         A :class:`WalkResult`; failures are reported in its status, never raised.
@@ -630,6 +716,8 @@ def simulate(
             f"options must be a SimulationOptions, got {type(options).__name__} (keyword "
             "overrides such as rtol=1e-6 go directly to simulate)"
         )
+    if backend not in BACKENDS:
+        raise ParameterError(f"backend must be one of {BACKENDS}, got {backend!r}")
     if perturbation is not None and not callable(perturbation):
         raise ParameterError(
             "perturbation must be a function f(step_index, x_plus) -> x_plus, got "
@@ -649,6 +737,10 @@ def simulate(
         )
     if opts.scuff_band is None:  # the robot's own: straight legs cross, knees clear
         opts = replace(opts, scuff_band=default_scuff_band(biped))
+    if backend == "numba":
+        from .backends.compiled import simulate_compiled
+
+        return simulate_compiled(biped, controller, x, steps, opts, perturbation)
     runner = _StepRunner(biped, controller, opts)
     done: list[Step] = []
     t0 = 0.0
@@ -666,39 +758,19 @@ def simulate(
         # The step's figures from every sample, before a "touchdowns" record drops the inner ones.
         power = np.abs(u * (x[:, n:] @ B)).sum(axis=1)  # u times its coordinates' rates
         work = float(np.trapezoid(power, t)) if len(t) > 1 else 0.0
-        grf = info[:, 3:5]
-        fn = grf[:, 1]
+        fn = info[:, 4]
         with np.errstate(divide="ignore", invalid="ignore"):
-            ratio = np.where(fn > 0, np.abs(grf[:, 0]) / fn, np.inf)
+            ratio = np.where(fn > 0, np.abs(info[:, 3]) / fn, np.inf)
         peak = float(np.abs(u).max()) if len(u) else math.nan
         worst = float(ratio.max()) if len(ratio) else math.nan
         if opts.record == "touchdowns" and len(t) > 2:  # the step's ends only
             ends = [0, -1]
-            t, x, info, ratio = t[ends], x[ends], info[ends], ratio[ends]
-        return Step(
-            index=index,
-            t=t,
-            x=x,
-            u=info[:, 8 : 8 + m].copy(),
-            y=info[:, 8 + m : 8 + 2 * m].copy(),
-            dy=info[:, 8 + 2 * m : 8 + 3 * m].copy(),
-            grf=info[:, 3:5].copy(),
-            friction_ratio=ratio,
-            saturated=info[:, 5].astype(bool),
-            stance_foot_x=foot_x,
-            work=work,
-            peak_torque=peak,
-            max_friction_ratio=worst,
-            **extra,
-        )
+            t, x, info = t[ends], x[ends], info[ends]
+        return _step(index, t, x, info, m, foot_x, (work, peak, worst), extra)
 
     for k in range(steps):
         if t0 >= opts.max_walk_duration:
-            limit = _Ending(
-                WalkStatus.TIME_LIMIT,
-                f"the walk reached max_walk_duration = {opts.max_walk_duration:g} s",
-                t0,
-            )
+            limit = _ending(_Failure.TIME_STEP, 0.0, t0, opts)
             return _ended(done, limit, k, opts, biped, controller)
         info0 = runner.sample(x)
         failure = runner.failure(t0, x, info0)
@@ -734,14 +806,8 @@ def simulate(
         fn, ft = impact.normal_impulse, impact.tangential_impulse
         valid = fn > 0 and abs(ft) <= opts.mu * fn and impact.lifts_off
         if opts.contact_checks and not valid:
-            why = (
-                f"impulse F_N = {fn:.4g} N s, |F_T|/F_N = {impact.friction_ratio:.3f}"
-                f" (mu = {opts.mu}), new swing foot vz = {impact.swing_foot_velocity[1]:+.4f} m/s"
-            )
             done.append(replace(step, x_plus=None))
-            return _ended(
-                done, _Ending(WalkStatus.IMPACT_INVALID, why, t_event), k, opts, biped, controller
-            )
+            return _ended(done, _impact_ending(impact, t_event, opts), k, opts, biped, controller)
         done.append(step)
         foot_x += info_minus[0]
         t0 = t_event

@@ -1,0 +1,1079 @@
+"""The compiled backend: the whole hybrid walk in one Numba-compiled loop.
+
+What the reference path (:mod:`biped_pin.walking.simulation`) does with Pinocchio, SciPy and
+Python in every sample, this module does in machine code, step for step the same algorithm:
+
+- the robot's stance dynamics and impact from :mod:`biped_pin.robot.planar_tree` (read from the
+  robot's Pinocchio model at load time and checked against it there);
+- the controller's closed loop (:class:`~biped_pin.FeedbackLinearization`, generic in the number
+  of outputs, its torque limit, and model mismatch: the controller on its own model, the
+  simulated robot on its own);
+- a port of Hairer's DOP853 as SciPy's ``ode("dop853")`` runs it (same coefficients, initial
+  step, error norm, step-size control with SciPy's factors, step limit), so both backends take
+  the same steps to round-off;
+- the watchers at every accepted step (touchdown crossing, falls, trips, the contact checks),
+  touchdown located by Newton's method on re-integrations, the impact and the leg swap;
+- the per-step figures (work, peak torque, friction ratio from every sample).
+
+The kernels release the GIL: :func:`walk_batch` walks many starts in parallel threads. The first
+use compiles the kernels (tens of seconds) and caches them on disk (numba ``cache=True``); later
+processes load them in well under a second.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from concurrent.futures import ThreadPoolExecutor
+
+import numba as nb
+import numpy as np
+from scipy.integrate import _dop as _dop_module
+from scipy.integrate._ivp import dop853_coefficients as _dop
+
+from ...exceptions import ParameterError
+from ...robot.impact import ImpactResult
+from ...robot.planar_tree import (
+    impact,
+    planar_tree,
+    stance_terms_ws,
+    swing_state_ws,
+    workspace,
+)
+from ..simulation import (
+    _STATUS_OF_FAILURE,
+    RISING_FOOT_PENETRATION,
+    WalkResult,
+    WalkStatus,
+    _ended,
+    _ending,
+    _Failure,
+    _impact_ending,
+    _labels,
+    _step,
+)
+
+__all__ = ["STATUS_CODES", "compile_kernels", "walk_batch", "walk_kernel_inputs"]
+
+_JIT = {"cache": True, "nogil": True, "error_model": "numpy"}
+
+# DOP853 (Hairer, Norsett and Wanner; SciPy's coefficient tables, as the Fortran code has them).
+_STAGES = _dop.N_STAGES
+_A = np.ascontiguousarray(_dop.A[:_STAGES, :_STAGES])
+_B = np.ascontiguousarray(_dop.B)
+_ER = np.ascontiguousarray(_dop.E5[:_STAGES])
+# The 3rd-order error estimate's weights (Fortran's BHH1, BHH2, BHH3 on stages 1, 9 and 12).
+_BHH1 = 0.244094488188976377952755905512
+_BHH2 = 0.733846688281611857341361741547
+_BHH3 = 0.220588235294117647058823529412e-01
+# SciPy's ode("dop853") settings: safety 0.9, step ratio within [1/6, 1/0.3], beta 0.
+_SAFE = 0.9
+_FACC1 = 1.0 / 0.3
+_FACC2 = 1.0 / 6.0
+_EXPO1 = 1.0 / 8.0
+# SciPy >= 1.15 runs ode("dop853") through a C translation of the Fortran code (an f2py module
+# before that). Two details differ and both are followed here, so that the two backends take
+# the same steps: the C code's rounding unit is the double epsilon (Fortran: 2.3e-16), and it
+# divides a rejected step by 1/fac1 whatever the error (h * 0.3; Fortran:
+# h / min(1/fac1, err^(1/8) / safe)).
+_SCIPY_C_DOP = "f2py" not in (getattr(_dop_module, "__doc__", None) or "")
+_UROUND = 2.220446049250313e-16 if _SCIPY_C_DOP else 2.3e-16
+_NSTIFF = 1000  # stiffness test every this many accepted steps (the codes' default)
+_STIFF_LIMIT = 6.1  # h |lambda| beyond this counts as stiff; 15 times in a row ends the run
+_MAX_INTEGRATOR_STEPS = 200_000  # as the reference path (per integration)
+_NEWTON_ITERATIONS = 30  # as the reference path
+
+# Outcomes of one walk (the kernels' status codes) and the failure codes behind them.
+STATUS_CODES = {
+    0: "completed",
+    1: "fell",
+    2: "stalled",
+    3: "stance foot lifted",
+    4: "stance foot slipped",
+    5: "impact invalid",
+    6: "integration failed",
+    7: "time limit",
+}
+# The failure codes of the reference path, as plain ints for the kernels.
+F_NONE, F_HIP, F_LEAN, F_STANCE = (
+    int(_Failure.NONE),
+    int(_Failure.HIP),
+    int(_Failure.LEAN),
+    int(_Failure.STANCE),
+)
+F_ROCK, F_TRIP, F_LIFT, F_SLIP = (
+    int(_Failure.ROCK),
+    int(_Failure.TRIP),
+    int(_Failure.LIFT),
+    int(_Failure.SLIP),
+)
+F_INTEGRATOR, F_TIME_STEP, F_STALL = (
+    int(_Failure.INTEGRATOR),
+    int(_Failure.TIME_STEP),
+    int(_Failure.STALL),
+)
+F_IMPACT, F_TIME_WALK = int(_Failure.IMPACT), int(_Failure.TIME_WALK)
+_STATUS_NAMES = tuple(STATUS_CODES.values())
+_STATUS_OF = np.zeros(len(_Failure), dtype=np.int64)
+for _code, _status in _STATUS_OF_FAILURE.items():
+    _STATUS_OF[int(_code)] = _STATUS_NAMES.index(_status.value)
+
+# Indices of the options vector.
+(
+    O_RTOL,
+    O_ATOL,
+    O_EVENT,
+    O_STEP_TIME,
+    O_MU,
+    O_BAND_LO,
+    O_BAND_HI,
+    O_GROUND,
+    O_HIP,
+    O_LEAN,
+    O_STANCE,
+    O_FN,
+    O_CHECKS,
+    O_WALK_TIME,
+    O_PHASE_GUARD,
+    O_FULL,
+) = range(16)
+N_OPTIONS = 16
+# Columns of the per-step table the kernel returns (then x_minus, x_plus, impulse, foot velocity
+# and dqe_plus follow).
+(
+    S_FIRST,
+    S_END,
+    S_FOOT_X,
+    S_PERIOD,
+    S_LENGTH,
+    S_SWING_H,
+    S_DTHETA,
+    S_WORK,
+    S_PEAK,
+    S_RATIO,
+    S_TOUCHDOWN,
+    S_IMPACT_OK,
+) = range(12)
+N_STEP_FIGURES = 12
+# Columns of a sample: t, x (2n), then the reference path's info tuple (8 + 3m).
+I_FOOT_X, I_FOOT_Z, I_HIP_Z, I_FT, I_FN, I_SAT, I_FOOT_VZ, I_HIP_X = range(8)
+
+
+# ------------------------------------------------------------------------------ the closed loop
+@nb.njit(**_JIT, inline="always")
+def _horner3(coeffs, s):
+    """P(s), P'(s), P''(s) of a power series (highest degree first), as ``gait._horner3``."""
+    p = coeffs[0]
+    d = 0.0
+    dd = 0.0
+    for k in range(1, coeffs.shape[0]):
+        dd = dd * s + d
+        d = d * s + p
+        p = p * s + coeffs[k]
+    return p, d, 2.0 * dd
+
+
+@nb.njit(**_JIT, inline="always")
+def _surface(G, s, hv, dhv, ddhv):
+    power = G[0]
+    for i in range(power.shape[0]):
+        hv[i], dhv[i], ddhv[i] = _horner3(power[i], s)
+
+
+@nb.njit(**_JIT, inline="always")
+def _control(Tc, G, K, x, ddq, u, W_):
+    """The controller's closed loop on its own model: ddq and u; returns saturated.
+
+    ``W_`` is the workspace: (D, h, W, w, planar ws, hv, dhv, ddhv, a, b, ddz, y, dy, rhs).
+    """
+    power, theta_plus, inv_d, delta, c, c0, H0, Hinv, identity = G
+    kp, kd, u_max = K
+    D, hq, Wm, wv, ws, hv, dhv, ddhv, a, b, ddz, y, dy, tmp = W_
+    n = c.shape[0]
+    m = H0.shape[0]
+    q = x[:n]
+    dq = x[n:]
+    rate = 0.0
+    th = 0.0
+    for i in range(n):
+        rate += c[i] * dq[i]
+        th += c[i] * q[i]
+    s = (th + c0 - theta_plus) * inv_d
+    _surface(G, s, hv, dhv, ddhv)
+    for i in range(m):
+        a[i] = dhv[i] * inv_d
+        yi = -hv[i]
+        dyi = -a[i] * rate
+        for j in range(n):
+            yi += H0[i, j] * q[j]
+            dyi += H0[i, j] * dq[j]
+        y[i] = yi
+        dy[i] = dyi
+        b[i] = ddhv[i] * (inv_d * inv_d * rate * rate) - kp * yi - kd * dyi
+    stance_terms_ws(Tc, q, dq, D, hq, Wm, wv, ws)
+    if identity:
+        Dz = D
+        hz = hq
+    else:
+        Dz = Hinv.T @ D @ Hinv
+        hz = Hinv.T @ hq
+    num = 0.0
+    den = 0.0
+    for j in range(m):
+        num += Dz[0, 1 + j] * b[j]
+        den += Dz[0, 1 + j] * a[j]
+    ddtheta = -(num + hz[0]) / (Dz[0, 0] + den)
+    ddz[0] = ddtheta
+    for j in range(m):
+        ddz[1 + j] = a[j] * ddtheta + b[j]
+    for i in range(m):
+        acc = 0.0
+        for j in range(n):
+            acc += Dz[1 + i, j] * ddz[j]
+        u[i] = acc + hz[1 + i]
+    if identity:
+        for i in range(n):
+            ddq[i] = ddz[i]
+    else:
+        for i in range(n):
+            acc = 0.0
+            for j in range(n):
+                acc += Hinv[i, j] * ddz[j]
+            ddq[i] = acc
+    if u_max < math.inf:
+        big = 0.0
+        for i in range(m):
+            big = max(big, abs(u[i]))
+        if big > u_max:
+            B = Tc[7]
+            for i in range(m):
+                u[i] = min(max(u[i], -u_max), u_max)
+            for i in range(n):
+                acc = -hq[i]
+                for j in range(m):
+                    acc += B[i, j] * u[j]
+                tmp[i] = acc
+            ddq[:] = np.linalg.solve(D, tmp)
+            return True
+    return False
+
+
+@nb.njit(**_JIT, inline="always")
+def _closed_loop(P, x, dx, u, W_, Wsim):
+    """dx/dt of the simulated robot under the controller; returns saturated.
+
+    With model mismatch (``same`` False) the controller computes u on its model and the
+    simulated robot's dynamics move; ``Wsim`` then holds the simulated robot's D, h, W, w.
+    """
+    T, Tc, same, G, K, opts, lean, lean0 = P
+    n = G[4].shape[0]
+    ddq = dx[n:]
+    sat = _control(Tc, G, K, x, ddq, u, W_)
+    for i in range(n):
+        dx[i] = x[n + i]
+    if not same:
+        D, hq, Wm, wv, ws = Wsim[0], Wsim[1], Wsim[2], Wsim[3], Wsim[4]
+        stance_terms_ws(T, x[:n], x[n:], D, hq, Wm, wv, ws)
+        B = T[7]
+        rhs = Wsim[5]
+        for i in range(n):
+            acc = -hq[i]
+            for j in range(u.shape[0]):
+                acc += B[i, j] * u[j]
+            rhs[i] = acc
+        dx[n:] = np.linalg.solve(D, rhs)
+    return sat
+
+
+@nb.njit(**_JIT)
+def _sample(P, x, row, dx, u, W_, Wsim, foot):
+    """One sample: t is set by the caller; x and the reference path's info tuple into ``row``."""
+    T, Tc, same, G, K, opts, lean, lean0 = P
+    power, theta_plus, inv_d, delta, c, c0, H0, Hinv, identity = G
+    n = c.shape[0]
+    m = H0.shape[0]
+    sat = _closed_loop(P, x, dx, u, W_, Wsim)
+    if same:
+        Wm, wv = W_[2], W_[3]
+    else:
+        Wm, wv = Wsim[2], Wsim[3]
+    ft = wv[0]
+    fn = wv[1]
+    for j in range(n):
+        ft += Wm[0, j] * dx[n + j]
+        fn += Wm[1, j] * dx[n + j]
+    swing_state_ws(T, x[:n], x[n:], foot, Wsim[4])
+    base = 1 + 2 * n
+    for i in range(2 * n):
+        row[1 + i] = x[i]
+    row[base + I_FOOT_X] = foot[0]
+    row[base + I_FOOT_Z] = foot[1]
+    row[base + I_HIP_Z] = foot[3]
+    row[base + I_FT] = ft
+    row[base + I_FN] = fn
+    row[base + I_SAT] = 1.0 if sat else 0.0
+    row[base + I_FOOT_VZ] = foot[2]
+    row[base + I_HIP_X] = foot[4]
+    th = 0.0
+    rate = 0.0
+    for i in range(n):
+        th += c[i] * x[i]
+        rate += c[i] * x[n + i]
+    s = (th + c0 - theta_plus) / delta
+    rate = rate / delta
+    hv, dhv, ddhv = W_[5], W_[6], W_[7]
+    _surface(G, s, hv, dhv, ddhv)
+    for i in range(m):
+        row[base + 8 + i] = u[i]
+        yi = -hv[i]
+        dyi = 0.0
+        for j in range(n):
+            yi += H0[i, j] * x[j]
+            dyi += H0[i, j] * x[n + j]
+        row[base + 8 + m + i] = yi
+        row[base + 8 + 2 * m + i] = dyi - dhv[i] * rate
+    return s
+
+
+@nb.njit(**_JIT, inline="always")
+def _phase(G, x):
+    c, c0, theta_plus, delta = G[4], G[5], G[1], G[3]
+    th = 0.0
+    for i in range(c.shape[0]):
+        th += c[i] * x[i]
+    return (th + c0 - theta_plus) / delta
+
+
+@nb.njit(**_JIT)
+def _guard(P, x, foot, ws):
+    """(guard value, its time derivative): positive before touchdown."""
+    T, G, opts = P[0], P[3], P[5]
+    c, delta = G[4], G[3]
+    n = c.shape[0]
+    if opts[O_PHASE_GUARD] != 0.0:
+        rate = 0.0
+        for i in range(n):
+            rate += c[i] * x[n + i]
+        return 1.0 - _phase(G, x), -rate / delta
+    swing_state_ws(T, x[:n], x[n:], foot, ws)
+    return foot[1], foot[2]
+
+
+@nb.njit(**_JIT, inline="always")
+def _guard_value(P, x, row):
+    n2 = x.shape[0]
+    if P[5][O_PHASE_GUARD] != 0.0:
+        return 1.0 - _phase(P[3], x)
+    return row[1 + n2 + I_FOOT_Z]
+
+
+@nb.njit(**_JIT, inline="always")
+def _armed(P, x, row):
+    opts = P[5]
+    if opts[O_PHASE_GUARD] != 0.0:
+        return True
+    n2 = x.shape[0]
+    return row[1 + n2 + I_FOOT_X] > 0.0 and _phase(P[3], x) > opts[O_BAND_HI]
+
+
+@nb.njit(**_JIT)
+def _failure(P, x, row):
+    """(failure code, its figure) of a sample, as ``_StepRunner.failure``."""
+    opts, lean, lean0 = P[5], P[6], P[7]
+    n2 = x.shape[0]
+    n = n2 // 2
+    base = 1 + n2
+    foot_z = row[base + I_FOOT_Z]
+    hip_z = row[base + I_HIP_Z]
+    ft = row[base + I_FT]
+    fn = row[base + I_FN]
+    foot_vz = row[base + I_FOOT_VZ]
+    hip_x = row[base + I_HIP_X]
+    tilt = lean0
+    for i in range(n):
+        tilt += lean[i] * x[i]
+    stance_angle = math.atan2(hip_x, hip_z)
+    if hip_z < opts[O_HIP]:
+        return F_HIP, hip_z
+    if abs(tilt) > opts[O_LEAN]:
+        return F_LEAN, tilt
+    if abs(stance_angle) > opts[O_STANCE]:
+        return F_STANCE, stance_angle
+    foot_guard = opts[O_PHASE_GUARD] == 0.0
+    s = _phase(P[3], x)
+    if foot_guard and s < 0.0 and foot_z < -opts[O_GROUND]:
+        return F_ROCK, s
+    rising_out = foot_vz > 0.0 and foot_z > -RISING_FOOT_PENETRATION
+    if foot_guard and s < opts[O_BAND_LO] and foot_z < -opts[O_GROUND] and not rising_out:
+        return F_TRIP, s
+    if opts[O_CHECKS] == 0.0:
+        return F_NONE, 0.0
+    if fn < opts[O_FN]:
+        return F_LIFT, fn
+    if abs(ft) > opts[O_MU] * fn:
+        return F_SLIP, abs(ft) / fn
+    return F_NONE, 0.0
+
+
+# ------------------------------------------------------------------------------ DOP853
+@nb.njit(**_JIT)
+def _rhs(P, x, out, W_, Wsim, u):
+    _closed_loop(P, x, out, u, W_, Wsim)
+
+
+@nb.njit(**_JIT)
+def _grow(buf, count):
+    if count < buf.shape[0]:
+        return buf
+    bigger = np.empty((2 * buf.shape[0], buf.shape[1]))
+    bigger[: buf.shape[0]] = buf
+    return bigger
+
+
+@nb.njit(**_JIT)
+def _dop853(P, Z, t0, x0, t1, watch, rec, nrec, have_prev, prev_g):
+    """Integrate from (t0, x0) to t1 as SciPy's ode("dop853") does.
+
+    With ``watch`` every accepted step (and the start) is sampled into ``rec`` and checked:
+    a touchdown crossing or a failure stops the integration there.
+
+    Returns ``(flag, t, x, rec, nrec, code, figure, have_prev, prev_g)`` with flag 0: reached
+    t1; 1: guard crossed between the last recorded sample and (t, x); 2: failure ``code``;
+    -1: the integrator failed at t.
+    """
+    opts = P[5]
+    rtol, atol = opts[O_RTOL], opts[O_ATOL]
+    W_, Wsim, u, foot, k, y1 = Z[0], Z[1], Z[2], Z[3], Z[4], Z[5]
+    dx = Z[6]
+    n2 = x0.shape[0]
+    y = x0.copy()
+    t = t0
+    posneg = 1.0 if t1 - t0 >= 0.0 else -1.0
+    hmax = abs(t1 - t0)
+    _rhs(P, y, k[0], W_, Wsim, u)
+    # Initial step (HINIT, order 8).
+    dnf = 0.0
+    dny = 0.0
+    for i in range(n2):
+        sk = atol + rtol * abs(y[i])
+        dnf += (k[0, i] / sk) ** 2
+        dny += (y[i] / sk) ** 2
+    if dnf <= 1e-10 or dny <= 1e-10:
+        h = 1.0e-6
+    else:
+        h = math.sqrt(dny / dnf) * 0.01
+    h = min(h, hmax)
+    h = abs(h) * posneg
+    for i in range(n2):
+        y1[i] = y[i] + h * k[0, i]
+    _rhs(P, y1, k[1], W_, Wsim, u)
+    der2 = 0.0
+    for i in range(n2):
+        sk = atol + rtol * abs(y[i])
+        der2 += ((k[1, i] - k[0, i]) / sk) ** 2
+    der2 = math.sqrt(der2) / h
+    der12 = max(abs(der2), math.sqrt(dnf))
+    if der12 <= 1e-15:
+        h1 = max(1.0e-6, abs(h) * 1.0e-3)
+    else:
+        h1 = (0.01 / der12) ** (1.0 / 8.0)
+    h = min(100.0 * abs(h), h1, hmax) * posneg
+
+    if watch:
+        flag, nrec, rec, code, fig, have_prev, prev_g = _watch(
+            P, t, y, rec, nrec, have_prev, prev_g, dx, u, W_, Wsim, foot
+        )
+        if flag != 0:
+            return flag, t, y, rec, nrec, code, fig, have_prev, prev_g
+    facold = 1.0e-4
+    reject = False
+    last = False
+    nstep = 0
+    naccept = 0
+    iasti = 0
+    nonsti = 0
+    hlamb = 0.0
+    need_k0 = False
+    ynew = np.empty(n2)
+    while True:
+        if nstep > _MAX_INTEGRATOR_STEPS:
+            return -1, t, y, rec, nrec, F_INTEGRATOR, 0.0, have_prev, prev_g
+        if 0.1 * abs(h) <= abs(t) * _UROUND:
+            return -1, t, y, rec, nrec, F_INTEGRATOR, 0.0, have_prev, prev_g
+        if (t + 1.01 * h - t1) * posneg > 0.0:
+            h = t1 - t
+            last = True
+        nstep += 1
+        # One call site of the (inlined) closed loop for every stage: the first stage of a step
+        # after an accepted one (f at the new state, FSAL) is evaluated here, not at acceptance.
+        for st in range(0 if need_k0 else 1, _STAGES):
+            if st == 0:
+                src = y
+            else:
+                for i in range(n2):
+                    acc = 0.0
+                    for j in range(st):
+                        a = _A[st, j]
+                        if a != 0.0:
+                            acc += a * k[j, i]
+                    y1[i] = y[i] + h * acc
+                src = y1
+            _closed_loop(P, src, k[st], u, W_, Wsim)
+        need_k0 = False
+        err = 0.0
+        err2 = 0.0
+        for i in range(n2):
+            inc = 0.0
+            for j in range(_STAGES):
+                bj = _B[j]
+                if bj != 0.0:
+                    inc += bj * k[j, i]
+            ynew[i] = y[i] + h * inc
+            sk = atol + rtol * max(abs(y[i]), abs(ynew[i]))
+            e3 = inc - _BHH1 * k[0, i] - _BHH2 * k[8, i] - _BHH3 * k[11, i]
+            err2 += (e3 / sk) ** 2
+            e5 = 0.0
+            for j in range(_STAGES):
+                ej = _ER[j]
+                if ej != 0.0:
+                    e5 += ej * k[j, i]
+            err += (e5 / sk) ** 2
+        deno = err + 0.01 * err2
+        if deno <= 0.0:
+            deno = 1.0
+        err = abs(h) * err * math.sqrt(1.0 / (n2 * deno))
+        fac11 = err**_EXPO1
+        fac = max(_FACC2, min(_FACC1, fac11 / _SAFE))
+        hnew = h / fac
+        if err <= 1.0:
+            facold = max(err, 1.0e-4)
+            naccept += 1
+            need_k0 = True  # the next step's first stage, f(ynew), at its start
+            if naccept % _NSTIFF == 0 or iasti > 0:  # stiffness detection (needs f(ynew) now)
+                _rhs(P, ynew, k[0], W_, Wsim, u)
+                need_k0 = False
+                stnum = 0.0
+                stden = 0.0
+                for i in range(n2):
+                    stnum += (k[0, i] - k[11, i]) ** 2
+                    stden += (ynew[i] - y1[i]) ** 2
+                if stden > 0.0:
+                    hlamb = abs(h) * math.sqrt(stnum / stden)
+                if hlamb > _STIFF_LIMIT:
+                    nonsti = 0
+                    iasti += 1
+                    if iasti == 15:
+                        return -1, t, y, rec, nrec, F_INTEGRATOR, 0.0, have_prev, prev_g
+                else:
+                    nonsti += 1
+                    if nonsti == 6:
+                        iasti = 0
+            y[:] = ynew
+            t = t + h
+            if watch:
+                flag, nrec, rec, code, fig, have_prev, prev_g = _watch(
+                    P, t, y, rec, nrec, have_prev, prev_g, dx, u, W_, Wsim, foot
+                )
+                if flag != 0:
+                    return flag, t, y, rec, nrec, code, fig, have_prev, prev_g
+            if last:
+                return 0, t, y, rec, nrec, F_NONE, 0.0, have_prev, prev_g
+            if abs(hnew) > hmax:
+                hnew = posneg * hmax
+            if reject:
+                hnew = posneg * min(abs(hnew), abs(h))
+            reject = False
+        else:
+            if _SCIPY_C_DOP:
+                hnew = h / _FACC1
+            else:
+                hnew = h / min(_FACC1, fac11 / _SAFE)
+            reject = True
+            last = False
+        h = hnew
+    return 0, t, y, rec, nrec, F_NONE, facold, have_prev, prev_g  # unreachable
+
+
+@nb.njit(**_JIT)
+def _watch(P, t, y, rec, nrec, have_prev, prev_g, dx, u, W_, Wsim, foot):
+    """The reference path's ``solout``: crossing first, then failures, then record."""
+    rec = _grow(rec, nrec)
+    row = rec[nrec]
+    row[0] = t
+    _sample(P, y, row, dx, u, W_, Wsim, foot)
+    g_now = _guard_value(P, y, row)
+    if have_prev and prev_g > 0.0 >= g_now and _armed(P, y, row):
+        return 1, nrec, rec, F_NONE, 0.0, have_prev, prev_g  # row nrec is scratch
+    code, fig = _failure(P, y, row)
+    if code != F_NONE:
+        return 2, nrec + 1, rec, code, fig, have_prev, prev_g
+    return 0, nrec + 1, rec, F_NONE, 0.0, True, g_now
+
+
+@nb.njit(**_JIT)
+def _integrate_to(P, Z, ta, xa, t):
+    if t == ta:
+        return True, xa.copy()
+    dummy = np.empty((1, 1))
+    flag, _, x, _, _, _, _, _, _ = _dop853(P, Z, ta, xa, t, False, dummy, 0, False, 0.0)
+    return flag == 0, x
+
+
+@nb.njit(**_JIT)
+def _locate(P, Z, ta, xa, tb, xb):
+    """Touchdown in (ta, tb]: Newton with re-integration from (ta, xa); (ok, t, x, t_fail)."""
+    foot, ws = Z[3], Z[1][4]  # the simulated robot's scratch
+    tol = P[5][O_EVENT]
+    ga, _ = _guard(P, xa, foot, ws)
+    gb, _ = _guard(P, xb, foot, ws)
+    lo = ta
+    hi = tb
+    t = ta + (tb - ta) * ga / (ga - gb)
+    ok, x = _integrate_to(P, Z, ta, xa, t)
+    if not ok:
+        return False, t, x
+    for _ in range(_NEWTON_ITERATIONS):
+        g, rate = _guard(P, x, foot, ws)
+        if g > 0:
+            lo = t
+        else:
+            hi = t
+        step = -g / rate if rate != 0 else math.inf
+        t_new = t + step
+        if not (lo < t_new < hi) or not math.isfinite(t_new):
+            t_new = 0.5 * (lo + hi)
+        converged = abs(t_new - t) <= tol
+        t = t_new
+        ok, x = _integrate_to(P, Z, ta, xa, t)
+        if not ok:
+            return False, t, x
+        if converged or hi - lo <= tol:
+            break
+    return True, t, x
+
+
+@nb.njit(**_JIT)
+def _run_phase(P, Z, t0, x0, rec):
+    """One continuous phase (``_StepRunner.run``): (kind, code, figure, t, x, rec, nrec).
+
+    kind 1: touchdown at (t, x), its sample the last row of rec; kind 2: failure.
+    """
+    opts = P[5]
+    walk_ends = opts[O_WALK_TIME] < t0 + opts[O_STEP_TIME]
+    t_limit = min(t0 + opts[O_STEP_TIME], opts[O_WALK_TIME])
+    nrec = 0
+    t_start = t0
+    x_start = x0.copy()
+    have_prev = False
+    prev_g = 0.0
+    while True:
+        flag, t, x, rec, nrec, code, fig, have_prev, prev_g = _dop853(
+            P, Z, t_start, x_start, t_limit, True, rec, nrec, have_prev, prev_g
+        )
+        if flag == 0:
+            if walk_ends:
+                return 2, F_TIME_WALK, 0.0, t_limit, x, rec, nrec
+            return 2, F_STALL, 0.0, t_limit, x, rec, nrec
+        if flag == -1:
+            return 2, F_INTEGRATOR, 0.0, t, x, rec, nrec
+        if flag == 2:
+            return 2, code, fig, t, x, rec, nrec
+        ta = rec[nrec - 1, 0]
+        xa = rec[nrec - 1, 1 : 1 + x.shape[0]].copy()
+        tb, xb = t, x
+        ok, t_event, x_event = _locate(P, Z, ta, xa, tb, xb)
+        if not ok:
+            return 2, F_INTEGRATOR, 0.0, t_event, x_event, rec, nrec
+        rec = _grow(rec, nrec)
+        row = rec[nrec]
+        row[0] = t_event
+        _sample(P, x_event, row, Z[6], Z[2], Z[0], Z[1], Z[3])
+        if _armed(P, x_event, row):
+            code, fig = _failure(P, x_event, row)
+            nrec += 1
+            if code != F_NONE:
+                return 2, code, fig, t_event, x_event, rec, nrec
+            return 1, F_NONE, 0.0, t_event, x_event, rec, nrec
+        # Not a touchdown (legs crossing, or behind the stance foot): go on from the sample
+        # after the zero; the guard must be crossed from above again.
+        have_prev = False
+        t_start = tb
+        x_start = xb
+
+
+@nb.njit(**_JIT)
+def _step_figures(P, rec, nrec, figs):
+    """Work, peak torque and worst friction ratio from every sample (``record`` in simulate)."""
+    B = P[0][7]
+    n, m = B.shape
+    base = 1 + 2 * n
+    work = 0.0
+    peak = 0.0
+    worst = -math.inf
+    prev_p = 0.0
+    for r in range(nrec):
+        row = rec[r]
+        pw = 0.0
+        for i in range(m):
+            ui = row[base + 8 + i]
+            rate = 0.0
+            for j in range(n):
+                rate += row[1 + n + j] * B[j, i]
+            pw += abs(ui * rate)
+            peak = max(peak, abs(ui))
+        if r > 0:
+            work += (row[0] - rec[r - 1, 0]) * (pw + prev_p) / 2.0
+        prev_p = pw
+        fn = row[base + I_FN]
+        ratio = abs(row[base + I_FT]) / fn if fn > 0 else math.inf
+        worst = max(worst, ratio)
+    figs[S_WORK] = work if nrec > 1 else 0.0
+    figs[S_PEAK] = peak if nrec > 0 else math.nan
+    figs[S_RATIO] = worst if nrec > 0 else math.nan
+
+
+@nb.njit(**_JIT)
+def _make_workspace(P):
+    T = P[0]
+    nbod, n = T[0].shape
+    m = T[7].shape[1]
+    Wc = (
+        np.empty((n, n)),
+        np.empty(n),
+        np.empty((2, n)),
+        np.empty(2),
+        workspace(P[1][0].shape[0], n),
+        np.empty(m),
+        np.empty(m),
+        np.empty(m),
+        np.empty(m),
+        np.empty(m),
+        np.empty(n),
+        np.empty(m),
+        np.empty(m),
+        np.empty(n),
+    )
+    Wsim = (
+        np.empty((n, n)),
+        np.empty(n),
+        np.empty((2, n)),
+        np.empty(2),
+        workspace(nbod, n),
+        np.empty(n),
+    )
+    return (
+        Wc,
+        Wsim,
+        np.empty(m),
+        np.empty(5),
+        np.empty((_STAGES, 2 * n)),
+        np.empty(2 * n),
+        np.empty(2 * n),
+    )
+
+
+@nb.njit(**_JIT)
+def walk_kernel(P, x0, t0, foot_x0, k0, steps, samples, nsamples):
+    """Walk ``steps`` steps from the post-impact state x0 at time t0 (step numbers from k0).
+
+    Returns ``(status, code, figure, failed_step, failed_time, table, n_steps, samples,
+    nsamples)``: the per-step table (see the S_ columns, then x_minus, x_plus, impulse, new swing
+    foot velocity, dqe_plus) and every recorded sample (all with ``O_FULL``, else each step's
+    first and last).
+    """
+    T, opts = P[0], P[5]
+    n = T[0].shape[1]
+    n2 = 2 * n
+    m = T[7].shape[1]
+    width = 1 + n2 + 8 + 3 * m
+    Z = _make_workspace(P)
+    rec = np.empty((256, width))
+    ncol = N_STEP_FIGURES + 4 * n + 4 + n + 2
+    table = np.full((steps, ncol), np.nan)
+    x = x0.copy()
+    foot_x = foot_x0
+    t = t0
+    full = opts[O_FULL] != 0.0
+    for k in range(steps):
+        figs = table[k]
+        if t >= opts[O_WALK_TIME]:
+            return 7, F_TIME_STEP, 0.0, k0 + k, t, table, k, samples, nsamples
+        figs[S_FOOT_X] = foot_x
+        figs[S_TOUCHDOWN] = 0.0
+        figs[S_IMPACT_OK] = 0.0
+        row = rec[0]
+        row[0] = t
+        _sample(P, x, row, Z[6], Z[2], Z[0], Z[1], Z[3])
+        code, fig = _failure(P, x, row)
+        x_end = x
+        if code != F_NONE:
+            nrec = 1
+            kind = 2
+            t_end = t
+        else:
+            kind, code, fig, t_end, x_end, rec, nrec = _run_phase(P, Z, t, x, rec)
+            if kind == 2 and nrec == 0:
+                row = rec[0]
+                row[0] = t
+                _sample(P, x, row, Z[6], Z[2], Z[0], Z[1], Z[3])
+                nrec = 1
+        _step_figures(P, rec, nrec, figs)
+        # Into the walk's record: every sample, or the step's ends.
+        first = nsamples
+        if full or nrec <= 2:
+            for r in range(nrec):
+                samples = _grow(samples, nsamples)
+                samples[nsamples] = rec[r]
+                nsamples += 1
+        else:
+            for r in (0, nrec - 1):
+                samples = _grow(samples, nsamples)
+                samples[nsamples] = rec[r]
+                nsamples += 1
+        figs[S_FIRST] = first
+        figs[S_END] = nsamples
+        if kind == 2:
+            return _STATUS_OF[code], code, fig, k0 + k, t_end, table, k + 1, samples, nsamples
+        ev = rec[nrec - 1]
+        x_minus = x_end
+        x_plus, impulse, foot_v, dqe_plus = impact(T, x_minus)
+        base = 1 + n2
+        figs[S_PERIOD] = t_end - t
+        figs[S_LENGTH] = ev[base + I_FOOT_X]
+        figs[S_SWING_H] = ev[base + I_FOOT_Z]
+        c = P[3][4]
+        rate = 0.0
+        for i in range(n):
+            rate += c[i] * x_minus[n + i]
+        figs[S_DTHETA] = rate
+        figs[S_TOUCHDOWN] = 1.0
+        o = N_STEP_FIGURES
+        figs[o : o + n2] = x_minus
+        figs[o + n2 : o + 2 * n2] = x_plus
+        figs[o + 2 * n2 : o + 2 * n2 + 2] = impulse
+        figs[o + 2 * n2 + 2 : o + 2 * n2 + 4] = foot_v
+        figs[o + 2 * n2 + 4 : o + 2 * n2 + 4 + n + 2] = dqe_plus
+        fn, ft = impulse[1], impulse[0]
+        valid = fn > 0 and abs(ft) <= opts[O_MU] * fn and foot_v[1] >= 0.0
+        figs[S_IMPACT_OK] = 1.0 if valid else 0.0
+        if opts[O_CHECKS] != 0.0 and not valid:
+            return 5, F_IMPACT, 0.0, k0 + k, t_end, table, k + 1, samples, nsamples
+        foot_x += ev[base + I_FOOT_X]
+        t = t_end
+        x = x_plus
+    return 0, F_NONE, 0.0, -1, t, table, steps, samples, nsamples
+
+
+@nb.njit(**_JIT)
+def _walk_many(P, X0, steps, statuses, tables, counts, finals):
+    """Walks from each row of X0 (touchdowns recorded only); outputs per walk."""
+    width = 1 + X0.shape[1] + 8 + 3 * P[0][7].shape[1]
+    for i in range(X0.shape[0]):
+        samples = np.empty((2, width))
+        status, code, fig, fk, ft, table, k, samples, ns = walk_kernel(
+            P, X0[i], 0.0, 0.0, 0, steps, samples, 0
+        )
+        statuses[i, 0] = status
+        statuses[i, 1] = code
+        finals[i, 0] = fig
+        finals[i, 1] = ft
+        tables[i] = table
+        counts[i] = k
+
+
+# ------------------------------------------------------------------------------ Python side
+def walk_kernel_inputs(biped, controller, opts) -> tuple:
+    """The kernels' parameter tuple for a robot, its controller and resolved options."""
+    from ..simulation import SimulationOptions  # noqa: F401  (type of opts)
+
+    tree = planar_tree(biped)
+    design = planar_tree(controller.biped)
+    gait = controller.gait
+    omap = gait.outputs
+    power = np.array(gait._power, dtype=float)
+    G = (
+        np.ascontiguousarray(power),
+        float(gait.theta_plus),
+        float(1.0 / gait.delta_theta),
+        float(gait.delta_theta),
+        np.ascontiguousarray(np.array(omap.c, dtype=float)),
+        float(omap.phase_offset),
+        np.ascontiguousarray(np.array(omap.H0, dtype=float)),
+        np.ascontiguousarray(np.array(omap.Hinv, dtype=float)),
+        bool(controller._identity),
+    )
+    K = (
+        float(controller._kp_eff),
+        float(controller._kd_eff),
+        math.inf if controller.u_max is None else float(controller.u_max),
+    )
+    band = opts.scuff_band
+    hip = opts.min_hip_height * float(biped.hip_position(biped.standing_configuration())[1])
+    vector = np.zeros(N_OPTIONS)
+    vector[O_RTOL] = opts.rtol
+    vector[O_ATOL] = opts.atol
+    vector[O_EVENT] = opts.event_tolerance
+    vector[O_STEP_TIME] = opts.max_step_duration
+    vector[O_MU] = opts.mu
+    vector[O_BAND_LO], vector[O_BAND_HI] = band
+    vector[O_GROUND] = opts.ground_tolerance
+    vector[O_HIP] = hip
+    vector[O_LEAN] = opts.max_torso_lean
+    vector[O_STANCE] = opts.max_stance_angle
+    vector[O_FN] = opts.min_normal_force
+    vector[O_CHECKS] = 1.0 if opts.contact_checks else 0.0
+    vector[O_WALK_TIME] = opts.max_walk_duration
+    vector[O_PHASE_GUARD] = 1.0 if opts.guard == "phase" else 0.0
+    vector[O_FULL] = 1.0 if opts.record == "full" else 0.0
+    same = controller.biped is biped
+    return (
+        tree.arrays,
+        design.arrays,
+        bool(same),
+        G,
+        K,
+        vector,
+        np.ascontiguousarray(tree.lean),
+        float(tree.lean_offset),
+    )
+
+
+def compile_kernels(biped, controller, opts) -> None:
+    """Compile (or load from the disk cache) the kernels for these argument types."""
+    P = walk_kernel_inputs(biped, controller, opts)
+    n = biped.nq
+    width = 1 + 2 * n + 8 + 3 * biped.nu
+    x0 = np.zeros(2 * n)
+    walk_kernel(P, x0, 0.0, 0.0, 0, 1, np.empty((2, width)), 0)
+
+
+def walk_batch(
+    biped, controller, starts: np.ndarray, steps: int, opts, threads: int | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Walk each row of ``starts`` in parallel threads (the kernels release the GIL).
+
+    Returns ``(statuses (N, 2): status and failure codes, tables (N, steps, columns),
+    counts (N,): steps recorded, finals (N, 2): failure figure and end time)``.
+    """
+    X0 = np.ascontiguousarray(np.asarray(starts, dtype=float))
+    if X0.ndim != 2 or X0.shape[1] != 2 * biped.nq:
+        raise ParameterError(f"starts must have shape (N, {2 * biped.nq}), got {X0.shape}")
+    P = walk_kernel_inputs(biped, controller, opts)
+    n = biped.nq
+    N = X0.shape[0]
+    ncol = N_STEP_FIGURES + 4 * n + 4 + n + 2
+    statuses = np.zeros((N, 2), dtype=np.int64)
+    tables = np.full((N, steps, ncol), np.nan)
+    counts = np.zeros(N, dtype=np.int64)
+    finals = np.zeros((N, 2))
+    count = threads if threads is not None else (os.cpu_count() or 1)
+    count = max(1, min(int(count), N))
+    if count == 1 or N < 2:
+        _walk_many(P, X0, steps, statuses, tables, counts, finals)
+        return statuses, tables, counts, finals
+    bounds = np.linspace(0, N, count + 1).astype(int)
+
+    def chunk(i: int) -> None:
+        lo, hi = bounds[i], bounds[i + 1]
+        _walk_many(
+            P, X0[lo:hi], steps, statuses[lo:hi], tables[lo:hi], counts[lo:hi], finals[lo:hi]
+        )
+
+    with ThreadPoolExecutor(max_workers=count) as pool:
+        list(pool.map(chunk, range(count)))
+    return statuses, tables, counts, finals
+
+
+def _status_code_check() -> None:
+    """The kernels' status numbers name the reference path's statuses."""
+    for name in STATUS_CODES.values():
+        WalkStatus(name)
+
+
+_status_code_check()
+
+
+def simulate_compiled(biped, controller, x0, steps, opts, perturbation) -> WalkResult:
+    """:func:`~biped_pin.simulate` on the compiled backend (arguments already validated)."""
+    P = walk_kernel_inputs(biped, controller, opts)
+    n, m = biped.nq, biped.nu
+    n2 = 2 * n
+    width = 1 + n2 + 8 + 3 * m
+    done = []
+    samples = np.empty((64, width))
+    nsamples = 0
+    t0, foot_x, x = 0.0, 0.0, np.array(x0, dtype=float)
+    # Without a perturbation the whole walk is one kernel call; with one, a call per step.
+    chunk = steps if perturbation is None else 1
+    k = 0
+    while k < steps:
+        count = min(chunk, steps - k)
+        status, code, fig, fk, ft, table, taken, samples, nsamples = walk_kernel(
+            P, x, t0, foot_x, k, count, samples, nsamples
+        )
+        for j in range(taken):
+            done.append(_table_step(table[j], k + j, samples, n, m))
+        if status != 0:
+            if code == F_IMPACT:
+                last = done[-1]
+                ending = _impact_ending(last.impact, ft, opts)
+                done[-1] = _replace_plus(last)
+            else:
+                ending = _ending(code, fig, ft, opts)
+            return _ended(done, ending, int(fk), opts, biped, controller)
+        k += count
+        last = done[-1]
+        t0 = float(last.t[-1])
+        foot_x = last.stance_foot_x + last.step_length
+        x = last.x_plus
+        if perturbation is not None and k < steps:
+            from ..._validation import as_vector
+
+            x = as_vector(perturbation(k - 1, x.copy()), n2, "perturbed state")
+    return WalkResult(
+        status=WalkStatus.COMPLETED,
+        message=f"walked {steps} step{'s' if steps != 1 else ''}",
+        steps=done,
+        failed_step=None,
+        failed_time=None,
+        options=opts,
+        **_labels(biped, controller),
+    )
+
+
+def _replace_plus(step):
+    from dataclasses import replace
+
+    return replace(step, x_plus=None)
+
+
+def _table_step(figs: np.ndarray, index: int, samples: np.ndarray, n: int, m: int):
+    """A :class:`~biped_pin.walking.simulation.Step` from a row of the kernel's step table."""
+    n2 = 2 * n
+    rows = samples[int(figs[S_FIRST]) : int(figs[S_END])]
+    t = rows[:, 0].copy()
+    x = rows[:, 1 : 1 + n2].copy()
+    info = rows[:, 1 + n2 :].copy()
+    extra = {}
+    if figs[S_TOUCHDOWN] != 0.0:
+        o = N_STEP_FIGURES
+        x_minus = figs[o : o + n2].copy()
+        x_plus = figs[o + n2 : o + 2 * n2].copy()
+        impact_result = ImpactResult(
+            x_minus=x_minus.copy(),
+            x_plus=x_plus,
+            impulse=figs[o + 2 * n2 : o + 2 * n2 + 2].copy(),
+            swing_foot_velocity=figs[o + 2 * n2 + 2 : o + 2 * n2 + 4].copy(),
+            dqe_plus=figs[o + 2 * n2 + 4 : o + 2 * n2 + 4 + n + 2].copy(),
+        )
+        extra = {
+            "period": float(figs[S_PERIOD]),
+            "x_minus": x_minus,
+            "x_plus": x_plus.copy(),
+            "impact": impact_result,
+            "step_length": float(figs[S_LENGTH]),
+            "swing_height_at_touchdown": float(figs[S_SWING_H]),
+            "dtheta_minus": float(figs[S_DTHETA]),
+        }
+    figures = (float(figs[S_WORK]), float(figs[S_PEAK]), float(figs[S_RATIO]))
+    return _step(index, t, x, info, m, float(figs[S_FOOT_X]), figures, extra)
