@@ -20,6 +20,7 @@ from .._validation import as_vector, instance
 from ..exceptions import ParameterError
 from ..hzd.gait import BezierGait
 from ..robot.model import PlanarBiped
+from .batch import simulate_batch
 from .simulation import SimulationOptions, WalkResult, simulate
 
 if TYPE_CHECKING:
@@ -156,16 +157,21 @@ def return_map(
     controller: FeedbackLinearization,
     x_minus: object,
     options: SimulationOptions | None = None,
+    backend: str = "pinocchio",
     **option_overrides: object,
 ) -> tuple[np.ndarray | None, WalkResult]:
     """One application of the return map: impact of ``x_minus``, then one step.
+
+    ``backend`` chooses the simulator (:func:`~biped_pin.simulate`).
 
     Returns:
         ``(next x_minus or None when the step failed, the one-step walk)``.
     """
     x = as_vector(x_minus, 2 * biped.nq, "x_minus")
     x_plus = biped.impact_map(x).x_plus
-    walk = simulate(biped, controller, x_plus, steps=1, options=options, **option_overrides)
+    walk = simulate(
+        biped, controller, x_plus, steps=1, options=options, backend=backend, **option_overrides
+    )
     if not walk.completed:
         return None, walk
     return walk.steps[0].x_minus.copy(), walk
@@ -180,6 +186,7 @@ def poincare_analysis(
     max_iterations: int = 10,
     fd_step: float = 1e-5,
     warmup_steps: int = 3,
+    backend: str = "pinocchio",
     **option_overrides: object,
 ) -> PoincareResult:
     """Fixed point, Jacobian and eigenvalues of the full-order return map.
@@ -195,6 +202,8 @@ def poincare_analysis(
         max_iterations: Newton iteration limit.
         fd_step: central-difference step in section coordinates [rad, rad/s].
         warmup_steps: steps walked from the guess before Newton's method.
+        backend: ``"pinocchio"`` (the reference) or ``"numba"``: the compiled simulator, with
+            the central differences of each Jacobian walked as one batch in parallel threads.
 
     Returns:
         A :class:`PoincareResult`; ``converged`` is False (with a message) when a step fails or
@@ -249,7 +258,9 @@ def poincare_analysis(
     else:
         x = as_vector(x_minus, 2 * biped.nq, "x_minus")
     if warmup_steps:
-        walk = simulate(biped, controller, biped.impact_map(x).x_plus, warmup_steps, options)
+        walk = simulate(
+            biped, controller, biped.impact_map(x).x_plus, warmup_steps, options, backend=backend
+        )
         evaluations += warmup_steps
         if not walk.completed:
             return failed(f"the warm-up walk failed: {walk.message}", x)
@@ -261,10 +272,24 @@ def poincare_analysis(
     def P(point: np.ndarray) -> np.ndarray | None:
         nonlocal evaluations
         evaluations += 1
-        nxt, _ = return_map(biped, controller, section.embed(point), options)
+        nxt, _ = return_map(biped, controller, section.embed(point), options, backend)
         return None if nxt is None else section.coordinates(nxt)
 
+    def jacobian_batched(point: np.ndarray) -> np.ndarray | None:
+        """All 2 m central differences walked as one batch (compiled backend)."""
+        nonlocal evaluations
+        offsets = np.vstack([np.eye(m), -np.eye(m)]) * fd_step
+        starts = np.array([biped.impact_map(section.embed(point + e)).x_plus for e in offsets])
+        batch = simulate_batch(biped, controller, starts, 1, options, backend="numba")
+        evaluations += 2 * m
+        if not batch.completed.all():
+            return None
+        images = np.array([section.coordinates(x) for x in batch.x_minus[:, 0]])
+        return ((images[:m] - images[m:]) / (2 * fd_step)).T
+
     def jacobian(point: np.ndarray) -> np.ndarray | None:
+        if backend == "numba":
+            return jacobian_batched(point)
         J = np.empty((m, m))
         for i in range(m):
             e = np.zeros(m)
@@ -301,7 +326,7 @@ def poincare_analysis(
     eig = np.linalg.eigvals(J)
     eig = eig[np.argsort(-np.abs(eig))]
     fixed = section.embed(xi)
-    _, cycle = return_map(biped, controller, fixed, options)
+    _, cycle = return_map(biped, controller, fixed, options, backend)
     evaluations += 1
     stable = bool(converged and np.all(np.abs(eig) < 1.0))
     radius = float(np.abs(eig).max())

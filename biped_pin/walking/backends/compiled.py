@@ -186,7 +186,7 @@ def _control(Tc, G, K, x, ddq, u, W_):
 
     ``W_`` is the workspace: (D, h, W, w, planar ws, hv, dhv, ddhv, a, b, ddz, y, dy, rhs).
     """
-    power, theta_plus, inv_d, delta, c, c0, H0, Hinv, identity = G
+    theta_plus, inv_d, c, c0, H0, Hinv, identity = G[1], G[2], G[4], G[5], G[6], G[7], G[8]
     kp, kd, u_max = K
     D, hq, Wm, wv, ws, hv, dhv, ddhv, a, b, ddz, y, dy, tmp = W_
     n = c.shape[0]
@@ -265,7 +265,7 @@ def _closed_loop(P, x, dx, u, W_, Wsim):
     With model mismatch (``same`` False) the controller computes u on its model and the
     simulated robot's dynamics move; ``Wsim`` then holds the simulated robot's D, h, W, w.
     """
-    T, Tc, same, G, K, opts, lean, lean0 = P
+    T, Tc, same, G, K = P[0], P[1], P[2], P[3], P[4]
     n = G[4].shape[0]
     ddq = dx[n:]
     sat = _control(Tc, G, K, x, ddq, u, W_)
@@ -288,8 +288,8 @@ def _closed_loop(P, x, dx, u, W_, Wsim):
 @nb.njit(**_JIT)
 def _sample(P, x, row, dx, u, W_, Wsim, foot):
     """One sample: t is set by the caller; x and the reference path's info tuple into ``row``."""
-    T, Tc, same, G, K, opts, lean, lean0 = P
-    power, theta_plus, inv_d, delta, c, c0, H0, Hinv, identity = G
+    T, same, G = P[0], P[2], P[3]
+    theta_plus, delta, c, c0, H0 = G[1], G[3], G[4], G[5], G[6]
     n = c.shape[0]
     m = H0.shape[0]
     sat = _closed_loop(P, x, dx, u, W_, Wsim)
@@ -458,10 +458,7 @@ def _dop853(P, Z, t0, x0, t1, watch, rec, nrec, have_prev, prev_g):
         sk = atol + rtol * abs(y[i])
         dnf += (k[0, i] / sk) ** 2
         dny += (y[i] / sk) ** 2
-    if dnf <= 1e-10 or dny <= 1e-10:
-        h = 1.0e-6
-    else:
-        h = math.sqrt(dny / dnf) * 0.01
+    h = 1.0e-6 if dnf <= 1e-10 or dny <= 1e-10 else math.sqrt(dny / dnf) * 0.01
     h = min(h, hmax)
     h = abs(h) * posneg
     for i in range(n2):
@@ -473,10 +470,7 @@ def _dop853(P, Z, t0, x0, t1, watch, rec, nrec, have_prev, prev_g):
         der2 += ((k[1, i] - k[0, i]) / sk) ** 2
     der2 = math.sqrt(der2) / h
     der12 = max(abs(der2), math.sqrt(dnf))
-    if der12 <= 1e-15:
-        h1 = max(1.0e-6, abs(h) * 1.0e-3)
-    else:
-        h1 = (0.01 / der12) ** (1.0 / 8.0)
+    h1 = max(1.0e-6, abs(h) * 1.0e-3) if der12 <= 1e-15 else (0.01 / der12) ** (1.0 / 8.0)
     h = min(100.0 * abs(h), h1, hmax) * posneg
 
     if watch:
@@ -584,10 +578,7 @@ def _dop853(P, Z, t0, x0, t1, watch, rec, nrec, have_prev, prev_g):
                 hnew = posneg * min(abs(hnew), abs(h))
             reject = False
         else:
-            if _SCIPY_C_DOP:
-                hnew = h / _FACC1
-            else:
-                hnew = h / min(_FACC1, fac11 / _SAFE)
+            hnew = h / _FACC1 if _SCIPY_C_DOP else h / min(_FACC1, fac11 / _SAFE)
             reject = True
             last = False
         h = hnew
@@ -870,11 +861,12 @@ def _walk_many(P, X0, steps, statuses, tables, counts, finals):
     width = 1 + X0.shape[1] + 8 + 3 * P[0][7].shape[1]
     for i in range(X0.shape[0]):
         samples = np.empty((2, width))
-        status, code, fig, fk, ft, table, k, samples, ns = walk_kernel(
+        status, code, fig, fk, ft, table, k, samples, _ns = walk_kernel(
             P, X0[i], 0.0, 0.0, 0, steps, samples, 0
         )
         statuses[i, 0] = status
         statuses[i, 1] = code
+        statuses[i, 2] = fk
         finals[i, 0] = fig
         finals[i, 1] = ft
         tables[i] = table
@@ -952,8 +944,9 @@ def walk_batch(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Walk each row of ``starts`` in parallel threads (the kernels release the GIL).
 
-    Returns ``(statuses (N, 2): status and failure codes, tables (N, steps, columns),
-    counts (N,): steps recorded, finals (N, 2): failure figure and end time)``.
+    Returns ``(statuses (N, 3): status code, failure code and the step that ended the walk;
+    tables (N, steps, columns); counts (N,): steps recorded; finals (N, 2): failure figure and
+    end time)``.
     """
     X0 = np.ascontiguousarray(np.asarray(starts, dtype=float))
     if X0.ndim != 2 or X0.shape[1] != 2 * biped.nq:
@@ -962,7 +955,7 @@ def walk_batch(
     n = biped.nq
     N = X0.shape[0]
     ncol = N_STEP_FIGURES + 4 * n + 4 + n + 2
-    statuses = np.zeros((N, 2), dtype=np.int64)
+    statuses = np.zeros((N, 3), dtype=np.int64)
     tables = np.full((N, steps, ncol), np.nan)
     counts = np.zeros(N, dtype=np.int64)
     finals = np.zeros((N, 2))

@@ -1,0 +1,240 @@
+"""The compiled backend against the reference (Pinocchio + SciPy's DOP853), walk for walk.
+
+Both backends run the same algorithm; they differ in how the dynamics are computed (Pinocchio's
+algorithms against the planar tree) and so in round-off, which the integrator's error estimate
+amplifies into sample times that differ at about 1e-7 s. Touchdowns are located to 1e-12 s, so
+the states at every touchdown must agree to 1e-9 and the statuses and messages exactly.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import biped_pin
+from biped_pin import BipedParameters, FeedbackLinearization, simulate
+from biped_pin.exceptions import ParameterError
+from biped_pin.walking.batch import simulate_batch
+
+DATA = Path(__file__).parent / "data"
+STATE_TOL = 1e-9  # touchdown states [rad, rad/s]
+TIME_TOL = 1e-9  # step periods [s]
+# Work, peak torque and cost of transport are sums and maxima over the integrator's samples
+# (trapezoid rule): a step-size decision near err = 1 that round-off flips moves the samples,
+# and these figures by the order of the quadrature's own error (~1e-5 relative here).
+REGRID_TOL = 1e-4
+
+
+def _start(biped, gait):
+    orbit = biped_pin.ZeroDynamics(biped, gait).periodic_orbit()
+    return gait.state(gait.theta_plus, orbit.dtheta_plus)
+
+
+def _words(message: str) -> str:
+    """A message with its figures blanked (they are read at a sample)."""
+    return re.sub(r"[-+]?\d+(\.\d+)?", "#", message)
+
+
+def assert_same_walk(ref, ours):
+    assert ours.status is ref.status
+    assert ours.failed_step == ref.failed_step
+    assert len(ours.steps) == len(ref.steps)
+    last = ref.steps[-1] if ref.steps else None
+    located = ref.failed_time is None or ref.status.value in ("time limit", "stalled")
+    if located or last is None or len(last.t) < 2:
+        # Endings at a located touchdown or at a time limit: the same to the last digit.
+        assert ours.message == ref.message
+        if ref.failed_time is not None:
+            assert ours.failed_time == pytest.approx(ref.failed_time, abs=1e-9)
+    else:
+        # A fall or a contact failure is seen at the first integrator sample that shows it:
+        # its time is defined to the sample spacing (the same failure, the same step).
+        spacing = float(np.max(np.diff(last.t)))
+        assert abs(ours.failed_time - ref.failed_time) < spacing
+        assert _words(ours.message) == _words(ref.message)
+    for a, b in zip(ref.steps, ours.steps, strict=True):
+        assert (a.x_plus is None) == (b.x_plus is None)
+        np.testing.assert_allclose(b.x[0], a.x[0], rtol=0, atol=STATE_TOL)
+        assert b.stance_foot_x == pytest.approx(a.stance_foot_x, abs=STATE_TOL)
+        if a.x_minus is not None:
+            np.testing.assert_allclose(b.x_minus, a.x_minus, rtol=0, atol=STATE_TOL)
+            assert b.period == pytest.approx(a.period, abs=TIME_TOL)
+            np.testing.assert_allclose(b.impulse, a.impulse, rtol=0, atol=1e-7)
+        if a.x_plus is not None:
+            np.testing.assert_allclose(b.x_plus, a.x_plus, rtol=0, atol=STATE_TOL)
+        assert b.work == pytest.approx(a.work, rel=REGRID_TOL, abs=1e-9)
+        assert b.peak_torque == pytest.approx(a.peak_torque, rel=REGRID_TOL)
+        assert b.x.shape[1] == a.x.shape[1]
+    assert ours.cost_of_transport == pytest.approx(
+        ref.cost_of_transport, rel=REGRID_TOL, nan_ok=True
+    )
+
+
+def both(biped, controller, x0, steps=10, **kw):
+    ref = simulate(biped, controller, x0, steps, **kw)
+    ours = simulate(biped, controller, x0, steps, backend="numba", **kw)
+    assert_same_walk(ref, ours)
+    return ref, ours
+
+
+@pytest.fixture(scope="module")
+def robots(biped, gait, rabbit):
+    _, toml = biped_pin.shipped_robot_files("rabbit")
+    frost = biped_pin.load_robot(DATA / "five_link_walker_frost_style.urdf", toml)
+    rgait = biped_pin.rabbit_gait()
+    return {
+        "three_link": (biped, gait),
+        "rabbit": (rabbit, rgait),
+        "frost_style": (frost, rgait),
+    }
+
+
+@pytest.mark.parametrize("name", ["three_link", "rabbit", "frost_style"])
+def test_the_backends_walk_the_same_orbit(robots, name):
+    biped, gait = robots[name]
+    ref, ours = both(biped, FeedbackLinearization(biped, gait), _start(biped, gait))
+    assert ref.completed
+    # Every sample of the compiled walk is a state of the same trajectory: its first sample
+    # and its located touchdowns agree; the sample counts agree too (same step control).
+    assert [len(s.t) for s in ours.steps] == [len(s.t) for s in ref.steps]
+
+
+@pytest.mark.parametrize("name", ["three_link", "rabbit"])
+def test_perturbed_starts_agree(robots, name):
+    biped, gait = robots[name]
+    x0 = _start(biped, gait)
+    rng = np.random.default_rng(7)
+    for _ in range(3):
+        kick = np.r_[np.zeros(biped.nq), rng.normal(0.0, 0.15, biped.nq)]
+        both(biped, FeedbackLinearization(biped, gait), x0 + kick, steps=6)
+
+
+def _cases(biped, gait):
+    x0 = _start(biped, gait)
+    fl = FeedbackLinearization(biped, gait)
+    n = biped.nq
+    fall = x0 + np.r_[np.zeros(n), -0.8 * x0[n:]]
+    return {
+        "fell": (fl, fall, {}),
+        "slipped": (fl, x0, {"mu": 0.05}),
+        "lifted": (fl, x0, {"min_normal_force": 1e4}),
+        "stalled": (fl, x0, {"max_step_duration": 0.2}),
+        "time limit": (fl, x0, {"max_walk_duration": 2.0}),
+        "phase guard": (fl, x0, {"guard": "phase"}),
+        "no contact checks": (fl, x0, {"contact_checks": False, "mu": 0.05}),
+        "touchdowns only": (fl, x0, {"record": "touchdowns"}),
+        "saturated": (FeedbackLinearization(biped, gait, u_max=30.0), x0, {}),
+        "integration failed": (fl, x0, {"rtol": 1e-14, "atol": 1e-16}),
+    }
+
+
+@pytest.mark.parametrize(
+    "case",
+    [
+        "fell",
+        "slipped",
+        "lifted",
+        "stalled",
+        "time limit",
+        "phase guard",
+        "no contact checks",
+        "touchdowns only",
+        "saturated",
+    ],
+)
+def test_every_ending_agrees_on_the_three_link_robot(biped, gait, case):
+    controller, x0, options = _cases(biped, gait)[case]
+    ref, _ = both(biped, controller, x0, steps=4, **options)
+    expected = {
+        "fell": "fell",
+        "slipped": "stance foot slipped",
+        "lifted": "stance foot lifted",
+        "stalled": "stalled",
+        "time limit": "time limit",
+    }
+    if case in expected:  # the case really exercises that ending
+        assert ref.status.value == expected[case]
+
+
+def test_rabbit_endings_agree(robots):
+    biped, gait = robots["rabbit"]
+    for case in ("fell", "slipped", "stalled", "saturated"):
+        controller, x0, options = _cases(biped, gait)[case]
+        both(biped, controller, x0, steps=3, **options)
+
+
+def test_the_reports_gait_fails_the_same_way(biped):
+    gait = biped_pin.BezierGait.from_seed_vector()
+    controller = FeedbackLinearization(biped, gait, *biped_pin.REPORT_GAINS)
+    x0 = gait.state(gait.theta_plus, -1.0)
+    ref, _ = both(biped, controller, x0, steps=10)
+    assert not ref.completed
+
+
+def test_model_mismatch_and_perturbations_agree(biped, gait):
+    heavy = biped_pin.ThreeLinkBiped.from_parameters(BipedParameters(leg_mass=6.0))
+    controller = FeedbackLinearization(biped, gait)
+    x0 = _start(biped, gait)
+    ref, _ = both(heavy, controller, x0, steps=6)
+    assert ref.completed
+
+    def kick(k, x):
+        x[biped.nq] += 0.05 if k == 1 else 0.0
+        return x
+
+    both(biped, controller, x0, steps=5, perturbation=kick)
+
+
+def test_a_bad_backend_is_refused(biped, controller, orbit, gait):
+    x0 = gait.state(gait.theta_plus, orbit.dtheta_plus)
+    with pytest.raises(ParameterError, match="backend"):
+        simulate(biped, controller, x0, 1, backend="fortran")
+
+
+def test_a_batch_is_the_walks_one_by_one(robots):
+    biped, gait = robots["three_link"]
+    controller = FeedbackLinearization(biped, gait)
+    x0 = _start(biped, gait)
+    rng = np.random.default_rng(11)
+    kicks = np.c_[np.zeros((6, 3)), rng.normal(0.0, 0.3, (6, 3))]
+    kicks[0] = 0.0
+    kicks[1, 3] = -0.9 * x0[3]  # falls
+    ref = simulate_batch(biped, controller, x0 + kicks, 5, backend="pinocchio")
+    ours = simulate_batch(biped, controller, x0 + kicks, 5, backend="numba", threads=2)
+    assert ours.statuses == ref.statuses
+    assert ours.messages == ref.messages
+    np.testing.assert_array_equal(ours.steps_completed, ref.steps_completed)
+    assert not ref.completed[1] and ref.completed[0]
+    for name in ("x_minus", "x_plus", "dtheta_minus", "period", "step_length"):
+        np.testing.assert_allclose(getattr(ours, name), getattr(ref, name), atol=1e-9)
+    done = ref.completed
+    np.testing.assert_allclose(ours.end_time[done], ref.end_time[done], atol=1e-9)
+    # A fall is seen at an integrator sample: its time to within one step (< 0.05 s here).
+    np.testing.assert_allclose(ours.end_time[~done], ref.end_time[~done], atol=0.05)
+    # Each batch row is the single walk from that start.
+    single = simulate(biped, controller, x0 + kicks[2], 5, backend="numba")
+    np.testing.assert_allclose(ours.x_minus[2, : len(single.finished_steps)], single.x_minus())
+
+
+def test_batch_input_errors(biped, controller):
+    with pytest.raises(ParameterError, match="starts"):
+        simulate_batch(biped, controller, np.zeros((2, 5)))
+    with pytest.raises(ParameterError, match="threads"):
+        simulate_batch(biped, controller, np.zeros((2, 6)), threads=0)
+    with pytest.raises(ParameterError, match="backend"):
+        simulate_batch(biped, controller, np.zeros((2, 6)), backend="gpu")
+    with pytest.raises(ParameterError, match="steps"):
+        simulate_batch(biped, controller, np.zeros((2, 6)), steps=0)
+
+
+def test_poincare_analysis_on_the_compiled_backend(biped, controller):
+    ref = biped_pin.poincare_analysis(biped, controller)
+    ours = biped_pin.poincare_analysis(biped, controller, backend="numba")
+    assert ours.converged and ours.stable == ref.stable
+    np.testing.assert_allclose(ours.fixed_point, ref.fixed_point, atol=1e-8)
+    # Eigenvalues of central differences: equal to the differences' noise.
+    np.testing.assert_allclose(np.abs(ours.eigenvalues[0]), np.abs(ref.eigenvalues[0]), atol=1e-6)
+    assert ours.period == pytest.approx(ref.period, abs=1e-9)
