@@ -61,6 +61,14 @@ def test_three_link_tree_matches_the_report_equations(biped):
         drift = (com[0] - 2 * com[1] + com[2]) / eps**2
         mass = biped.total_mass
         np.testing.assert_allclose(w, mass * drift + [0, mass * biped.gravity], atol=1e-5)
+        # ... and its response to ddq is M times the COM's Jacobian (central differences).
+        J = np.column_stack(
+            [
+                (sym.positions(*(q + eps * e))[3] - sym.positions(*(q - eps * e))[3]) / (2 * eps)
+                for e in np.eye(3)
+            ]
+        )
+        np.testing.assert_allclose(W, mass * J, atol=1e-6)
 
 
 def test_rabbit_tree_matches_its_lagrangian(rabbit):
