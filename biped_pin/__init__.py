@@ -54,6 +54,8 @@ from .robot.writers import (
     write_robot,
     write_three_link_urdf,
 )
+from .walking.backends import BACKENDS
+from .walking.batch import BatchResult, simulate_batch
 from .walking.controller import REPORT_GAINS, ControlOutput, FeedbackLinearization
 from .walking.poincare import (
     PhasePortrait,
@@ -81,6 +83,7 @@ from .walking.seed import (
 from .walking.simulation import SimulationOptions, Step, WalkResult, WalkStatus, simulate
 
 __all__ = [
+    "BACKENDS",
     "KNEED_LEG_SCUFF_BAND",
     "REPORT_GAINS",
     "REPORT_SEED_VECTOR",
@@ -88,6 +91,7 @@ __all__ = [
     "STANDARD_GRAVITY",
     "STRAIGHT_LEG_SCUFF_BAND",
     "BasinResult",
+    "BatchResult",
     "BezierGait",
     "BipedError",
     "BipedParameters",
@@ -159,6 +163,7 @@ __all__ = [
     "shipped_robot_files",
     "shipped_urdf_path",
     "simulate",
+    "simulate_batch",
     "three_link_description",
     "three_link_urdf",
     "write_robot",

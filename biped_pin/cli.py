@@ -32,6 +32,7 @@ from .hzd.optimization import GaitProblem, IterationReport, optimize_gait
 from .hzd.zero_dynamics import ZeroDynamics
 from .robot.model import PlanarBiped, load_robot
 from .robot.robots import ROBOTS, ThreeLinkBiped, shipped_robot
+from .walking.backends import BACKENDS
 from .walking.controller import DEFAULT_EPSILON, DEFAULT_KD, DEFAULT_KP, FeedbackLinearization
 from .walking.simulation import SimulationOptions, WalkResult, simulate
 
@@ -236,6 +237,7 @@ def _walk(args, biped, gait, controller, kicks, record="full") -> tuple[WalkResu
         guard=args.guard,
         perturbation=perturbation if kicks else None,
         record=record,
+        backend=args.backend,
     )
     return walk, x0
 
@@ -324,10 +326,14 @@ def _walk_cmd(args: argparse.Namespace) -> int:
         if not args.perturb and not kicks:
             fast = x0.copy()
             fast[biped.nq :] *= 1.0 + FIGURE_SPEEDUP
-            shown = simulate(biped, controller, fast, steps=args.steps, guard=args.guard)
+            shown = simulate(
+                biped, controller, fast, steps=args.steps, guard=args.guard, backend=args.backend
+            )
         guess = gait.pre_impact_state((1.0 + FIGURE_SPEEDUP) * orbit.dtheta_minus)
         poincare = (
-            poincare_analysis(biped, controller, x_minus=guess, guard=args.guard)
+            poincare_analysis(
+                biped, controller, x_minus=guess, guard=args.guard, backend=args.backend
+            )
             if walk.completed
             else None
         )
@@ -514,7 +520,7 @@ def _analyze(args: argparse.Namespace) -> int:
     biped, gait = _robot_and_gait(args)
     controller = _controller(args, biped, gait)
     orbit = ZeroDynamics(biped, gait).periodic_orbit()
-    poincare = poincare_analysis(biped, controller, guard=args.guard)
+    poincare = poincare_analysis(biped, controller, guard=args.guard, backend=args.backend)
     # Kicks along the orbit's own touchdown velocity: -30 % to +30 % of it, 7 of them.
     direction = gait.velocity(gait.theta_plus, orbit.dtheta_plus) if orbit.exists else 0.0
     kicks = np.zeros((len(KICK_FRACTIONS), 2 * biped.nq))
@@ -544,7 +550,7 @@ def _analyze(args: argparse.Namespace) -> int:
         gait.pre_impact_state((1.0 + FIGURE_SPEEDUP) * orbit.dtheta_minus) if orbit.exists else None
     )
     shown = (
-        poincare_analysis(biped, controller, x_minus=guess, guard=args.guard)
+        poincare_analysis(biped, controller, x_minus=guess, guard=args.guard, backend=args.backend)
         if guess is not None
         else poincare
     )
@@ -709,6 +715,13 @@ def _add_common(
     if gait:
         p.add_argument("--gait", help="gait JSON file (default: the shipped optimal gait)")
     if control:
+        p.add_argument(
+            "--backend",
+            choices=BACKENDS,
+            default="pinocchio",
+            help="simulator: pinocchio (the reference) or numba (compiled, ~25x faster once "
+            "compiled; the first use compiles it, about a minute, then it is cached)",
+        )
         p.add_argument(
             "--kp", type=float, default=DEFAULT_KP, help=f"proportional gain (default {DEFAULT_KP})"
         )

@@ -20,15 +20,8 @@ from ..hzd.gait import default_scuff_band
 from ..robot.impact import ImpactResult
 from ..robot.model import PlanarBiped
 from .backends import BACKENDS
-from .simulation import (
-    MAX_STEPS,
-    SimulationOptions,
-    WalkStatus,
-    _ending,
-    _Failure,
-    _impact_ending,
-    simulate,
-)
+from .results import MAX_STEPS, SimulationOptions, WalkStatus, _ending, _Failure, _impact_ending
+from .simulation import simulate
 
 __all__ = ["MAX_BATCH_WALKS", "BatchResult", "simulate_batch"]
 

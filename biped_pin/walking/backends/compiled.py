@@ -25,12 +25,14 @@ from __future__ import annotations
 import math
 import os
 from concurrent.futures import ThreadPoolExecutor
+from dataclasses import replace
 
 import numba as nb
 import numpy as np
 from scipy.integrate import _dop as _dop_module
 from scipy.integrate._ivp import dop853_coefficients as _dop
 
+from ..._validation import as_vector
 from ...exceptions import ParameterError
 from ...robot.impact import ImpactResult
 from ...robot.planar_tree import (
@@ -40,7 +42,7 @@ from ...robot.planar_tree import (
     swing_state_ws,
     workspace,
 )
-from ..simulation import (
+from ..results import (
     _STATUS_OF_FAILURE,
     RISING_FOOT_PENETRATION,
     WalkResult,
@@ -876,8 +878,6 @@ def _walk_many(P, X0, steps, statuses, tables, counts, finals):
 # ------------------------------------------------------------------------------ Python side
 def walk_kernel_inputs(biped, controller, opts) -> tuple:
     """The kernels' parameter tuple for a robot, its controller and resolved options."""
-    from ..simulation import SimulationOptions  # noqa: F401  (type of opts)
-
     tree = planar_tree(biped)
     design = planar_tree(controller.biped)
     gait = controller.gait
@@ -1020,8 +1020,6 @@ def simulate_compiled(biped, controller, x0, steps, opts, perturbation) -> WalkR
         foot_x = last.stance_foot_x + last.step_length
         x = last.x_plus
         if perturbation is not None and k < steps:
-            from ..._validation import as_vector
-
             x = as_vector(perturbation(k - 1, x.copy()), n2, "perturbed state")
     return WalkResult(
         status=WalkStatus.COMPLETED,
@@ -1035,8 +1033,6 @@ def simulate_compiled(biped, controller, x0, steps, opts, perturbation) -> WalkR
 
 
 def _replace_plus(step):
-    from dataclasses import replace
-
     return replace(step, x_plus=None)
 
 

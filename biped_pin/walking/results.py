@@ -1,0 +1,432 @@
+"""What a walk returns and how it is set up: options, steps, results, statuses and endings.
+
+Shared by both simulation backends (:mod:`biped_pin.walking.simulation` and
+:mod:`biped_pin.walking.backends.compiled`), so that they report walks in the same records with
+the same words.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .._validation import is_real, phase_band
+from ..exceptions import ParameterError
+from ..robot.impact import ImpactResult
+
+__all__ = [
+    "MAX_FULL_RECORD_STEPS",
+    "MAX_STEPS",
+    "RECORDS",
+    "RISING_FOOT_PENETRATION",
+    "SimulationOptions",
+    "Step",
+    "WalkResult",
+    "WalkStatus",
+]
+
+GUARDS = ("foot", "phase")
+
+
+class WalkStatus(enum.Enum):
+    """How a walk ended."""
+
+    COMPLETED = "completed"
+    FELL = "fell"
+    STALLED = "stalled"
+    STANCE_FOOT_LIFTED = "stance foot lifted"
+    STANCE_FOOT_SLIPPED = "stance foot slipped"
+    IMPACT_INVALID = "impact invalid"
+    INTEGRATION_FAILED = "integration failed"
+    TIME_LIMIT = "time limit"
+
+
+#: Most steps one walk may ask for; recording every sample, fewer (memory: about 30 kB a step).
+MAX_STEPS = 100_000
+MAX_FULL_RECORD_STEPS = 5_000
+RECORDS = ("full", "touchdowns")
+#: A swing foot rising out of the ground from less than this depth is not a trip [m] (a robot
+#: whose legs differ from the gait's design model starts a fraction of a millimetre under it).
+RISING_FOOT_PENETRATION = 1e-3
+
+
+@dataclass(frozen=True)
+class SimulationOptions:
+    """Tunables of :func:`simulate` (all validated).
+
+    Attributes:
+        guard: ``"foot"`` (the swing foot's height crosses zero from above, ahead of the stance
+            foot, past the mid-stance band) or ``"phase"`` (s reaches 1, the report's choice).
+        rtol: relative tolerance of the integrator [-].
+        atol: absolute tolerance of the integrator [rad, rad/s].
+        event_tolerance: touchdown time accuracy [s].
+        max_step_duration: a step with no touchdown within this time has stalled [s].
+        mu: friction coefficient of the stance foot and of the impact [-].
+        scuff_band: phases where the legs cross and the swing foot may brush the ground; the foot
+            guard is armed only past its upper end [-]. ``None`` takes the robot's: (0.4, 0.6)
+            for straight legs (one joint per leg), none for legs with knees (armed past
+            mid-step, s > 0.5).
+        ground_tolerance: penetration of the swing foot before the band that is still not a
+            trip [m].
+        min_hip_height: the robot has fallen when the hip is lower than this fraction of its
+            standing hip height [-] (0.6: 0.6 m for the 3-link biped).
+        max_torso_lean: ... or the torso leans further from upright (either way) [rad].
+        max_stance_angle: ... or the line from the stance foot to the hip leans further than
+            this from vertical [rad] (for the 3-link biped ``|q1|``).
+        min_normal_force: the stance foot lifts when the normal force drops below this [N].
+        contact_checks: end the walk when the stance foot lifts or slips or an impact is
+            invalid; ``False`` only records the forces (the report's code checked nothing, so
+            reproducing it needs this off).
+        max_walk_duration: the walk ends with status ``TIME_LIMIT`` when its simulated time
+            reaches this [s] (bounds the wall time of very long walks).
+        record: ``"full"`` keeps every accepted integrator sample of every step (at most
+            :data:`MAX_FULL_RECORD_STEPS` steps); ``"touchdowns"`` keeps each step's first and
+            last sample only, so memory grows by a few hundred bytes a step (at most
+            :data:`MAX_STEPS`).
+    """
+
+    guard: str = "foot"
+    rtol: float = 1e-9
+    atol: float = 1e-10
+    event_tolerance: float = 1e-12
+    max_step_duration: float = 3.0
+    mu: float = 0.6
+    scuff_band: tuple[float, float] | None = None
+    ground_tolerance: float = 1e-4
+    min_hip_height: float = 0.6
+    max_torso_lean: float = 1.2
+    max_stance_angle: float = 1.2
+    min_normal_force: float = 0.0
+    contact_checks: bool = True
+    max_walk_duration: float = 3600.0
+    record: str = "full"
+
+    def __post_init__(self) -> None:
+        if self.record not in RECORDS:
+            raise ParameterError(f"record must be one of {RECORDS}, got {self.record!r}")
+        if self.guard not in GUARDS:
+            raise ParameterError(f"guard must be one of {GUARDS}, got {self.guard!r}")
+        for name in (
+            "rtol", "atol", "event_tolerance", "max_step_duration", "mu", "max_walk_duration"
+        ):  # fmt: skip
+            value = getattr(self, name)
+            if not (is_real(value) and math.isfinite(value) and value > 0):
+                raise ParameterError(f"{name} must be a finite number > 0, got {value!r}")
+        for name in (
+            "ground_tolerance",
+            "min_hip_height",
+            "max_torso_lean",
+            "max_stance_angle",
+            "min_normal_force",
+        ):
+            value = getattr(self, name)
+            if not (is_real(value) and math.isfinite(value) and value >= 0):
+                raise ParameterError(f"{name} must be a finite number >= 0, got {value!r}")
+        if self.min_hip_height >= 1.0:  # a fraction of the standing hip height
+            raise ParameterError(
+                "min_hip_height is a fraction of the standing hip height and must be < 1, got "
+                f"{self.min_hip_height!r}"
+            )
+        if not isinstance(self.contact_checks, bool):
+            raise ParameterError(
+                f"contact_checks must be True or False, got {self.contact_checks!r}"
+            )
+        band = self.scuff_band
+        if band is None:
+            return
+        object.__setattr__(self, "scuff_band", phase_band(band, "scuff_band"))
+
+
+@dataclass(frozen=True)
+class Step:
+    """One step of a walk (continuous phase and the impact that ends it).
+
+    Arrays are sampled at the integrator's accepted steps (and at the touchdown event).
+
+    Attributes:
+        index: step number, from 0.
+        t: absolute time [s], shape (N,).
+        x: states ``[q, dq]``, shape (N, 2 n).
+        u: inputs [N m], shape (N, m).
+        y, dy: virtual-constraint errors [rad] and rates [rad/s], shape (N, m).
+        grf: ground reaction ``[F_T, F_N]`` on the stance foot [N], shape (N, 2).
+        friction_ratio: ``|F_T| / F_N`` [-], shape (N,).
+        saturated: True where the torque limit acted, shape (N,).
+        stance_foot_x: world position of this step's stance foot [m].
+        period: duration of the continuous phase [s] (NaN when it did not end in touchdown).
+        x_minus: pre-impact state (None when the step did not end in touchdown).
+        x_plus: post-impact state after the leg swap (None likewise).
+        impact: the impact (impulse, lift-off velocity) or None.
+        step_length: horizontal distance from the stance foot to the touchdown point [m].
+        swing_height_at_touchdown: swing-foot height at the touchdown event [m].
+        dtheta_minus: phase-variable rate at touchdown [rad/s] (NaN without touchdown).
+        work: actuator work ``int sum |u_i dq_i| dt`` over the step [J], by the trapezoidal
+            rule on every accepted integrator sample (also when only the ends are recorded).
+        peak_torque: max |u| over every sample of the step [N m] (likewise).
+        max_friction_ratio: max ``|F_T| / F_N`` over every sample of the step [-] (likewise).
+    """
+
+    index: int
+    t: np.ndarray
+    x: np.ndarray
+    u: np.ndarray
+    y: np.ndarray
+    dy: np.ndarray
+    grf: np.ndarray
+    friction_ratio: np.ndarray
+    saturated: np.ndarray
+    stance_foot_x: float
+    period: float = math.nan
+    x_minus: np.ndarray | None = None
+    x_plus: np.ndarray | None = None
+    impact: ImpactResult | None = None
+    step_length: float = math.nan
+    swing_height_at_touchdown: float = math.nan
+    dtheta_minus: float = math.nan
+    work: float = math.nan
+    peak_torque: float = math.nan
+    max_friction_ratio: float = math.nan
+
+    @property
+    def impulse(self) -> np.ndarray:
+        """``[F_T, F_N]`` of the impact [N s] (NaN when there was none)."""
+        return self.impact.impulse if self.impact is not None else np.full(2, np.nan)
+
+
+@dataclass(frozen=True)
+class WalkResult:
+    """The outcome of :func:`simulate`.
+
+    Attributes:
+        status: how the walk ended; :attr:`WalkStatus.COMPLETED` for all requested steps.
+        message: the same in words, with the step and time.
+        steps: the steps, the last one possibly unfinished.
+        failed_step: index of the step where the walk ended early (None when completed).
+        failed_time: time of the failure [s] (None when completed).
+        options: the options used.
+    """
+
+    status: WalkStatus
+    message: str
+    steps: list[Step]
+    failed_step: int | None
+    failed_time: float | None
+    options: SimulationOptions
+    robot_mass: float = field(default=math.nan, repr=False)
+    gravity: float = field(default=math.nan, repr=False)
+    input_matrix: np.ndarray | None = field(default=None, repr=False)
+    coordinate_names: tuple[str, ...] = ()
+    input_names: tuple[str, ...] = ()
+    output_names: tuple[str, ...] = ()
+    phase_coefficients: tuple[float, ...] = ()
+    phase_offset: float = 0.0
+
+    @property
+    def completed(self) -> bool:
+        """True when every requested step was taken."""
+        return self.status is WalkStatus.COMPLETED
+
+    @property
+    def finished_steps(self) -> list[Step]:
+        """The steps that ended in a touchdown and a valid impact."""
+        return [s for s in self.steps if s.x_plus is not None]
+
+    @property
+    def distance(self) -> float:
+        """Distance walked: sum of the finished steps' lengths [m]."""
+        return float(sum(s.step_length for s in self.finished_steps))
+
+    @property
+    def total_time(self) -> float:
+        """Time from the start to the end of the walk [s]."""
+        return float(self.steps[-1].t[-1] - self.steps[0].t[0]) if self.steps else 0.0
+
+    @property
+    def average_speed(self) -> float:
+        """Distance over the time of the finished steps [m/s]."""
+        done = self.finished_steps
+        if not done:
+            return math.nan
+        return self.distance / float(sum(s.period for s in done))
+
+    @property
+    def cost_of_transport(self) -> float:
+        """Mechanical cost of transport ``int sum |u_i dq_i| dt / (m g distance)`` [-].
+
+        The finished steps' :attr:`Step.work` (trapezoidal rule on every accepted integrator
+        sample, whatever was recorded).
+        """
+        done = self.finished_steps
+        if not done or self.distance <= 0:
+            return math.nan
+        work = float(sum(s.work for s in done))
+        return work / (self.robot_mass * self.gravity * self.distance)
+
+    def x_minus(self) -> np.ndarray:
+        """Pre-impact states of the finished steps, shape (k, 2 n)."""
+        width = self.steps[0].x.shape[1] if self.steps else 0
+        return np.array([s.x_minus for s in self.finished_steps]).reshape(-1, width)
+
+    def summary(self) -> str:
+        """A per-step table and the final status."""
+        header = ("step", "dtheta- [rad/s]", "period [s]", "length [m]", "peak |u| [N m]")
+        widths = (4, 16, 11, 11, 15)
+        lines = [" ".join(f"{h:>{w}}" for h, w in zip(header, widths, strict=True))]
+        for s in self.steps:
+            lines.append(
+                f"{s.index:>4} {s.dtheta_minus:>16.6f} {s.period:>11.6f} {s.step_length:>11.5f} "
+                f"{s.peak_torque:>15.3f}"
+            )
+        lines.append(f"status: {self.status.value}: {self.message}")
+        if self.finished_steps:
+            lines.append(
+                f"distance {self.distance:.4f} m, average speed {self.average_speed:.4f} m/s, "
+                f"cost of transport {self.cost_of_transport:.4f}"
+            )
+        return "\n".join(lines)
+
+
+@dataclass(frozen=True)
+class _Ending:
+    """Internal: why and when a walk ended early."""
+
+    status: WalkStatus
+    reason: str
+    t: float
+
+
+class _Failure(enum.IntEnum):
+    """Internal: the ways a step ends early (shared with the compiled backend's kernels)."""
+
+    NONE = 0
+    HIP = 1
+    LEAN = 2
+    STANCE = 3
+    ROCK = 4
+    TRIP = 5
+    LIFT = 6
+    SLIP = 7
+    INTEGRATOR = 8
+    TIME_STEP = 9
+    STALL = 10
+    IMPACT = 11
+    TIME_WALK = 12
+
+
+_STATUS_OF_FAILURE = {
+    _Failure.HIP: WalkStatus.FELL,
+    _Failure.LEAN: WalkStatus.FELL,
+    _Failure.STANCE: WalkStatus.FELL,
+    _Failure.ROCK: WalkStatus.FELL,
+    _Failure.TRIP: WalkStatus.FELL,
+    _Failure.LIFT: WalkStatus.STANCE_FOOT_LIFTED,
+    _Failure.SLIP: WalkStatus.STANCE_FOOT_SLIPPED,
+    _Failure.INTEGRATOR: WalkStatus.INTEGRATION_FAILED,
+    _Failure.TIME_STEP: WalkStatus.TIME_LIMIT,
+    _Failure.STALL: WalkStatus.STALLED,
+    _Failure.IMPACT: WalkStatus.IMPACT_INVALID,
+    _Failure.TIME_WALK: WalkStatus.TIME_LIMIT,
+}
+
+
+def _ending(code: int, figure: float, t: float, opts: SimulationOptions) -> _Ending:
+    """The ending of a failure code and its figure (hip height, lean, phase, force, ratio)."""
+    code = _Failure(code)
+    reason = {
+        _Failure.HIP: lambda: f"the hip dropped to {figure:.3f} m",
+        _Failure.LEAN: lambda: f"the torso leans {figure:+.3f} rad from upright",
+        _Failure.STANCE: lambda: f"the stance leg is {figure:+.3f} rad from vertical (foot to hip)",
+        _Failure.ROCK: lambda: (
+            f"the robot rocked back past the start of the step (s = {figure:.3f}) and its swing "
+            "foot struck the ground behind: it stalled and fell back"
+        ),
+        _Failure.TRIP: lambda: (
+            f"the swing foot struck the ground before mid-stance (s = {figure:.3f}): tripped"
+        ),
+        _Failure.LIFT: lambda: f"the stance foot's normal force is {figure:.3f} N",
+        _Failure.SLIP: lambda: f"|F_T|/F_N = {figure:.3f} exceeds mu = {opts.mu}",
+        _Failure.INTEGRATOR: lambda: "the integrator failed",
+        _Failure.TIME_STEP: lambda: (
+            f"the walk reached max_walk_duration = {opts.max_walk_duration:g} s"
+        ),
+        _Failure.TIME_WALK: lambda: (
+            f"the walk reached max_walk_duration = {opts.max_walk_duration:g} s"
+        ),
+        _Failure.STALL: lambda: (
+            f"no touchdown within {opts.max_step_duration} s (the robot stalled)"
+        ),
+    }[code]()
+    return _Ending(_STATUS_OF_FAILURE[code], reason, t)
+
+
+def _impact_ending(impact: ImpactResult, t: float, opts: SimulationOptions) -> _Ending:
+    why = (
+        f"impulse F_N = {impact.normal_impulse:.4g} N s, |F_T|/F_N = "
+        f"{impact.friction_ratio:.3f} (mu = {opts.mu}), new swing foot vz = "
+        f"{impact.swing_foot_velocity[1]:+.4f} m/s"
+    )
+    return _Ending(WalkStatus.IMPACT_INVALID, why, t)
+
+
+def _step(
+    index: int,
+    t: np.ndarray,
+    x: np.ndarray,
+    info: np.ndarray,
+    m: int,
+    foot_x: float,
+    figures: tuple[float, float, float],
+    extra: dict,
+) -> Step:
+    """A :class:`Step` from its recorded samples and its figures (work, peak, ratio)."""
+    grf = info[:, 3:5]
+    fn = grf[:, 1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(fn > 0, np.abs(grf[:, 0]) / fn, np.inf)
+    work, peak, worst = figures
+    return Step(
+        index=index,
+        t=t,
+        x=x,
+        u=info[:, 8 : 8 + m].copy(),
+        y=info[:, 8 + m : 8 + 2 * m].copy(),
+        dy=info[:, 8 + 2 * m : 8 + 3 * m].copy(),
+        grf=grf.copy(),
+        friction_ratio=ratio,
+        saturated=info[:, 5].astype(bool),
+        stance_foot_x=foot_x,
+        work=work,
+        peak_torque=peak,
+        max_friction_ratio=worst,
+        **extra,
+    )
+
+
+def _labels(biped, controller) -> dict:
+    """The robot's figures and names a walk record carries (for its plots and tables)."""
+    omap = controller.gait.outputs
+    return {
+        "robot_mass": biped.total_mass,
+        "gravity": biped.gravity,
+        "input_matrix": biped.input_matrix,
+        "coordinate_names": tuple(biped.coordinate_names),
+        "input_names": tuple(biped.input_names),
+        "output_names": tuple(omap.outputs),
+        "phase_coefficients": tuple(omap.phase),
+        "phase_offset": omap.phase_offset,
+    }
+
+
+def _ended(done, failure: _Ending, k: int, opts, biped, controller) -> WalkResult:
+    return WalkResult(
+        status=failure.status,
+        message=f"{failure.status.value} at step {k}, t = {failure.t:.4f} s: {failure.reason}",
+        steps=done,
+        failed_step=k,
+        failed_time=float(failure.t),
+        options=opts,
+        **_labels(biped, controller),
+    )
