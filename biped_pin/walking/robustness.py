@@ -1,19 +1,20 @@
 """Robustness of a closed-loop gait: kicks, model mismatch and the basin of attraction.
 
 Every study runs many independent walks, in parallel on all cores (``concurrent.futures``
-processes); a ``progress(done, total)`` callback reports as walks finish. Results are plain
-arrays a plot can use. Each walk is rebuilt in its worker from a picklable description (URDF
-text, gait coefficients, gains, options), so the studies work with any robot the package loads.
+processes) or on a Dask cluster (``scheduler="local"`` or ``"tcp://HOST:PORT"``, see
+:mod:`biped_pin.walking.distributed`); a ``progress(done, total)`` callback reports as walks
+finish, and a ``journal`` file keeps the finished walks of an interrupted study for a rerun.
+Results are plain arrays a plot can use. Each walk is rebuilt in its worker from a picklable
+description (URDF text, gait coefficients, gains, options), so the studies work with any robot
+the package loads.
 """
 
 from __future__ import annotations
 
 import functools
 import math
-import multiprocessing
 import os
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 
 import numpy as np
@@ -27,6 +28,7 @@ from ..robot.robots import ThreeLinkBiped
 from ..robot.urdf import parse_urdf
 from ..robot.writers import RabbitParameters, rabbit_description, rabbit_urdf, three_link_urdf
 from .controller import FeedbackLinearization
+from .distributed import MAX_WORKERS, check_scheduler, distribute
 from .simulation import MAX_STEPS, SimulationOptions, simulate
 
 __all__ = [
@@ -84,6 +86,46 @@ class Trial:
     def survived(self) -> bool:
         """True when the walk took every requested step."""
         return self.status == "completed"
+
+    def to_dict(self) -> dict:
+        """The trial as a JSON-like dict (tuples, arrays and non-finite floats are kept; the
+        journal of :func:`~biped_pin.walking.distributed.distribute` tags them)."""
+        perturbation = self.perturbation
+        if isinstance(perturbation, np.ndarray):
+            perturbation = tuple(perturbation.tolist())
+        elif isinstance(perturbation, tuple):
+            perturbation = tuple(
+                float(v) if isinstance(v, np.floating) else v for v in perturbation
+            )
+        return {
+            "perturbation": perturbation,
+            "status": self.status,
+            "steps_completed": int(self.steps_completed),
+            "dtheta_minus": [float(v) for v in np.asarray(self.dtheta_minus, dtype=float)],
+            "converged": bool(self.converged),
+            "rate": float(self.rate),
+            "final_error": float(self.final_error),
+        }
+
+    @classmethod
+    def from_dict(cls, data: dict) -> Trial:
+        """The trial of :meth:`to_dict`.
+
+        Raises:
+            ParameterError: when a field is missing or of the wrong type.
+        """
+        try:
+            return cls(
+                perturbation=data["perturbation"],
+                status=str(data["status"]),
+                steps_completed=int(data["steps_completed"]),
+                dtheta_minus=np.asarray(data["dtheta_minus"], dtype=float).reshape(-1),
+                converged=bool(data["converged"]),
+                rate=float(data["rate"]),
+                final_error=float(data["final_error"]),
+            )
+        except (KeyError, TypeError, ValueError) as exc:
+            raise ParameterError(f"not a trial record: {exc}") from exc
 
 
 @dataclass(frozen=True)
@@ -251,32 +293,21 @@ def _run(
     jobs: list[tuple],
     workers: int | None,
     progress: Callable[[int, int], None] | None,
+    scheduler: str | None = None,
+    journal: str | os.PathLike | None = None,
 ) -> list[Trial]:
-    """Run ``_walk(*job)`` for every job, in parallel, results in job order."""
-    n = len(jobs)
-    if n == 0:
-        return []
-    count = workers if workers is not None else (os.cpu_count() or 1)
-    if not isinstance(count, int) or count < 1:
-        raise ParameterError(f"workers must be a positive integer, got {workers!r}")
-    results: list[Trial | None] = [None] * n
-    if count == 1:
-        for i, job in enumerate(jobs):
-            results[i] = _walk(*job)
-            if progress is not None:
-                progress(i + 1, n)
-        return results  # type: ignore[return-value]
-    # fork: the workers inherit the imported package (no re-import per worker).
-    ctx = multiprocessing.get_context(
-        "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
+    """Run ``_walk(*job)`` for every job, in parallel, results in job order (on local processes
+    or a Dask cluster; see :func:`~biped_pin.walking.distributed.distribute`)."""
+    return distribute(
+        _walk,
+        jobs,
+        scheduler=scheduler,
+        workers=workers,
+        progress=progress,
+        journal=journal,
+        encode=Trial.to_dict,
+        decode=Trial.from_dict,
     )
-    with ProcessPoolExecutor(max_workers=min(count, n), mp_context=ctx) as pool:
-        futures = {pool.submit(_walk, *job): i for i, job in enumerate(jobs)}
-        for done, fut in enumerate(as_completed(futures), start=1):
-            results[futures[fut]] = fut.result()
-            if progress is not None:
-                progress(done, n)
-    return results  # type: ignore[return-value]
 
 
 def _reference(biped, controller, x0, options) -> tuple[np.ndarray, float]:
@@ -299,12 +330,19 @@ def _reference(biped, controller, x0, options) -> tuple[np.ndarray, float]:
 
 #: Most walks one study may ask for (each is a whole walk; a bigger study is a batch of these).
 MAX_STUDY_WALKS = 100_000
-#: Most worker processes a study may start.
-MAX_WORKERS = 1024
 
 
-def _check_study(workers: object, progress: object, options: object) -> None:
+def _check_study(
+    workers: object,
+    progress: object,
+    options: object,
+    scheduler: object = None,
+    journal: object = None,
+) -> None:
     """Clear errors for the arguments every study shares."""
+    check_scheduler(scheduler)
+    if journal is not None and not isinstance(journal, (str, os.PathLike)):
+        raise ParameterError(f"journal must be None or a file path, got {type(journal).__name__}")
     if workers is not None and (
         not isinstance(workers, int) or isinstance(workers, bool) or not 1 <= workers <= MAX_WORKERS
     ):
@@ -347,6 +385,9 @@ def kick_study(
     options: SimulationOptions | None = None,
     workers: int | None = None,
     progress: Callable[[int, int], None] | None = None,
+    *,
+    scheduler: str | None = None,
+    journal: str | os.PathLike | None = None,
 ) -> PerturbationStudy:
     """Steps-to-failure and convergence after state perturbations / velocity kicks at impact.
 
@@ -358,11 +399,15 @@ def kick_study(
         steps: steps per walk (>= 2).
         x0: unperturbed post-impact start; ``None`` for the gait's periodic orbit.
         options: simulator options.
-        workers: processes (``None``: all cores).
+        workers: processes (``None``: all cores; for ``scheduler="local"`` the cluster's workers).
         progress: called as ``progress(done, total)``.
+        scheduler: ``None`` (local processes), ``"local"`` (an embedded Dask cluster) or
+            ``"tcp://HOST:PORT"`` (a running Dask scheduler).
+        journal: a JSON-lines file that keeps every finished walk; a rerun with the same file
+            walks only the others (an interrupted study resumes).
     """
     _check_pair(biped, controller)
-    _check_study(workers, progress, options)
+    _check_study(workers, progress, options, scheduler, journal)
     try:
         k = np.atleast_2d(np.asarray(kicks, dtype=float))
     except (TypeError, ValueError) as exc:
@@ -382,7 +427,7 @@ def kick_study(
     spec = _walk_spec(_robot_spec(biped), biped, controller, opts)
     n = _steps(steps)
     jobs = [(spec, tuple(start + kick), n, reference, tuple(kick)) for kick in k]
-    return PerturbationStudy(k, _run(jobs, workers, progress), reference, n)
+    return PerturbationStudy(k, _run(jobs, workers, progress, scheduler, journal), reference, n)
 
 
 def mismatch_study(
@@ -393,14 +438,18 @@ def mismatch_study(
     options: SimulationOptions | None = None,
     workers: int | None = None,
     progress: Callable[[int, int], None] | None = None,
+    *,
+    scheduler: str | None = None,
+    journal: str | os.PathLike | None = None,
 ) -> MismatchStudy:
     """Walk robots whose masses or lengths differ from the design model ``design``.
 
     The controller (model-based feedback linearization) and the gait stay those of the design
-    model; each variant robot starts from the design orbit's post-impact state.
+    model; each variant robot starts from the design orbit's post-impact state. ``workers``,
+    ``progress``, ``scheduler`` and ``journal`` as in :func:`kick_study`.
     """
     _check_pair(design, controller)
-    _check_study(workers, progress, options)
+    _check_study(workers, progress, options, scheduler, journal)
     if isinstance(variants, dict):
         labels, params = list(variants), list(variants.values())
     elif isinstance(variants, (list, tuple)):
@@ -429,7 +478,7 @@ def mismatch_study(
             robot = _RobotSpec(rabbit_urdf(p), rabbit_description(p), p.gravity)
         spec = _walk_spec(robot, design, controller, opts)
         jobs.append((spec, tuple(start), n, math.nan, label))
-    return MismatchStudy(labels, params, _run(jobs, workers, progress), n)
+    return MismatchStudy(labels, params, _run(jobs, workers, progress, scheduler, journal), n)
 
 
 def basin_of_attraction(
@@ -443,6 +492,9 @@ def basin_of_attraction(
     options: SimulationOptions | None = None,
     workers: int | None = None,
     progress: Callable[[int, int], None] | None = None,
+    *,
+    scheduler: str | None = None,
+    journal: str | os.PathLike | None = None,
 ) -> BasinResult:
     """Estimate the basin of attraction on a 2-D grid of offsets of the post-impact start.
 
@@ -464,7 +516,7 @@ def basin_of_attraction(
             raise ParameterError(f"axes must be names from {names}, got {a!r}")
     if axes[0] == axes[1]:
         raise ParameterError("the two axes must differ")
-    _check_study(workers, progress, options)
+    _check_study(workers, progress, options, scheduler, journal)
     if (
         not isinstance(points, (tuple, list))
         or len(points) != 2
@@ -497,7 +549,18 @@ def basin_of_attraction(
             kick = np.zeros(2 * biped.nq)
             kick[i0], kick[i1] = a, b
             kicks.append(kick)
-    study = kick_study(biped, controller, np.array(kicks), steps, x0, options, workers, progress)
+    study = kick_study(
+        biped,
+        controller,
+        np.array(kicks),
+        steps,
+        x0,
+        options,
+        workers,
+        progress,
+        scheduler=scheduler,
+        journal=journal,
+    )
     shape = (points[1], points[0])
     trials = study.trials
     return BasinResult(
