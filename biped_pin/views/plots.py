@@ -25,6 +25,7 @@ if TYPE_CHECKING:
 
     from ..hzd.gait import BezierGait
     from ..robot.model import PlanarBiped
+    from ..walking.library import GaitLibrary, SpeedChangeWalk
     from ..walking.poincare import PoincareResult
     from ..walking.robustness import BasinResult
     from ..walking.simulation import WalkResult
@@ -38,11 +39,14 @@ __all__ = [
     "plot_ground_reaction",
     "plot_joint_angles",
     "plot_joint_velocities",
+    "plot_library",
     "plot_phase_portrait",
     "plot_poincare_convergence",
+    "plot_speed_change",
     "plot_strobe",
     "plot_torques",
     "save_analysis_figures",
+    "save_library_figure",
     "save_walk_figures",
 ]
 
@@ -335,6 +339,108 @@ def plot_basin(ax: Axes, basin: BasinResult) -> Axes:
     ax.set_ylabel(f"offset of {basin.axes[1]} [{units[basin.axes[1][0]]}]")
     ax.set_title(f"Basin of attraction ({basin.fraction_converged:.0%} converge)")
     ax.legend(loc="upper right", fontsize="small")
+    return ax
+
+
+def plot_library(library: GaitLibrary) -> Figure:
+    """A gait library against speed: cost, period, step length, peak torque per motor and the
+    stability margins (``1 - |slope|`` of the restricted map, ``1 - rho`` of the full-order
+    map). Verified entries are dots on lines; failed ones are red crosses (at their optimizer's
+    figures when it gave any, else on the axis).
+
+    Returns:
+        A new ``Figure`` (2 x 3 panels).
+    """
+    fig = Figure(figsize=(13.0, 7.0))
+    axes = fig.subplots(2, 3).ravel()
+    good = [e for e in library.entries if e.success]
+    bad = [e for e in library.entries if not e.success]
+    v_good = np.array([e.target_speed for e in good])
+    v_bad = np.array([e.target_speed for e in bad])
+
+    def panel(ax, values, label, title, bad_values=None):
+        ax.plot(v_good, values(good), "o-", color="tab:blue", label="verified")
+        if bad:
+            marks = np.asarray(bad_values(bad) if bad_values else values(bad), dtype=float)
+            lo = ax.get_ylim()[0] if good else 0.0
+            marks = np.where(np.isfinite(marks), marks, lo)
+            ax.plot(v_bad, marks, "x", color="tab:red", ms=8, mew=2, label="failed")
+        ax.set_xlabel("target speed [m/s]")
+        ax.set_ylabel(label)
+        ax.set_title(title)
+        ax.grid(alpha=0.3)
+
+    objective = library.problem.objective
+    unit = "N$^2$ m s" if objective == "torque_squared" else "-"
+    panel(axes[0], lambda es: [e.cost for e in es], f"cost [{unit}]", f"Cost ({objective})")
+    panel(axes[1], lambda es: [e.period for e in es], "period [s]", "Step period")
+    panel(axes[2], lambda es: [e.step_length for e in es], "step length [m]", "Step length")
+    ax = axes[3]
+    motors = max((len(e.peak_torque) for e in library.entries), default=0)
+    for j in range(motors):
+        ax.plot(
+            v_good,
+            [e.peak_torque[j] if j < len(e.peak_torque) else np.nan for e in good],
+            "o-",
+            color=_color(j),
+            label=f"motor {j}",
+        )
+    if bad:
+        ax.plot(v_bad, np.zeros(len(bad)), "x", color="tab:red", ms=8, mew=2, label="failed")
+    ax.set_xlabel("target speed [m/s]")
+    ax.set_ylabel("peak |u| [N m]")
+    ax.set_title("Peak torque per motor (simulated walk)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize="small")
+    ax = axes[4]
+    ax.plot(v_good, [e.stability_margin for e in good], "o-", label="1 - |slope| (restricted)")
+    ax.plot(v_good, [1.0 - e.spectral_radius for e in good], "s--", label="1 - rho (full order)")
+    if bad:
+        ax.plot(v_bad, np.zeros(len(bad)), "x", color="tab:red", ms=8, mew=2, label="failed")
+    ax.axhline(0.0, color="k", lw=0.8)
+    ax.set_xlabel("target speed [m/s]")
+    ax.set_ylabel("margin [-]")
+    ax.set_title("Stability margin")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize="small")
+    ax = axes[5]
+    panel(
+        ax,
+        lambda es: [e.measured_speed - e.target_speed for e in es],
+        "measured - target [m/s]",
+        "Speed of the simulated walk",
+    )
+    tol = library.problem.speed_tolerance
+    ax.axhspan(-tol, tol, color="tab:green", alpha=0.15, label="tolerance")
+    ax.legend(fontsize="small")
+    fig.suptitle(
+        f"Gait library of {library.name}: {len(good)} of {len(library.entries)} speeds verified"
+    )
+    fig.tight_layout()
+    return fig
+
+
+def save_library_figure(out_dir: str | os.PathLike, library: GaitLibrary) -> Path:
+    """Write :func:`plot_library`'s figure as ``library.png`` into the existing ``out_dir``."""
+    out = Path(out_dir)
+    if not out.is_dir():
+        raise PlotError(f"output folder {out} does not exist")
+    return _save(plot_library(library), out / "library.png")
+
+
+def plot_speed_change(ax: Axes, walk: SpeedChangeWalk) -> Axes:
+    """Each step's speed (step length over period) of a speed-change walk, and the target speed
+    of the gait it walked on."""
+    done = walk.finished_steps
+    index = np.array([s.index for s in done])
+    ax.plot(index, walk.step_speeds, "o-", label="step speed (simulated)")
+    targets = np.array(walk.target_speed)[index] if index.size else np.zeros(0)
+    ax.step(index, targets, where="mid", color="k", ls="--", label="target (gait's speed)")
+    ax.set_xlabel("step")
+    ax.set_ylabel("speed [m/s]")
+    ax.set_title(f"Speed change: {walk.status.value}")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize="small")
     return ax
 
 

@@ -59,6 +59,7 @@ JOURNAL_VERSION = 1
 #: Most characters of a scheduler address [-] (a longer one is not an address).
 _MAX_ADDRESS = 1000
 _LOCAL_HOST = "127.0.0.1"  # the embedded cluster listens here only
+_MISSING = object()
 
 
 # ------------------------------------------------------------------------- JSON for results
@@ -147,8 +148,9 @@ class _Journal:
         self.total = total
         self._fh = None
 
-    def read(self) -> dict[int, tuple[str, Any]]:
-        """``{index: (digest, tagged result)}`` of the results already journaled."""
+    def read(self) -> dict[tuple[int, str], Any]:
+        """``{(index, digest): tagged result}`` of the results already journaled (several runs
+        of the same function, with other jobs, may share a journal)."""
         if not self.path.exists():
             return {}
         if not self.path.is_file():
@@ -173,7 +175,7 @@ class _Journal:
                 f"journal {self.path} holds results of {header.get('function')!r}, not of "
                 f"{self.name!r}: give another journal file"
             )
-        done: dict[int, tuple[str, Any]] = {}
+        done: dict[tuple[int, str], Any] = {}
         for number, line in enumerate(lines[1:], start=2):
             if not line.strip():
                 continue
@@ -185,7 +187,7 @@ class _Journal:
                     continue
                 raise ParameterError(f"journal {self.path}: line {number} is malformed") from exc
             if isinstance(index, int) and isinstance(digest, str):
-                done[index] = (digest, result)
+                done[(index, digest)] = result
         return done
 
     def open(self) -> None:
@@ -420,8 +422,10 @@ def distribute(
         if not isinstance(journal, (str, os.PathLike)):
             raise ParameterError(f"journal must be a file path, got {type(journal).__name__}")
         book = _Journal(Path(journal), function, n)
-        for i, (digest, tagged) in book.read().items():
-            if 0 <= i < n and digests[i] == digest and i not in have:
+        journaled = book.read()
+        for i in range(n):
+            tagged = journaled.get((i, digests[i]), _MISSING)
+            if tagged is not _MISSING:
                 try:
                     results[i] = dec(_untag(tagged))
                 except (BipedError, TypeError, ValueError, KeyError):
