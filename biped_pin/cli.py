@@ -1,11 +1,12 @@
 """The ``biped-pin`` command line.
 
 Subcommands: ``walk`` (the main job: simulate, write figures and an HTML replay), ``optimize``,
-``analyze``, ``view``, ``seed`` and ``info``. Every subcommand has ``--help`` and ``--json``.
+``library``, ``analyze``, ``view``, ``seed`` and ``info``. Every subcommand has ``--help`` and
+``--json``.
 
 Exit codes: 0 success; 1 the job ran but did not succeed (a walk that fell, an infeasible
-optimization, an unstable gait); 2 bad input (missing or malformed file, bad option), with a
-one-line reason on stderr.
+optimization, an unstable gait, a library speed that failed); 2 bad input (missing or malformed
+file, bad option), with a one-line reason on stderr; 130 interrupted (Ctrl+C), with one line.
 """
 
 from __future__ import annotations
@@ -40,6 +41,7 @@ __all__ = ["build_parser", "main"]
 EXIT_OK = 0
 EXIT_FAILED = 1
 EXIT_BAD_INPUT = 2
+EXIT_INTERRUPTED = 130  # 128 + SIGINT, what a shell reports for Ctrl+C
 
 #: ``biped-pin info``'s sample state: the robot's standing posture (every robot has one, see
 #: PlanarBiped.standing_configuration) with the swing leg forward by INFO_STRIDE [rad], and a
@@ -58,6 +60,11 @@ FIGURE_SPEEDUP = 0.1
 PROGRESS_WIDTH = 30
 #: A constraint whose margin is smaller than this (in its unit) is shown as active.
 ACTIVE_MARGIN = 1e-9
+DEFAULT_LIBRARY_OUT = "gait-library.json"  # library's file
+#: ``library``'s default speed grids ``low:high:step`` [m/s] for the shipped robots: the 3-link
+#: biped's free optimum walks about 0.50 m/s and the range below verifies entirely (0.35 and
+#: slower are infeasible: stall or slope limits); RABBIT's shipped gait walks 0.27 m/s.
+DEFAULT_LIBRARY_SPEEDS = {"three_link": "0.4:0.7:0.05", "rabbit": "0.2:0.35:0.05"}
 #: analyze's velocity kicks: fractions of the orbit's post-impact velocity [-].
 KICK_FRACTIONS = (-0.3, -0.2, -0.1, 0.0, 0.1, 0.2, 0.3)
 
@@ -511,6 +518,7 @@ def _analyze(args: argparse.Namespace) -> int:
             f"--basin-points {args.basin_points} makes {args.basin_points**2} walks; at most "
             f"{MAX_STUDY_WALKS} (--basin-points {int(MAX_STUDY_WALKS**0.5)})"
         )
+    _check_spread(args)
     biped, gait = _robot_and_gait(args)
     controller = _controller(args, biped, gait)
     orbit = ZeroDynamics(biped, gait).periodic_orbit()
@@ -519,10 +527,9 @@ def _analyze(args: argparse.Namespace) -> int:
     direction = gait.velocity(gait.theta_plus, orbit.dtheta_plus) if orbit.exists else 0.0
     kicks = np.zeros((len(KICK_FRACTIONS), 2 * biped.nq))
     kicks[:, biped.nq :] = np.outer(KICK_FRACTIONS, direction)
+    spread = {"workers": args.workers, "scheduler": args.scheduler, "journal": args.journal}
     study = (
-        kick_study(biped, controller, kicks, steps=args.steps, workers=args.workers)
-        if orbit.exists
-        else None
+        kick_study(biped, controller, kicks, steps=args.steps, **spread) if orbit.exists else None
     )
     basin = (
         basin_of_attraction(
@@ -530,7 +537,7 @@ def _analyze(args: argparse.Namespace) -> int:
             controller,
             points=(args.basin_points, args.basin_points),
             steps=args.steps,
-            workers=args.workers,
+            **spread,
         )
         if orbit.exists and args.basin_points > 0
         else None
@@ -616,6 +623,117 @@ def _analyze(args: argparse.Namespace) -> int:
         for name, path in figures.items():
             print(f"wrote {name}: {path}")
     return EXIT_OK if poincare.stable else EXIT_FAILED
+
+
+def _check_spread(args: argparse.Namespace) -> None:
+    """--scheduler, --workers and --journal checked before any work."""
+    from .walking.distributed import MAX_WORKERS, check_scheduler
+
+    check_scheduler(args.scheduler)
+    if args.workers is not None and not 1 <= args.workers <= MAX_WORKERS:
+        raise UsageError(f"--workers must be from 1 to {MAX_WORKERS}, got {args.workers}")
+    if args.journal is not None:
+        journal = Path(args.journal)
+        if journal.is_dir():
+            raise UsageError(f"--journal {journal} is a folder; give the journal file's name")
+        if not journal.parent.is_dir():
+            raise UsageError(f"cannot write --journal {journal}: no folder {journal.parent}")
+
+
+def _speed_range(text: str) -> np.ndarray:
+    """``A:B:STEP`` [m/s] as the speed grid."""
+    from .walking.library import speed_grid
+
+    parts = text.split(":")
+    try:
+        values = [float(v) for v in parts]
+    except ValueError:
+        values = []
+    if len(parts) != 3 or len(values) != 3 or not all(math.isfinite(v) for v in values):
+        raise UsageError(f"--speeds must be LOW:HIGH:STEP, three numbers in m/s, got {text!r}")
+    low, high, step = values
+    if step <= 0:
+        raise UsageError(f"--speeds {text}: STEP must be > 0 m/s")
+    if low <= 0:
+        raise UsageError(f"--speeds {text}: speeds must be > 0 m/s")
+    if high < low:
+        raise UsageError(f"--speeds {text}: HIGH must be at least LOW")
+    return speed_grid(low, high, step)
+
+
+def _library(args: argparse.Namespace) -> int:
+    from .walking.library import build_library, save_library
+
+    out = Path(args.out)
+    if out.is_dir():
+        raise UsageError(f"--out {out} is a folder; give the library file's name")
+    if not out.parent.is_dir():
+        raise UsageError(f"cannot write {out}: folder {out.parent} does not exist")
+    figures = Path(args.figures) if args.figures is not None else None
+    if figures is not None and figures.exists() and not figures.is_dir():
+        raise UsageError(f"--figures {figures} is a file, not a folder")
+    _check_spread(args)
+    if args.speeds is None:
+        name = args.robot or (None if args.description is not None else "three_link")
+        if name not in DEFAULT_LIBRARY_SPEEDS:
+            raise UsageError("give --speeds LOW:HIGH:STEP for your robot")
+        speeds = _speed_range(DEFAULT_LIBRARY_SPEEDS[name])
+    else:
+        speeds = _speed_range(args.speeds)
+    biped = _any_robot(args)
+    if args.steps < 2:
+        raise UsageError(f"--steps must be at least 2, got {args.steps}")
+    interactive = sys.stderr.isatty()
+
+    def progress(done: int, total: int) -> None:
+        phase = "optimized" if done <= len(speeds) else "verified"
+        count = done if done <= len(speeds) else done - len(speeds)
+        print(
+            ("\r\033[K" if interactive else "")
+            + f"[{done}/{total}] {phase} {count} of {len(speeds)} speeds",
+            end="" if interactive else "\n",
+            file=sys.stderr,
+            flush=True,
+        )
+
+    library = build_library(
+        biped,
+        speeds,
+        steps=args.steps,
+        scheduler=args.scheduler,
+        workers=args.workers,
+        progress=None if args.json else progress,
+        journal=args.journal,
+    )
+    if interactive and not args.json:
+        print(file=sys.stderr)
+    save_library(library, out)
+    files = {"library": str(out)}
+    if figures is not None:
+        from .views.plots import save_library_figure
+
+        try:
+            figures.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise UsageError(f"cannot create the figures folder {figures}: {exc}") from exc
+        files["figure"] = str(save_library_figure(figures, library))
+    ok = all(e.success for e in library.entries)
+    if args.json:
+        _emit(
+            {
+                "robot": library.name,
+                "build_time": library.build_time,
+                "verified_speeds": library.verified_speeds,
+                "entries": library.to_document()["entries"],
+                "files": files,
+            }
+        )
+    else:
+        print(library.summary())
+        print(f"built in {library.build_time:.1f} s")
+        for name, path in files.items():
+            print(f"wrote {name}: {path}")
+    return EXIT_OK if ok else EXIT_FAILED
 
 
 def _view(args: argparse.Namespace) -> int:
@@ -788,6 +906,24 @@ def _add_walk_options(p: argparse.ArgumentParser, steps: int = 10) -> None:
     )
 
 
+def _add_spread(p: argparse.ArgumentParser) -> None:
+    """--workers, --scheduler and --journal: where the many walks run, and their journal."""
+    p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
+    p.add_argument(
+        "--scheduler",
+        metavar="local|tcp://HOST:PORT",
+        default=None,
+        help="run the walks on Dask: 'local' starts a cluster on this machine (127.0.0.1), "
+        "tcp://HOST:PORT uses a running scheduler (default: local processes, no Dask)",
+    )
+    p.add_argument(
+        "--journal",
+        metavar="FILE",
+        default=None,
+        help="keep every finished walk in FILE (JSON lines); rerunning with it skips them",
+    )
+
+
 def build_parser(json_errors: bool = False) -> argparse.ArgumentParser:
     """The argument parser of ``biped-pin`` (``json_errors``: usage errors also as JSON)."""
     parser = _Parser(
@@ -836,11 +972,34 @@ def build_parser(json_errors: bool = False) -> argparse.ArgumentParser:
         default=7,
         help="grid points per basin axis (0: skip)",
     )
-    ana.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
+    _add_spread(ana)
     ana.add_argument(
         "--out", default=DEFAULT_ANALYZE_OUT, help=f"figures folder (default {DEFAULT_ANALYZE_OUT})"
     )
     ana.set_defaults(func=_analyze)
+
+    lib = sub.add_parser(
+        "library", help="a family of verified optimal gaits over a speed range (gait library)"
+    )
+    _add_common(lib, gait=False, control=False, any_robot=True)
+    defaults = ", ".join(f"{k} {v}" for k, v in DEFAULT_LIBRARY_SPEEDS.items())
+    lib.add_argument(
+        "--speeds",
+        metavar="LOW:HIGH:STEP",
+        help=f"target speeds [m/s], at most 200 (default: {defaults}; the 3-link's free "
+        "optimum walks about 0.5 m/s)",
+    )
+    lib.add_argument(
+        "--steps", type=int, default=20, help="steps of each verification walk (default 20)"
+    )
+    _add_spread(lib)
+    lib.add_argument(
+        "--out",
+        default=DEFAULT_LIBRARY_OUT,
+        help=f"library file to write (default {DEFAULT_LIBRARY_OUT})",
+    )
+    lib.add_argument("--figures", metavar="DIR", help="also write library.png into this folder")
+    lib.set_defaults(func=_library)
 
     view = sub.add_parser("view", help="play the walk in the live meshcat viewer")
     _add_common(view, any_robot=True)
@@ -871,6 +1030,7 @@ def build_parser(json_errors: bool = False) -> argparse.ArgumentParser:
         "walk": walk,
         "optimize": opt,
         "analyze": ana,
+        "library": lib,
         "view": view,
         "seed": seed,
         "info": info,
@@ -893,6 +1053,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         return int(args.func(args))
     except BipedError as exc:
         return _report_error(str(exc), bool(getattr(args, "json", False)))
+    except KeyboardInterrupt:
+        journal = getattr(args, "journal", None)
+        kept = f"; the finished walks are in {journal}, rerun with it to resume" if journal else ""
+        print(f"biped-pin: interrupted{kept}", file=sys.stderr)
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":  # pragma: no cover
