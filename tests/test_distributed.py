@@ -1,0 +1,234 @@
+"""distribute(): local processes, a two-worker Dask LocalCluster, the journal and Ctrl+C."""
+
+from __future__ import annotations
+
+import json
+import multiprocessing
+import time
+
+import numpy as np
+import pytest
+
+import biped_pin
+from biped_pin.walking.distributed import check_scheduler, distribute, job_digest
+
+try:
+    import psutil
+except ImportError:  # pragma: no cover - psutil comes with distributed
+    psutil = None
+
+STEPS = 8  # steps per walk: short walks, the same ones on every scheduler
+
+
+def _kicks() -> np.ndarray:
+    k = np.zeros((6, 6))
+    k[:, 3] = np.linspace(-0.25, 0.25, 6)  # velocity kicks on dq1 [rad/s], some fall
+    return k
+
+
+def _same(a: list, b: list) -> None:
+    """Trials equal field by field (arrays exactly)."""
+    assert len(a) == len(b)
+    for s, t in zip(a, b, strict=True):
+        assert s.status == t.status
+        assert s.steps_completed == t.steps_completed
+        np.testing.assert_array_equal(s.dtheta_minus, t.dtheta_minus)
+        assert s.converged == t.converged
+        assert np.array_equal([s.rate, s.final_error], [t.rate, t.final_error], equal_nan=True)
+        assert tuple(s.perturbation) == tuple(t.perturbation)
+
+
+def _children() -> list:
+    if psutil is not None:
+        return psutil.Process().children(recursive=True)
+    return multiprocessing.active_children()
+
+
+@pytest.fixture(scope="module")
+def local_study(biped, controller):
+    """The kick study in this process (workers=1): the reference of every other run."""
+    return biped_pin.kick_study(biped, controller, _kicks(), steps=STEPS, workers=1)
+
+
+def test_local_study_has_falls_and_survivors(local_study):
+    survived = [t.survived for t in local_study.trials]
+    assert any(survived) and not all(survived)  # the comparison covers both kinds of trial
+
+
+def test_two_local_processes_equal_one(biped, controller, local_study):
+    study = biped_pin.kick_study(biped, controller, _kicks(), steps=STEPS, workers=2)
+    _same(study.trials, local_study.trials)
+
+
+def test_a_two_worker_local_cluster_gives_the_local_results(biped, controller, local_study):
+    from distributed import LocalCluster
+
+    cluster = LocalCluster(
+        n_workers=2,
+        threads_per_worker=1,
+        processes=True,
+        host="127.0.0.1",
+        dashboard_address=None,
+    )
+    try:
+        assert cluster.scheduler_address.startswith("tcp://127.0.0.1:")
+        done = []
+        study = biped_pin.kick_study(
+            biped,
+            controller,
+            _kicks(),
+            steps=STEPS,
+            scheduler=cluster.scheduler_address,
+            progress=lambda k, n: done.append((k, n)),
+        )
+    finally:
+        cluster.close()
+    _same(study.trials, local_study.trials)
+    assert done[-1] == (len(_kicks()), len(_kicks()))
+
+
+def test_an_embedded_cluster_is_closed_with_the_call(biped, controller, local_study):
+    before = {p.pid for p in _children()}
+    study = biped_pin.kick_study(
+        biped, controller, _kicks()[:3], steps=STEPS, scheduler="local", workers=2
+    )
+    _same(study.trials, local_study.trials[:3])
+    time.sleep(0.5)
+    assert {p.pid for p in _children()} <= before
+
+
+class _StopAfter:
+    """A progress callback that presses Ctrl+C after ``k`` results."""
+
+    def __init__(self, k: int) -> None:
+        self.k = k
+
+    def __call__(self, done: int, total: int) -> None:
+        if done >= self.k:
+            raise KeyboardInterrupt
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_an_interrupted_study_resumes_from_its_journal(
+    biped, controller, local_study, tmp_path, workers
+):
+    journal = tmp_path / "kicks.jsonl"
+    k = 2
+    with pytest.raises(KeyboardInterrupt):
+        biped_pin.kick_study(
+            biped,
+            controller,
+            _kicks(),
+            steps=STEPS,
+            workers=workers,
+            journal=journal,
+            progress=_StopAfter(k),
+        )
+    time.sleep(0.2)
+    assert not multiprocessing.active_children()  # the pool's workers were stopped
+    lines = journal.read_text().splitlines()
+    header, records = json.loads(lines[0]), [json.loads(line) for line in lines[1:]]
+    assert header["format"] == "biped-pin journal"
+    assert len(records) >= k
+    kept = {r["index"] for r in records}
+    calls = []
+    study = biped_pin.kick_study(
+        biped,
+        controller,
+        _kicks(),
+        steps=STEPS,
+        workers=workers,
+        journal=journal,
+        progress=lambda d, n: calls.append(d),
+    )
+    assert len(calls) == len(_kicks()) - len(kept)  # only the rest was walked
+    _same(study.trials, local_study.trials)
+    again = []
+    biped_pin.kick_study(
+        biped, controller, _kicks(), steps=STEPS, journal=journal, progress=again.append
+    )
+    assert again == []  # everything is in the journal now
+    assert len(journal.read_text().splitlines()) == 1 + len(_kicks())
+
+
+def test_a_journal_of_other_jobs_is_not_reused(biped, controller, tmp_path):
+    journal = tmp_path / "j.jsonl"
+    first = biped_pin.kick_study(biped, controller, _kicks()[:2], steps=STEPS, journal=journal)
+    other = _kicks()[:2] + 0.01  # other kicks: other digests
+    calls = []
+    second = biped_pin.kick_study(
+        biped, controller, other, steps=STEPS, journal=journal, progress=lambda *a: calls.append(a)
+    )
+    assert len(calls) == 2
+    assert not np.array_equal(first.trials[0].dtheta_minus, second.trials[0].dtheta_minus)
+
+
+def test_a_journal_cut_short_is_read_and_extended(tmp_path):
+    journal = tmp_path / "j.jsonl"
+    jobs = [(float(i),) for i in range(4)]
+    distribute(abs, jobs[:2], journal=journal, workers=1)
+    with open(journal, "a") as fh:
+        fh.write('{"index": 2, "dig')  # a kill in the middle of a line
+    calls = []
+    out = distribute(abs, jobs, journal=journal, workers=1, progress=lambda d, n: calls.append(d))
+    assert out == [0.0, 1.0, 2.0, 3.0]
+    assert calls == [3, 4]
+
+
+def test_a_journal_of_another_function_is_an_error(tmp_path):
+    journal = tmp_path / "j.jsonl"
+    distribute(abs, [(1.0,)], journal=journal, workers=1)
+    with pytest.raises(biped_pin.ParameterError, match="holds results of"):
+        distribute(round, [(1.0,)], journal=journal, workers=1)
+
+
+def test_non_finite_results_and_tuples_survive_the_journal(tmp_path):
+    journal = tmp_path / "j.jsonl"
+    jobs = [(float("nan"),), (float("inf"),), (-2.5,)]
+    first = distribute(abs, jobs, journal=journal, workers=1)
+    again = distribute(abs, jobs, journal=journal, workers=1)
+    assert np.array_equal(first, again, equal_nan=True)
+    assert "NaN" not in journal.read_text() and "Infinity" not in journal.read_text()
+
+
+def test_the_job_digest_sees_every_number(biped, controller):
+    assert job_digest(abs, (0.1,)) == job_digest(abs, (0.1,))
+    assert job_digest(abs, (0.1,)) != job_digest(abs, (float(np.nextafter(0.1, 1.0)),))
+    assert job_digest(abs, (1,)) != job_digest(round, (1,))
+
+
+@pytest.mark.parametrize(
+    "address",
+    ["tcp://", "tcp://host", "udp://127.0.0.1:8786", "127.0.0.1:8786", "tcp://h:0", 3, "tcp://h:x"],
+)
+def test_malformed_scheduler_addresses_are_parameter_errors(address):
+    with pytest.raises(biped_pin.ParameterError, match="scheduler"):
+        check_scheduler(address)
+
+
+def test_an_unreachable_scheduler_fails_quickly_with_the_packages_error():
+    t0 = time.perf_counter()
+    with pytest.raises(biped_pin.ParameterError, match="cannot connect to the Dask scheduler"):
+        distribute(abs, [(1.0,)], scheduler="tcp://127.0.0.1:9", connect_timeout=1.0)
+    assert time.perf_counter() - t0 < 10.0
+
+
+def test_bad_arguments_are_parameter_errors():
+    for kwargs in (
+        {"workers": 0},
+        {"workers": True},
+        {"connect_timeout": -1},
+        {"progress": 3},
+        {"journal": 3},
+    ):
+        with pytest.raises(biped_pin.ParameterError):
+            distribute(abs, [(1.0,)], **kwargs)
+    with pytest.raises(biped_pin.ParameterError, match="tuples"):
+        distribute(abs, [1.0])
+
+
+def test_a_failing_job_raises_its_error_and_leaves_no_worker():
+    with pytest.raises(TypeError):
+        distribute(abs, [(1.0,), ("x",), (2.0,)], workers=2)
+    time.sleep(0.2)
+    assert not multiprocessing.active_children()
