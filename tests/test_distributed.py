@@ -232,3 +232,24 @@ def test_a_failing_job_raises_its_error_and_leaves_no_worker():
         distribute(abs, [(1.0,), ("x",), (2.0,)], workers=2)
     time.sleep(0.2)
     assert not multiprocessing.active_children()
+
+
+def test_workers_stop_even_when_the_parent_handles_sigterm(biped, controller, tmp_path):
+    """A SIGTERM handler that raises (the CLI's viewer installs one) is not inherited by the
+    workers: an interrupted study still ends its workers at once."""
+    import signal
+
+    def raising(signum, frame):
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, raising)
+    try:
+        t0 = time.perf_counter()
+        with pytest.raises(KeyboardInterrupt):
+            biped_pin.kick_study(
+                biped, controller, _kicks(), steps=STEPS, workers=2, progress=_StopAfter(1)
+            )
+        assert time.perf_counter() - t0 < 30.0
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    assert not multiprocessing.active_children()

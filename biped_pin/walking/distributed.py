@@ -45,6 +45,7 @@ __all__ = [
     "DEFAULT_CONNECT_TIMEOUT",
     "JOURNAL_FORMAT",
     "MAX_WORKERS",
+    "check_scheduler",
     "distribute",
     "job_digest",
 ]
@@ -58,6 +59,8 @@ JOURNAL_FORMAT = "biped-pin journal"
 JOURNAL_VERSION = 1
 #: Most characters of a scheduler address [-] (a longer one is not an address).
 _MAX_ADDRESS = 1000
+#: Seconds a stopped worker process gets to end after SIGTERM before it is killed.
+TERMINATE_GRACE = 2.0
 _LOCAL_HOST = "127.0.0.1"  # the embedded cluster listens here only
 _MISSING = object()
 
@@ -273,9 +276,11 @@ def _check_timeout(value: object) -> float:
 
 
 # --------------------------------------------------------------------------------- runners
-def _ignore_interrupts() -> None:
-    """Worker initializer: Ctrl+C goes to the parent, which shuts the workers down."""
+def _worker_signals() -> None:
+    """Worker initializer: Ctrl+C goes to the parent, which shuts the workers down; SIGTERM
+    ends a worker at once (a forked worker may inherit a parent's handler that raises)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 def _call(function: Callable, job: tuple) -> Any:
@@ -288,7 +293,7 @@ def _run_processes(function, todo, count, on_result) -> None:
         "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
     )
     pool = ProcessPoolExecutor(
-        max_workers=min(count, len(todo)), mp_context=ctx, initializer=_ignore_interrupts
+        max_workers=min(count, len(todo)), mp_context=ctx, initializer=_worker_signals
     )
     clean = False
     try:
@@ -309,7 +314,10 @@ def _run_processes(function, todo, count, on_result) -> None:
                 if p.is_alive():
                     p.terminate()
             for p in procs:
-                p.join()
+                p.join(TERMINATE_GRACE)
+                if p.is_alive():  # a worker that ignores SIGTERM
+                    p.kill()
+                    p.join()
 
 
 def _dask():
