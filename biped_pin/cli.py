@@ -533,7 +533,12 @@ def _analyze(args: argparse.Namespace) -> int:
     direction = gait.velocity(gait.theta_plus, orbit.dtheta_plus) if orbit.exists else 0.0
     kicks = np.zeros((len(KICK_FRACTIONS), 2 * biped.nq))
     kicks[:, biped.nq :] = np.outer(KICK_FRACTIONS, direction)
-    spread = {"workers": args.workers, "scheduler": args.scheduler, "journal": args.journal}
+    spread = {
+        "workers": args.workers,
+        "scheduler": args.scheduler,
+        "journal": args.journal,
+        "backend": args.backend,
+    }
     study = (
         kick_study(biped, controller, kicks, steps=args.steps, **spread) if orbit.exists else None
     )

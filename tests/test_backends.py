@@ -238,3 +238,36 @@ def test_poincare_analysis_on_the_compiled_backend(biped, controller):
     # Eigenvalues of central differences: equal to the differences' noise.
     np.testing.assert_allclose(np.abs(ours.eigenvalues[0]), np.abs(ref.eigenvalues[0]), atol=1e-6)
     assert ours.period == pytest.approx(ref.period, abs=1e-9)
+
+
+def test_robustness_studies_on_the_compiled_backend(biped, controller):
+    kicks = np.zeros((5, 6))
+    kicks[:, 3:] = np.outer(np.linspace(-0.3, 0.3, 5), [1.0, 0.5, -0.5])
+    seen = []
+    ref = biped_pin.kick_study(biped, controller, kicks, steps=6, workers=1)
+    ours = biped_pin.kick_study(
+        biped,
+        controller,
+        kicks,
+        steps=6,
+        workers=2,
+        backend="numba",
+        progress=lambda done, total: seen.append((done, total)),
+    )
+    assert seen[-1] == (5, 5)
+    for a, b in zip(ref.trials, ours.trials, strict=True):
+        assert (a.status, a.steps_completed, a.converged) == (
+            b.status,
+            b.steps_completed,
+            b.converged,
+        )
+        np.testing.assert_allclose(b.dtheta_minus, a.dtheta_minus, atol=1e-9)
+        assert b.perturbation == a.perturbation
+    heavy = {"heavy legs": BipedParameters(leg_mass=6.0)}
+    m_ref = biped_pin.mismatch_study(biped, controller, heavy, steps=4, workers=1)
+    m_ours = biped_pin.mismatch_study(biped, controller, heavy, steps=4, workers=1, backend="numba")
+    np.testing.assert_allclose(
+        m_ours.trials[0].dtheta_minus, m_ref.trials[0].dtheta_minus, atol=1e-9
+    )
+    with pytest.raises(ParameterError, match="backend"):
+        biped_pin.kick_study(biped, controller, kicks, backend="cuda")

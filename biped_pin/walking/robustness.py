@@ -27,6 +27,8 @@ from ..robot.parameters import BipedParameters
 from ..robot.robots import ThreeLinkBiped
 from ..robot.urdf import parse_urdf
 from ..robot.writers import RabbitParameters, rabbit_description, rabbit_urdf, three_link_urdf
+from .backends import BACKENDS
+from .batch import simulate_batch
 from .controller import FeedbackLinearization
 from .distributed import MAX_WORKERS, check_scheduler, distribute
 from .simulation import MAX_STEPS, SimulationOptions, simulate
@@ -223,6 +225,7 @@ class _WalkSpec:
     theta_minus: float
     gains: tuple
     options: SimulationOptions
+    backend: str = "pinocchio"
 
 
 def _robot_spec(biped: PlanarBiped) -> _RobotSpec:
@@ -231,7 +234,9 @@ def _robot_spec(biped: PlanarBiped) -> _RobotSpec:
     )
 
 
-def _walk_spec(robot: _RobotSpec, design: PlanarBiped, controller, options) -> _WalkSpec:
+def _walk_spec(
+    robot: _RobotSpec, design: PlanarBiped, controller, options, backend: str = "pinocchio"
+) -> _WalkSpec:
     g = controller.gait
     return _WalkSpec(
         robot=robot,
@@ -242,6 +247,7 @@ def _walk_spec(robot: _RobotSpec, design: PlanarBiped, controller, options) -> _
         theta_minus=g.theta_minus,
         gains=(controller.kp, controller.kd, controller.epsilon, controller.u_max),
         options=options,
+        backend=backend,
     )
 
 
@@ -266,9 +272,15 @@ def _build(spec: _WalkSpec) -> tuple[PlanarBiped, FeedbackLinearization]:
 
 def _walk(spec: _WalkSpec, x0: tuple, steps: int, reference: float, label: object) -> Trial:
     biped, controller = _build(spec)
-    walk = simulate(biped, controller, np.array(x0), steps=steps, options=spec.options)
+    walk = simulate(
+        biped, controller, np.array(x0), steps=steps, options=spec.options, backend=spec.backend
+    )
     rates = np.array([s.dtheta_minus for s in walk.finished_steps])
-    completed = len(walk.finished_steps)
+    return _trial(rates, walk.completed, walk.status.value, reference, label)
+
+
+def _trial(rates: np.ndarray, completed: bool, status: str, reference: float, label) -> Trial:
+    """A :class:`Trial` from a walk's touchdown rates and how it ended."""
     # A mismatched robot settles on its own cycle: measure its step-to-step changes instead.
     errors = np.abs(rates - reference) if math.isfinite(reference) else np.abs(np.diff(rates))
     ratios = errors[1:] / errors[:-1] if errors.size > 1 else np.zeros(0)
@@ -277,16 +289,40 @@ def _walk(spec: _WalkSpec, x0: tuple, steps: int, reference: float, label: objec
     final = float(errors[-1]) if errors.size else math.inf
     # Converging: the error is already below the tolerance, or it shrinks step by step.
     shrinking = math.isfinite(rate) and rate < 1.0 and errors.size > 1 and errors[-1] < errors[0]
-    converged = bool(walk.completed and (final < CONVERGENCE_TOLERANCE or shrinking))
+    converged = bool(completed and (final < CONVERGENCE_TOLERANCE or shrinking))
     return Trial(
         perturbation=label,
-        status=walk.status.value,
-        steps_completed=completed,
+        status=status,
+        steps_completed=len(rates),
         dtheta_minus=rates,
         converged=converged,
         rate=rate,
         final_error=final,
     )
+
+
+#: Walks per compiled batch call of a local study (progress is reported between them).
+BATCH_CHUNK = 256
+
+
+def _batched(biped, controller, starts, steps, opts, reference, labels, threads, progress):
+    """A local study on the compiled backend: batches of walks in parallel threads."""
+    trials: list[Trial] = []
+    total = len(starts)
+    for lo in range(0, total, BATCH_CHUNK):
+        batch = simulate_batch(
+            biped, controller, starts[lo : lo + BATCH_CHUNK], steps, opts, threads=threads
+        )
+        for i in range(len(batch)):
+            k = int(batch.steps_completed[i])
+            status = batch.statuses[i]
+            rates = batch.dtheta_minus[i, :k].copy()
+            trials.append(
+                _trial(rates, status.value == "completed", status.value, reference, labels[lo + i])
+            )
+        if progress is not None:
+            progress(len(trials), total)
+    return trials
 
 
 def _run(
@@ -369,6 +405,11 @@ def _check_pair(biped: object, controller: object) -> None:
         )
 
 
+def _check_backend(backend: object) -> None:
+    if backend not in BACKENDS:
+        raise ParameterError(f"backend must be one of {BACKENDS}, got {backend!r}")
+
+
 def _steps(steps: int) -> int:
     if not isinstance(steps, int) or isinstance(steps, bool) or not 2 <= steps <= MAX_STEPS:
         raise ParameterError(f"steps must be an integer from 2 to {MAX_STEPS}, got {steps!r}")
@@ -388,6 +429,7 @@ def kick_study(
     *,
     scheduler: str | None = None,
     journal: str | os.PathLike | None = None,
+    backend: str = "pinocchio",
 ) -> PerturbationStudy:
     """Steps-to-failure and convergence after state perturbations / velocity kicks at impact.
 
@@ -405,9 +447,12 @@ def kick_study(
             ``"tcp://HOST:PORT"`` (a running Dask scheduler).
         journal: a JSON-lines file that keeps every finished walk; a rerun with the same file
             walks only the others (an interrupted study resumes).
+        backend: the simulator (:func:`~biped_pin.simulate`); ``"numba"`` without a scheduler
+            or journal walks the kicks as compiled batches in ``workers`` threads.
     """
     _check_pair(biped, controller)
     _check_study(workers, progress, options, scheduler, journal)
+    _check_backend(backend)
     try:
         k = np.atleast_2d(np.asarray(kicks, dtype=float))
     except (TypeError, ValueError) as exc:
@@ -424,8 +469,14 @@ def kick_study(
         )
     opts = options or SimulationOptions()
     start, reference = _reference(biped, controller, x0, opts)
-    spec = _walk_spec(_robot_spec(biped), biped, controller, opts)
     n = _steps(steps)
+    if backend == "numba" and scheduler is None and journal is None:
+        labels = [tuple(kick) for kick in k]
+        trials = _batched(
+            biped, controller, start + k, n, opts, reference, labels, workers, progress
+        )
+        return PerturbationStudy(k, trials, reference, n)
+    spec = _walk_spec(_robot_spec(biped), biped, controller, opts, backend)
     jobs = [(spec, tuple(start + kick), n, reference, tuple(kick)) for kick in k]
     return PerturbationStudy(k, _run(jobs, workers, progress, scheduler, journal), reference, n)
 
@@ -441,15 +492,18 @@ def mismatch_study(
     *,
     scheduler: str | None = None,
     journal: str | os.PathLike | None = None,
+    backend: str = "pinocchio",
 ) -> MismatchStudy:
     """Walk robots whose masses or lengths differ from the design model ``design``.
 
     The controller (model-based feedback linearization) and the gait stay those of the design
     model; each variant robot starts from the design orbit's post-impact state. ``workers``,
-    ``progress``, ``scheduler`` and ``journal`` as in :func:`kick_study`.
+    ``progress``, ``scheduler``, ``journal`` and ``backend`` as in :func:`kick_study` (each
+    variant is a robot of its own: one walk per variant, in parallel processes).
     """
     _check_pair(design, controller)
     _check_study(workers, progress, options, scheduler, journal)
+    _check_backend(backend)
     if isinstance(variants, dict):
         labels, params = list(variants), list(variants.values())
     elif isinstance(variants, (list, tuple)):
@@ -476,7 +530,7 @@ def mismatch_study(
             robot = _RobotSpec(three_link_urdf(p), design.description, p.gravity, True)
         else:
             robot = _RobotSpec(rabbit_urdf(p), rabbit_description(p), p.gravity)
-        spec = _walk_spec(robot, design, controller, opts)
+        spec = _walk_spec(robot, design, controller, opts, backend)
         jobs.append((spec, tuple(start), n, math.nan, label))
     return MismatchStudy(labels, params, _run(jobs, workers, progress, scheduler, journal), n)
 
@@ -495,6 +549,7 @@ def basin_of_attraction(
     *,
     scheduler: str | None = None,
     journal: str | os.PathLike | None = None,
+    backend: str = "pinocchio",
 ) -> BasinResult:
     """Estimate the basin of attraction on a 2-D grid of offsets of the post-impact start.
 
@@ -560,6 +615,7 @@ def basin_of_attraction(
         progress,
         scheduler=scheduler,
         journal=journal,
+        backend=backend,
     )
     shape = (points[1], points[0])
     trials = study.trials
