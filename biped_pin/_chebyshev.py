@@ -4,8 +4,33 @@ from __future__ import annotations
 
 import functools
 
+import numba as nb
 import numpy as np
 from numpy.polynomial import chebyshev as cheb
+
+
+@nb.njit(cache=True, nogil=True)
+def _clenshaw(c: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Series c (k, degree + 1) at points x: numpy's ``chebval`` recurrence, operation for
+    operation (so the same numbers to the last bit), without its Python loop over the degree."""
+    k, m = c.shape
+    out = np.empty((k, x.shape[0]))
+    for r in range(k):
+        for j in range(x.shape[0]):
+            xj = x[j]
+            if m == 1:
+                c0, c1 = c[r, 0], 0.0
+            elif m == 2:
+                c0, c1 = c[r, 0], c[r, 1]
+            else:
+                x2 = 2.0 * xj
+                c0, c1 = c[r, m - 2], c[r, m - 1]
+                for i in range(3, m + 1):
+                    tmp = c0
+                    c0 = c[r, m - i] - c1
+                    c1 = tmp + c1 * x2
+            out[r, j] = c0 + c1 * xj
+    return out
 
 
 @functools.lru_cache(maxsize=8)
@@ -41,5 +66,10 @@ class ChebyshevGrid:
     def evaluate(coefficients: np.ndarray, s: np.ndarray | float) -> np.ndarray:
         """Evaluate a series (from this class) at phases ``s``."""
         x = 2.0 * np.asarray(s, dtype=float) - 1.0
-        c = np.asarray(coefficients)
-        return cheb.chebval(x, c.T if c.ndim > 1 else c, tensor=True)
+        c = np.asarray(coefficients, dtype=float)
+        if c.ndim > 2 or c.size == 0:
+            return cheb.chebval(x, c.T if c.ndim > 1 else c, tensor=True)
+        rows = np.ascontiguousarray(c.reshape(-1, c.shape[-1]))
+        out = _clenshaw(rows, np.ascontiguousarray(x.reshape(-1)))
+        values = out.reshape(c.shape[:-1] + x.shape)
+        return values if values.ndim else values[()]

@@ -172,3 +172,27 @@ def test_interpolated_samples_equal_direct_evaluation(biped, gait_set):
         ref = getattr(direct, name)
         scale = max(1.0, float(np.abs(ref).max()))
         np.testing.assert_allclose(getattr(interp, name), ref, rtol=0, atol=1e-10 * scale)
+
+
+@pytest.mark.parametrize("robot", ["three_link", "rabbit"])
+def test_compiled_node_terms_equal_the_pinocchio_loop(robot, monkeypatch):
+    """The zero dynamics' node terms from the compiled planar tree are Pinocchio's."""
+    import biped_pin.hzd.zero_dynamics as zd_module
+
+    if robot == "three_link":
+        biped, gait = biped_pin.ThreeLinkBiped(), biped_pin.default_gait()
+    else:
+        biped, gait = biped_pin.rabbit(), biped_pin.rabbit_gait()
+    fast = biped_pin.ZeroDynamics(biped, gait)
+    assert fast._tree is not None
+    monkeypatch.setattr(zd_module, "_tree_arrays", lambda b: None)
+    slow = biped_pin.ZeroDynamics(biped, gait)
+    assert slow._tree is None
+    s = np.linspace(0.0, 1.0, 13)
+    a, b = fast.surface_terms(s), slow.surface_terms(s)
+    for name in ("a", "b", "u0", "u1", "f0", "f1", "denominator", "swing_foot"):
+        np.testing.assert_allclose(getattr(a, name), getattr(b, name), rtol=1e-12, atol=1e-10)
+    of, os_ = fast.periodic_orbit(), slow.periodic_orbit()
+    assert of.dtheta_minus == pytest.approx(os_.dtheta_minus, rel=1e-13)
+    assert of.slope == pytest.approx(os_.slope, rel=1e-12)
+    assert of.period == pytest.approx(os_.period, rel=1e-13)

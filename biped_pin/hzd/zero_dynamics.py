@@ -35,6 +35,8 @@ import numpy as np
 from .._chebyshev import ChebyshevGrid
 from .._validation import as_vector
 from ..exceptions import GaitError, ParameterError
+from ..robot.model import PlanarBiped as _Robot
+from ..robot.planar_tree import planar_tree, surface_kernel
 from .gait import BezierGait
 
 if TYPE_CHECKING:
@@ -152,6 +154,13 @@ class PeriodicOrbit:
         return out
 
 
+def _tree_arrays(biped) -> tuple | None:
+    """The robot's compiled planar tree, or None (not a loaded robot: the Pinocchio path)."""
+    if not isinstance(biped, _Robot):
+        return None
+    return planar_tree(biped).arrays
+
+
 class ZeroDynamics:
     """The zero dynamics of ``gait`` on ``biped``: a 2-D system in ``(theta, dtheta)``.
 
@@ -175,6 +184,7 @@ class ZeroDynamics:
         self.biped = biped
         self.gait = gait
         self._Hinv = gait.outputs.Hinv
+        self._tree = _tree_arrays(biped)
         # Walking forward, the phase variable moves from theta+ to theta-: dtheta has this sign.
         self.direction = 1.0 if gait.delta_theta > 0 else -1.0
         self.grid = ChebyshevGrid(nodes)
@@ -199,7 +209,6 @@ class ZeroDynamics:
     # ------------------------------------------------------------------ pointwise quantities
     def surface_terms(self, s: np.ndarray) -> SurfaceTerms:
         """Zero-dynamics coefficients, torque and force terms at phases ``s``."""
-        b = self.biped
         g = self.gait
         Hi = self._Hinv
         s = np.atleast_1d(np.asarray(s, dtype=float))
@@ -207,44 +216,66 @@ class ZeroDynamics:
         theta = g.theta_plus + s * delta
         hq, dh, ddh = g.h(s), g.dh(s), g.ddh(s)
         n = s.size
-        nq, m = b.nq, g.n_outputs
         z = np.column_stack([theta - g.outputs.phase_offset, hq.T])
         d1 = np.column_stack([np.ones(n), (dh / delta).T])  # Phi' in z
         d2 = np.column_stack([np.zeros(n), (ddh / delta**2).T])  # Phi'' in z
         q = z @ Hi.T
         dq = d1 @ Hi.T
-        a = np.empty(n)
-        bb = np.empty(n)
-        den = np.empty(n)
-        u0 = np.empty((n, m))
-        u1 = np.empty((n, m))
-        f0 = np.empty((n, 2))
-        f1 = np.empty((n, 2))
+        D, h_rest, h_moving, W, w_rest, w_moving, foot = self._node_dynamics(q, dq)
+        # In z coordinates: D_z = Hi^T D Hi, and the inputs act on z[1:] alone.
+        D = np.einsum("ji,njk,kl->nil", Hi, D, Hi)
+        G = h_rest @ Hi
+        quad = (h_moving - h_rest) @ Hi  # C(z, Phi') Phi'
+        den = np.einsum("nj,nj->n", D[:, 0], d1)
+        a = (np.einsum("nj,nj->n", D[:, 0], d2) + quad[:, 0]) / den
+        bb = G[:, 0] / den
+        # tau = D (Phi' ddtheta + Phi'' w) + quad w + G, ddtheta = -a w - b: affine in w.
+        tau0 = G - np.einsum("nij,nj->ni", D, d1) * bb[:, None]
+        along = d2 - d1 * a[:, None]
+        tau1 = np.einsum("nij,nj->ni", D, along) + quad
+        u0 = tau0[:, 1:].copy()
+        u1 = tau1[:, 1:].copy()
+        # Ground reaction = the stance constraint's force, affine in w as well: f0 at w = 0
+        # (ddz = -Phi' b), f1 the part proportional to w (its velocity part is quadratic).
+        Wz = W @ Hi
+        f0 = np.einsum("nij,nj->ni", Wz, -d1 * bb[:, None]) + w_rest
+        f1 = np.einsum("nij,nj->ni", Wz, along) + w_moving - w_rest
+        return SurfaceTerms(s, q, dq, a, bb, u0, u1, f0, f1, den, foot)
+
+    def _node_dynamics(self, q: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, ...]:
+        """D and h at rest and moving along the surface, the ground-reaction map and the swing
+        foot at the configurations q (rows), from the compiled planar tree when the robot has
+        one (the same numbers to round-off, without Python in the loop), else from Pinocchio."""
+        b = self.biped
+        n, nq = q.shape
+        D = np.empty((n, nq, nq))
+        h_rest, h_moving = np.empty((n, nq)), np.empty((n, nq))
+        W = np.empty((n, 2, nq))
+        w_rest, w_moving = np.empty((n, 2)), np.empty((n, 2))
         foot = np.empty((n, 2))
+        arrays = self._tree
+        if arrays is not None:
+            surface_kernel(
+                arrays,
+                np.ascontiguousarray(q),
+                np.ascontiguousarray(dq),
+                D,
+                h_rest,
+                h_moving,
+                W,
+                w_rest,
+                w_moving,
+                foot,
+            )
+            return D, h_rest, h_moving, W, w_rest, w_moving, foot
         zero = np.zeros(nq)
         for i in range(n):
-            # Stance dynamics at rest (gravity only) and moving along the surface at unit rate,
-            # in z coordinates: D_z = Hi^T D Hi, and the inputs act on z[1:] alone.
             rest = b._stance_terms(q[i], zero)
             foot[i] = b._swing_foot_after_stance()  # same configuration: reuse the kinematics
             moving = b._stance_terms(q[i], dq[i])
-            D = Hi.T @ rest.D @ Hi
-            G = Hi.T @ rest.h
-            quad = Hi.T @ (moving.h - rest.h)  # C(z, Phi') Phi'
-            den[i] = D[0] @ d1[i]
-            a[i] = (D[0] @ d2[i] + quad[0]) / den[i]
-            bb[i] = G[0] / den[i]
-            # tau = D (Phi' ddtheta + Phi'' w) + quad w + G, ddtheta = -a w - b: affine in w.
-            tau0 = G - D @ d1[i] * bb[i]
-            tau1 = D @ (d2[i] - d1[i] * a[i]) + quad
-            u0[i] = tau0[1:]
-            u1[i] = tau1[1:]
-            # Ground reaction = the stance constraint's force, affine in w as well: f0 at w = 0
-            # (ddz = -Phi' b), f1 the part proportional to w (its velocity part is quadratic).
-            W = rest.grf_matrix @ Hi
-            f0[i] = W @ (-d1[i] * bb[i]) + rest.grf_bias
-            f1[i] = W @ (d2[i] - d1[i] * a[i]) + moving.grf_bias - rest.grf_bias
-        return SurfaceTerms(s, q, dq, a, bb, u0, u1, f0, f1, den, foot)
+            D[i], h_rest[i], W[i], w_rest[i] = rest.D, rest.h, rest.grf_matrix, rest.grf_bias
+            h_moving[i], w_moving[i] = moving.h, moving.grf_bias
+        return D, h_rest, h_moving, W, w_rest, w_moving, foot
 
     def interpolated_terms(self, s: np.ndarray) -> SurfaceTerms:
         """:meth:`surface_terms` at phases ``s``, interpolated from the Chebyshev nodes.

@@ -43,6 +43,7 @@ __all__ = [
     "planar_tree",
     "stance_terms",
     "stance_terms_ws",
+    "surface_kernel",
     "swing_state",
     "swing_state_ws",
     "workspace",
@@ -463,3 +464,22 @@ def impact(arrays, x_minus):
         x_plus[i] = a
         x_plus[n + i] = b
     return x_plus, F, dqe_plus[:2].copy(), dqe_plus
+
+
+@nb.njit(**_JIT)
+def surface_kernel(arrays, Q, DQ, D, h_rest, h_moving, W, w_rest, w_moving, foot):
+    """At each row of Q: D, h at rest and moving at DQ, the ground-reaction map at rest and
+    moving, and the swing foot's position (the zero dynamics' node terms), into the arrays."""
+    n_nodes, n = Q.shape
+    ws = workspace(arrays[0].shape[0], n)
+    zero = np.zeros(n)
+    Dm = np.empty((n, n))
+    Wm = np.empty((2, n))
+    out = np.empty(5)
+    for i in range(n_nodes):
+        q = Q[i]
+        stance_terms_ws(arrays, q, zero, D[i], h_rest[i], W[i], w_rest[i], ws)
+        stance_terms_ws(arrays, q, DQ[i], Dm, h_moving[i], Wm, w_moving[i], ws)
+        swing_state_ws(arrays, q, zero, out, ws)
+        foot[i, 0] = out[0]
+        foot[i, 1] = out[1]
