@@ -34,10 +34,28 @@ def _clenshaw(c: np.ndarray, x: np.ndarray) -> np.ndarray:
 
 
 @functools.lru_cache(maxsize=8)
-def _grid(n: int) -> tuple[np.ndarray, np.ndarray]:
+def _grid(n: int) -> tuple[np.ndarray, ...]:
     x = cheb.chebpts1(n)  # first-kind points in (-1, 1), ascending
     V = cheb.chebvander(x, n - 1)
-    return x, np.linalg.inv(V)
+    Vinv = np.linalg.inv(V)
+    # Samples -> coefficients -> antiderivative from s = 0 is linear: one (n, n + 1) matrix.
+    # chebint of the identity's rows integrates each T_k (ds = dx / 2; lbnd = -1 is s = 0).
+    cumulative = Vinv.T @ cheb.chebint(np.eye(n), lbnd=-1.0, scl=0.5, axis=-1)
+    nodes = (x + 1.0) / 2.0
+    # T_0..T_n at the nodes, (n + 1, n): to degree n for the antiderivatives' series too.
+    node_basis = np.ascontiguousarray(cheb.chebvander(x, n).T)
+    for a in (x, Vinv, cumulative, nodes, node_basis):
+        a.flags.writeable = False  # shared by every grid of this size
+    return x, Vinv, cumulative, nodes, node_basis
+
+
+@functools.lru_cache(maxsize=16)
+def _uniform(n: int, m: int) -> tuple[np.ndarray, np.ndarray]:
+    """``m`` uniform phases on [0, 1] and T_0..T_n there, (n + 1, m), for an n-node grid."""
+    s = np.linspace(0.0, 1.0, m)
+    basis = np.ascontiguousarray(cheb.chebvander(2.0 * s - 1.0, n).T)
+    s.flags.writeable = basis.flags.writeable = False
+    return s, basis
 
 
 class ChebyshevGrid:
@@ -49,8 +67,7 @@ class ChebyshevGrid:
 
     def __init__(self, n: int) -> None:
         self.n = n
-        self._x, self._Vinv = _grid(n)
-        self.nodes = (self._x + 1.0) / 2.0
+        self._x, self._Vinv, self._cumulative, self.nodes, self._node_basis = _grid(n)
 
     def coefficients(self, values: np.ndarray) -> np.ndarray:
         """Chebyshev coefficients (in x = 2 s - 1) of samples at the nodes (last axis)."""
@@ -58,9 +75,27 @@ class ChebyshevGrid:
 
     def cumulative_integral(self, values: np.ndarray) -> np.ndarray:
         """Coefficients of ``F(s) = int_0^s f`` for samples ``f`` at the nodes."""
-        c = self.coefficients(values)
-        # ds = dx / 2; lbnd = -1 is s = 0.
-        return cheb.chebint(c, lbnd=-1.0, scl=0.5, axis=-1)
+        return np.asarray(values) @ self._cumulative
+
+    def uniform(self, m: int) -> np.ndarray:
+        """``m`` uniform phases on [0, 1] (ends included), the same read-only array each call,
+        so that :meth:`at` evaluates series there with a cached basis."""
+        return _uniform(self.n, m)[0]
+
+    def at(self, coefficients: np.ndarray, s: np.ndarray | float) -> np.ndarray | float:
+        """:meth:`evaluate`, by one matrix product on the grid's own nodes, on an array from
+        :meth:`uniform` and at s = 1 (T_k(1) = 1: the sum of the coefficients); the same
+        numbers to round-off."""
+        c = np.asarray(coefficients, dtype=float)
+        if isinstance(s, float) and s == 1.0:
+            return c.sum(axis=-1)
+        if s is self.nodes:
+            return c @ self._node_basis[: c.shape[-1]]
+        if isinstance(s, np.ndarray) and s.ndim == 1 and not s.flags.writeable:
+            cached, basis = _uniform(self.n, s.size)
+            if s is cached:
+                return c @ basis[: c.shape[-1]]
+        return self.evaluate(c, s)
 
     @staticmethod
     def evaluate(coefficients: np.ndarray, s: np.ndarray | float) -> np.ndarray:

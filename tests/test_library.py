@@ -69,7 +69,10 @@ def test_a_warm_start_from_a_gaits_own_vector_returns_it(biped, library):
     problem = biped_pin.GaitProblem(target_speed=e.target_speed, start=e.x)
     result = biped_pin.optimize_gait(biped, problem)
     assert result.success
-    assert result.iterations <= 2
+    # It stays where it starts, at the price of at most three finite-difference gradients
+    # (SLSQP's iteration count also counts iterations whose step is zero: not a measure here).
+    np.testing.assert_allclose(result.x, e.x, rtol=0, atol=1e-9)
+    assert result.evaluations <= 3 * (len(e.x) + 1)
     np.testing.assert_allclose(result.gait.alpha, e.gait.alpha, atol=1e-7)
 
 

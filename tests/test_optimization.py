@@ -97,6 +97,28 @@ def test_each_objective_is_optimal_for_itself(biped, result):
     assert result.orbit.cost <= cot.orbit.cost * (1 + 1e-6)
 
 
+def test_a_breakdown_of_slsqp_is_restarted_where_it_stopped(biped, monkeypatch):
+    """SLSQP's exit 4 (incompatible linearized constraints) next to the optimum is a numerical
+    breakdown: the optimizer starts again from that point, with central differences."""
+    import biped_pin.hzd.optimization as module
+
+    calls = []
+    real = module.minimize
+
+    def broken_once(fun, x0, **kwargs):
+        res = real(fun, x0, **kwargs)
+        calls.append((np.array(x0), kwargs.get("jac"), res.x.copy()))
+        if len(calls) == 1:
+            res.status, res.success, res.message = 4, False, "Inequality constraints incompatible"
+        return res
+
+    monkeypatch.setattr(module, "minimize", broken_once)
+    res = optimize_gait(biped)
+    assert len(calls) == 2 and res.success, res.message
+    np.testing.assert_array_equal(calls[1][0], calls[0][2])  # restarted where it stopped
+    assert calls[0][1] is None and calls[1][1] == "3-point"
+
+
 def test_progress_callback(biped):
     seen = []
     res = optimize_gait(biped, GaitProblem(max_iterations=5), callback=seen.append)

@@ -7,8 +7,10 @@
 
 from __future__ import annotations
 
+import functools
+import math
+
 import numpy as np
-from scipy.special import comb
 
 from .._validation import finite_array
 from ..exceptions import StateError
@@ -34,8 +36,19 @@ def bernstein(order: int, s: np.ndarray) -> np.ndarray:
     if not isinstance(order, (int, np.integer)) or isinstance(order, bool) or order < 0:
         raise StateError(f"order must be an integer >= 0, got {order!r}")
     s = _phases(s)
-    k = np.arange(order + 1).reshape((-1,) + (1,) * s.ndim)
-    return comb(order, k) * s**k * (1.0 - s) ** (order - k)
+    k, binomials = _binomials(int(order))
+    shape = (-1,) + (1,) * s.ndim
+    k = k.reshape(shape)
+    return binomials.reshape(shape) * s**k * (1.0 - s) ** (order - k)
+
+
+@functools.lru_cache(maxsize=32)
+def _binomials(order: int) -> tuple[np.ndarray, np.ndarray]:
+    """Exponents ``k = 0..M`` and the exact binomials ``C(M, k)`` as floats (read-only)."""
+    k = np.arange(order + 1)
+    binomials = np.array([float(math.comb(order, int(i))) for i in k])
+    k.flags.writeable = binomials.flags.writeable = False
+    return k, binomials
 
 
 def _evaluate(alpha: np.ndarray, s: np.ndarray) -> np.ndarray:
@@ -43,7 +56,7 @@ def _evaluate(alpha: np.ndarray, s: np.ndarray) -> np.ndarray:
     if order < 0:
         return np.zeros((alpha.shape[0], *np.shape(s)))
     basis = bernstein(order, s)
-    return np.tensordot(alpha, basis, axes=(1, 0))
+    return (alpha @ basis.reshape(order + 1, -1)).reshape((alpha.shape[0], *basis.shape[1:]))
 
 
 def bezier(alpha: np.ndarray, s: np.ndarray | float) -> np.ndarray:

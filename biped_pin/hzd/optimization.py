@@ -14,6 +14,7 @@ the nodes.
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from collections.abc import Callable
@@ -49,6 +50,13 @@ _FAILED_COST = 1e6  # objective and constraint violation reported for a candidat
 CLEARANCE_SAMPLES = 101
 #: Phases [-] where joint design limits are imposed (uniform, both ends included).
 LIMIT_PHASES = np.linspace(0.0, 1.0, 101)
+#: SLSQP exit modes of a numerical breakdown (not of convergence or of the iteration limit):
+#: 3-8, the LSQ subproblem's iteration limit, incompatible linearized constraints, singular
+#: matrices, a positive directional derivative in the line search.
+_SLSQP_BREAKDOWNS = frozenset(range(3, 9))
+#: How many times optimize_gait restarts SLSQP after a breakdown (fresh quasi-Newton matrix,
+#: central-difference objective gradient).
+_SLSQP_RESTARTS = 2
 
 
 #: Default clearance margins [m]: straight point-foot legs scuff near mid-step and get 2 mm at
@@ -572,13 +580,24 @@ def _constraint_layout(design: GaitDesign, n: int) -> list[str]:
     names += ["no stall"] * n + ["normal force"] * n + ["friction +"] * n + ["friction -"] * n
     names += ["torque"] * (2 * design.biped.nu * n)
     names += ["joint limit"] * (2 * len(design.joint_limits) * LIMIT_PHASES.size)
-    names += ["clearance"] * len(_clearance_phases(design.scuff_band))
+    names += ["clearance"] * len(_clearance_phases(tuple(design.scuff_band)))
     if p.target_speed is not None:
         names += ["speed low", "speed high"]
     return names
 
 
+@functools.lru_cache(maxsize=16)
 def _clearance_phases(band: tuple[float, float]) -> np.ndarray:
+    """The phases where the clearance is checked (read-only: cached per band)."""
+    return _read_only(_phases_outside(band))
+
+
+def _read_only(a: np.ndarray) -> np.ndarray:
+    a.flags.writeable = False
+    return a
+
+
+def _phases_outside(band: tuple[float, float]) -> np.ndarray:
     s = np.linspace(0.0, 1.0, CLEARANCE_SAMPLES)
     s = np.union1d(s, band)
     outside = (s <= band[0]) | (s >= band[1])
@@ -597,7 +616,7 @@ def swing_heights(zd: ZeroDynamics, s: np.ndarray) -> np.ndarray:
     """Swing-foot heights [m] of ``zd``'s gait at phases ``s``, interpolated from the Chebyshev
     nodes (the height is smooth in s: accurate to round-off; the tests check it against the
     kinematics)."""
-    return zd.interpolated_terms(np.asarray(s, dtype=float)).swing_foot[:, 1]
+    return zd.swing_heights(np.asarray(s, dtype=float))
 
 
 def closed_form_orbit(zd: ZeroDynamics) -> tuple[float, float, np.ndarray]:
@@ -641,7 +660,6 @@ def evaluate_gait_constraints(
     d = design if design is not None else GaitDesign(zd.biped, p)
     gait = zd.gait
     biped = zd.biped
-    n = biped.nq
     terms = zd._node_terms
     lam, w_minus, w = orbit if orbit is not None else closed_form_orbit(zd)
     # Rates clipped at the stall margin keep the objective finite (and smooth) off the orbit.
@@ -655,9 +673,9 @@ def evaluate_gait_constraints(
     unit = zd._unit_impact
     impulse = unit.impulse * dtheta_m
     liftoff = unit.swing_foot_velocity[1] * dtheta_m
-    q_minus = gait.configuration(gait.theta_minus)
-    foot_rate = biped.swing_foot_jacobian(q_minus) @ gait.velocity(gait.theta_minus, dtheta_m)
-    phases = _clearance_phases(d.scuff_band)
+    q_minus = zd._q_minus  # the touchdown posture and dq/dtheta there, from the zero dynamics
+    foot_rate = biped.swing_foot_jacobian(q_minus) @ (zd._tangent * dtheta_m)
+    phases = _clearance_phases(tuple(d.scuff_band))
     height = swing_heights(zd, phases)
     clearance_margin = height - required_clearance(d, phases)
     force_scale = biped.total_mass * biped.gravity
@@ -683,7 +701,7 @@ def evaluate_gait_constraints(
     if d.joint_limits:
         # On a dense grid, ends included (kinematics only, cheap): between the Chebyshev nodes
         # a Bezier curve can cross a limit that it meets at every node.
-        q_dense = gait.configuration(gait.theta_plus + LIMIT_PHASES * gait.delta_theta)
+        q_dense = zd.surface_configurations(LIMIT_PHASES)
         generic = (q_dense - biped._p) @ biped._Q.T
         for k, lo, hi in d.joint_limits:
             joints += [generic[:, k] - lo, hi - generic[:, k]]
@@ -702,8 +720,7 @@ def evaluate_gait_constraints(
     # Objective on the clipped rates (defined even without an orbit).
     inv_rate = abs(gait.delta_theta) / np.sqrt(w_pos)
     period = zd._integral(inv_rate)
-    x_minus = gait.pre_impact_state(dtheta_m)
-    step_length = float(biped.swing_foot_position(x_minus[:n])[0])
+    step_length = float(biped.swing_foot_position(q_minus)[0])
     speed = step_length / period
     if p.target_speed is not None:
         gvec = np.concatenate(
@@ -862,15 +879,27 @@ def optimize_gait(
 
     # Scale the objective to O(1) at the start, so that SLSQP's tolerance is relative.
     scale = 1.0 / max(abs(evaluator(x0)[0]), 1e-12)
-    res = minimize(
-        lambda x: evaluator(x)[0] * scale,
-        x0,
-        method="SLSQP",
-        bounds=bounds,
-        constraints=[{"type": "ineq", "fun": lambda x: evaluator(x)[1]}],
-        callback=on_iteration,
-        options={"maxiter": p.max_iterations, "ftol": p.tolerance},
-    )
+    start, iterations = x0, 0
+    for attempt in range(1 + _SLSQP_RESTARTS):
+        res = minimize(
+            lambda x: evaluator(x)[0] * scale,
+            start,
+            # Restarts take central differences of the objective: its forward differences'
+            # error is what breaks SLSQP down next to active constraints (measured: the
+            # cost-of-transport problem from its default start).
+            jac=None if attempt == 0 else "3-point",
+            method="SLSQP",
+            bounds=bounds,
+            constraints=[{"type": "ineq", "fun": lambda x: evaluator(x)[1]}],
+            callback=on_iteration,
+            options={"maxiter": max(p.max_iterations - iterations, 1), "ftol": p.tolerance},
+        )
+        iterations += int(res.nit)
+        # A breakdown of SLSQP's quadratic subproblem or line search (typically next to the
+        # optimum) is cured by a fresh start there with a fresh quasi-Newton matrix.
+        if res.status not in _SLSQP_BREAKDOWNS or iterations >= p.max_iterations:
+            break
+        start = np.asarray(res.x, dtype=float)
     wall = time.perf_counter() - t0
     x = np.asarray(res.x, dtype=float)
     try:
@@ -902,7 +931,7 @@ def optimize_gait(
         gait=gait,
         orbit=orbit,
         cost=cost,
-        iterations=int(res.nit),
+        iterations=iterations,
         evaluations=evaluator.count,
         wall_time=wall,
         constraints=tuple(summary),

@@ -26,10 +26,12 @@ robot: the 3-link biped (z = q, theta = q1) and RABBIT alike.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
+import numba as nb
 import numpy as np
 
 from .._chebyshev import ChebyshevGrid
@@ -37,6 +39,7 @@ from .._validation import as_vector
 from ..exceptions import GaitError, ParameterError
 from ..robot.model import PlanarBiped as _Robot
 from ..robot.planar_tree import planar_tree, surface_kernel
+from .bezier import bernstein
 from .gait import BezierGait
 
 if TYPE_CHECKING:
@@ -53,6 +56,7 @@ MAX_NODES = 4096
 DEFAULT_SAMPLES = 101
 # Dense grid [-] on which w(s) > 0 is checked (stall detection).
 _STALL_CHECK_POINTS = 401
+_TOUCHDOWN = np.array([1.0])  # the phase s at touchdown, as an array of phases
 
 
 @dataclass(frozen=True)
@@ -154,6 +158,94 @@ class PeriodicOrbit:
         return out
 
 
+@functools.lru_cache(maxsize=32)
+def _bernstein_bases(order: int, phases: bytes) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Bernstein bases of orders M, M - 1 and M - 2 (for h, dh/ds, d2h/ds2) at the phases
+    packed in ``phases`` (a float64 buffer): the grids a ZeroDynamics uses are few and fixed,
+    so the optimizer's many gaits of one order share them."""
+    s = np.frombuffer(phases, dtype=float)
+    bases = tuple(bernstein(max(order - k, 0), s) for k in range(3))
+    for basis in bases:
+        basis.flags.writeable = False
+    return bases
+
+
+def _outputs_at(alpha: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """h, dh/ds and d2h/ds2 [rad] at phases s (1-D), each (m, len(s)): the Bezier formulas of
+    :mod:`biped_pin.hzd.bezier` on cached bases."""
+    order = alpha.shape[1] - 1
+    b0, b1, b2 = _bernstein_bases(order, np.ascontiguousarray(s, dtype=float).tobytes())
+    h = alpha @ b0
+    dh = (order * np.diff(alpha, axis=1)) @ b1 if order >= 1 else np.zeros_like(h)
+    ddh = (order * (order - 1) * np.diff(alpha, n=2, axis=1)) @ b2 if order >= 2 else 0.0 * h
+    return h, dh, ddh
+
+
+@nb.njit(cache=True, nogil=True)
+def _surface_algebra(Hi, d1, d2, D, h_rest, h_moving, W, w_rest, w_moving):  # pragma: no cover
+    """The zero-dynamics coefficients from the dynamics at the nodes (see surface_terms), in
+    z = H q coordinates: one loop over the nodes instead of numpy calls on tiny arrays."""
+    n, nq = d1.shape
+    a, bb, den = np.empty(n), np.empty(n), np.empty(n)
+    u0, u1 = np.empty((n, nq - 1)), np.empty((n, nq - 1))
+    f0, f1 = np.empty((n, 2)), np.empty((n, 2))
+    Dz = np.empty((nq, nq))
+    G, quad, along, tau = np.empty(nq), np.empty(nq), np.empty(nq), np.empty(nq)
+    Wz = np.empty((2, nq))
+    for k in range(n):
+        # D_z = Hi^T D Hi, G = Hi^T h(rest), quad = Hi^T (h(moving) - h(rest)), W_z = W Hi.
+        for i in range(nq):
+            G[i] = 0.0
+            quad[i] = 0.0
+            for r in range(nq):
+                G[i] += Hi[r, i] * h_rest[k, r]
+                quad[i] += Hi[r, i] * (h_moving[k, r] - h_rest[k, r])
+            for j in range(nq):
+                acc = 0.0
+                for r in range(nq):
+                    row = 0.0
+                    for c in range(nq):
+                        row += D[k, r, c] * Hi[c, j]
+                    acc += Hi[r, i] * row
+                Dz[i, j] = acc
+        for i in range(2):
+            for j in range(nq):
+                acc = 0.0
+                for r in range(nq):
+                    acc += W[k, i, r] * Hi[r, j]
+                Wz[i, j] = acc
+        d0 = 0.0
+        e0 = 0.0
+        for j in range(nq):
+            d0 += Dz[0, j] * d1[k, j]
+            e0 += Dz[0, j] * d2[k, j]
+        den[k] = d0
+        a[k] = (e0 + quad[0]) / d0
+        bb[k] = G[0] / d0
+        for j in range(nq):
+            along[j] = d2[k, j] - d1[k, j] * a[k]
+        # tau = D (Phi' ddtheta + Phi'' w) + quad w + G with ddtheta = -a w - b: u0 + u1 w.
+        for i in range(nq):
+            t0 = 0.0
+            t1 = 0.0
+            for j in range(nq):
+                t0 += Dz[i, j] * d1[k, j]
+                t1 += Dz[i, j] * along[j]
+            tau[i] = G[i] - t0 * bb[k]
+            if i > 0:
+                u0[k, i - 1] = tau[i]
+                u1[k, i - 1] = t1 + quad[i]
+        for i in range(2):
+            g0 = 0.0
+            g1 = 0.0
+            for j in range(nq):
+                g0 += Wz[i, j] * (-d1[k, j] * bb[k])
+                g1 += Wz[i, j] * along[j]
+            f0[k, i] = g0 + w_rest[k, i]
+            f1[k, i] = g1 + w_moving[k, i] - w_rest[k, i]
+    return a, bb, u0, u1, f0, f1, den
+
+
 def _tree_arrays(biped) -> tuple | None:
     """The robot's compiled planar tree, or None (not a loaded robot: the Pinocchio path)."""
     if not isinstance(biped, _Robot):
@@ -193,8 +285,10 @@ class ZeroDynamics:
         self._singular = bool(np.any(den * den[0] <= 0) or not np.isfinite(den).all())
         # Impact of the unit surface velocity at touchdown: dtheta+ = k dtheta- (linear).
         n = biped.nq
-        tangent = gait.velocity(gait.theta_minus, 1.0)
-        self._unit_impact = biped.impact_map(np.r_[gait.configuration(gait.theta_minus), tangent])
+        hq, dh, _ = _outputs_at(gait.alpha, _TOUCHDOWN)
+        self._q_minus = self._Hinv @ np.r_[gait.theta_minus - gait.outputs.phase_offset, hq[:, 0]]
+        self._tangent = self._Hinv @ np.r_[1.0, dh[:, 0] / gait.delta_theta]  # dq/dtheta at s = 1
+        self._unit_impact = biped.impact_map(np.r_[self._q_minus, self._tangent])
         self.impact_gain = float(gait.outputs.c @ self._unit_impact.x_plus[n:])
         with np.errstate(all="ignore"):  # a singular gait gives inf/nan, reported by `singular`
             self._step_map = self._integrate_step(self._node_terms)
@@ -212,34 +306,22 @@ class ZeroDynamics:
         g = self.gait
         Hi = self._Hinv
         s = np.atleast_1d(np.asarray(s, dtype=float))
+        if s.ndim != 1:
+            s = s.reshape(-1)
         delta = g.delta_theta
         theta = g.theta_plus + s * delta
-        hq, dh, ddh = g.h(s), g.dh(s), g.ddh(s)
+        hq, dh, ddh = _outputs_at(g.alpha, s)
         n = s.size
         z = np.column_stack([theta - g.outputs.phase_offset, hq.T])
         d1 = np.column_stack([np.ones(n), (dh / delta).T])  # Phi' in z
         d2 = np.column_stack([np.zeros(n), (ddh / delta**2).T])  # Phi'' in z
         q = z @ Hi.T
         dq = d1 @ Hi.T
-        D, h_rest, h_moving, W, w_rest, w_moving, foot = self._node_dynamics(q, dq)
-        # In z coordinates: D_z = Hi^T D Hi, and the inputs act on z[1:] alone.
-        D = np.einsum("ji,njk,kl->nil", Hi, D, Hi)
-        G = h_rest @ Hi
-        quad = (h_moving - h_rest) @ Hi  # C(z, Phi') Phi'
-        den = np.einsum("nj,nj->n", D[:, 0], d1)
-        a = (np.einsum("nj,nj->n", D[:, 0], d2) + quad[:, 0]) / den
-        bb = G[:, 0] / den
-        # tau = D (Phi' ddtheta + Phi'' w) + quad w + G, ddtheta = -a w - b: affine in w.
-        tau0 = G - np.einsum("nij,nj->ni", D, d1) * bb[:, None]
-        along = d2 - d1 * a[:, None]
-        tau1 = np.einsum("nij,nj->ni", D, along) + quad
-        u0 = tau0[:, 1:].copy()
-        u1 = tau1[:, 1:].copy()
-        # Ground reaction = the stance constraint's force, affine in w as well: f0 at w = 0
-        # (ddz = -Phi' b), f1 the part proportional to w (its velocity part is quadratic).
-        Wz = W @ Hi
-        f0 = np.einsum("nij,nj->ni", Wz, -d1 * bb[:, None]) + w_rest
-        f1 = np.einsum("nij,nj->ni", Wz, along) + w_moving - w_rest
+        dynamics = self._node_dynamics(q, dq)
+        foot = dynamics[-1]
+        a, bb, u0, u1, f0, f1, den = _surface_algebra(
+            np.ascontiguousarray(Hi), d1, d2, *dynamics[:-1]
+        )
         return SurfaceTerms(s, q, dq, a, bb, u0, u1, f0, f1, den, foot)
 
     def _node_dynamics(self, q: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -285,28 +367,40 @@ class ZeroDynamics:
         """
         s = np.atleast_1d(np.asarray(s, dtype=float))
         nt = self._node_terms
+        # All the node terms in one (terms, nodes) stack: one fit and one evaluation.
+        fields = ("a", "b", "u0", "u1", "f0", "f1", "denominator", "swing_foot")
+        columns = [np.asarray(getattr(nt, f)).reshape(nt.s.size, -1) for f in fields]
+        stack = np.concatenate(columns, axis=1).T
+        values = self.grid.at(self.grid.coefficients(stack), s).T
+        parts, start = {}, 0
+        for f, col in zip(fields, columns, strict=True):
+            width = col.shape[1]
+            part = values[:, start : start + width]
+            parts[f] = part[:, 0] if np.ndim(getattr(nt, f)) == 1 else part
+            start += width
+        q, d1 = self._surface_kinematics(s)
+        return SurfaceTerms(s=s, q=q, dq_dtheta=d1, **parts)
+
+    def _surface_kinematics(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """q [rad] and dq/dtheta [-] on the surface at phases s (1-D), each (len(s), nq)."""
         g = self.gait
-
-        def interp(values: np.ndarray) -> np.ndarray:
-            coeffs = self.grid.coefficients(np.asarray(values).T)
-            return np.asarray(self.grid.evaluate(coeffs, s)).T
-
         theta = g.theta_plus + s * g.delta_theta
-        q = g.configuration(theta).reshape(-1, g.nq)
-        d1 = g.velocity(theta, np.ones_like(theta)).reshape(-1, g.nq)
-        return SurfaceTerms(
-            s=s,
-            q=q,
-            dq_dtheta=d1,
-            a=interp(nt.a),
-            b=interp(nt.b),
-            u0=interp(nt.u0),
-            u1=interp(nt.u1),
-            f0=interp(nt.f0),
-            f1=interp(nt.f1),
-            denominator=interp(nt.denominator),
-            swing_foot=interp(nt.swing_foot),
-        )
+        hq, dh, _ = _outputs_at(g.alpha, s)
+        Hi = self._Hinv
+        q = np.column_stack([theta - g.outputs.phase_offset, hq.T]) @ Hi.T
+        d1 = np.column_stack([np.ones(s.size), (dh / g.delta_theta).T]) @ Hi.T
+        return q, d1
+
+    def surface_configurations(self, s: np.ndarray) -> np.ndarray:
+        """Configurations q [rad] of the gait at phases ``s`` (1-D), shape (len(s), nq):
+        ``gait.configuration`` on the zero dynamics' cached Bezier bases."""
+        return self._surface_kinematics(np.atleast_1d(np.asarray(s, dtype=float)))[0]
+
+    def swing_heights(self, s: np.ndarray) -> np.ndarray:
+        """Swing-foot heights [m] at phases ``s``, interpolated from the nodes (accurate to
+        round-off: the height is smooth in s)."""
+        coefficients = self.grid.coefficients(self._node_terms.swing_foot[:, 1])
+        return np.asarray(self.grid.at(coefficients, np.atleast_1d(np.asarray(s, dtype=float))))
 
     def _point(self, theta: float, dtheta: float) -> tuple[SurfaceTerms, float]:
         """Validated (theta, dtheta) and the surface terms there."""
@@ -340,10 +434,10 @@ class ZeroDynamics:
     def _integrate_step(self, terms: SurfaceTerms) -> dict:
         delta = self.gait.delta_theta
         lnpsi = -self.grid.cumulative_integral(2.0 * delta * terms.a)
-        psi_nodes = np.exp(self.grid.evaluate(lnpsi, self.grid.nodes))
+        psi_nodes = np.exp(self.grid.at(lnpsi, self.grid.nodes))
         I = self.grid.cumulative_integral(2.0 * delta * terms.b / psi_nodes)
-        psi1 = float(np.exp(self.grid.evaluate(lnpsi, 1.0)))
-        I1 = float(self.grid.evaluate(I, 1.0))
+        psi1 = float(np.exp(self.grid.at(lnpsi, 1.0)))
+        I1 = float(self.grid.at(I, 1.0))
         return {"lnpsi": lnpsi, "I": I, "A": psi1, "c": -psi1 * I1}
 
     @property
@@ -354,8 +448,8 @@ class ZeroDynamics:
     def w_along_step(self, w_plus: float, s: np.ndarray) -> np.ndarray:
         """``w(s) = dtheta^2`` [rad^2/s^2] along the step from ``w+`` (negative: stalled)."""
         sm = self._step_map
-        psi = np.exp(self.grid.evaluate(sm["lnpsi"], s))
-        return psi * (w_plus - self.grid.evaluate(sm["I"], s))
+        psi = np.exp(self.grid.at(sm["lnpsi"], s))
+        return psi * (w_plus - self.grid.at(sm["I"], s))
 
     def restricted_map(self, dtheta_minus: float) -> float:
         """One step of the restricted Poincare map: touchdown rate -> next touchdown rate.
@@ -376,7 +470,7 @@ class ZeroDynamics:
                 f"from theta+ to theta-), got {dtheta_minus!r}"
             )
         w_plus = (self.impact_gain * dtheta_minus) ** 2
-        w = self.w_along_step(w_plus, np.linspace(0.0, 1.0, _STALL_CHECK_POINTS))
+        w = self.w_along_step(w_plus, self.grid.uniform(_STALL_CHECK_POINTS))
         if np.min(w) <= 0.0:
             return math.nan
         return self.direction * math.sqrt(w[-1])
@@ -390,7 +484,7 @@ class ZeroDynamics:
         """
         if not isinstance(n_samples, int) or n_samples < 2:
             raise ParameterError(f"n_samples must be an integer >= 2, got {n_samples!r}")
-        return self._orbit(np.linspace(0.0, 1.0, n_samples))
+        return self._orbit(self.grid.uniform(n_samples))
 
     def _orbit(
         self, s_samples: np.ndarray, sample_terms: SurfaceTerms | None = None
@@ -420,7 +514,7 @@ class ZeroDynamics:
                 step_map=(A, c),
             )
         w_plus = k**2 * w_minus
-        dense = np.linspace(0.0, 1.0, _STALL_CHECK_POINTS)
+        dense = self.grid.uniform(_STALL_CHECK_POINTS)
         w_dense = self.w_along_step(w_plus, dense)
         if np.min(w_dense) <= 0.0:
             s_stall = float(dense[np.argmax(w_dense <= 0.0)])
@@ -439,18 +533,20 @@ class ZeroDynamics:
         w_nodes = self.w_along_step(w_plus, self.grid.nodes)
         inv_rate = abs(delta) / np.sqrt(w_nodes)
         t_series = self.grid.cumulative_integral(inv_rate)
-        period = float(self.grid.evaluate(t_series, 1.0))
+        period = float(self.grid.at(t_series, 1.0))
         nt = self._node_terms
         u_nodes = nt.u0 + nt.u1 * w_nodes[:, None]
         qb_rate = nt.dq_dtheta * (self.direction * np.sqrt(w_nodes))[:, None]  # dq on the orbit
         power = np.abs(u_nodes * (self.biped.input_matrix.T @ qb_rate.T).T).sum(axis=1)
         energy_u2 = float(
-            self.grid.evaluate(self.grid.cumulative_integral((u_nodes**2).sum(1) * inv_rate), 1.0)
+            self.grid.at(self.grid.cumulative_integral((u_nodes**2).sum(1) * inv_rate), 1.0)
         )
-        work = float(self.grid.evaluate(self.grid.cumulative_integral(power * inv_rate), 1.0))
-        x_minus = gait.pre_impact_state(dtheta_minus)
-        step_length = float(self.biped.swing_foot_position(x_minus[: self.biped.nq])[0])
-        impact = self.biped.impact_map(x_minus)
+        work = float(self.grid.at(self.grid.cumulative_integral(power * inv_rate), 1.0))
+        step_length = float(self.biped.swing_foot_position(self._q_minus)[0])
+        # The impact is linear in the pre-impact velocity: the unit impact scaled by dtheta-.
+        impulse = dtheta_minus * self._unit_impact.impulse
+        normal = impulse[1]
+        impact_ratio = abs(impulse[0]) / normal if normal > 0 else math.inf
         # Samples along the orbit.
         st = sample_terms if sample_terms is not None else self.interpolated_terms(s_samples)
         w_s = self.w_along_step(w_plus, st.s)
@@ -459,7 +555,7 @@ class ZeroDynamics:
         grf = st.f0 + st.f1 * w_s[:, None]
         fn = grf[:, 1]
         ratio = np.where(fn > 0, np.abs(grf[:, 0]) / np.where(fn > 0, fn, 1.0), np.inf)
-        t = self.grid.evaluate(t_series, st.s)
+        t = self.grid.at(t_series, st.s)
         weight = self.biped.total_mass * self.biped.gravity
         return PeriodicOrbit(
             exists=True,
@@ -480,9 +576,9 @@ class ZeroDynamics:
             peak_torque=float(np.abs(u).max()),
             min_normal_force=float(fn.min()),
             max_friction_ratio=float(ratio.max()),
-            impact_impulse=impact.impulse,
-            impact_friction_ratio=impact.friction_ratio,
-            liftoff_velocity=float(impact.swing_foot_velocity[1]),
+            impact_impulse=impulse,
+            impact_friction_ratio=float(impact_ratio),
+            liftoff_velocity=float(dtheta_minus * self._unit_impact.swing_foot_velocity[1]),
             s=st.s.copy(),
             t=t,
             q=st.q.copy(),
@@ -495,7 +591,7 @@ class ZeroDynamics:
 
     def _integral(self, values: np.ndarray) -> float:
         """``int_0^1 f ds`` of samples at the Chebyshev nodes."""
-        return float(self.grid.evaluate(self.grid.cumulative_integral(values), 1.0))
+        return float(self.grid.at(self.grid.cumulative_integral(values), 1.0))
 
     def __repr__(self) -> str:
         return f"ZeroDynamics(gait={self.gait!r})"
