@@ -27,3 +27,23 @@ def test_a_series_integrates_and_evaluates_a_polynomial_exactly():
     F = grid.cumulative_integral(values)
     probe = np.linspace(0, 1, 7)
     np.testing.assert_allclose(grid.evaluate(F, probe), probe**3 - probe**2 + probe, atol=1e-14)
+
+
+def test_the_cumulative_matrix_is_numpys_chebint():
+    grid = ChebyshevGrid(48)
+    values = np.random.default_rng(3).normal(size=(5, 48))
+    expected = cheb.chebint(grid.coefficients(values), lbnd=-1.0, scl=0.5, axis=-1)
+    np.testing.assert_allclose(grid.cumulative_integral(values), expected, rtol=0, atol=1e-13)
+
+
+@pytest.mark.parametrize("width", [48, 49])  # interpolants and their antiderivatives
+def test_cached_bases_give_the_recurrences_values(width):
+    grid = ChebyshevGrid(48)
+    c = np.random.default_rng(width).normal(size=(3, width)) / np.arange(1, width + 1)
+    for s in (grid.nodes, grid.uniform(101), grid.uniform(401)):
+        np.testing.assert_allclose(grid.at(c, s), grid.evaluate(c, s), rtol=0, atol=1e-13)
+    np.testing.assert_allclose(grid.at(c, 1.0), grid.evaluate(c, 1.0), rtol=0, atol=1e-13)
+    assert grid.uniform(101) is ChebyshevGrid(48).uniform(101)  # shared, read-only
+    assert not grid.uniform(101).flags.writeable
+    other = np.linspace(0.0, 1.0, 101)  # an array not from uniform(): the recurrence itself
+    assert np.array_equal(grid.at(c, other), grid.evaluate(c, other))
