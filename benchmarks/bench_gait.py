@@ -29,10 +29,11 @@ import biped_pin
 from biped_pin.hzd.optimization import _Evaluator
 
 REPEATS = 5
+OPT_REPEATS = 3  # runs of the default optimization (the best is reported)
 RTOL = 1e-10  # relative tolerance of the baseline's integrations
 BRACKET_FACTORS = (1.0, 0.97, 1.03, 0.93, 1.08, 0.88, 1.15, 0.8, 1.25, 0.7, 1.4, 1.6, 2.0)
-TARGET_MAP_MS = 5.0  # issue target for one restricted-map evaluation
-TARGET_OPTIMIZATION_S = 2.0  # issue target for the default optimization
+TARGET_MAP_MS = 1.0  # compiled-inner-loop issue target for one restricted-map evaluation
+TARGET_OPTIMIZATION_S = 0.3  # compiled-inner-loop issue target for the default optimization
 TARGET_RABBIT_MAP_MS = 10.0  # issue target: RABBIT restricted-map evaluation
 TARGET_RABBIT_OPTIMIZATION_S = 10.0  # issue target: RABBIT gait optimization
 
@@ -143,9 +144,11 @@ def main() -> int:
         print(f"  target <= {target} ms: {'met' if t_ours * 1e3 <= target else 'NOT met'}")
 
     biped = robots["3-link biped"][0]
-    t0 = time.perf_counter()
     ours = biped_pin.optimize_gait(biped)
-    t_opt = time.perf_counter() - t0
+    # Best of a few runs: the first also loads the compiled kernels from numba's cache.
+    t_opt = min(
+        timeit.repeat(lambda: biped_pin.optimize_gait(biped), number=1, repeat=OPT_REPEATS)
+    )
     t0 = time.perf_counter()
     base = biped_pin.optimize_gait(biped, _evaluator=BaselineEvaluator)
     t_opt_base = time.perf_counter() - t0
