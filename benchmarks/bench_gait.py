@@ -146,9 +146,7 @@ def main() -> int:
     biped = robots["3-link biped"][0]
     ours = biped_pin.optimize_gait(biped)
     # Best of a few runs: the first also loads the compiled kernels from numba's cache.
-    t_opt = min(
-        timeit.repeat(lambda: biped_pin.optimize_gait(biped), number=1, repeat=OPT_REPEATS)
-    )
+    t_opt = min(timeit.repeat(lambda: biped_pin.optimize_gait(biped), number=1, repeat=OPT_REPEATS))
     t0 = time.perf_counter()
     base = biped_pin.optimize_gait(biped, _evaluator=BaselineEvaluator)
     t_opt_base = time.perf_counter() - t0

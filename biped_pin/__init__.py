@@ -56,7 +56,8 @@ from .robot.writers import (
 )
 from .walking.backends import BACKENDS
 from .walking.batch import BatchResult, simulate_batch
-from .walking.controller import REPORT_GAINS, ControlOutput, FeedbackLinearization
+from .walking.clf_qp import ClfQp, ClfQpSettings, QpSolution
+from .walking.controller import REPORT_GAINS, Controller, ControlOutput, FeedbackLinearization
 from .walking.distributed import distribute
 from .walking.library import (
     GaitLibrary,
@@ -69,6 +70,7 @@ from .walking.library import (
     speed_grid,
     walk_speed_schedule,
 )
+from .walking.pd import JointPD
 from .walking.poincare import (
     PhasePortrait,
     PoincareResult,
@@ -108,8 +110,11 @@ __all__ = [
     "BipedError",
     "BipedParameters",
     "Chart",
+    "ClfQp",
+    "ClfQpSettings",
     "ConstraintValue",
     "ControlOutput",
+    "Controller",
     "FeedbackLinearization",
     "FootPoint",
     "GaitDesign",
@@ -121,6 +126,7 @@ __all__ = [
     "InvarianceResidual",
     "IterationReport",
     "JointLimit",
+    "JointPD",
     "Leg",
     "LibraryEntry",
     "MismatchStudy",
@@ -133,6 +139,7 @@ __all__ = [
     "PhaseVariable",
     "PlanarBiped",
     "PoincareResult",
+    "QpSolution",
     "RabbitParameters",
     "ReportWalk",
     "RobotDescription",

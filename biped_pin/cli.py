@@ -34,10 +34,21 @@ from .hzd.zero_dynamics import ZeroDynamics
 from .robot.model import PlanarBiped, load_robot
 from .robot.robots import ROBOTS, ThreeLinkBiped, shipped_robot
 from .walking.backends import BACKENDS
-from .walking.controller import DEFAULT_EPSILON, DEFAULT_KD, DEFAULT_KP, FeedbackLinearization
+from .walking.clf_qp import ClfQp, ClfQpSettings
+from .walking.controller import (
+    DEFAULT_EPSILON,
+    DEFAULT_KD,
+    DEFAULT_KP,
+    Controller,
+    FeedbackLinearization,
+)
+from .walking.pd import DEFAULT_PD_KD, DEFAULT_PD_KP, JointPD
 from .walking.simulation import SimulationOptions, WalkResult, simulate
 
 __all__ = ["build_parser", "main"]
+
+#: The CLI's --controller choices.
+CONTROLLERS = ("fl", "clf-qp", "pd")
 
 EXIT_OK = 0
 EXIT_FAILED = 1
@@ -184,7 +195,15 @@ def _robot_and_gait(args: argparse.Namespace) -> tuple[PlanarBiped, BezierGait]:
     return biped, gait
 
 
-def _controller(args: argparse.Namespace, biped, gait) -> FeedbackLinearization:
+def _controller(args: argparse.Namespace, biped, gait) -> Controller:
+    kind = getattr(args, "controller", "fl")
+    if kind != "fl" and getattr(args, "backend", "pinocchio") == "numba":
+        raise UsageError(f"--controller {kind} runs on --backend pinocchio only")
+    if kind == "pd":
+        return JointPD(biped, gait, args.pd_kp, args.pd_kd, args.u_max)
+    if kind == "clf-qp":
+        settings = ClfQpSettings(kp=args.kp, kd=args.kd, epsilon=args.epsilon, u_max=args.u_max)
+        return ClfQp(biped, gait, settings)
     return FeedbackLinearization(biped, gait, args.kp, args.kd, args.epsilon, args.u_max)
 
 
@@ -525,6 +544,11 @@ def _analyze(args: argparse.Namespace) -> int:
             f"{MAX_STUDY_WALKS} (--basin-points {int(MAX_STUDY_WALKS**0.5)})"
         )
     _check_spread(args)
+    if args.controller != "fl":  # the studies' workers rebuild feedback linearization
+        raise UsageError(
+            f"analyze --controller {args.controller}: the robustness studies run feedback "
+            "linearization only so far (walk and view take every controller)"
+        )
     biped, gait = _robot_and_gait(args)
     controller = _controller(args, biped, gait)
     orbit = ZeroDynamics(biped, gait).periodic_orbit()
@@ -846,6 +870,14 @@ def _add_common(
             "compiled; the first use compiles it, about a minute, then it is cached)",
         )
         p.add_argument(
+            "--controller",
+            choices=CONTROLLERS,
+            default="fl",
+            help="fl: feedback linearization (default); clf-qp: the CLF-QP under the URDF's "
+            "torque limits (or --u-max) and the stance foot's friction cone; pd: joint-space PD "
+            "tracking the gait",
+        )
+        p.add_argument(
             "--kp", type=float, default=DEFAULT_KP, help=f"proportional gain (default {DEFAULT_KP})"
         )
         p.add_argument(
@@ -858,7 +890,22 @@ def _add_common(
             help=f"time scale eps [s] (default {DEFAULT_EPSILON})",
         )
         p.add_argument(
-            "--u-max", type=float, default=None, help="torque limit [N m] (default: none)"
+            "--u-max",
+            type=float,
+            default=None,
+            help="torque limit [N m] (default: none; the CLF-QP takes the URDF's)",
+        )
+        p.add_argument(
+            "--pd-kp",
+            type=float,
+            default=DEFAULT_PD_KP,
+            help=f"--controller pd: stiffness [N m/rad] (default {DEFAULT_PD_KP:g})",
+        )
+        p.add_argument(
+            "--pd-kd",
+            type=float,
+            default=DEFAULT_PD_KD,
+            help=f"--controller pd: damping [N m s/rad] (default {DEFAULT_PD_KD:g})",
         )
         p.add_argument(
             "--guard",

@@ -39,6 +39,8 @@ ORDER = [
     "hzd.optimization",
     "hzd",
     "walking.controller",
+    "walking.pd",
+    "walking.clf_qp",
     "walking.results",
     "walking.backends",
     "walking.backends.compiled",

@@ -1,4 +1,8 @@
-"""Feedback-linearizing PD control of the virtual constraints (the report's section IV).
+"""The controller interface, and feedback-linearizing PD control of the virtual constraints
+(the report's section IV).
+
+A :class:`Controller` turns the state into motor inputs for a gait; the simulator, the Poincare
+analysis and the CLI take any of them. :class:`FeedbackLinearization` is one:
 
 Outputs ``y = H0 q - h(s)`` with ``s = (theta(q) - theta+) / (theta- - theta+)``; their second
 derivative is ``ddy = L2fh + LgLfh u`` with ``LgLfh = J D^-1 B`` and
@@ -13,7 +17,9 @@ so that, unsaturated, ``ddy + (kd/eps) dy + (kp/eps^2) y = 0``. An optional torq
 
 from __future__ import annotations
 
+import abc
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
@@ -28,6 +34,7 @@ __all__ = [
     "DEFAULT_KP",
     "REPORT_GAINS",
     "ControlOutput",
+    "Controller",
     "FeedbackLinearization",
 ]
 
@@ -51,6 +58,9 @@ class ControlOutput:
         y: output errors [rad].
         dy: output rates [rad/s].
         saturated: True when the torque limit clipped u.
+        failed: True when the controller could not compute its law here (a quadratic program
+            without a solution, say); ``u`` is then its fallback and ``message`` says why.
+        message: what went wrong, or "".
     """
 
     u: np.ndarray
@@ -58,13 +68,88 @@ class ControlOutput:
     y: np.ndarray
     dy: np.ndarray
     saturated: bool
+    failed: bool = False
+    message: str = ""
+
+
+class Controller(abc.ABC):
+    """What the simulator needs of a controller: inputs u [N m] from the state, for a gait.
+
+    A subclass sets ``biped`` and ``gait`` (by calling ``super().__init__``) and implements
+    :meth:`control` and :meth:`with_gait`; :meth:`closed_loop` has a default (the forward
+    dynamics under :meth:`control`'s torques) that a subclass may replace by a faster exact
+    form. A controller whose evaluation can fail (an optimization) sets ``can_fail``: the
+    simulator then ends a walk with the status "controller failed" at the first accepted
+    integrator step where :meth:`control` reports ``failed``.
+
+    Args:
+        biped: the robot (n coordinates, n - 1 motors).
+        gait: the virtual constraints the controller tracks.
+
+    Raises:
+        ParameterError: when ``biped`` is not a robot.
+        GaitError: when the gait's coordinates or outputs are not the robot's.
+    """
+
+    #: Short name (the CLI's ``--controller`` value).
+    name: ClassVar[str] = "controller"
+    #: True when :meth:`control` can report a failure.
+    can_fail: ClassVar[bool] = False
+    #: Torque limit [N m] on every input (None: unlimited); subclasses set it.
+    u_max: float | None = None
+
+    def __init__(self, biped: PlanarBiped, gait: BezierGait) -> None:
+        if not isinstance(biped, PlanarBiped):
+            raise ParameterError(f"biped must be a PlanarBiped, got {type(biped).__name__}")
+        if not isinstance(gait, BezierGait):
+            raise GaitError(f"gait must be a BezierGait, got {type(gait).__name__}")
+        gait.outputs.check_robot(biped, type(self).__name__)
+        self.biped = biped
+        self.gait = gait
+
+    @abc.abstractmethod
+    def control(self, x: object) -> ControlOutput:
+        """Evaluate the law at state ``x = [q, dq]`` (rad, rad/s)."""
+
+    @abc.abstractmethod
+    def with_gait(self, gait: BezierGait) -> Controller:
+        """The same controller (gains, limits, settings) on another gait."""
+
+    def __call__(self, x: object) -> np.ndarray:
+        """Torques u [N m] at state ``x``."""
+        return self.control(x).u
+
+    def outputs(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(y, dy, J, dJ dq)`` of the gait's outputs at ``x``: errors [rad], rates [rad/s],
+        the Jacobian ``dy/dq`` and the velocity product ``dJ/dt dq`` [rad/s^2], so that
+        ``ddy = J ddq + dJ dq`` (not validated: internal)."""
+        n = self.biped.nq
+        q, dq = x[:n], x[n:]
+        g = self.gait
+        omap = g.outputs
+        inv_d = 1.0 / g.delta_theta
+        s = (float(omap.c @ q) + omap.phase_offset - g.theta_plus) * inv_d
+        h, dh, ddh = (np.array(v) for v in g.evaluate(s))
+        rate = float(omap.c @ dq)
+        y = omap.H0 @ q - h
+        dy = omap.H0 @ dq - dh * inv_d * rate
+        J = omap.H0 - np.outer(dh * inv_d, omap.c)
+        return y, dy, J, -ddh * inv_d**2 * rate**2
+
+    def closed_loop(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:
+        """``(dx/dt, u, saturated)`` of the robot under this controller (x not validated)."""
+        out = self.control(x)
+        n = self.biped.nq
+        D, h, _, _ = self.biped._stance(x[:n], x[n:])
+        ddq = np.linalg.solve(D, self.biped._B @ out.u - h)
+        return np.concatenate([x[n:], ddq]), out.u, out.saturated
 
 
 def _gain(value: float, name: str) -> float:
     return positive(value, name, "(a gain)")
 
 
-class FeedbackLinearization:
+class FeedbackLinearization(Controller):
     """The report's feedback-linearizing PD controller for a Bezier gait.
 
     Args:
@@ -80,6 +165,8 @@ class FeedbackLinearization:
         GaitError: when the gait's coordinates or outputs are not the robot's.
     """
 
+    name: ClassVar[str] = "fl"
+
     def __init__(
         self,
         biped: PlanarBiped,
@@ -89,13 +176,7 @@ class FeedbackLinearization:
         epsilon: float = DEFAULT_EPSILON,
         u_max: float | None = None,
     ) -> None:
-        if not isinstance(biped, PlanarBiped):
-            raise ParameterError(f"biped must be a PlanarBiped, got {type(biped).__name__}")
-        if not isinstance(gait, BezierGait):
-            raise GaitError(f"gait must be a BezierGait, got {type(gait).__name__}")
-        gait.outputs.check_robot(biped, "FeedbackLinearization")
-        self.biped = biped
-        self.gait = gait
+        super().__init__(biped, gait)
         self.kp = _gain(kp, "kp")
         self.kd = _gain(kd, "kd")
         self.epsilon = _gain(epsilon, "epsilon")
@@ -147,10 +228,6 @@ class FeedbackLinearization:
         u_req = np.linalg.solve(LgLfh, v - L2fh)
         u = u_req if self.u_max is None else np.clip(u_req, -self.u_max, self.u_max)
         return ControlOutput(u, u_req, y, dy, bool(np.any(u != u_req)))
-
-    def __call__(self, x: object) -> np.ndarray:
-        """Torques u [N m] at state ``x``."""
-        return self.control(x).u
 
     # ---------------------------------------------------------------- the simulator's path
     def closed_loop(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:

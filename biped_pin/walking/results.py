@@ -42,6 +42,7 @@ class WalkStatus(enum.Enum):
     IMPACT_INVALID = "impact invalid"
     INTEGRATION_FAILED = "integration failed"
     TIME_LIMIT = "time limit"
+    CONTROLLER_FAILED = "controller failed"
 
 
 #: Most steps one walk may ask for; recording every sample, fewer (memory: about 30 kB a step).
@@ -314,6 +315,7 @@ class _Failure(enum.IntEnum):
     STALL = 10
     IMPACT = 11
     TIME_WALK = 12
+    CONTROLLER = 13
 
 
 _STATUS_OF_FAILURE = {
@@ -329,6 +331,7 @@ _STATUS_OF_FAILURE = {
     _Failure.STALL: WalkStatus.STALLED,
     _Failure.IMPACT: WalkStatus.IMPACT_INVALID,
     _Failure.TIME_WALK: WalkStatus.TIME_LIMIT,
+    _Failure.CONTROLLER: WalkStatus.CONTROLLER_FAILED,
 }
 
 
@@ -358,6 +361,7 @@ def _ending(code: int, figure: float, t: float, opts: SimulationOptions) -> _End
         _Failure.STALL: lambda: (
             f"no touchdown within {opts.max_step_duration} s (the robot stalled)"
         ),
+        _Failure.CONTROLLER: lambda: "the controller could not compute its law",
     }[code]()
     return _Ending(_STATUS_OF_FAILURE[code], reason, t)
 

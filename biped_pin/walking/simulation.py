@@ -16,17 +16,17 @@ import math
 import numbers
 from collections.abc import Callable
 from dataclasses import replace
-from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.integrate import ode
 
 from .._validation import as_vector
 from ..exceptions import BipedError, ParameterError
-from ..hzd.gait import BezierGait, default_scuff_band
+from ..hzd.gait import default_scuff_band
 from ..robot.model import PlanarBiped
 from .backends import BACKENDS
 from .backends.compiled import simulate_compiled
+from .controller import Controller, FeedbackLinearization
 from .results import (
     MAX_FULL_RECORD_STEPS,
     MAX_STEPS,
@@ -43,9 +43,6 @@ from .results import (
     _labels,
     _step,
 )
-
-if TYPE_CHECKING:
-    from .controller import FeedbackLinearization
 
 __all__ = ["SimulationOptions", "Step", "WalkResult", "WalkStatus", "simulate"]
 
@@ -64,9 +61,7 @@ class _IntegrationFailedError(BipedError):
 class _StepRunner:
     """Integrates one continuous phase; the watchers run at every accepted integrator step."""
 
-    def __init__(
-        self, biped: PlanarBiped, controller: FeedbackLinearization, opts: SimulationOptions
-    ):
+    def __init__(self, biped: PlanarBiped, controller: Controller, opts: SimulationOptions):
         self.biped = biped
         self.controller = controller
         self.gait = controller.gait
@@ -161,6 +156,11 @@ class _StepRunner:
     def failure(self, t: float, x: np.ndarray, info: tuple) -> _Ending | None:
         """The failure the sample shows, if any."""
         code, figure = self.failure_code(x, info)
+        if code == _Failure.NONE and self.controller.can_fail:
+            out = self.controller.control(x)
+            if out.failed:
+                why = f"{_ending(_Failure.CONTROLLER, 0.0, t, self.opts).reason}: {out.message}"
+                return _Ending(WalkStatus.CONTROLLER_FAILED, why, t)
         return None if code == _Failure.NONE else _ending(code, figure, t, self.opts)
 
     def failure_code(self, x: np.ndarray, info: tuple) -> tuple[_Failure, float]:
@@ -303,9 +303,23 @@ class _StepRunner:
         return t, x
 
 
+def _check_controller(controller: object, backend: str) -> None:
+    """A :class:`~biped_pin.Controller`, and one the backend runs (ParameterError if not)."""
+    if not isinstance(controller, Controller):
+        raise ParameterError(
+            "controller must be a Controller (FeedbackLinearization, JointPD, ClfQp, ...), got "
+            f"{type(controller).__name__}"
+        )
+    if backend == "numba" and type(controller) is not FeedbackLinearization:
+        raise ParameterError(
+            f"the numba backend runs FeedbackLinearization only, not {type(controller).__name__}"
+            " (use backend='pinocchio')"
+        )
+
+
 def simulate(
     biped: PlanarBiped,
-    controller: FeedbackLinearization,
+    controller: Controller,
     x0: object,
     steps: int = 10,
     options: SimulationOptions | None = None,
@@ -339,12 +353,8 @@ def simulate(
     """
     if not isinstance(biped, PlanarBiped):
         raise ParameterError(f"biped must be a PlanarBiped, got {type(biped).__name__}")
-    gait = getattr(controller, "gait", None)
-    if getattr(controller, "biped", None) is None or not isinstance(gait, BezierGait):
-        raise ParameterError(
-            f"controller must be a FeedbackLinearization, got {type(controller).__name__}"
-        )
-    gait.outputs.check_robot(biped, "simulate")
+    _check_controller(controller, backend)
+    controller.gait.outputs.check_robot(biped, "simulate")
     x = as_vector(x0, 2 * biped.nq, "x0")
     if not isinstance(steps, numbers.Integral) or isinstance(steps, bool) or steps < 1:
         raise ParameterError(f"steps must be a positive integer, got {steps!r}")

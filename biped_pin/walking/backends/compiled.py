@@ -95,6 +95,7 @@ STATUS_CODES = {
     5: "impact invalid",
     6: "integration failed",
     7: "time limit",
+    8: "controller failed",  # not from the kernels (they run feedback linearization only)
 }
 # The failure codes of the reference path, as plain ints for the kernels.
 F_NONE, F_HIP, F_LEAN, F_STANCE = (
