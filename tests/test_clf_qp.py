@@ -90,7 +90,7 @@ def test_the_clf_is_the_derivative_of_V_along_the_flow(setup):
         sol = qp.solve(xk)
         dx, _, _ = qp.closed_loop(xk)  # the flow under the QP's own torques
         fd = (V(xk + dt * dx) - V(xk - dt * dx)) / (2 * dt)
-        assert sol.V == pytest.approx(V(xk), rel=1e-12)
+        assert abs(sol.V - V(xk)) <= 1e-12 * V(xk)
         assert sol.V_dot == pytest.approx(fd, rel=1e-5, abs=1e-8)
         assert sol.V_dot <= -qp.rate * sol.V + sol.slack + 1e-9 * (1 + sol.V)
         dx, _, _ = fl.closed_loop(xk)  # feedback linearization decreases V at least at rate c
