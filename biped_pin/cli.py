@@ -544,11 +544,6 @@ def _analyze(args: argparse.Namespace) -> int:
             f"{MAX_STUDY_WALKS} (--basin-points {int(MAX_STUDY_WALKS**0.5)})"
         )
     _check_spread(args)
-    if args.controller != "fl":  # the studies' workers rebuild feedback linearization
-        raise UsageError(
-            f"analyze --controller {args.controller}: the robustness studies run feedback "
-            "linearization only so far (walk and view take every controller)"
-        )
     biped, gait = _robot_and_gait(args)
     controller = _controller(args, biped, gait)
     orbit = ZeroDynamics(biped, gait).periodic_orbit()

@@ -77,3 +77,26 @@ def test_the_simulator_refuses_what_is_not_a_controller():
     orbit = biped_pin.ZeroDynamics(biped, gait).periodic_orbit()
     with pytest.raises(biped_pin.ParameterError, match="controller must be a Controller"):
         simulate(biped, object(), np.r_[orbit.q[0], orbit.dq[0]], 1)
+
+
+def test_the_studies_rebuild_the_controller_in_their_workers():
+    """A kick study with the PD controller in two worker processes: each trial equals the same
+    walk run here (the workers rebuild the controller from its recipe)."""
+    biped, gait = biped_pin.ThreeLinkBiped(), biped_pin.default_gait()
+    orbit = biped_pin.ZeroDynamics(biped, gait).periodic_orbit()
+    x0 = np.r_[orbit.q[0], orbit.dq[0]]
+    pd = JointPD(biped, gait, kp=350.0, kd=35.0)
+    kicks = np.zeros((2, 2 * biped.nq))
+    kicks[1, biped.nq] = 0.05  # rad/s
+    study = biped_pin.kick_study(biped, pd, kicks, 3, x0, workers=2)
+    for trial, kick in zip(study.trials, kicks, strict=True):
+        walk = simulate(biped, pd, x0 + kick, 3)
+        np.testing.assert_array_equal(
+            trial.dtheta_minus, [s.dtheta_minus for s in walk.finished_steps]
+        )
+
+
+def test_a_controller_without_a_recipe_is_refused_by_the_studies():
+    biped, gait = biped_pin.ThreeLinkBiped(), biped_pin.default_gait()
+    with pytest.raises(biped_pin.ParameterError, match="recipe"):
+        biped_pin.kick_study(biped, Limp(biped, gait), np.zeros((1, 6)), 2)

@@ -194,6 +194,10 @@ class ClfQp(Controller):
         """The same settings on another gait."""
         return ClfQp(self.biped, gait, self.settings)
 
+    def recipe(self) -> tuple[type, tuple[tuple[str, object], ...]]:
+        """See :meth:`Controller.recipe`."""
+        return ClfQp, (("settings", self.settings),)
+
     def solve(self, x: object) -> QpSolution:
         """The QP at state ``x = [q, dq]`` (rad, rad/s) and its figures."""
         return self._solve(as_vector(x, 2 * self.biped.nq, "x"))

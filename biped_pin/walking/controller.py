@@ -119,6 +119,20 @@ class Controller(abc.ABC):
         """Torques u [N m] at state ``x``."""
         return self.control(x).u
 
+    def recipe(self) -> tuple[type, tuple[tuple[str, object], ...]]:
+        """``(class, keyword arguments)`` that rebuild this controller on another copy of the
+        robot and gait: ``cls(biped, gait, **dict(kwargs))``. The robustness studies send it
+        to their worker processes (a robot's Pinocchio model does not travel); the arguments
+        must be hashable and picklable.
+
+        Raises:
+            ParameterError: for a controller that does not say how (override this method).
+        """
+        raise ParameterError(
+            f"{type(self).__name__} does not say how to rebuild it in a worker: give it a "
+            "recipe() method (class, keyword arguments) to use it in the robustness studies"
+        )
+
     def outputs(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """``(y, dy, J, dJ dq)`` of the gait's outputs at ``x``: errors [rad], rates [rad/s],
         the Jacobian ``dy/dq`` and the velocity product ``dJ/dt dq`` [rad/s^2], so that
@@ -206,6 +220,11 @@ class FeedbackLinearization(Controller):
     def with_gait(self, gait: BezierGait) -> FeedbackLinearization:
         """The same gains on another gait."""
         return FeedbackLinearization(self.biped, gait, self.kp, self.kd, self.epsilon, self.u_max)
+
+    def recipe(self) -> tuple[type, tuple[tuple[str, object], ...]]:
+        """See :meth:`Controller.recipe`."""
+        kwargs = (("kp", self.kp), ("kd", self.kd), ("epsilon", self.epsilon))
+        return FeedbackLinearization, (*kwargs, ("u_max", self.u_max))
 
     # ------------------------------------------------------------------ the law as written
     def control(self, x: object) -> ControlOutput:

@@ -77,6 +77,10 @@ class JointPD(Controller):
         """The same gains on another gait."""
         return JointPD(self.biped, gait, self.kp, self.kd, self.u_max)
 
+    def recipe(self) -> tuple[type, tuple[tuple[str, object], ...]]:
+        """See :meth:`Controller.recipe`."""
+        return JointPD, (("kp", self.kp), ("kd", self.kd), ("u_max", self.u_max))
+
     def control(self, x: object) -> ControlOutput:
         """Evaluate the PD law at state ``x = [q, dq]`` (rad, rad/s)."""
         n = self.biped.nq

@@ -29,7 +29,7 @@ from ..robot.urdf import parse_urdf
 from ..robot.writers import RabbitParameters, rabbit_description, rabbit_urdf, three_link_urdf
 from .backends import BACKENDS
 from .batch import simulate_batch
-from .controller import FeedbackLinearization
+from .controller import Controller, FeedbackLinearization
 from .distributed import MAX_WORKERS, check_scheduler, distribute
 from .simulation import MAX_STEPS, SimulationOptions, simulate
 
@@ -223,7 +223,7 @@ class _WalkSpec:
     outputs: object
     theta_plus: float
     theta_minus: float
-    gains: tuple
+    recipe: tuple  # (controller class, keyword arguments): see Controller.recipe
     options: SimulationOptions
     backend: str = "pinocchio"
 
@@ -245,7 +245,7 @@ def _walk_spec(
         outputs=g.outputs,
         theta_plus=g.theta_plus,
         theta_minus=g.theta_minus,
-        gains=(controller.kp, controller.kd, controller.epsilon, controller.u_max),
+        recipe=controller.recipe(),
         options=options,
         backend=backend,
     )
@@ -262,11 +262,11 @@ def _build_robot(spec: _RobotSpec) -> PlanarBiped:
 
 
 @functools.lru_cache(maxsize=16)
-def _build(spec: _WalkSpec) -> tuple[PlanarBiped, FeedbackLinearization]:
+def _build(spec: _WalkSpec) -> tuple[PlanarBiped, Controller]:
     """The simulated robot, and the controller built on the design model."""
     gait = BezierGait(np.array(spec.alpha), spec.theta_plus, spec.theta_minus, outputs=spec.outputs)
-    kp, kd, eps, u_max = spec.gains
-    controller = FeedbackLinearization(_build_robot(spec.design), gait, kp, kd, eps, u_max)
+    kind, kwargs = spec.recipe
+    controller = kind(_build_robot(spec.design), gait, **dict(kwargs))
     return _build_robot(spec.robot), controller
 
 
@@ -399,15 +399,23 @@ def _check_pair(biped: object, controller: object) -> None:
     """Clear errors for a robot or controller of the wrong type."""
     if not isinstance(biped, PlanarBiped):
         raise ParameterError(f"biped must be a PlanarBiped, got {type(biped).__name__}")
-    if not isinstance(controller, FeedbackLinearization):
-        raise ParameterError(
-            f"controller must be a FeedbackLinearization, got {type(controller).__name__}"
-        )
+    if not isinstance(controller, Controller):
+        raise ParameterError(f"controller must be a Controller, got {type(controller).__name__}")
+    controller.recipe()  # a controller the workers can rebuild, or a clear error now
 
 
-def _check_backend(backend: object) -> None:
+def _check_backend(backend: object, controller: object = None) -> None:
     if backend not in BACKENDS:
         raise ParameterError(f"backend must be one of {BACKENDS}, got {backend!r}")
+    if (
+        backend == "numba"
+        and controller is not None
+        and type(controller) is not (FeedbackLinearization)
+    ):
+        raise ParameterError(
+            f"the numba backend runs FeedbackLinearization only, not {type(controller).__name__}"
+            " (use backend='pinocchio')"
+        )
 
 
 def _steps(steps: int) -> int:
@@ -419,7 +427,7 @@ def _steps(steps: int) -> int:
 # ------------------------------------------------------------------------------- the studies
 def kick_study(
     biped: PlanarBiped,
-    controller: FeedbackLinearization,
+    controller: Controller,
     kicks: object,
     steps: int = 20,
     x0: object | None = None,
@@ -452,7 +460,7 @@ def kick_study(
     """
     _check_pair(biped, controller)
     _check_study(workers, progress, options, scheduler, journal)
-    _check_backend(backend)
+    _check_backend(backend, controller)
     try:
         k = np.atleast_2d(np.asarray(kicks, dtype=float))
     except (TypeError, ValueError) as exc:
@@ -483,7 +491,7 @@ def kick_study(
 
 def mismatch_study(
     design: PlanarBiped,
-    controller: FeedbackLinearization,
+    controller: Controller,
     variants: dict[str, object] | Sequence[object],
     steps: int = 20,
     options: SimulationOptions | None = None,
@@ -503,7 +511,7 @@ def mismatch_study(
     """
     _check_pair(design, controller)
     _check_study(workers, progress, options, scheduler, journal)
-    _check_backend(backend)
+    _check_backend(backend, controller)
     if isinstance(variants, dict):
         labels, params = list(variants), list(variants.values())
     elif isinstance(variants, (list, tuple)):
@@ -537,7 +545,7 @@ def mismatch_study(
 
 def basin_of_attraction(
     biped: PlanarBiped,
-    controller: FeedbackLinearization,
+    controller: Controller,
     axes: tuple[str, str] | None = None,
     ranges: tuple[tuple[float, float], tuple[float, float]] = ((-0.4, 0.4), (-0.3, 0.3)),
     points: tuple[int, int] = (11, 11),
