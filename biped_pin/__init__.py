@@ -43,6 +43,7 @@ from .robot.impact import ImpactResult
 from .robot.model import PlanarBiped, StanceDynamics, load_robot
 from .robot.parameters import STANDARD_GRAVITY, BipedParameters
 from .robot.robots import ROBOTS, ThreeLinkBiped, rabbit, shipped_robot
+from .robot.terrain import Flat, Ledge, Profile, Slope, Terrain
 from .robot.writers import (
     RabbitParameters,
     rabbit_description,
@@ -116,6 +117,7 @@ __all__ = [
     "ControlOutput",
     "Controller",
     "FeedbackLinearization",
+    "Flat",
     "FootPoint",
     "GaitDesign",
     "GaitError",
@@ -127,6 +129,7 @@ __all__ = [
     "IterationReport",
     "JointLimit",
     "JointPD",
+    "Ledge",
     "Leg",
     "LibraryEntry",
     "MismatchStudy",
@@ -139,16 +142,19 @@ __all__ = [
     "PhaseVariable",
     "PlanarBiped",
     "PoincareResult",
+    "Profile",
     "QpSolution",
     "RabbitParameters",
     "ReportWalk",
     "RobotDescription",
     "SeedGaitAnalysis",
     "SimulationOptions",
+    "Slope",
     "SpeedChangeWalk",
     "StanceDynamics",
     "StateError",
     "Step",
+    "Terrain",
     "ThreeLinkBiped",
     "Trial",
     "WalkResult",

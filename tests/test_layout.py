@@ -27,6 +27,7 @@ ORDER = [
     "robot.description",
     "robot.urdf",
     "robot.impact",
+    "robot.terrain",
     "robot.writers",
     "robot.model",
     "robot.planar_tree",

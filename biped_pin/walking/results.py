@@ -16,6 +16,9 @@ import numpy as np
 from .._validation import is_real, phase_band
 from ..exceptions import ParameterError
 from ..robot.impact import ImpactResult
+from ..robot.terrain import Flat, Terrain
+
+_FLAT = Flat()  # the default ground (frozen: one instance serves every options object)
 
 __all__ = [
     "MAX_FULL_RECORD_STEPS",
@@ -87,6 +90,10 @@ class SimulationOptions:
             :data:`MAX_FULL_RECORD_STEPS` steps); ``"touchdowns"`` keeps each step's first and
             last sample only, so memory grows by a few hundred bytes a step (at most
             :data:`MAX_STEPS`).
+        terrain: the ground (:class:`~biped_pin.Flat` by default; :class:`~biped_pin.Slope`,
+            :class:`~biped_pin.Ledge`, :class:`~biped_pin.Profile`): the foot guard is the swing
+            foot's height above it, the contact checks and the impact are judged in its frame.
+            Other than flat it needs ``guard="foot"`` and the pinocchio backend.
     """
 
     guard: str = "foot"
@@ -104,8 +111,16 @@ class SimulationOptions:
     contact_checks: bool = True
     max_walk_duration: float = 3600.0
     record: str = "full"
+    terrain: Terrain = _FLAT
 
     def __post_init__(self) -> None:
+        if not isinstance(self.terrain, Terrain):
+            raise ParameterError(
+                "terrain must be a Terrain (Flat, Slope, Ledge, Profile), got "
+                f"{type(self.terrain).__name__}"
+            )
+        if self.guard == "phase" and not self.terrain.flat:
+            raise ParameterError("a terrain other than flat needs guard='foot'")
         if self.record not in RECORDS:
             raise ParameterError(f"record must be one of {RECORDS}, got {self.record!r}")
         if self.guard not in GUARDS:
@@ -157,6 +172,7 @@ class Step:
         friction_ratio: ``|F_T| / F_N`` [-], shape (N,).
         saturated: True where the torque limit acted, shape (N,).
         stance_foot_x: world position of this step's stance foot [m].
+        stance_foot_z: its height [m] (0 on flat ground; the terrain's height there otherwise).
         period: duration of the continuous phase [s] (NaN when it did not end in touchdown).
         x_minus: pre-impact state (None when the step did not end in touchdown).
         x_plus: post-impact state after the leg swap (None likewise).
@@ -180,6 +196,7 @@ class Step:
     friction_ratio: np.ndarray
     saturated: np.ndarray
     stance_foot_x: float
+    stance_foot_z: float = 0.0
     period: float = math.nan
     x_minus: np.ndarray | None = None
     x_plus: np.ndarray | None = None
@@ -316,6 +333,7 @@ class _Failure(enum.IntEnum):
     IMPACT = 11
     TIME_WALK = 12
     CONTROLLER = 13
+    RISER = 14
 
 
 _STATUS_OF_FAILURE = {
@@ -332,6 +350,7 @@ _STATUS_OF_FAILURE = {
     _Failure.IMPACT: WalkStatus.IMPACT_INVALID,
     _Failure.TIME_WALK: WalkStatus.TIME_LIMIT,
     _Failure.CONTROLLER: WalkStatus.CONTROLLER_FAILED,
+    _Failure.RISER: WalkStatus.FELL,
 }
 
 
@@ -362,6 +381,9 @@ def _ending(code: int, figure: float, t: float, opts: SimulationOptions) -> _End
             f"no touchdown within {opts.max_step_duration} s (the robot stalled)"
         ),
         _Failure.CONTROLLER: lambda: "the controller could not compute its law",
+        _Failure.RISER: lambda: (
+            f"the swing foot struck the riser of a step up at x = {figure:.3f} m: tripped"
+        ),
     }[code]()
     return _Ending(_STATUS_OF_FAILURE[code], reason, t)
 

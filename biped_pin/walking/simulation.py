@@ -79,6 +79,8 @@ class _StepRunner:
         self.min_hip_height = opts.min_hip_height * float(
             biped.hip_position(biped.standing_configuration())[1]
         )
+        self.terrain = opts.terrain
+        self.stance = (0.0, 0.0)  # world (x, z) [m] of the stance foot (set for every step)
 
     # -- dynamics ----------------------------------------------------------------------------
     def _rhs(self, t: float, x: np.ndarray) -> np.ndarray:
@@ -122,6 +124,12 @@ class _StepRunner:
         _, _, W, w = b._stance(q, dq)
         grf_t, grf_n = (W @ dx[n:] + w).tolist()
         foot_x, foot_z, foot_vz, hip_z, hip_x = b._swing_foot_state(q, dq)
+        if not self.terrain.flat:  # clearance above the ground and its rate, the force in
+            X, Z = self.stance  # the ground's frame
+            foot_z = Z + foot_z - self.terrain.height(X + foot_x)
+            vx = float(b.swing_foot_jacobian(q)[0] @ dq)
+            foot_vz -= self.terrain.slope(X + foot_x) * vx
+            grf_t, grf_n = self.terrain.in_frame(X, np.array([grf_t, grf_n]))
         g = self.gait
         h, dh, _ = g.evaluate(self.phase(x))
         rate = float(self._c @ dq) / g.delta_theta
@@ -145,7 +153,12 @@ class _StepRunner:
         n = self.n
         if self.opts.guard == "phase":
             return 1.0 - self.phase(x), -float(self._c @ x[n:]) / self.gait.delta_theta
-        _, height, rate, _, _ = self.biped._swing_foot_state(x[:n], x[n:])
+        foot_x, height, rate, _, _ = self.biped._swing_foot_state(x[:n], x[n:])
+        if not self.terrain.flat:  # d/dt (z - ground(x)) = vz - slope vx
+            X, Z = self.stance
+            vx = float(self.biped.swing_foot_jacobian(x[:n])[0] @ x[n:])
+            rate -= self.terrain.slope(X + foot_x) * vx
+            height = Z + height - self.terrain.height(X + foot_x)
         return height, rate
 
     def armed(self, x: np.ndarray, info: tuple) -> bool:
@@ -183,7 +196,9 @@ class _StepRunner:
             return _Failure.ROCK, s
         # A trip is the swing foot striking the ground; a foot that rises out of less than
         # RISING_FOOT_PENETRATION (a mismatched robot's first instant) is not one.
-        rising_out = foot_vz > 0.0 and foot_z > -RISING_FOOT_PENETRATION
+        rising_out = foot_vz > 0.0 and (
+            foot_z > -RISING_FOOT_PENETRATION or not self.terrain.flat
+        )  # on uneven ground a first step may start with the swing foot under it: lifting off
         if (
             o.guard == "foot"
             and s < self.scuff_band[0]
@@ -261,6 +276,12 @@ class _StepRunner:
                 failed = _ending(_Failure.INTEGRATOR, 0.0, exc.t, self.opts)
                 return ts, xs, infos, ("failure", failed)
             info_event = self.sample(x_event)
+            if not self.terrain.flat and self._struck_riser(xa, xb):
+                ts.append(t_event)
+                xs.append(x_event)
+                infos.append(info_event)
+                edge = _ending(_Failure.RISER, self.stance[0] + info_event[0], t_event, self.opts)
+                return ts, xs, infos, ("failure", edge)
             if self.armed(x_event, info_event):
                 failure = self.failure(t_event, x_event, info_event)
                 if failure is not None:  # the part of the step before touchdown fails
@@ -275,6 +296,14 @@ class _StepRunner:
             guards.clear()
             t_start, x_start = tb, xb
         return ts, xs, infos, ("touchdown", t_event, x_event, info_event)
+
+    def _struck_riser(self, xa: np.ndarray, xb: np.ndarray) -> bool:
+        """True when a step up's riser lies between the samples before (xa) and after (xb) the
+        guard's sign change: the foot hit the riser's face, not the step's top."""
+        X = self.stance[0]
+        before, after = X + self.sample(xa)[0], X + self.sample(xb)[0]
+        rises = self.terrain.height(after) > self.terrain.height(before)
+        return self.terrain.edge_between(before, after) and rises
 
     def locate(
         self, ta: float, xa: np.ndarray, tb: float, xb: np.ndarray
@@ -387,12 +416,18 @@ def simulate(
         )
     if opts.scuff_band is None:  # the robot's own: straight legs cross, knees clear
         opts = replace(opts, scuff_band=default_scuff_band(biped))
+    if backend == "numba" and not opts.terrain.flat:
+        raise ParameterError(
+            f"the numba backend walks on flat ground only, not on {opts.terrain.describe()} "
+            "(use backend='pinocchio')"
+        )
     if backend == "numba":
         return simulate_compiled(biped, controller, x, steps, opts, perturbation)
     runner = _StepRunner(biped, controller, opts)
     done: list[Step] = []
     t0 = 0.0
-    foot_x = 0.0
+    foot_x = foot_z = 0.0
+    terrain = opts.terrain
 
     n, m = biped.nq, biped.nu
 
@@ -414,12 +449,14 @@ def simulate(
         if opts.record == "touchdowns" and len(t) > 2:  # the step's ends only
             ends = [0, -1]
             t, x, info = t[ends], x[ends], info[ends]
+        extra = {**extra, "stance_foot_z": foot_z}
         return _step(index, t, x, info, m, foot_x, (work, peak, worst), extra)
 
     for k in range(steps):
         if t0 >= opts.max_walk_duration:
             limit = _ending(_Failure.TIME_STEP, 0.0, t0, opts)
             return _ended(done, limit, k, opts, biped, controller)
+        runner.stance = (foot_x, foot_z)
         info0 = runner.sample(x)
         failure = runner.failure(t0, x, info0)
         if failure is not None:
@@ -452,12 +489,17 @@ def simulate(
             },
         )
         fn, ft = impact.normal_impulse, impact.tangential_impulse
-        valid = fn > 0 and abs(ft) <= opts.mu * fn and impact.lifts_off
+        lifts_off = impact.lifts_off
+        if not terrain.flat:  # the impulse in the frame of the ground it lands on
+            ft, fn = terrain.in_frame(foot_x + info_minus[0], impact.impulse)
+            lifts_off = float(terrain.frame(foot_x)[1] @ impact.swing_foot_velocity) >= 0.0
+        valid = fn > 0 and abs(ft) <= opts.mu * fn and lifts_off
         if opts.contact_checks and not valid:
             done.append(replace(step, x_plus=None))
             return _ended(done, _impact_ending(impact, t_event, opts), k, opts, biped, controller)
         done.append(step)
         foot_x += info_minus[0]
+        foot_z = terrain.height(foot_x)  # on the ground, to the event tolerance
         t0 = t_event
         x = impact.x_plus
         if perturbation is not None:
