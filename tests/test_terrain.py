@@ -78,7 +78,7 @@ def test_touchdowns_on_a_slope_lie_on_it_and_forces_are_read_in_its_frame(walker
     for step, after in zip(walk.steps, walk.steps[1:], strict=False):
         foot = biped.swing_foot_position(step.x_minus[:n])  # relative to the stance foot
         X, Z = step.stance_foot_x + foot[0], step.stance_foot_z + foot[1]
-        assert Z == pytest.approx(X * math.tan(a), abs=1e-9)  # on the slope
+        assert pytest.approx(X * math.tan(a), abs=1e-9) == Z  # on the slope
         assert after.stance_foot_x == pytest.approx(X, abs=1e-12)
         assert after.stance_foot_z == pytest.approx(Z, abs=1e-9)
     t, nrm = np.array([math.cos(a), math.sin(a)]), np.array([-math.sin(a), math.cos(a)])
