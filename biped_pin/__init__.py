@@ -96,6 +96,14 @@ from .walking.seed import (
     report_walk,
 )
 from .walking.simulation import SimulationOptions, Step, WalkResult, WalkStatus, simulate
+from .walking.studies import (
+    LedgeResult,
+    TerrainStudy,
+    TorqueLimitStudy,
+    largest_ledge,
+    terrain_study,
+    torque_limit_study,
+)
 
 __all__ = [
     "BACKENDS",
@@ -130,6 +138,7 @@ __all__ = [
     "JointLimit",
     "JointPD",
     "Ledge",
+    "LedgeResult",
     "Leg",
     "LibraryEntry",
     "MismatchStudy",
@@ -155,7 +164,9 @@ __all__ = [
     "StateError",
     "Step",
     "Terrain",
+    "TerrainStudy",
     "ThreeLinkBiped",
+    "TorqueLimitStudy",
     "Trial",
     "WalkResult",
     "WalkStatus",
@@ -173,6 +184,7 @@ __all__ = [
     "evaluate_gait_constraints",
     "impact_invariance_residual",
     "kick_study",
+    "largest_ledge",
     "library_mismatch",
     "load_gait",
     "load_library",
@@ -198,8 +210,10 @@ __all__ = [
     "simulate",
     "simulate_batch",
     "speed_grid",
+    "terrain_study",
     "three_link_description",
     "three_link_urdf",
+    "torque_limit_study",
     "walk_speed_schedule",
     "write_robot",
     "write_three_link_urdf",

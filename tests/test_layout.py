@@ -50,6 +50,7 @@ ORDER = [
     "walking.poincare",
     "walking.distributed",
     "walking.robustness",
+    "walking.studies",
     "walking.library",
     "walking.seed",
     "walking",
