@@ -33,6 +33,7 @@ from .hzd.optimization import GaitProblem, IterationReport, optimize_gait
 from .hzd.zero_dynamics import ZeroDynamics
 from .robot.model import PlanarBiped, load_robot
 from .robot.robots import ROBOTS, ThreeLinkBiped, shipped_robot
+from .robot.terrain import Flat, Ledge, Profile, Slope, Terrain
 from .walking.backends import BACKENDS
 from .walking.clf_qp import ClfQp, ClfQpSettings
 from .walking.controller import (
@@ -264,8 +265,34 @@ def _walk(args, biped, gait, controller, kicks, record="full") -> tuple[WalkResu
         perturbation=perturbation if kicks else None,
         record=record,
         backend=args.backend,
+        terrain=_terrain(getattr(args, "terrain", "flat")),
     )
     return walk, x0
+
+
+def _terrain(text: str) -> Terrain:
+    """``flat``, ``slope:DEG``, ``ledge:AT:HEIGHT`` [m] or ``profile:E1,E2,...:H0,H1,...`` [m]."""
+    kind, _, rest = text.partition(":")
+    fields = rest.split(":") if rest else []
+    try:
+        if kind == "flat" and not fields:
+            return Flat()
+        if kind == "slope" and len(fields) == 1:
+            return Slope(math.radians(float(fields[0])))
+        if kind == "ledge" and len(fields) == 2:
+            return Ledge(float(fields[0]), float(fields[1]))
+        if kind == "profile" and len(fields) == 2:
+            edges = tuple(float(v) for v in fields[0].split(","))
+            return Profile(edges, tuple(float(v) for v in fields[1].split(",")))
+    except ValueError as exc:  # float() of a non-number (ParameterError is one too: re-raise)
+        if isinstance(exc, BipedError):
+            raise UsageError(f"--terrain {text}: {exc}") from exc
+        raise UsageError(f"--terrain {text}: not a number ({exc})") from exc
+    except BipedError as exc:
+        raise UsageError(f"--terrain {text}: {exc}") from exc
+    raise UsageError(
+        f"--terrain {text!r}: use flat, slope:DEG, ledge:AT:HEIGHT or profile:EDGES:HEIGHTS"
+    )
 
 
 # ------------------------------------------------------------------------------- subcommands
@@ -901,6 +928,12 @@ def _add_common(
             type=float,
             default=DEFAULT_PD_KD,
             help=f"--controller pd: damping [N m s/rad] (default {DEFAULT_PD_KD:g})",
+        )
+        p.add_argument(
+            "--terrain",
+            default="flat",
+            help="ground: flat (default), slope:DEG, ledge:AT:HEIGHT (a step up or down of "
+            "HEIGHT [m] at AT [m]) or profile:E1,E2:H0,H1,H2 (levels [m] between edges [m])",
         )
         p.add_argument(
             "--guard",

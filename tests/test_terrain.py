@@ -131,3 +131,23 @@ def test_the_compiled_backend_refuses_uneven_ground(walker):
     biped, fl, x0, _ = walker
     with pytest.raises(biped_pin.ParameterError, match="flat ground only"):
         simulate(biped, fl, x0, 1, terrain=Slope(0.01), backend="numba")
+
+
+@pytest.mark.parametrize("text", ["slope:abc", "ledge:-1:0.1", "hill:3", "slope:40", "flat:1"])
+def test_the_cli_refuses_a_bad_terrain_with_exit_2(text, tmp_path, capsys):
+    from biped_pin.cli import main
+
+    assert main(["walk", "--terrain", text, "--out", str(tmp_path / "w")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--terrain" in err[0]
+
+
+def test_the_cli_walks_a_slope(tmp_path, capsys):
+    from biped_pin.cli import main
+
+    code = main(
+        ["walk", "--terrain", "slope:-0.5", "--steps", "2", "--no-figures", "--no-html", "--json",
+         "--out", str(tmp_path / "w")]
+    )  # fmt: skip
+    assert code == 0
+    assert '"completed"' in capsys.readouterr().out

@@ -29,6 +29,7 @@ if TYPE_CHECKING:
     from ..walking.poincare import PoincareResult
     from ..walking.robustness import BasinResult
     from ..walking.simulation import WalkResult
+    from ..walking.studies import LedgeResult, TerrainStudy, TorqueLimitStudy
 
 __all__ = [
     "FIGURES",
@@ -44,9 +45,11 @@ __all__ = [
     "plot_poincare_convergence",
     "plot_speed_change",
     "plot_strobe",
+    "plot_studies",
     "plot_torques",
     "save_analysis_figures",
     "save_library_figure",
+    "save_studies_figure",
     "save_walk_figures",
 ]
 
@@ -297,12 +300,14 @@ def plot_strobe(ax: Axes, biped: PlanarBiped, walk: WalkResult, interval: float 
         for t in times:
             q = np.array([np.interp(t, step.t, step.x[:, i]) for i in range(n)])
             # The physical pose: on the other leg's steps the model's legs are swapped.
-            pts = biped.skeleton(q, foot_at=(step.stance_foot_x, 0.0), mirrored=leg == 1)
+            pts = biped.skeleton(
+                q, foot_at=(step.stance_foot_x, step.stance_foot_z), mirrored=leg == 1
+            )
             for physical, line in enumerate(pts["legs"]):
                 ax.plot(line[:, 0], line[:, 1], color=LEG_COLORS[physical], lw=1.0, alpha=0.8)
             torso = pts["torso"]
             ax.plot(torso[:, 0], torso[:, 1], color=TORSO_COLOR, lw=1.0, alpha=0.8)
-        ax.plot([step.stance_foot_x], [0.0], "^", color=LEG_COLORS[leg], ms=7)
+        ax.plot([step.stance_foot_x], [step.stance_foot_z], "^", color=LEG_COLORS[leg], ms=7)
     # One legend entry per physical leg, the torso and the footprints (proxy artists).
     from matplotlib.lines import Line2D
 
@@ -426,6 +431,57 @@ def save_library_figure(out_dir: str | os.PathLike, library: GaitLibrary) -> Pat
     if not out.is_dir():
         raise PlotError(f"output folder {out} does not exist")
     return _save(plot_library(library), out / "library.png")
+
+
+def plot_studies(
+    ledges: dict[str, tuple[LedgeResult, LedgeResult]],
+    slopes: dict[str, TerrainStudy],
+    limits: dict[str, TorqueLimitStudy],
+    steps: int,
+) -> Figure:
+    """Steps walked (of ``steps``) per controller: against ledge height (down negative, up
+    positive), against slope and against the torque limit. Each dict maps a controller's label
+    to its studies (a missing label is skipped in that panel).
+
+    Returns:
+        A new ``Figure`` (1 x 3 panels).
+    """
+    fig = Figure(figsize=(14.0, 4.2))
+    ax_ledge, ax_slope, ax_limit = fig.subplots(1, 3)
+    for i, (label, (down, up)) in enumerate(ledges.items()):
+        h = np.r_[-down.heights[::-1], up.heights] * 100.0  # cm
+        walked = [t.steps_completed for t in down.trials[::-1]] + [
+            t.steps_completed for t in up.trials
+        ]
+        ax_ledge.plot(h, walked, "o-", ms=3, color=_color(i), label=label)
+    for i, (label, study) in enumerate(slopes.items()):
+        angles = [np.degrees(getattr(t, "angle", 0.0)) for t in study.terrains]
+        walked = [t.steps_completed for t in study.trials]
+        ax_slope.plot(angles, walked, "o-", ms=3, color=_color(i), label=label)
+    for i, (label, study) in enumerate(limits.items()):
+        walked = [t.steps_completed for t in study.trials]
+        ax_limit.plot(study.limits, walked, "o-", ms=3, color=_color(i), label=label)
+    for ax, xlabel, title in (
+        (ax_ledge, "ledge height [cm] (down < 0 < up)", "Step down / step up"),
+        (ax_slope, "slope [deg]", "Slopes"),
+        (ax_limit, "torque limit u_max [N m]", "Torque limit"),
+    ):
+        ax.axhline(steps, color="0.6", lw=0.8, ls="--")
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(f"steps walked (of {steps})")
+        ax.set_title(title)
+        ax.grid(alpha=0.3)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=8)
+    return fig
+
+
+def save_studies_figure(out_dir: str | os.PathLike, *args, **kwargs) -> Path:
+    """Write :func:`plot_studies`'s figure as ``studies.png`` into the existing ``out_dir``."""
+    out = Path(out_dir)
+    if not out.is_dir():
+        raise PlotError(f"output folder {out} does not exist")
+    return _save(plot_studies(*args, **kwargs), out / "studies.png")
 
 
 def plot_speed_change(ax: Axes, walk: SpeedChangeWalk) -> Axes:

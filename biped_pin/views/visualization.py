@@ -133,7 +133,9 @@ def replay_frames(biped: PlanarBiped, walk: WalkResult, fps: int = DEFAULT_FPS) 
         # On the other leg's steps the model's first-leg slots hold the other physical leg:
         # show the mirrored joint values, rooted at the same stance foot.
         configs.append(
-            biped.floating_configuration(q, foot_at=(step.stance_foot_x, 0.0), mirrored=leg == 1)
+            biped.floating_configuration(
+                q, foot_at=(step.stance_foot_x, step.stance_foot_z), mirrored=leg == 1
+            )
         )
         parity.append(leg == 0)
     footprints = [(float(step.stance_foot_x), step.index % 2) for step in walk.steps]
