@@ -6,7 +6,14 @@ The data flows one way: URDF -> model -> gait -> controller -> simulation -> ana
 from __future__ import annotations
 
 from ._version import __version__
-from .exceptions import BipedError, GaitError, ModelError, ParameterError, StateError
+from .exceptions import (
+    BipedError,
+    DependencyError,
+    GaitError,
+    ModelError,
+    ParameterError,
+    StateError,
+)
 from .hzd import bezier
 from .hzd.gait import (
     KNEED_LEG_SCUFF_BAND,
@@ -110,6 +117,7 @@ __all__ = [
     "Chart",
     "ConstraintValue",
     "ControlOutput",
+    "DependencyError",
     "FeedbackLinearization",
     "FootPoint",
     "GaitDesign",

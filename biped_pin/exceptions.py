@@ -10,6 +10,7 @@ from __future__ import annotations
 
 __all__ = [
     "BipedError",
+    "DependencyError",
     "GaitError",
     "ModelError",
     "ParameterError",
@@ -39,3 +40,8 @@ class StateError(BipedError, ValueError):
 
 class GaitError(BipedError, ValueError):
     """A gait (Bezier coefficients, gait file) is malformed or inconsistent with the model."""
+
+
+class DependencyError(BipedError, ImportError):
+    """An optional dependency that a feature needs is not installed (the message says which, and
+    the ``pip install`` that brings it)."""

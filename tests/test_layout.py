@@ -55,6 +55,10 @@ ORDER = [
     "views._meshcat_server",
     "views.visualization",
     "views",
+    "mujoco.model",
+    "mujoco.walk",
+    "mujoco.crosscheck",
+    "mujoco",
     "cli",
     "__main__",
 ]

@@ -24,6 +24,7 @@ __all__ = [
     "RISING_FOOT_PENETRATION",
     "SimulationOptions",
     "Step",
+    "WalkOutcome",
     "WalkResult",
     "WalkStatus",
 ]
@@ -196,8 +197,24 @@ class Step:
         return self.impact.impulse if self.impact is not None else np.full(2, np.nan)
 
 
+class WalkOutcome:
+    """What every walk record says (both simulators' and MuJoCo's): completed or not, and the
+    steps that ended in a touchdown (records with ``status`` and ``steps``, each step with
+    ``x_plus``)."""
+
+    @property
+    def completed(self) -> bool:
+        """True when every requested step was taken."""
+        return self.status is WalkStatus.COMPLETED  # type: ignore[attr-defined]
+
+    @property
+    def finished_steps(self) -> list:
+        """The steps that ended in a touchdown and a valid impact."""
+        return [s for s in self.steps if s.x_plus is not None]  # type: ignore[attr-defined]
+
+
 @dataclass(frozen=True)
-class WalkResult:
+class WalkResult(WalkOutcome):
     """The outcome of :func:`simulate`.
 
     Attributes:
@@ -223,16 +240,6 @@ class WalkResult:
     output_names: tuple[str, ...] = ()
     phase_coefficients: tuple[float, ...] = ()
     phase_offset: float = 0.0
-
-    @property
-    def completed(self) -> bool:
-        """True when every requested step was taken."""
-        return self.status is WalkStatus.COMPLETED
-
-    @property
-    def finished_steps(self) -> list[Step]:
-        """The steps that ended in a touchdown and a valid impact."""
-        return [s for s in self.steps if s.x_plus is not None]
 
     @property
     def distance(self) -> float:

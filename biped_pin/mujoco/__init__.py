@@ -1,0 +1,37 @@
+"""Sim-to-sim: walk a gait in MuJoCo with soft, frictional ground contact, from the same URDF.
+
+Needs the optional extra ``pip install 'biped-pin[mujoco]'``; the package imports without it, and
+using this layer without MuJoCo raises :class:`~biped_pin.DependencyError`.
+
+- :class:`MujocoBiped`: the robot's MuJoCo model generated from its URDF and description
+  (:func:`mjcf`), checked against the package's Pinocchio model at load.
+- :func:`mujoco_walk`: the package's controller at every physics tick, touchdown from the
+  contacts, the leg swap; a :class:`MujocoWalk` of :class:`MujocoStep` records.
+- :func:`crosscheck`: MuJoCo against the rigid-impact prediction, step by step and over a sweep
+  of contact time constants.
+"""
+
+from .model import (
+    DEFAULT_CONTACT_TIMECONST,
+    INTEGRATORS,
+    ModelCheck,
+    MujocoBiped,
+    MujocoOptions,
+    mjcf,
+    require_mujoco,
+)
+from .walk import IMPACT_END_FRACTION, MujocoStep, MujocoWalk, mujoco_walk
+
+__all__ = [
+    "DEFAULT_CONTACT_TIMECONST",
+    "IMPACT_END_FRACTION",
+    "INTEGRATORS",
+    "ModelCheck",
+    "MujocoBiped",
+    "MujocoOptions",
+    "MujocoStep",
+    "MujocoWalk",
+    "mjcf",
+    "mujoco_walk",
+    "require_mujoco",
+]

@@ -1,0 +1,1 @@
+"""MuJoCo against the rigid-impact prediction (placeholder, filled in below)."""
