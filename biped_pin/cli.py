@@ -1,7 +1,8 @@
 """The ``biped-pin`` command line.
 
 Subcommands: ``walk`` (the main job: simulate, write figures and an HTML replay), ``optimize``,
-``library``, ``analyze``, ``view``, ``seed`` and ``info``. Every subcommand has ``--help`` and
+``library``, ``analyze``, ``view``, ``seed``, ``crosscheck`` (MuJoCo against the rigid
+prediction) and ``info``. Every subcommand has ``--help`` and
 ``--json``.
 
 Exit codes: 0 success; 1 the job ran but did not succeed (a walk that fell, an infeasible
@@ -31,6 +32,8 @@ from .hzd.gait import BezierGait
 from .hzd.gait_io import design_robot, load_gait, robot_mismatch, save_gait, shipped_gait
 from .hzd.optimization import GaitProblem, IterationReport, optimize_gait
 from .hzd.zero_dynamics import ZeroDynamics
+from .mujoco.crosscheck import DEFAULT_TIME_CONSTANTS
+from .mujoco.model import DEFAULT_IMPEDANCE, DEFAULT_TIMESTEP, MUJOCO_IMPEDANCE
 from .robot.model import PlanarBiped, load_robot
 from .robot.robots import ROBOTS, ThreeLinkBiped, shipped_robot
 from .walking.backends import BACKENDS
@@ -55,6 +58,7 @@ INFO_HIP_RATES = (1.2, -0.3)  # rad/s
 INFO_DQ_SCALE = 0.5  # rad/s, the sample velocity's entries: +-0.5 alternating
 DEFAULT_OUT = "biped-pin-walk"  # folder of `walk`'s figures and replay
 DEFAULT_ANALYZE_OUT = "biped-pin-analyze"  # folder of `analyze`'s figures
+DEFAULT_CROSSCHECK_OUT = "biped-pin-crosscheck"  # folder of `crosscheck`'s figure and replays
 #: walk's figures of an on-orbit walk start this much faster than the orbit [-].
 FIGURE_SPEEDUP = 0.1
 #: Width of optimize's progress bar [characters].
@@ -822,6 +826,116 @@ def _seed(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _band(text: str) -> tuple[float, float] | str | None:
+    """--retraction-band: ``auto``, ``none`` or ``LOW:HIGH`` (phases; MujocoOptions checks them)."""
+    if text in ("auto", "none"):
+        return None if text == "none" else "auto"
+    low, sep, high = text.partition(":")
+    try:
+        if sep:
+            return (float(low), float(high))
+    except ValueError:
+        pass
+    raise UsageError(f"--retraction-band must be auto, none or LOW:HIGH (phases), got {text!r}")
+
+
+def _impedance(text: str) -> tuple[float, float, float]:
+    return tuple(_vector(text, 3, "--impedance"))  # type: ignore[return-value]
+
+
+def _crosscheck(args: argparse.Namespace) -> int:
+    from .mujoco import MujocoOptions, crosscheck, export_crosscheck_html, plot_crosscheck
+
+    out = Path(args.out)
+    biped, gait = _robot_and_gait(args)  # inputs first: a bad one leaves nothing behind
+    controller = _controller(args, biped, gait)
+    fields: dict[str, Any] = {
+        "timestep": args.timestep,
+        "mu": args.mu,
+        "retraction_band": _band(args.retraction_band),
+    }
+    if args.impedance is not None:
+        fields["contact_impedance"] = _impedance(args.impedance)
+    if args.dampratio is not None:
+        fields["contact_dampratio"] = args.dampratio
+    times = tuple(args.contact_timeconst or DEFAULT_TIME_CONSTANTS)
+    options = MujocoOptions(contact_timeconst=max(times), **fields)  # validates the fields
+    for t in times:
+        dataclasses.replace(options, contact_timeconst=t)  # every value, before any walk
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"--out {out} is a file, not a folder")
+    check = crosscheck(biped, controller, times, args.steps, options)
+    files: dict[str, str] = {}
+    if not (args.no_figures and args.no_html):
+        try:
+            out.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise UsageError(f"cannot create the output folder {out}: {exc}") from exc
+    if not args.no_figures:
+        files["figure"] = str(plot_crosscheck(check, out / "crosscheck.png"))
+    if not args.no_html:
+        pages = export_crosscheck_html(biped, controller, check, out)
+        files.update({k: str(v) for k, v in pages.items()})
+    if args.json:
+        o = check.prediction
+        _emit(
+            {
+                "robot": check.robot,
+                "prediction": {
+                    "period": o.period,
+                    "speed": o.speed,
+                    "dtheta_minus": o.dtheta_minus,
+                    "impact_ratio": o.impact_gain,
+                },
+                "model_check": dataclasses.asdict(check.points[0].walk.check),
+                "sweep": [
+                    {
+                        "contact_timeconst": p.contact_timeconst,
+                        "status": p.walk.status.value,
+                        "message": p.walk.message,
+                        "period": p.period,
+                        "period_error": p.period_error,
+                        "speed": p.speed,
+                        "speed_error": p.speed_error,
+                        "dtheta_minus": p.dtheta_minus,
+                        "impact_ratio": p.impact_ratio,
+                        "slip": p.slip,
+                        "wall_time": p.walk.wall_time,
+                        "steps": [
+                            {
+                                "index": s.index,
+                                "period": s.period,
+                                "speed": s.speed,
+                                "dtheta_minus": s.dtheta_minus,
+                                "dtheta_plus": s.dtheta_plus,
+                                "impulse": s.impulse,
+                                "stance_slip": s.stance_slip,
+                                "max_friction_ratio": s.max_friction_ratio,
+                                "min_normal_force": s.min_normal_force,
+                                "scuffs": s.scuffs,
+                            }
+                            for s in p.walk.steps
+                        ],
+                    }
+                    for p in check.points
+                ],
+                "rigid_walk": {
+                    "status": check.rigid.status.value,
+                    "periods": [s.period for s in check.rigid.steps],
+                },
+                "files": files,
+            }
+        )
+    else:
+        print(check.points[0].walk.check.summary())
+        print(check.table())
+        print()
+        print(check.steps_table())
+        for name, path in files.items():
+            print(f"wrote {name}: {path}")
+    return EXIT_OK if check.completed else EXIT_FAILED
+
+
 # ------------------------------------------------------------------------------------ parser
 def _add_common(
     p: argparse.ArgumentParser, gait: bool = True, control: bool = True, any_robot: bool = False
@@ -845,27 +959,30 @@ def _add_common(
             help="simulator: pinocchio (the reference) or numba (compiled, ~25x faster once "
             "compiled; the first use compiles it, about a minute, then it is cached)",
         )
-        p.add_argument(
-            "--kp", type=float, default=DEFAULT_KP, help=f"proportional gain (default {DEFAULT_KP})"
-        )
-        p.add_argument(
-            "--kd", type=float, default=DEFAULT_KD, help=f"derivative gain (default {DEFAULT_KD})"
-        )
-        p.add_argument(
-            "--epsilon",
-            type=float,
-            default=DEFAULT_EPSILON,
-            help=f"time scale eps [s] (default {DEFAULT_EPSILON})",
-        )
-        p.add_argument(
-            "--u-max", type=float, default=None, help="torque limit [N m] (default: none)"
-        )
+        _add_gains(p)
         p.add_argument(
             "--guard",
             choices=("foot", "phase"),
             default=SimulationOptions().guard,
             help="touchdown guard (default foot)",
         )
+
+
+def _add_gains(p: argparse.ArgumentParser) -> None:
+    """--kp, --kd, --epsilon and --u-max: the controller's gains and torque limit."""
+    p.add_argument(
+        "--kp", type=float, default=DEFAULT_KP, help=f"proportional gain (default {DEFAULT_KP})"
+    )
+    p.add_argument(
+        "--kd", type=float, default=DEFAULT_KD, help=f"derivative gain (default {DEFAULT_KD})"
+    )
+    p.add_argument(
+        "--epsilon",
+        type=float,
+        default=DEFAULT_EPSILON,
+        help=f"time scale eps [s] (default {DEFAULT_EPSILON})",
+    )
+    p.add_argument("--u-max", type=float, default=None, help="torque limit [N m] (default: none)")
 
 
 def _int_at_least(minimum: int):
@@ -1038,6 +1155,61 @@ def build_parser(json_errors: bool = False) -> argparse.ArgumentParser:
     seed.add_argument("--steps", type=int, default=10, help="steps to reproduce (default 10)")
     seed.set_defaults(func=_seed)
 
+    cross = sub.add_parser(
+        "crosscheck",
+        help="walk the gait in MuJoCo (soft, frictional contact) beside the rigid prediction",
+    )
+    _add_common(cross, control=False, any_robot=True)
+    _add_gains(cross)
+    cross.add_argument(
+        "--contact-timeconst",
+        type=float,
+        nargs="+",
+        metavar="T",
+        help="contact time constants [s] of the sweep (default "
+        f"{' '.join(f'{t:g}' for t in DEFAULT_TIME_CONSTANTS)})",
+    )
+    cross.add_argument(
+        "--steps", type=_positive_int, default=10, help="steps of each walk (default 10)"
+    )
+    cross.add_argument(
+        "--timestep",
+        type=float,
+        default=DEFAULT_TIMESTEP,
+        help=f"MuJoCo time step [s] (default {DEFAULT_TIMESTEP:g})",
+    )
+    cross.add_argument(
+        "--mu",
+        type=float,
+        default=SimulationOptions.mu,
+        help=f"friction coefficient (default {SimulationOptions.mu:g})",
+    )
+    cross.add_argument(
+        "--dampratio", type=float, default=None, help="contact damping ratio (default 1)"
+    )
+    cross.add_argument(
+        "--impedance",
+        metavar="DMIN,DMAX,WIDTH",
+        help="contact impedance (MuJoCo's solimp; default "
+        f"{','.join(f'{v:g}' for v in DEFAULT_IMPEDANCE)}; MuJoCo's own is "
+        f"{','.join(f'{v:g}' for v in MUJOCO_IMPEDANCE)})",
+    )
+    cross.add_argument(
+        "--retraction-band",
+        default="auto",
+        metavar="auto|none|LOW:HIGH",
+        help="phases where the swing foot does not collide (default auto: 0.4:0.6 for straight "
+        "legs, none for legs with knees)",
+    )
+    cross.add_argument(
+        "--out",
+        default=DEFAULT_CROSSCHECK_OUT,
+        help=f"output folder (default {DEFAULT_CROSSCHECK_OUT})",
+    )
+    cross.add_argument("--no-figures", action="store_true", help="skip the PNG figure")
+    cross.add_argument("--no-html", action="store_true", help="skip the HTML replays")
+    cross.set_defaults(func=_crosscheck)
+
     info = sub.add_parser("info", help="print the model, its mass matrix and a sample impact")
     _add_common(info, gait=False, control=False, any_robot=True)
     info.add_argument(
@@ -1051,6 +1223,7 @@ def build_parser(json_errors: bool = False) -> argparse.ArgumentParser:
         "library": lib,
         "view": view,
         "seed": seed,
+        "crosscheck": cross,
         "info": info,
     }
     return parser

@@ -11,6 +11,14 @@ using this layer without MuJoCo raises :class:`~biped_pin.DependencyError`.
   of contact time constants.
 """
 
+from .crosscheck import (
+    DEFAULT_TIME_CONSTANTS,
+    CrossCheck,
+    SweepPoint,
+    crosscheck,
+    export_crosscheck_html,
+    plot_crosscheck,
+)
 from .model import (
     DEFAULT_CONTACT_TIMECONST,
     INTEGRATORS,
@@ -24,14 +32,20 @@ from .walk import IMPACT_END_FRACTION, MujocoStep, MujocoWalk, mujoco_walk
 
 __all__ = [
     "DEFAULT_CONTACT_TIMECONST",
+    "DEFAULT_TIME_CONSTANTS",
     "IMPACT_END_FRACTION",
     "INTEGRATORS",
+    "CrossCheck",
     "ModelCheck",
     "MujocoBiped",
     "MujocoOptions",
     "MujocoStep",
     "MujocoWalk",
+    "SweepPoint",
+    "crosscheck",
+    "export_crosscheck_html",
     "mjcf",
     "mujoco_walk",
+    "plot_crosscheck",
     "require_mujoco",
 ]

@@ -41,7 +41,9 @@ from ..walking.results import SimulationOptions
 
 __all__ = [
     "DEFAULT_CONTACT_TIMECONST",
+    "DEFAULT_IMPEDANCE",
     "INTEGRATORS",
+    "MUJOCO_IMPEDANCE",
     "ModelCheck",
     "MujocoBiped",
     "MujocoOptions",
@@ -84,7 +86,14 @@ _RETRACTION_AUTO = "auto"
 BASE_JOINTS = ("biped_pin/x", "biped_pin/z", "biped_pin/pitch")
 FLOOR = "biped_pin/floor"
 FOOT_GEOMS = ("biped_pin/foot0", "biped_pin/foot1")  # the description's legs[0], legs[1]
-_SOLIMP = (0.9, 0.95, 0.001)  # MuJoCo's default impedance (dmin, dmax, width [m])
+#: Contact impedance (MuJoCo's ``solimp``: dmin [-], dmax [-], width [m]). MuJoCo's default is
+#: (0.9, 0.95, 0.001): a contact 5-10 % soft beyond its time constant (the constraint force is
+#: regularized by (1 - d) / d), which dissipates much more at an impact (README). The default
+#: here makes the time constant the contact's stiffness: d = 0.99 at any penetration.
+DEFAULT_IMPEDANCE = (0.99, 0.99, 0.001)
+#: MuJoCo's own default impedance, for comparison.
+MUJOCO_IMPEDANCE = (0.9, 0.95, 0.001)
+_MAX_IMPEDANCE = 0.9999  # MuJoCo clamps d to (0.0001, 0.9999)
 
 
 def require_mujoco():
@@ -117,6 +126,9 @@ class MujocoOptions:
         contact_timeconst: time constant of the foot-ground contact [s] (MuJoCo's ``solref``
             first entry: smaller is stiffer); at least twice ``timestep``.
         contact_dampratio: damping ratio of the contact [-] (``solref`` second entry).
+        contact_impedance: ``(dmin, dmax, width)``: MuJoCo's ``solimp`` impedance from zero
+            penetration to ``width`` [-, -, m]; d near 1 makes the contact follow its time
+            constant, smaller d softens it further (see :data:`DEFAULT_IMPEDANCE`).
         mu: friction coefficient of the feet on the ground [-] (elliptic cone).
         timestep: physics time step [s]; the controller runs at every step.
         integrator: one of :data:`INTEGRATORS`.
@@ -144,6 +156,7 @@ class MujocoOptions:
 
     contact_timeconst: float = DEFAULT_CONTACT_TIMECONST
     contact_dampratio: float = DEFAULT_DAMPRATIO
+    contact_impedance: tuple[float, float, float] = DEFAULT_IMPEDANCE
     mu: float = SimulationOptions.mu
     timestep: float = DEFAULT_TIMESTEP
     integrator: str = "RK4"
@@ -183,6 +196,20 @@ class MujocoOptions:
                 f"time step ({_MIN_TIMECONST_STEPS * self.timestep:g} s): MuJoCo would clamp it "
                 "(the contact is unstable below that); take a smaller timestep"
             )
+        imp = self.contact_impedance
+        if (
+            isinstance(imp, (str, bytes))
+            or not isinstance(imp, (tuple, list))
+            or len(imp) != 3
+            or not all(is_real(v) and math.isfinite(v) for v in imp)
+            or not (0.0 < imp[0] <= _MAX_IMPEDANCE and 0.0 < imp[1] <= _MAX_IMPEDANCE)
+            or not imp[2] > 0.0
+        ):
+            raise ParameterError(
+                "contact_impedance must be (dmin, dmax, width) with 0 < dmin, dmax <= "
+                f"{_MAX_IMPEDANCE} and width > 0 [m], got {imp!r}"
+            )
+        object.__setattr__(self, "contact_impedance", tuple(float(v) for v in imp))
         if self.integrator not in INTEGRATORS:
             raise ParameterError(
                 f"integrator must be one of {list(INTEGRATORS)}, got {self.integrator!r}"
@@ -271,7 +298,7 @@ def _mjcf(biped: PlanarBiped, o: MujocoOptions) -> tuple[str, float]:
     for joint in urdf.joints.values():
         children.setdefault(joint.parent, []).append(joint)
     solref = f'solref="{o.contact_timeconst!r} {o.contact_dampratio!r}"'
-    solimp = f'solimp="{_fmt(_SOLIMP)}"'
+    solimp = f'solimp="{_fmt(o.contact_impedance)}"'
     friction = f'friction="{o.mu!r} 0 0"'
     added_total = 0.0
 
@@ -491,6 +518,9 @@ class MujocoBiped:
         xv = np.asarray(x, dtype=float)
         qf, v, _ = b.floating_state(xv[:n], xv[n:])
         qpos, qvel = self.qpos_of(qf), self.qvel_of(v)
+        # The angles themselves, not through Pinocchio's (cos, sin) of a continuous joint: the
+        # package's coordinates are not taken modulo a turn.
+        qpos[self.generic_qpos] = b.to_generic(xv[:n]) * self.generic_sign
         if mirrored:
             perm = b.description.mirror_permutation
             qpos[self.joint_qpos] = qpos[self.joint_qpos][perm[1:] - 1]

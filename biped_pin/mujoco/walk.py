@@ -95,6 +95,10 @@ class MujocoStep:
         scuff_force: largest normal force of those contacts [N].
         stance_flight: time the stance foot spent off the ground after the impact (a bounce)
             [s].
+        liftoff_time: time from the step's start until the swing foot (the previous stance
+            foot) left the ground [s] (a rigid impact lifts it at once).
+        liftoff_drag: horizontal friction impulse on the swing foot until it left the ground
+            [N s].
         peak_torque: largest |motor torque| over the step [N m].
     """
 
@@ -124,6 +128,8 @@ class MujocoStep:
     scuffs: int = 0
     scuff_force: float = 0.0
     stance_flight: float = 0.0
+    liftoff_time: float = math.nan
+    liftoff_drag: float = 0.0
     peak_torque: float = math.nan
 
     @property
@@ -284,6 +290,8 @@ class _Recorder:
         self.peak = 0.0
         self.lifted_since: float | None = None
         self.flight = 0.0
+        self.liftoff = math.nan
+        self.drag = 0.0
 
     def step(self, extra: dict) -> MujocoStep:
         width_x = len(self.x[0]) if self.x else 0
@@ -305,6 +313,8 @@ class _Recorder:
             scuffs=self.scuffs,
             scuff_force=self.scuff_force,
             stance_flight=self.flight,
+            liftoff_time=self.liftoff,
+            liftoff_drag=self.drag,
             peak_torque=self.peak,
             **extra,
         )
@@ -514,8 +524,12 @@ class _Walker:
                 s = self.phase(x)
                 armed = s > self.arm_phase and swing_x > stance_x
                 if not touching[swing]:
+                    if not rec.swing_left_ground:
+                        rec.liftoff = t - rec.t0
                     rec.swing_left_ground = True
                     rec.swing_touching = False
+                elif not rec.swing_left_ground:  # the new swing foot still on the ground
+                    rec.drag += abs(float(force[swing, 0])) * dt
                 touchdown = touching[swing] and rec.swing_left_ground and armed
                 # -- the impact that began this step
                 if rec.in_impact:

@@ -1,0 +1,304 @@
+"""The MuJoCo layer: the generated model against the package's, and walks with soft contact.
+
+The model is checked against closed forms (total mass, the base's mass-matrix entries, gravity
+on the base) and against Pinocchio's floating model; the walks against the rigid model's
+prediction (the zero dynamics' periodic orbit) and the package's impact map. The slow walks run
+once per module.
+"""
+
+from __future__ import annotations
+
+import itertools
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import biped_pin
+from biped_pin.mujoco import (
+    MujocoBiped,
+    MujocoOptions,
+    crosscheck,
+    mjcf,
+    mujoco_walk,
+)
+from biped_pin.mujoco import model as mujoco_model
+
+from conftest import REPO_ROOT
+
+mujoco = pytest.importorskip("mujoco")
+
+#: The issue's acceptance bound on the period at a contact time constant of 0.002 s [-].
+PERIOD_BOUND = 0.03
+FAILURES = {
+    biped_pin.WalkStatus.FELL,
+    biped_pin.WalkStatus.STANCE_FOOT_LIFTED,
+    biped_pin.WalkStatus.STANCE_FOOT_SLIPPED,
+    biped_pin.WalkStatus.STALLED,
+    biped_pin.WalkStatus.INTEGRATION_FAILED,
+    biped_pin.WalkStatus.IMPACT_INVALID,
+}
+
+
+@pytest.fixture(scope="module", params=["three_link", "rabbit"])
+def robot(request) -> biped_pin.PlanarBiped:
+    return biped_pin.shipped_robot(request.param)
+
+
+@pytest.fixture(scope="module")
+def three_link_walk(biped, controller):
+    """The shipped 3-link gait, 10 steps, retraction band, contact time constant 0.002 s."""
+    options = MujocoOptions(contact_timeconst=0.002, retraction_band=(0.4, 0.6))
+    return mujoco_walk(biped, controller, steps=10, options=options)
+
+
+@pytest.fixture(scope="module")
+def rabbit_walk(rabbit):
+    """RABBIT's shipped gait, 10 steps, no retraction band."""
+    gait = biped_pin.rabbit_gait()
+    controller = biped_pin.FeedbackLinearization(rabbit, gait)
+    options = MujocoOptions(contact_timeconst=0.002, retraction_band=None)
+    return mujoco_walk(rabbit, controller, steps=10, options=options), gait
+
+
+# ------------------------------------------------------------------------------- the model
+def test_model_check_passes_on_every_shipped_robot(robot):
+    mjb = MujocoBiped(robot)
+    check = mjb.check
+    assert check.samples >= 3
+    assert check.bias <= 1e-9 and check.feet <= 1e-9
+    assert check.mass_matrix <= check.tolerance
+    assert check.tolerance <= 1e-8  # the floor's share is tiny against the robot's inertia
+
+
+def test_model_against_closed_forms(robot):
+    """Total mass, the base's translational mass-matrix entries and gravity on the base, from the
+    URDF's masses alone (independent of both engines' algorithms)."""
+    mjb = MujocoBiped(robot)
+    m = mjb.model
+    mass = sum(i.mass for i in robot.urdf.inertials.values())
+    assert np.isclose(m.body_mass.sum(), mass, rtol=1e-12)
+    data = mujoco.MjData(m)
+    data.qpos[:] = mjb.qpos_of(
+        robot.floating_state(robot.standing_configuration(0.2), [0.0] * robot.nq)[0]
+    )
+    mujoco.mj_forward(m, data)
+    M = np.zeros((m.nv, m.nv))
+    mujoco_model._full_mass_matrix(mujoco, m, data, M)
+    x, z = mjb.base_dof[:2]
+    assert np.isclose(M[x, x], mass, rtol=1e-12) and np.isclose(M[z, z], mass, rtol=1e-12)
+    assert abs(M[x, z]) < 1e-12
+    assert np.isclose(data.qfrc_bias[z], mass * robot.gravity, rtol=1e-12)
+    assert abs(data.qfrc_bias[x]) < 1e-9
+
+
+def test_inertia_floor_only_where_the_urdf_has_none(biped, rabbit):
+    """RABBIT's URDF gives every moment about the hinge axis: nothing is added; the 3-link
+    biped's point masses get the floor, and the mass-matrix difference it causes stays within
+    the floor's bound."""
+    assert MujocoBiped(rabbit).check.inertia_added == 0.0
+    floor = 1e-6
+    check = MujocoBiped(biped, MujocoOptions(inertia_floor=floor)).check
+    bodies = sum(1 for i in biped.urdf.inertials.values() if i.inertia[1][1] < floor)
+    assert np.isclose(check.inertia_added, bodies * floor, rtol=1e-12)
+    assert 0.0 < check.mass_matrix <= check.tolerance
+
+
+def test_a_model_that_disagrees_is_refused(biped, monkeypatch):
+    real = mujoco_model._mjcf
+
+    def heavier_hip(b, o):
+        text, added = real(b, o)
+        return text.replace('mass="15.0"', 'mass="15.1"'), added
+
+    monkeypatch.setattr(mujoco_model, "_mjcf", heavier_hip)
+    with pytest.raises(biped_pin.ModelError, match="disagrees with the package"):
+        MujocoBiped(biped)
+
+
+def test_mjcf_is_generated_from_the_urdf(rabbit):
+    text = mjcf(rabbit, MujocoOptions(contact_timeconst=0.005, mu=0.8))
+    for joint in rabbit.description.joint_names:
+        assert f'name="{joint}" type="hinge"' in text
+    assert 'solref="0.005 1.0"' in text and 'friction="0.8 0 0"' in text
+    assert text.count('type="sphere"') == 2  # the two feet are the only colliding geoms
+
+
+@pytest.mark.parametrize(
+    ("fields", "match"),
+    [
+        ({"contact_timeconst": 1e-4}, "twice the time step"),
+        ({"contact_timeconst": -1.0}, "contact_timeconst"),
+        ({"integrator": "leapfrog"}, "integrator"),
+        ({"retraction_band": (0.7, 0.3)}, "retraction_band"),
+        ({"retraction_band": "sometimes"}, "retraction_band"),
+        ({"contact_impedance": (0.9, 1.5, 0.001)}, "contact_impedance"),
+        ({"mu": float("nan")}, "mu"),
+        ({"inertia_floor": 0.0}, "inertia_floor"),
+        ({"min_hip_height": 1.5}, "fraction"),
+    ],
+)
+def test_bad_options_are_refused(fields, match):
+    with pytest.raises(biped_pin.ParameterError, match=match):
+        MujocoOptions(**fields)
+
+
+def test_the_retraction_band_follows_the_legs(biped, rabbit):
+    assert MujocoOptions().band_for(biped) == biped_pin.STRAIGHT_LEG_SCUFF_BAND
+    assert MujocoOptions().band_for(rabbit) is None
+    assert MujocoOptions(retraction_band=None).band_for(biped) is None
+
+
+def test_state_round_trip_in_the_package_coordinates(robot):
+    """A state written into MuJoCo and read back in the package's coordinates, with either leg
+    in stance, is the same; the stance foot is where the package's model puts it."""
+    gait = biped_pin.shipped_gait("three_link" if robot.nq == 3 else "rabbit")
+    controller = biped_pin.FeedbackLinearization(robot, gait)
+    mjb = MujocoBiped(robot)
+    from biped_pin.mujoco.walk import _Walker
+
+    walker = _Walker(robot, controller, mjb, mjb.options)
+    rng = np.random.default_rng(3)
+    x = np.r_[robot.standing_configuration(0.2), rng.uniform(-1, 1, robot.nq)]
+    data = mujoco.MjData(mjb.model)
+    for stance in (0, 1):
+        qpos, qvel = mjb.state_of(x, foot_at=(0.3, 0.0), mirrored=bool(stance))
+        data.qpos[:], data.qvel[:] = qpos, qvel
+        mujoco.mj_forward(mjb.model, data)
+        assert np.allclose(walker.state(data, stance), x, atol=1e-12)
+        foot = data.site_xpos[mjb.foot_sites[stance]]
+        assert np.allclose(foot[[0, 2]], (0.3, 0.0), atol=1e-12)
+        # The stance foot is still: its velocity from MuJoCo's Jacobian is zero.
+        jac = np.zeros((3, mjb.model.nv))
+        mujoco.mj_jacSite(mjb.model, data, jac, None, mjb.foot_sites[stance])
+        assert np.abs(jac @ data.qvel).max() < 1e-12
+
+
+def test_without_mujoco_the_package_imports_and_says_what_to_install():
+    code = textwrap.dedent(
+        """
+        import sys
+        sys.modules["mujoco"] = None  # as if it were not installed
+        import biped_pin, biped_pin.mujoco, biped_pin.cli
+        try:
+            biped_pin.mujoco.MujocoBiped(biped_pin.ThreeLinkBiped())
+        except biped_pin.DependencyError as exc:
+            print("refused:", exc)
+        """
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, cwd=REPO_ROOT, check=True
+    ).stdout
+    assert "refused:" in out and "pip install 'biped-pin[mujoco]'" in out
+
+
+# --------------------------------------------------------------------------------- walking
+def test_shipped_gait_walks_10_steps_within_3_percent_of_the_prediction(
+    three_link_walk, orbit, biped
+):
+    walk = three_link_walk
+    assert walk.completed, walk.message
+    assert len(walk.finished_steps) == 10
+    for step in walk.finished_steps:
+        assert abs(step.period / orbit.period - 1.0) < PERIOD_BOUND, step.index
+        assert abs(step.speed / orbit.speed - 1.0) < PERIOD_BOUND, step.index
+        assert step.scuffs == 0  # the band keeps the legs' crossing off the ground
+        assert step.stance_slip < walk.options.max_slip
+    # The legs alternate: every touchdown moves the stance to the other physical leg.
+    assert [s.stance_leg for s in walk.steps] == [k % 2 for k in range(10)]
+
+
+def test_touchdown_state_and_impulse_against_the_rigid_impact(three_link_walk, biped):
+    """x_minus has the swing foot at the ground (the package's kinematics, independent of
+    MuJoCo's), and the measured impulse is the rigid impact's plus the weight carried while it
+    lasts, to the soft contact's difference."""
+    for step in three_link_walk.finished_steps:
+        foot = biped.swing_foot_position(step.x_minus[:3])
+        assert abs(foot[1]) < 2e-3  # within the contact's millimetres of penetration
+        rigid = step.rigid_impact.impulse
+        weight = biped.total_mass * biped.gravity * step.impact_duration
+        assert np.isclose(step.impulse[1], rigid[1] + weight, rtol=0.1)
+        assert np.isclose(step.impulse[0], rigid[0], rtol=0.15)
+        assert 0.0 < step.impact_ratio < 1.0  # the impact slows the stance leg down
+
+
+def test_walk_record_is_consistent(three_link_walk, biped, controller):
+    walk = three_link_walk
+    steps = walk.finished_steps
+    # Each step starts where the previous one touched down; the times add up.
+    for a, b in itertools.pairwise(steps):
+        assert np.isclose(b.start_time, a.start_time + a.period, atol=1e-9)
+        assert np.isclose(b.stance_foot_x, a.stance_foot_x + a.step_length, atol=2e-3)
+    assert walk.ticks * walk.options.timestep >= sum(s.period for s in steps)
+    result = walk.as_walk_result(biped, controller)
+    assert isinstance(result, biped_pin.WalkResult) and result.completed
+    assert np.isclose(result.average_speed, walk.average_speed)
+
+
+def test_rabbit_walks_10_steps_without_a_retraction_band(rabbit_walk, rabbit):
+    walk, gait = rabbit_walk
+    orbit = biped_pin.ZeroDynamics(rabbit, gait).periodic_orbit()
+    assert walk.completed, walk.message
+    assert len(walk.finished_steps) == 10
+    for step in walk.finished_steps:
+        assert abs(step.period / orbit.period - 1.0) < PERIOD_BOUND, step.index
+
+
+def test_the_reports_gait_fails_with_a_status(biped):
+    """The report's gait and controller values (section V): the stance foot does not hold."""
+    rep = biped_pin.report_walk(biped, steps=1)
+    walk = mujoco_walk(
+        biped, rep.controller, rep.x_plus, steps=10, options=MujocoOptions(retraction_band=None)
+    )
+    assert walk.status in FAILURES, walk.message
+    assert walk.failed_step == 0
+    assert walk.failed_time < 0.2
+    assert walk.peak_torque > biped.params.max_torque  # far beyond the motors' limit
+
+
+def test_inputs_are_not_mutated_and_the_model_is_reusable(biped, controller, orbit, gait):
+    mjb = MujocoBiped(biped)
+    contype = mjb.model.geom_contype.copy()
+    x0 = gait.state(gait.theta_plus, orbit.dtheta_plus)
+    kept = x0.copy()
+    walk = mujoco_walk(biped, controller, x0, steps=1, options=mjb.options, model=mjb)
+    assert walk.completed
+    assert np.array_equal(x0, kept)
+    assert np.array_equal(mjb.model.geom_contype, contype)
+    with pytest.raises(biped_pin.ParameterError, match="model must be"):
+        mujoco_walk(biped, controller, x0, 1, MujocoOptions(mu=0.9), model=mjb)
+
+
+@pytest.mark.parametrize("steps", [0, -1, 1.5, True])
+def test_bad_steps_are_refused(biped, controller, steps):
+    with pytest.raises(biped_pin.ParameterError, match="steps"):
+        mujoco_walk(biped, controller, steps=steps)
+
+
+def test_crosscheck_sweep_orders_by_stiffness(biped, controller):
+    """Two short walks: a softer contact loses more at the impact (the rigid one least)."""
+    check = crosscheck(biped, controller, (0.002, 0.02), steps=2)
+    assert check.completed
+    stiff, soft = check.points
+    assert soft.impact_ratio < stiff.impact_ratio < check.prediction.impact_gain
+    assert "rigid" in check.table() and "T = 0.02 s" in check.steps_table()
+    with pytest.raises(biped_pin.ParameterError, match="time constant"):
+        crosscheck(biped, controller, (0.002, -1.0), steps=1)
+
+
+def test_pinocchio_floating_model_is_the_reference(biped):
+    """The check's reference is Pinocchio's own CRBA on the package's floating model."""
+    mjb = MujocoBiped(biped)
+    qf, _, _ = biped.floating_state(biped.standing_configuration(0.3), np.zeros(3))
+    data = mujoco.MjData(mjb.model)
+    data.qpos[:] = mjb.qpos_of(qf)
+    mujoco.mj_forward(mjb.model, data)
+    M = np.zeros((mjb.model.nv, mjb.model.nv))
+    mujoco_model._full_mass_matrix(mujoco, mjb.model, data, M)
+    ref = pin.crba(biped.model, biped.model.createData(), qf)
+    ref = np.triu(ref) + np.triu(ref, 1).T
+    ref = ref[np.ix_(mjb.pinocchio_v, mjb.pinocchio_v)]
+    assert np.abs(M - ref).max() <= mjb.check.tolerance * np.abs(ref).max()
