@@ -236,6 +236,7 @@ def plot_crosscheck(check: CrossCheck, path: str | os.PathLike) -> Path:
             range(len(periods)), periods, "o-", ms=3, label=f"MuJoCo T = {p.contact_timeconst:g} s"
         )
     a.set_xlabel("step")
+    a.xaxis.get_major_locator().set_params(integer=True)
     a.set_ylabel("period [s]")
     a.legend(fontsize=7)
     a.set_title(f"{check.robot}: step period")
@@ -253,6 +254,9 @@ def plot_crosscheck(check: CrossCheck, path: str | os.PathLike) -> Path:
     c.set_ylabel("dtheta+ / dtheta- [-]")
     c.legend(fontsize=7)
     c.set_title("phase rate kept by the impact")
+    for ax in (b, c):  # the sweep's own values as the ticks
+        ax.set_xticks(T, [f"{t:g}" for t in T])
+        ax.minorticks_off()
     fig.tight_layout()
     return _save(fig, Path(path))
 
