@@ -11,6 +11,7 @@ import io
 import json
 
 import pytest
+from test_cli import run
 
 import biped_pin
 from biped_pin.cli import main
@@ -18,15 +19,6 @@ from biped_pin.cli import main
 pytest.importorskip("mujoco")
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
-
-
-def run(capsys, *argv: str) -> tuple[int, str, str]:
-    try:
-        code = main(list(argv))
-    except SystemExit as exc:
-        code = exc.code
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 @pytest.fixture(scope="module")
