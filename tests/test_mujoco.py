@@ -43,9 +43,31 @@ FAILURES = {
 }
 
 
-@pytest.fixture(scope="module", params=["three_link", "rabbit"])
+DATA = REPO_ROOT / "tests" / "data"
+
+
+def _robot(name: str) -> biped_pin.PlanarBiped:
+    """A shipped robot, the awkward user robot of test_user_robot (origin rotations, joints about
+    -y, continuous knees, rotated inertials with products of inertia, a waist), or RABBIT from a
+    FROST-style URDF (another user's file)."""
+    if name == "awkward":
+        return biped_pin.load_robot(DATA / "awkward_biped.urdf", DATA / "awkward_biped.toml")
+    if name == "frost_style":
+        _, toml = biped_pin.shipped_robot_files("rabbit")
+        return biped_pin.load_robot(DATA / "five_link_walker_frost_style.urdf", toml)
+    return biped_pin.shipped_robot(name)
+
+
+@pytest.fixture(scope="module", params=["three_link", "rabbit", "awkward", "frost_style"])
 def robot(request) -> biped_pin.PlanarBiped:
-    return biped_pin.shipped_robot(request.param)
+    return _robot(request.param)
+
+
+@pytest.fixture(scope="module", params=["three_link", "rabbit", "frost_style"])
+def walker_robot(request) -> tuple[biped_pin.PlanarBiped, biped_pin.BezierGait]:
+    """A robot with a gait: the shipped ones, and the FROST-style URDF with RABBIT's gait."""
+    gait = biped_pin.shipped_gait("three_link" if request.param == "three_link" else "rabbit")
+    return _robot(request.param), gait
 
 
 @pytest.fixture(scope="module")
@@ -152,10 +174,10 @@ def test_the_retraction_band_follows_the_legs(biped, rabbit):
     assert MujocoOptions(retraction_band=None).band_for(biped) is None
 
 
-def test_state_round_trip_in_the_package_coordinates(robot):
+def test_state_round_trip_in_the_package_coordinates(walker_robot):
     """A state written into MuJoCo and read back in the package's coordinates, with either leg
     in stance, is the same; the stance foot is where the package's model puts it."""
-    gait = biped_pin.shipped_gait("three_link" if robot.nq == 3 else "rabbit")
+    robot, gait = walker_robot
     controller = biped_pin.FeedbackLinearization(robot, gait)
     mjb = MujocoBiped(robot)
     from biped_pin.mujoco.walk import _Walker
@@ -245,6 +267,16 @@ def test_rabbit_walks_10_steps_without_a_retraction_band(rabbit_walk, rabbit):
     assert len(walk.finished_steps) == 10
     for step in walk.finished_steps:
         assert abs(step.period / orbit.period - 1.0) < PERIOD_BOUND, step.index
+
+
+def test_a_users_urdf_walks_in_mujoco():
+    """RABBIT from a FROST-style URDF (a user's file) walks RABBIT's gait: two steps."""
+    robot, gait = _robot("frost_style"), biped_pin.rabbit_gait()
+    controller = biped_pin.FeedbackLinearization(robot, gait)
+    walk = mujoco_walk(robot, controller, steps=2)
+    assert walk.completed, walk.message
+    orbit = biped_pin.ZeroDynamics(robot, gait).periodic_orbit()
+    assert abs(walk.finished_steps[0].period / orbit.period - 1.0) < PERIOD_BOUND
 
 
 def test_the_reports_gait_fails_with_a_status(biped):
