@@ -900,6 +900,7 @@ def _crosscheck(args: argparse.Namespace) -> int:
                         "dtheta_minus": p.dtheta_minus,
                         "impact_ratio": p.impact_ratio,
                         "slip": p.slip,
+                        "drift": p.drift,
                         "wall_time": p.walk.wall_time,
                         "steps": [
                             {

@@ -56,6 +56,8 @@ class SweepPoint:
         dtheta_minus: settled phase rate at touchdown [rad/s].
         impact_ratio: settled ``dtheta+ / dtheta-`` [-].
         slip: settled stance slip per step [m].
+        drift: relative change of the period per step over those steps [-]: a walk whose drift
+            is not near zero has not settled in its steps (its "settled" figures are a bound).
         period_error: ``period / predicted - 1`` [-].
         speed_error: ``speed / predicted - 1`` [-].
     """
@@ -67,6 +69,7 @@ class SweepPoint:
     dtheta_minus: float
     impact_ratio: float
     slip: float
+    drift: float
     period_error: float
     speed_error: float
 
@@ -98,20 +101,21 @@ class CrossCheck:
         head = (
             f"{'contact T [s]':>13} {'status':>20} {'period [s]':>10} {'err':>7} "
             f"{'speed [m/s]':>11} {'err':>7} {'dth- [rad/s]':>12} {'dth+/dth-':>9} "
-            f"{'slip [mm]':>9}"
+            f"{'slip [mm]':>9} {'drift/step':>10}"
         )
         lines = [
             f"{self.robot}: MuJoCo against the rigid-impact prediction (settled: mean of the "
-            "later half of the steps)",
+            "later half of the steps; drift: the period's change per step over them)",
             head,
             f"{'rigid':>13} {'prediction':>20} {o.period:>10.4f} {'':>7} {o.speed:>11.4f} "
-            f"{'':>7} {o.dtheta_minus:>12.4f} {o.impact_gain:>9.4f} {0.0:>9.3f}",
+            f"{'':>7} {o.dtheta_minus:>12.4f} {o.impact_gain:>9.4f} {0.0:>9.3f} {0.0:>+10.2%}",
         ]
         for p in self.points:
             lines.append(
                 f"{p.contact_timeconst:>13g} {p.walk.status.value:>20} {p.period:>10.4f} "
                 f"{p.period_error:>+7.1%} {p.speed:>11.4f} {p.speed_error:>+7.1%} "
-                f"{p.dtheta_minus:>12.4f} {p.impact_ratio:>9.4f} {1e3 * p.slip:>9.3f}"
+                f"{p.dtheta_minus:>12.4f} {p.impact_ratio:>9.4f} {1e3 * p.slip:>9.3f} "
+                f"{p.drift:>+10.2%}"
             )
         for p in self.points:
             if not p.walk.completed:
@@ -202,6 +206,7 @@ def crosscheck(
                 dtheta_minus=settled["dtheta_minus"],
                 impact_ratio=settled["impact_ratio"],
                 slip=settled["slip"],
+                drift=settled["drift"],
                 period_error=settled["period"] / orbit.period - 1.0,
                 speed_error=settled["speed"] / orbit.speed - 1.0,
             )

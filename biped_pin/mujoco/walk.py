@@ -176,11 +176,14 @@ class MujocoWalk(WalkOutcome):
 
     def settled(self, count: int | None = None) -> dict[str, float]:
         """Means over the last ``count`` finished steps (default: the later half) of the period
-        [s], speed [m/s], ``dtheta_minus`` [rad/s], impact ratio [-] and stance slip [m]."""
+        [s], speed [m/s], ``dtheta_minus`` [rad/s], impact ratio [-] and stance slip [m], and the
+        period's drift over them, relative per step [-] (near 0 once the walk has settled)."""
         done = self.finished_steps
         if not done:
             nan = math.nan
-            return dict(period=nan, speed=nan, dtheta_minus=nan, impact_ratio=nan, slip=nan)
+            return dict(
+                period=nan, speed=nan, dtheta_minus=nan, impact_ratio=nan, slip=nan, drift=nan
+            )
         k = max(1, len(done) // 2) if count is None else max(1, min(count, len(done)))
         last = done[-k:]
         return {
@@ -189,6 +192,11 @@ class MujocoWalk(WalkOutcome):
             "dtheta_minus": float(np.mean([s.dtheta_minus for s in last])),
             "impact_ratio": float(np.mean([s.impact_ratio for s in last])),
             "slip": float(np.mean([s.stance_slip for s in last])),
+            "drift": (
+                float((last[-1].period - last[0].period) / (k - 1) / last[-1].period)
+                if k > 1
+                else math.nan
+            ),
         }
 
     def summary(self) -> str:
