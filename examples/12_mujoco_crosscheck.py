@@ -33,14 +33,12 @@ controller = biped_pin.FeedbackLinearization(biped, biped_pin.default_gait())
 model = MujocoBiped(biped)
 print(model.check.summary())
 
-# Three steps at a stiff contact (time constant 2 ms). Straight legs cannot clear the ground
-# where they cross, so the swing foot does not collide for s in [0.4, 0.6] (the retraction band,
-# on by default for robots without knees).
-walk = mujoco_walk(biped, controller, steps=3, options=model.options, model=model)
-print(walk.summary())
-
-# The sweep: a stiff contact and MuJoCo's default time constant, against the rigid prediction.
+# The sweep: a stiff contact (time constant 2 ms) and MuJoCo's default (20 ms), 3 steps each,
+# against the rigid prediction. Straight legs cannot clear the ground where they cross, so the
+# swing foot does not collide for s in [0.4, 0.6] (the retraction band, on by default for robots
+# without knees).
 check = crosscheck(biped, controller, (0.002, 0.02), steps=3)
+print(check.points[0].walk.summary())  # the stiff contact's walk, step by step
 print(check.table())
 print(check.steps_table())
 print("wrote", plot_crosscheck(check, OUT / "crosscheck.png"))

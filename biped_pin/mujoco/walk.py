@@ -223,7 +223,8 @@ class MujocoWalk(WalkOutcome):
     def as_walk_result(self, biped: PlanarBiped, controller: FeedbackLinearization) -> WalkResult:
         """The walk as a :class:`~biped_pin.WalkResult` of its recorded samples, for the
         package's plots and browser replay (the stance foot drawn where it stood at each step's
-        start; MuJoCo's millimetres of slip and penetration are not drawn).
+        start; MuJoCo's millimetres of slip and penetration are not drawn). The output errors
+        ``y``, ``dy`` are not recorded (NaN), nor is saturation (False).
         """
         out = []
         m = biped.nu
@@ -238,8 +239,8 @@ class MujocoWalk(WalkOutcome):
                     t=s.t,
                     x=s.x,
                     u=s.u,
-                    y=np.zeros((n_samples, m)),
-                    dy=np.zeros((n_samples, m)),
+                    y=np.full((n_samples, m), np.nan),
+                    dy=np.full((n_samples, m), np.nan),
                     grf=s.grf,
                     friction_ratio=ratio,
                     saturated=np.zeros(n_samples, dtype=bool),
