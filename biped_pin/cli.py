@@ -864,7 +864,7 @@ def _crosscheck(args: argparse.Namespace) -> int:
         dataclasses.replace(options, contact_timeconst=t)  # every value, before any walk
     if out.exists() and not out.is_dir():
         raise UsageError(f"--out {out} is a file, not a folder")
-    check = crosscheck(biped, controller, times, args.steps, options)
+    check = crosscheck(biped, controller, times, args.steps, options, backend=args.backend)
     files: dict[str, str] = {}
     if not (args.no_figures and args.no_html):
         try:
@@ -1162,6 +1162,13 @@ def build_parser(json_errors: bool = False) -> argparse.ArgumentParser:
     )
     _add_common(cross, control=False, any_robot=True)
     _add_gains(cross)
+    cross.add_argument(
+        "--backend",
+        choices=BACKENDS,
+        default="pinocchio",
+        help="the controller at every tick and the rigid walk: pinocchio (the reference) or "
+        "numba (compiled: the same law, 1.3-1.7x faster walks; the first use compiles it)",
+    )
     cross.add_argument(
         "--contact-timeconst",
         type=float,

@@ -33,6 +33,8 @@ mujoco = pytest.importorskip("mujoco")
 
 #: The issue's acceptance bound on the period at a contact time constant of 0.002 s [-].
 PERIOD_BOUND = 0.03
+#: The swing foot comes down slower than this at touchdown [m/s] (the rigid orbit's: 0.3 m/s).
+MAX_TOUCHDOWN_SPEED = 1.0
 FAILURES = {
     biped_pin.WalkStatus.FELL,
     biped_pin.WalkStatus.STANCE_FOOT_LIFTED,
@@ -235,15 +237,18 @@ def test_shipped_gait_walks_10_steps_within_3_percent_of_the_prediction(
 
 def test_touchdown_state_and_impulse_against_the_rigid_impact(three_link_walk, biped):
     """x_minus has the swing foot at the ground (the package's kinematics, independent of
-    MuJoCo's), and the measured impulse is the rigid impact's plus the weight carried while it
-    lasts, to the soft contact's difference."""
+    MuJoCo's), and the impulse over the compression (touchdown until the foot stops sinking, as
+    the rigid impact ends when it has stopped) is the rigid impact's plus the weight carried
+    meanwhile. Measured: within 4.4 % (normal) and 4.5 % (tangential); the end of the
+    compression falls on one tick or the next, about 0.4 N s apart."""
+    dt = three_link_walk.options.timestep
     for step in three_link_walk.finished_steps:
         foot = biped.swing_foot_position(step.x_minus[:3])
-        assert abs(foot[1]) < 2e-3  # within the contact's millimetres of penetration
+        assert abs(foot[1]) < dt * MAX_TOUCHDOWN_SPEED  # within one tick of descent
         rigid = step.rigid_impact.impulse
         weight = biped.total_mass * biped.gravity * step.impact_duration
-        assert np.isclose(step.impulse[1], rigid[1] + weight, rtol=0.1)
-        assert np.isclose(step.impulse[0], rigid[0], rtol=0.15)
+        assert np.isclose(step.impulse[1], rigid[1] + weight, rtol=0.06)
+        assert np.isclose(step.impulse[0], rigid[0], rtol=0.06)
         assert 0.0 < step.impact_ratio < 1.0  # the impact slows the stance leg down
 
 
@@ -308,6 +313,31 @@ def test_inputs_are_not_mutated_and_the_model_is_reusable(biped, controller, orb
 def test_bad_steps_are_refused(biped, controller, steps):
     with pytest.raises(biped_pin.ParameterError, match="steps"):
         mujoco_walk(biped, controller, steps=steps)
+
+
+def test_compiled_controller_is_the_controller(walker_robot):
+    """The numba backend's controller gives the package's controller's torques, and a walk on it
+    takes the same steps."""
+    robot, gait = walker_robot
+    controller = biped_pin.FeedbackLinearization(robot, gait)
+    mjb = MujocoBiped(robot)
+    from biped_pin.mujoco.walk import _Walker
+
+    compiled = _Walker(robot, controller, mjb, mjb.options, "numba").control
+    rng = np.random.default_rng(5)
+    orbit = biped_pin.ZeroDynamics(robot, gait).periodic_orbit()
+    for s in (0.1, 0.5, 0.9):
+        x = gait.state(gait.theta_plus + s * gait.delta_theta, orbit.dtheta_plus)
+        x = x + rng.uniform(-0.05, 0.05, x.size)
+        reference = controller.closed_loop(x)[1]
+        assert np.allclose(compiled(x), reference, rtol=1e-9, atol=1e-9 * np.abs(reference).max())
+    if robot.source.endswith("three_link_biped.urdf"):
+        a = mujoco_walk(robot, controller, steps=1, model=mjb, options=mjb.options)
+        b = mujoco_walk(robot, controller, steps=1, model=mjb, options=mjb.options, backend="numba")
+        assert a.steps[0].period == b.steps[0].period
+        assert np.allclose(a.steps[0].x_plus, b.steps[0].x_plus, atol=1e-9)
+    with pytest.raises(biped_pin.ParameterError, match="backend"):
+        mujoco_walk(robot, controller, steps=1, backend="fortran")
 
 
 def test_crosscheck_sweep_orders_by_stiffness(biped, controller):

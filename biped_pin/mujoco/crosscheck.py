@@ -161,6 +161,7 @@ def crosscheck(
     steps: int = 10,
     options: MujocoOptions | None = None,
     x0: object | None = None,
+    backend: str = "pinocchio",
 ) -> CrossCheck:
     """Walk the controller's gait in MuJoCo at each contact time constant, beside the rigid
     prediction.
@@ -173,6 +174,8 @@ def crosscheck(
         options: the other MuJoCo tunables (their ``contact_timeconst`` is replaced by each
             value of the sweep).
         x0: the start (default: the gait's periodic orbit right after impact).
+        backend: how the controller is evaluated at every tick (:func:`mujoco_walk`) and which
+            simulator walks the rigid model (:func:`~biped_pin.simulate`).
 
     Returns:
         A :class:`CrossCheck`; a walk that falls is reported in its status.
@@ -192,10 +195,10 @@ def crosscheck(
             raise ParameterError(f"the gait has no periodic orbit ({orbit.message}): give x0")
         x0 = gait.state(gait.theta_plus, orbit.dtheta_plus)
     sweep = [replace(base, contact_timeconst=v) for v in values]  # validates every value
-    rigid = simulate(biped, controller, x0, steps=steps)
+    rigid = simulate(biped, controller, x0, steps=steps, backend=backend)
     points = []
     for o in sweep:
-        walk = mujoco_walk(biped, controller, x0, steps, o, MujocoBiped(biped, o))
+        walk = mujoco_walk(biped, controller, x0, steps, o, MujocoBiped(biped, o), backend)
         settled = walk.settled()
         points.append(
             SweepPoint(

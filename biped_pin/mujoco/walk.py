@@ -25,14 +25,17 @@ import numbers
 import time
 from dataclasses import dataclass, field
 
+import numba as nb
 import numpy as np
 
 from .._validation import as_vector
 from ..exceptions import ParameterError
-from ..hzd.gait import BezierGait
+from ..hzd.gait import BezierGait, default_scuff_band
 from ..hzd.zero_dynamics import ZeroDynamics
 from ..robot.impact import ImpactResult
 from ..robot.model import PlanarBiped
+from ..walking.backends import BACKENDS
+from ..walking.backends.compiled import _closed_loop, _make_workspace, walk_kernel_inputs
 from ..walking.controller import FeedbackLinearization
 from ..walking.results import (
     MAX_STEPS,
@@ -52,6 +55,13 @@ IMPACT_END_FRACTION = 0.01
 #: Mid-stance: touchdown is armed only past this phase (and past the retraction band) [-].
 MID_STANCE = 0.5
 _FORCE = np.zeros(6)  # mj_contactForce's output buffer (reused)
+
+
+@nb.njit(cache=True, nogil=True)
+def _compiled_control(P, x, dx, u, W) -> None:  # pragma: no cover - compiled
+    """The compiled backend's controller (the same law as FeedbackLinearization.closed_loop,
+    tested equal to it): u [N m] into ``u`` at state ``x``."""
+    _closed_loop(P, x, dx, u, W[0], W[1])
 
 
 @dataclass(frozen=True)
@@ -344,6 +354,7 @@ def mujoco_walk(
     steps: int = 10,
     options: MujocoOptions | None = None,
     model: MujocoBiped | None = None,
+    backend: str = "pinocchio",
 ) -> MujocoWalk:
     """Walk ``steps`` steps in MuJoCo from the post-impact state ``x0``.
 
@@ -356,6 +367,10 @@ def mujoco_walk(
         options: :class:`MujocoOptions` (contact, time step, retraction band, failure limits).
         model: a compiled :class:`MujocoBiped` of ``biped`` with the same options to reuse
             (default: compiled and checked here).
+        backend: how the controller is evaluated at every tick: ``"pinocchio"`` (the
+            controller's own :meth:`~biped_pin.FeedbackLinearization.closed_loop`) or
+            ``"numba"`` (the compiled backend's controller, the same law, about 5-10 times
+            cheaper a tick; the first use in a fresh environment compiles it, ~15 s).
 
     Returns:
         A :class:`MujocoWalk`; failures are reported in its status, never raised.
@@ -375,6 +390,8 @@ def mujoco_walk(
     gait: BezierGait = controller.gait
     gait.outputs.check_robot(biped, "mujoco_walk")
     steps = _check_steps(steps)
+    if backend not in BACKENDS:
+        raise ParameterError(f"backend must be one of {BACKENDS}, got {backend!r}")
     o = options if options is not None else MujocoOptions()
     if not isinstance(o, MujocoOptions):
         raise ParameterError(f"options must be MujocoOptions, got {type(o).__name__}")
@@ -390,14 +407,17 @@ def mujoco_walk(
         model = MujocoBiped(biped, o)
     elif not isinstance(model, MujocoBiped) or model.biped is not biped or model.options != o:
         raise ParameterError("model must be the MujocoBiped of this biped with these options")
-    return _Walker(biped, controller, model, o).run(x_start, steps)
+    return _Walker(biped, controller, model, o, backend).run(x_start, steps)
 
 
 class _Walker:
     """The tick loop (internal)."""
 
-    def __init__(self, biped, controller, mjb: MujocoBiped, o: MujocoOptions) -> None:
+    def __init__(
+        self, biped, controller, mjb: MujocoBiped, o: MujocoOptions, backend: str = "pinocchio"
+    ) -> None:
         self.biped, self.controller, self.mjb, self.o = biped, controller, mjb, o
+        self.control = self._control_function(backend)
         self.mj = mjb._mj
         n = biped.nq
         self.n = n
@@ -427,6 +447,24 @@ class _Walker:
         m = mjb.model
         self.root_body = self.mj.mj_name2id(m, self.mj.mjtObj.mjOBJ_BODY, biped.urdf.root)
         self.sign = mjb.generic_sign
+
+    def _control_function(self, backend: str):
+        """``x -> u`` [N m]: the controller on the backend."""
+        if backend == "pinocchio":
+            closed_loop = self.controller.closed_loop
+            return lambda x: closed_loop(x)[1]
+        b = self.biped
+        P = walk_kernel_inputs(
+            b, self.controller, SimulationOptions(scuff_band=default_scuff_band(b))
+        )
+        W = _make_workspace(P)
+        dx, u = np.empty(2 * b.nq), np.empty(b.nu)
+
+        def control(x: np.ndarray) -> np.ndarray:
+            _compiled_control(P, x, dx, u, W)
+            return u.copy()
+
+        return control
 
     def state(self, data, stance: int) -> np.ndarray:
         """The package's ``[q, dq]`` of MuJoCo's state with ``stance`` the stance leg."""
@@ -476,7 +514,7 @@ class _Walker:
         sites = mjb.foot_sites
         geoms = mjb.foot_geoms
         band = self.band
-        closed_loop = self.controller.closed_loop
+        control = self.control
         G, K, c = self.G, self.K, self.c
         force = np.zeros((2, 2))
         touching = [False, False]
@@ -499,7 +537,7 @@ class _Walker:
                 if band is not None:
                     retract = band[0] <= s <= band[1]
                     m.geom_contype[geoms[swing]] = 0 if retract else contype[geoms[swing]]
-                u = closed_loop(x)[1]
+                u = control(x)
                 qfrc[dof_idx[stance]] = G @ u
                 peak = float(np.abs(K @ u).max())
                 if peak > rec.peak:
