@@ -32,8 +32,8 @@ from .hzd.gait import BezierGait
 from .hzd.gait_io import design_robot, load_gait, robot_mismatch, save_gait, shipped_gait
 from .hzd.optimization import GaitProblem, IterationReport, optimize_gait
 from .hzd.zero_dynamics import ZeroDynamics
-from .mujoco.crosscheck import DEFAULT_TIME_CONSTANTS
 from .mujoco.model import DEFAULT_IMPEDANCE, DEFAULT_TIMESTEP, MUJOCO_IMPEDANCE
+from .mujoco.sweep import DEFAULT_TIME_CONSTANTS
 from .robot.model import PlanarBiped, load_robot
 from .robot.robots import ROBOTS, ThreeLinkBiped, shipped_robot
 from .walking.backends import BACKENDS

@@ -15,6 +15,10 @@ MODULES = (
     "biped_pin.hzd",
     "biped_pin.walking",
     "biped_pin.views",
+    "biped_pin.mujoco",  # its __all__ names functions, not its modules: list them
+    "biped_pin.mujoco.model",
+    "biped_pin.mujoco.walk",
+    "biped_pin.mujoco.sweep",
     "!biped_pin.views._meshcat_server",
 )
 

@@ -26,6 +26,7 @@ def test_api_reference_builds(tmp_path):
         "biped_pin/hzd/zero_dynamics.html",
         "biped_pin/walking/simulation.html",
         "biped_pin/views/visualization.html",
+        "biped_pin/mujoco/walk.html",
     ):
         assert page in pages, sorted(pages)
     model = (out / "biped_pin/robot/model.html").read_text(encoding="utf-8")

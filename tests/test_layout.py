@@ -57,7 +57,7 @@ ORDER = [
     "views",
     "mujoco.model",
     "mujoco.walk",
-    "mujoco.crosscheck",
+    "mujoco.sweep",
     "mujoco",
     "cli",
     "__main__",

@@ -11,7 +11,18 @@ using this layer without MuJoCo raises :class:`~biped_pin.DependencyError`.
   of contact time constants.
 """
 
-from .crosscheck import (
+from .model import (
+    DEFAULT_CONTACT_TIMECONST,
+    DEFAULT_IMPEDANCE,
+    INTEGRATORS,
+    MUJOCO_IMPEDANCE,
+    ModelCheck,
+    MujocoBiped,
+    MujocoOptions,
+    mjcf,
+    require_mujoco,
+)
+from .sweep import (
     DEFAULT_TIME_CONSTANTS,
     CrossCheck,
     SweepPoint,
@@ -19,22 +30,15 @@ from .crosscheck import (
     export_crosscheck_html,
     plot_crosscheck,
 )
-from .model import (
-    DEFAULT_CONTACT_TIMECONST,
-    INTEGRATORS,
-    ModelCheck,
-    MujocoBiped,
-    MujocoOptions,
-    mjcf,
-    require_mujoco,
-)
 from .walk import IMPACT_END_FRACTION, MujocoStep, MujocoWalk, mujoco_walk
 
 __all__ = [
     "DEFAULT_CONTACT_TIMECONST",
+    "DEFAULT_IMPEDANCE",
     "DEFAULT_TIME_CONSTANTS",
     "IMPACT_END_FRACTION",
     "INTEGRATORS",
+    "MUJOCO_IMPEDANCE",
     "CrossCheck",
     "ModelCheck",
     "MujocoBiped",
