@@ -32,7 +32,12 @@ from .hzd.gait import BezierGait
 from .hzd.gait_io import design_robot, load_gait, robot_mismatch, save_gait, shipped_gait
 from .hzd.optimization import GaitProblem, IterationReport, optimize_gait
 from .hzd.zero_dynamics import ZeroDynamics
-from .mujoco.model import DEFAULT_IMPEDANCE, DEFAULT_TIMESTEP, MUJOCO_IMPEDANCE
+from .mujoco.model import (
+    DEFAULT_DAMPRATIO,
+    DEFAULT_IMPEDANCE,
+    DEFAULT_TIMESTEP,
+    MUJOCO_IMPEDANCE,
+)
 from .mujoco.sweep import DEFAULT_TIME_CONSTANTS
 from .robot.model import PlanarBiped, load_robot
 from .robot.robots import ROBOTS, ThreeLinkBiped, shipped_robot
@@ -1193,7 +1198,10 @@ def build_parser(json_errors: bool = False) -> argparse.ArgumentParser:
         help=f"friction coefficient (default {SimulationOptions.mu:g})",
     )
     cross.add_argument(
-        "--dampratio", type=float, default=None, help="contact damping ratio (default 1)"
+        "--dampratio",
+        type=float,
+        default=None,
+        help=f"contact damping ratio (default {DEFAULT_DAMPRATIO:g})",
     )
     cross.add_argument(
         "--impedance",

@@ -51,8 +51,9 @@ __all__ = [
     "require_mujoco",
 ]
 
-#: Contact time constant of the default options [s]: stiff enough that the period is within
-#: about 2 % of the rigid prediction (README), soft enough for a 1e-4 s time step.
+#: Contact time constant of the default options [s]: stiff enough that the shipped gaits settle
+#: within 3 % of the rigid prediction's period (README: 1.8 % and 2.9 %), and at least twice the
+#: default time step.
 DEFAULT_CONTACT_TIMECONST = 0.002
 #: Critical damping of the contact (MuJoCo's default damping ratio) [-].
 DEFAULT_DAMPRATIO = 1.0

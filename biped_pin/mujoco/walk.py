@@ -296,7 +296,6 @@ class _Recorder:
         self.in_impact = index > 0  # a step after a touchdown begins with its impact
         self.impulse = np.zeros(2)
         self.impact_duration = 0.0
-        self.x_plus_prev: np.ndarray | None = None  # this step's start state (set at impact end)
         self.slip_origin = foot_x
         self.slip = 0.0
         self.ratio = 0.0
