@@ -36,6 +36,7 @@ import pinocchio as pin
 
 from .._validation import is_real, phase_band
 from ..exceptions import DependencyError, ModelError, ParameterError
+from ..hzd.gait import STRAIGHT_LEG_SCUFF_BAND
 from ..robot.model import PlanarBiped
 from ..walking.results import SimulationOptions
 
@@ -232,8 +233,6 @@ class MujocoOptions:
         """The retraction band on ``biped`` (``"auto"`` resolved)."""
         if self.retraction_band != _RETRACTION_AUTO:
             return self.retraction_band  # type: ignore[return-value]
-        from ..hzd.gait import STRAIGHT_LEG_SCUFF_BAND
-
         straight = len(biped.description.legs[0].joints) == 1
         return STRAIGHT_LEG_SCUFF_BAND if straight else None
 
