@@ -235,6 +235,40 @@ def test_shipped_gait_walks_10_steps_within_3_percent_of_the_prediction(
     assert [s.stance_leg for s in walk.steps] == [k % 2 for k in range(10)]
 
 
+#: Step 0 starts on the rigid orbit and has no MuJoCo impact: over its first STANCE_WINDOW [s] the
+#: MuJoCo walk follows the package's pinned-foot simulation to the contact's compliance (the foot
+#: sinks a fraction of a millimetre and slips). Measured: 2.0e-3 rad and 3.7e-3 rad/s (3-link),
+#: 1.0e-3 rad and 1.1e-2 rad/s (RABBIT).
+STANCE_WINDOW = 0.6
+STANCE_Q_BOUND = 5e-3  # rad
+STANCE_DQ_BOUND = 3e-2  # rad/s
+
+
+def _stance_gap(biped, controller, walk) -> tuple[float, float]:
+    """Largest |q| and |dq| differences of step 0 against the package's rigid simulation."""
+    orbit = biped_pin.ZeroDynamics(biped, controller.gait).periodic_orbit()
+    x0 = controller.gait.state(controller.gait.theta_plus, orbit.dtheta_plus)
+    rigid = biped_pin.simulate(biped, controller, x0, steps=1).steps[0]
+    step = walk.steps[0]
+    keep = step.t <= STANCE_WINDOW
+    ref = np.column_stack([np.interp(step.t[keep], rigid.t, col) for col in rigid.x.T])
+    gap = np.abs(step.x[keep] - ref)
+    return float(gap[:, : biped.nq].max()), float(gap[:, biped.nq :].max())
+
+
+def test_stance_phase_follows_the_pinned_model(three_link_walk, biped, controller, rabbit_walk):
+    """A sign or relabelling error in reading the state or applying the torques would part the
+    two at once; the soft contact parts them by the compliance only."""
+    walk, gait = rabbit_walk
+    rabbit = biped_pin.rabbit()
+    for robot, ctrl, w in (
+        (biped, controller, three_link_walk),
+        (rabbit, biped_pin.FeedbackLinearization(rabbit, gait), walk),
+    ):
+        q_gap, dq_gap = _stance_gap(robot, ctrl, w)
+        assert q_gap < STANCE_Q_BOUND and dq_gap < STANCE_DQ_BOUND, (q_gap, dq_gap)
+
+
 def test_touchdown_state_and_impulse_against_the_rigid_impact(three_link_walk, biped):
     """x_minus has the swing foot at the ground (the package's kinematics, independent of
     MuJoCo's), and the impulse over the compression (touchdown until the foot stops sinking, as
