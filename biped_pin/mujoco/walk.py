@@ -365,7 +365,9 @@ def mujoco_walk(
         steps: number of steps to take (>= 1).
         options: :class:`MujocoOptions` (contact, time step, retraction band, failure limits).
         model: a compiled :class:`MujocoBiped` of ``biped`` with the same options to reuse
-            (default: compiled and checked here).
+            (default: compiled and checked here). The walk switches its swing foot's contact
+            flags in the retraction band and restores them at the end: one model walks one walk
+            at a time (not shared between threads).
         backend: how the controller is evaluated at every tick: ``"pinocchio"`` (the
             controller's own :meth:`~biped_pin.FeedbackLinearization.closed_loop`) or
             ``"numba"`` (the compiled backend's controller, the same law, about 5-10 times
