@@ -15,10 +15,8 @@ inertia floor) are the tunables of :class:`MujocoOptions`.
 Inertia. MuJoCo refuses a moving body whose rotational inertia is zero or violates the triangle
 inequality (the URDFs of the 3-link biped and RABBIT are point masses and rods in the plane: only
 the moment about the hinge axis is given). Only the moment about the plane's normal enters planar
-motion, so the generator adds, about the two in-plane axes, a moment equal to the body's trace
-(which the planar dynamics never see), and raises the moment about the normal to
-``inertia_floor`` where it is below it (the only change to the planar dynamics: at most the floor
-per body).
+motion, so each MuJoCo body gets that moment about every axis, raised to ``inertia_floor`` where
+the URDF's is below it (the only change to the planar dynamics: at most the floor per body).
 
 :class:`MujocoBiped` compiles the model and checks it against the package's Pinocchio model at
 load: mass matrix, bias forces (Coriolis, centrifugal and gravity) and foot positions at sample
@@ -250,7 +248,14 @@ def _quaternion(R: np.ndarray) -> np.ndarray:
 
 
 def _inertia(biped: PlanarBiped, link: str, normal: np.ndarray, floor: float):
-    """(mass, com, full inertia in the link frame, added moment about the normal) of a link."""
+    """(mass, com, inertia in the link frame, moment added by the floor) of a link for MuJoCo.
+
+    Planar motion turns a body about the plane's normal only, so its dynamics see one moment of
+    inertia: the one about the normal (the other components only make torques off the plane,
+    where no joint moves). MuJoCo gets a body with that moment about every axis (isotropic:
+    MuJoCo's triangle inequality holds for any URDF), raised to ``floor`` where the URDF's is
+    smaller (the only change to the planar dynamics: at most ``floor`` per body).
+    """
     inertial = biped.urdf.inertials.get(link)
     if inertial is None:
         return None
@@ -258,12 +263,8 @@ def _inertia(biped: PlanarBiped, link: str, normal: np.ndarray, floor: float):
     inertia = R @ np.array(inertial.inertia, dtype=float) @ R.T  # about the com, link frame
     about_normal = float(normal @ inertia @ normal)
     added = max(0.0, floor - about_normal)
-    inertia = inertia + added * np.outer(normal, normal)
-    # Off the plane: a rod's inertia along the normal (only the in-plane axes get a moment, the
-    # normal none), as large as the trace, so the triangle inequality holds; planar motion
-    # (rotation about the normal only) never sees it.
-    inertia = inertia + np.trace(inertia) * (np.eye(3) - np.outer(normal, normal))
-    return inertial.mass, np.array(inertial.position, dtype=float), inertia, added
+    moment = about_normal + added
+    return inertial.mass, np.array(inertial.position, dtype=float), moment * np.eye(3), added
 
 
 def mjcf(biped: PlanarBiped, options: MujocoOptions | None = None) -> str:
