@@ -59,6 +59,10 @@ ORDER = [
     "views._meshcat_server",
     "views.visualization",
     "views",
+    "mujoco.model",
+    "mujoco.walk",
+    "mujoco.sweep",
+    "mujoco",
     "cli",
     "__main__",
 ]
