@@ -1011,27 +1011,9 @@ def _add_common(
             help="simulator: pinocchio (the reference) or numba (compiled, ~25x faster once "
             "compiled; the first use compiles it, about a minute, then it is cached)",
         )
-        p.add_argument(
-            "--controller",
-            choices=CONTROLLERS,
-            default="fl",
-            help="fl: feedback linearization (default); clf-qp: the CLF-QP under the URDF's "
-            "torque limits (or --u-max) and the stance foot's friction cone; pd: joint-space PD "
-            "tracking the gait",
-        )
+        _add_controller(p)
         _add_gains(p)
-        p.add_argument(
-            "--pd-kp",
-            type=float,
-            default=DEFAULT_PD_KP,
-            help=f"--controller pd: stiffness [N m/rad] (default {DEFAULT_PD_KP:g})",
-        )
-        p.add_argument(
-            "--pd-kd",
-            type=float,
-            default=DEFAULT_PD_KD,
-            help=f"--controller pd: damping [N m s/rad] (default {DEFAULT_PD_KD:g})",
-        )
+        _add_pd_gains(p)
         p.add_argument(
             "--terrain",
             default="flat",
@@ -1044,6 +1026,34 @@ def _add_common(
             default=SimulationOptions().guard,
             help="touchdown guard (default foot)",
         )
+
+
+def _add_controller(p: argparse.ArgumentParser) -> None:
+    """--controller fl|clf-qp|pd."""
+    p.add_argument(
+        "--controller",
+        choices=CONTROLLERS,
+        default="fl",
+        help="fl: feedback linearization (default); clf-qp: the CLF-QP under the URDF's "
+        "torque limits (or --u-max) and the stance foot's friction cone; pd: joint-space PD "
+        "tracking the gait",
+    )
+
+
+def _add_pd_gains(p: argparse.ArgumentParser) -> None:
+    """--pd-kp and --pd-kd: the joint PD controller's gains."""
+    p.add_argument(
+        "--pd-kp",
+        type=float,
+        default=DEFAULT_PD_KP,
+        help=f"--controller pd: stiffness [N m/rad] (default {DEFAULT_PD_KP:g})",
+    )
+    p.add_argument(
+        "--pd-kd",
+        type=float,
+        default=DEFAULT_PD_KD,
+        help=f"--controller pd: damping [N m s/rad] (default {DEFAULT_PD_KD:g})",
+    )
 
 
 def _add_gains(p: argparse.ArgumentParser) -> None:
@@ -1243,7 +1253,9 @@ def build_parser(json_errors: bool = False) -> argparse.ArgumentParser:
         help="walk the gait in MuJoCo (soft, frictional contact) beside the rigid prediction",
     )
     _add_common(cross, control=False, any_robot=True)
+    _add_controller(cross)
     _add_gains(cross)
+    _add_pd_gains(cross)
     cross.add_argument(
         "--backend",
         choices=BACKENDS,

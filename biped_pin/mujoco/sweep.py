@@ -22,7 +22,7 @@ from .._validation import is_real
 from ..exceptions import ParameterError
 from ..hzd.zero_dynamics import PeriodicOrbit, ZeroDynamics
 from ..robot.model import PlanarBiped
-from ..walking.controller import FeedbackLinearization
+from ..walking.controller import Controller
 from ..walking.results import WalkResult
 from ..walking.simulation import simulate
 from .model import MujocoBiped, MujocoOptions
@@ -156,7 +156,7 @@ def _time_constants(values: object) -> tuple[float, ...]:
 
 def crosscheck(
     biped: PlanarBiped,
-    controller: FeedbackLinearization,
+    controller: Controller,
     time_constants: tuple[float, ...] = DEFAULT_TIME_CONSTANTS,
     steps: int = 10,
     options: MujocoOptions | None = None,
@@ -271,7 +271,7 @@ def plot_crosscheck(check: CrossCheck, path: str | os.PathLike) -> Path:
 
 def export_crosscheck_html(
     biped: PlanarBiped,
-    controller: FeedbackLinearization,
+    controller: Controller,
     check: CrossCheck,
     folder: str | os.PathLike,
     point: int = 0,

@@ -36,7 +36,7 @@ from ..robot.impact import ImpactResult
 from ..robot.model import PlanarBiped
 from ..walking.backends import BACKENDS
 from ..walking.backends.compiled import _closed_loop, _make_workspace, walk_kernel_inputs
-from ..walking.controller import FeedbackLinearization
+from ..walking.controller import Controller, FeedbackLinearization
 from ..walking.results import (
     MAX_STEPS,
     SimulationOptions,
@@ -230,7 +230,7 @@ class MujocoWalk(WalkOutcome):
         )
         return "\n".join(lines)
 
-    def as_walk_result(self, biped: PlanarBiped, controller: FeedbackLinearization) -> WalkResult:
+    def as_walk_result(self, biped: PlanarBiped, controller: Controller) -> WalkResult:
         """The walk as a :class:`~biped_pin.WalkResult` of its recorded samples, for the
         package's plots and browser replay (the stance foot drawn where it stood at each step's
         start; MuJoCo's millimetres of slip and penetration are not drawn). The output errors
@@ -384,9 +384,12 @@ def mujoco_walk(
     """
     if not isinstance(biped, PlanarBiped):
         raise ParameterError(f"biped must be a PlanarBiped, got {type(biped).__name__}")
-    if not isinstance(controller, FeedbackLinearization):
+    if not isinstance(controller, Controller):
+        raise ParameterError(f"controller must be a Controller, got {type(controller).__name__}")
+    if backend == "numba" and type(controller) is not FeedbackLinearization:
         raise ParameterError(
-            f"controller must be a FeedbackLinearization, got {type(controller).__name__}"
+            f"the numba backend runs FeedbackLinearization only, not {type(controller).__name__}"
+            " (use backend='pinocchio')"
         )
     gait: BezierGait = controller.gait
     gait.outputs.check_robot(biped, "mujoco_walk")
@@ -451,9 +454,20 @@ class _Walker:
 
     def _control_function(self, backend: str):
         """``x -> u`` [N m]: the controller on the backend."""
-        if backend == "pinocchio":
-            closed_loop = self.controller.closed_loop
+        self.control_failure = ""  # what a failing controller said at the last tick
+        if backend == "pinocchio" and type(self.controller) is FeedbackLinearization:
+            closed_loop = self.controller.closed_loop  # its exact fast form of control(x).u
             return lambda x: closed_loop(x)[1]
+        if backend == "pinocchio":
+            law = self.controller.control
+
+            def control_any(x: np.ndarray) -> np.ndarray:
+                out = law(x)
+                if out.failed:
+                    self.control_failure = out.message or "the controller failed"
+                return out.u
+
+            return control_any
         b = self.biped
         P = walk_kernel_inputs(
             b, self.controller, SimulationOptions(scuff_band=default_scuff_band(b))
@@ -682,6 +696,11 @@ class _Walker:
     def failure(self, data, x: np.ndarray, rec: _Recorder, t: float):
         """(status, reason) when the walk must end at this tick, else None."""
         o = self.o
+        if self.control_failure:
+            return (
+                WalkStatus.CONTROLLER_FAILED,
+                f"the controller could not compute its law: {self.control_failure}",
+            )
         hip = data.xpos[self.root_body]
         foot = data.site_xpos[self.mjb.foot_sites[rec.stance]]
         hip_z = float(hip[2])
