@@ -580,6 +580,11 @@ def _analyze(args: argparse.Namespace) -> int:
             f"{MAX_STUDY_WALKS} (--basin-points {int(MAX_STUDY_WALKS**0.5)})"
         )
     _check_spread(args)
+    if not _terrain(args.terrain).flat:  # a periodic orbit needs the same ground every step
+        raise UsageError(
+            f"analyze --terrain {args.terrain}: the Poincare analysis and the studies here run on "
+            "flat ground (walk --terrain walks other ground; the API has terrain_study)"
+        )
     biped, gait = _robot_and_gait(args)
     controller = _controller(args, biped, gait)
     orbit = ZeroDynamics(biped, gait).periodic_orbit()

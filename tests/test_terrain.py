@@ -151,3 +151,10 @@ def test_the_cli_walks_a_slope(tmp_path, capsys):
     )  # fmt: skip
     assert code == 0
     assert '"completed"' in capsys.readouterr().out
+
+
+def test_analyze_refuses_uneven_ground(capsys):
+    from biped_pin.cli import main
+
+    assert main(["analyze", "--terrain", "slope:1"]) == 2
+    assert "flat ground" in capsys.readouterr().err
