@@ -158,3 +158,30 @@ def test_analyze_refuses_uneven_ground(capsys):
 
     assert main(["analyze", "--terrain", "slope:1"]) == 2
     assert "flat ground" in capsys.readouterr().err
+
+
+def test_a_gait_designed_for_a_downhill_slope_walks_its_orbit_there():
+    """The optimizer on a 1-degree downhill slope: the walk on that slope repeats the zero
+    dynamics' fixed point at every touchdown (and the same gait on level ground leaves it)."""
+    biped = biped_pin.ThreeLinkBiped()
+    a = math.radians(-1.0)
+    result = biped_pin.optimize_gait(biped, biped_pin.GaitProblem(ground_slope=a))
+    assert result.success, result.message
+    assert result.gait.metadata["ground_slope"] == a
+    gait = result.gait
+    fl = biped_pin.FeedbackLinearization(biped, gait)
+    x0 = gait.state(gait.theta_plus, result.orbit.dtheta_plus)
+    walk = simulate(biped, fl, x0, 5, terrain=Slope(a))
+    assert walk.status == WalkStatus.COMPLETED
+    np.testing.assert_allclose(
+        [s.dtheta_minus for s in walk.steps], result.orbit.dtheta_minus, rtol=0, atol=1e-6
+    )
+    foot = biped.swing_foot_position(gait.configuration(gait.theta_minus))
+    assert foot[1] == pytest.approx(foot[0] * math.tan(a), abs=1e-9)  # lands on the slope
+    level = simulate(biped, fl, x0, 5)  # the same gait on level ground: off its orbit
+    assert abs(level.steps[-1].dtheta_minus - result.orbit.dtheta_minus) > 1e-3
+
+
+def test_a_slope_beyond_the_limit_is_refused_by_the_optimizer():
+    with pytest.raises(biped_pin.ParameterError, match="ground_slope"):
+        biped_pin.GaitProblem(ground_slope=1.0)

@@ -26,6 +26,7 @@ from scipy.optimize import minimize
 
 from .._validation import instance, is_real, phase_band
 from ..exceptions import BipedError, GaitError, ParameterError
+from ..robot.terrain import MAX_SLOPE
 from .gait import MAX_BEZIER_ORDER, BezierGait, OutputMap, default_scuff_band
 from .zero_dynamics import DEFAULT_NODES, MAX_NODES, PeriodicOrbit, ZeroDynamics
 
@@ -143,6 +144,10 @@ class GaitProblem:
         tolerance: SLSQP convergence tolerance.
         start: initial decision vector ``[theta-, interior (row-major), touchdown outputs but
             the solved one]``; ``None`` for the built-in start.
+        ground_slope: the ground's slope [rad] (negative: downhill): the swing foot lands on
+            the slope line through the stance foot, clears it, and the contact constraints
+            (stance force, impact impulse, lift-off, touchdown speed) are read in its frame.
+            Walk the result with ``terrain=Slope(ground_slope)``.
     """
 
     order: int = 4
@@ -168,8 +173,14 @@ class GaitProblem:
     max_iterations: int = 200
     tolerance: float = 1e-12
     start: tuple[float, ...] | None = None
+    ground_slope: float = 0.0
 
     def __post_init__(self) -> None:
+        if not (is_real(self.ground_slope) and abs(self.ground_slope) <= MAX_SLOPE):
+            raise ParameterError(
+                f"ground_slope must be an angle within +-{MAX_SLOPE:.4f} rad, got "
+                f"{self.ground_slope!r}"
+            )
         for name, low, high in (
             ("order", 3, MAX_BEZIER_ORDER),
             ("nodes", 16, MAX_NODES),
@@ -485,13 +496,16 @@ class GaitDesign:
         last = np.insert(np.asarray(free, dtype=float), self.k, self.y_reference)
         base = np.r_[theta_minus - omap.phase_offset, 0.0 * last]
         direction = self.Hinv[:, 1 + self.k]
+        rise = math.tan(self.problem.ground_slope)  # the ground's dz/dx [-]
         for _ in range(_TOUCHDOWN_NEWTON_STEPS):
             base[1:] = last
             q = self.Hinv @ base
-            height = float(b.swing_foot_position(q)[1])
+            foot = b.swing_foot_position(q)
+            height = float(foot[1]) if rise == 0.0 else float(foot[1] - rise * foot[0])
             if abs(height) <= _TOUCHDOWN_TOLERANCE:
                 break
-            slope = float(b.swing_foot_jacobian(q)[1] @ direction)
+            J = b.swing_foot_jacobian(q)
+            slope = float((J[1] if rise == 0.0 else J[1] - rise * J[0]) @ direction)
             if slope == 0.0 or not math.isfinite(slope):
                 raise GaitError("no touchdown posture: the swing foot cannot reach the ground")
             last[self.k] -= height / slope
@@ -508,8 +522,14 @@ class GaitDesign:
         theta_minus = float(x[0])
         interior = np.asarray(x[1 : 1 + m * (M - 2)]).reshape(m, M - 2)
         last = self.touchdown_outputs(theta_minus, x[1 + m * (M - 2) :])
+        # On a slope the foot lands on the slope line (touchdown_outputs), not at z = 0.
         return BezierGait.impact_invariant(
-            self.biped, theta_minus, interior, last, outputs=self.omap
+            self.biped,
+            theta_minus,
+            interior,
+            last,
+            outputs=self.omap,
+            require_ground=self.problem.ground_slope == 0.0,
         )
 
 
@@ -677,6 +697,17 @@ def evaluate_gait_constraints(
     foot_rate = biped.swing_foot_jacobian(q_minus) @ (zd._tangent * dtheta_m)
     phases = _clearance_phases(tuple(d.scuff_band))
     height = swing_heights(zd, phases)
+    if p.ground_slope != 0.0:
+        # On a slope every contact figure is read in the ground's frame (tangent, normal) and
+        # the swing foot's clearance is its height above the slope line through the stance foot.
+        c, s_ = math.cos(p.ground_slope), math.sin(p.ground_slope)
+        to_ground = np.array([[c, s_], [-s_, c]])
+        grf = grf @ to_ground.T
+        fn, ft = grf[:, 1], grf[:, 0]
+        impulse = to_ground @ impulse
+        liftoff = float(to_ground[1] @ (unit.swing_foot_velocity * dtheta_m))
+        foot_rate = to_ground @ foot_rate
+        height = height - math.tan(p.ground_slope) * zd.swing_positions(phases)[:, 0]
     clearance_margin = height - required_clearance(d, phases)
     force_scale = biped.total_mass * biped.gravity
     g = [
@@ -920,10 +951,12 @@ def optimize_gait(
         )
     elif not orbit.exists:
         message += f"; {orbit.message}"
+    extra = {"ground_slope": p.ground_slope} if p.ground_slope != 0.0 else {}
     gait = gait.with_metadata(
         source="biped_pin.optimize_gait",
         objective=p.objective,
         cost=cost,
+        **extra,
     )
     return GaitOptimizationResult(
         success=success,

@@ -396,6 +396,13 @@ class ZeroDynamics:
         ``gait.configuration`` on the zero dynamics' cached Bezier bases."""
         return self._surface_kinematics(np.atleast_1d(np.asarray(s, dtype=float)))[0]
 
+    def swing_positions(self, s: np.ndarray) -> np.ndarray:
+        """Swing-foot ``[x, z]`` [m] from the stance foot at phases ``s``, shape (len(s), 2),
+        interpolated from the nodes (accurate to round-off)."""
+        coefficients = self.grid.coefficients(self._node_terms.swing_foot.T)
+        s = np.atleast_1d(np.asarray(s, dtype=float))
+        return np.asarray(self.grid.at(coefficients, s)).T
+
     def swing_heights(self, s: np.ndarray) -> np.ndarray:
         """Swing-foot heights [m] at phases ``s``, interpolated from the nodes (accurate to
         round-off: the height is smooth in s)."""
