@@ -9,6 +9,7 @@ once per module.
 from __future__ import annotations
 
 import itertools
+import math
 import subprocess
 import sys
 import textwrap
@@ -398,3 +399,35 @@ def test_pinocchio_floating_model_is_the_reference(biped):
     ref = np.triu(ref) + np.triu(ref, 1).T
     ref = ref[np.ix_(mjb.pinocchio_v, mjb.pinocchio_v)]
     assert np.abs(M - ref).max() <= mjb.check.tolerance * np.abs(ref).max()
+
+
+def test_the_ground_follows_the_terrain_and_a_slope_gait_walks_on_it(biped):
+    """A gait designed for a 1-degree downhill walks down MuJoCo's tilted plane within 3 % of
+    the predicted period; the ground's geoms are where the terrain says."""
+    a = math.radians(-1.0)
+    design = biped_pin.optimize_gait(biped, biped_pin.GaitProblem(ground_slope=a))
+    options = MujocoOptions(terrain=biped_pin.Slope(a))
+    assert 'euler="0 ' in mjcf(biped, options)
+    fl = biped_pin.FeedbackLinearization(biped, design.gait)
+    walk = mujoco_walk(biped, fl, steps=3, options=options)
+    assert walk.status == biped_pin.WalkStatus.COMPLETED
+    for step in walk.steps:
+        assert abs(step.period / design.orbit.period - 1.0) < 0.03
+    ledge = MujocoOptions(terrain=biped_pin.Ledge(1.0, -0.02))
+    model = mujoco.MjModel.from_xml_string(mjcf(biped, ledge))
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    top = []
+    for k in range(model.ngeom):
+        if model.geom_type[k] == mujoco.mjtGeom.mjGEOM_BOX:
+            top.append(float(data.geom_xpos[k][2] + model.geom_size[k][2]))
+    r = ledge.foot_radius
+    assert sorted(top) == pytest.approx([-0.02 - r, -r], abs=1e-12)
+
+
+def test_a_controller_other_than_feedback_linearization_walks_in_mujoco(biped):
+    gait = biped_pin.default_gait()
+    walk = mujoco_walk(biped, biped_pin.JointPD(biped, gait), steps=2)
+    assert walk.status == biped_pin.WalkStatus.COMPLETED
+    with pytest.raises(biped_pin.ParameterError, match="numba backend runs"):
+        mujoco_walk(biped, biped_pin.JointPD(biped, gait), steps=1, backend="numba")

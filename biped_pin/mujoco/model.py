@@ -36,6 +36,7 @@ from .._validation import is_real, phase_band
 from ..exceptions import DependencyError, ModelError, ParameterError
 from ..hzd.gait import STRAIGHT_LEG_SCUFF_BAND
 from ..robot.model import PlanarBiped
+from ..robot.terrain import Flat, Ledge, Profile, Slope, Terrain
 from ..walking.results import SimulationOptions
 
 __all__ = [
@@ -85,6 +86,7 @@ _RETRACTION_AUTO = "auto"
 #: Names the generator gives to MuJoCo's joints and geoms of the base and the ground.
 BASE_JOINTS = ("biped_pin/x", "biped_pin/z", "biped_pin/pitch")
 FLOOR = "biped_pin/floor"
+_FLAT = Flat()  # the default ground
 FOOT_GEOMS = ("biped_pin/foot0", "biped_pin/foot1")  # the description's legs[0], legs[1]
 #: Contact impedance (MuJoCo's ``solimp``: dmin [-], dmax [-], width [m]). MuJoCo's default is
 #: (0.9, 0.95, 0.001): a contact 5-10 % soft beyond its time constant (the constraint force is
@@ -171,8 +173,14 @@ class MujocoOptions:
     max_step_duration: float = SimulationOptions.max_step_duration
     max_walk_duration: float = SimulationOptions.max_walk_duration
     record_interval: float = DEFAULT_RECORD_INTERVAL
+    terrain: Terrain = _FLAT
 
     def __post_init__(self) -> None:
+        if not isinstance(self.terrain, Terrain):
+            raise ParameterError(
+                f"terrain must be a Terrain (Flat, Slope, Ledge, Profile), got "
+                f"{type(self.terrain).__name__}"
+            )
         for name, unit in (
             ("contact_timeconst", "[s]"),
             ("contact_dampratio", "[-]"),
@@ -265,6 +273,41 @@ def _inertia(biped: PlanarBiped, link: str, normal: np.ndarray, floor: float):
     added = max(0.0, floor - about_normal)
     moment = about_normal + added
     return inertial.mass, np.array(inertial.position, dtype=float), moment * np.eye(3), added
+
+
+#: Half-extent of the level pieces' boxes beyond the profile's first and last edges, and their
+#: depth under the lowest level [m] (far beyond any walk of the package's step limits).
+_GROUND_REACH = 500.0
+_GROUND_DEPTH = 1.0
+
+
+def _ground(o: MujocoOptions, contact: str) -> list[str]:
+    """The ground's geoms, their surface one foot radius below the terrain (a foot point on the
+    ground is a sphere resting on it): a plane for flat ground or a slope, boxes for levels."""
+    t, r = o.terrain, o.foot_radius
+    if isinstance(t, Slope):
+        # A plane through z = x tan(a): its normal (-sin a, 0, cos a) is +z turned by -a about
+        # y; moved down along z by r / cos(a) so that a sphere of radius r centred on it rests.
+        return [
+            f'    <geom name="{FLOOR}" type="plane" size="0 0 1" euler="0 {-t.angle!r} 0" '
+            f'pos="0 0 {-r / math.cos(t.angle)!r}" {contact}/>'
+        ]
+    if isinstance(t, (Ledge, Profile)):
+        edges = (t.at,) if isinstance(t, Ledge) else t.edges
+        levels = (0.0, t.height_change) if isinstance(t, Ledge) else t.heights
+        bottom = min(levels) - r - _GROUND_DEPTH
+        bounds = (-_GROUND_REACH, *edges, edges[-1] + _GROUND_REACH)
+        geoms = []
+        for i, level in enumerate(levels):
+            lo, hi, top = bounds[i], bounds[i + 1], level - r
+            name = FLOOR if i == 0 else f"{FLOOR}_{i}"
+            size = f"{(hi - lo) / 2!r} 1 {(top - bottom) / 2!r}"
+            pos = f"{(hi + lo) / 2!r} 0 {(top + bottom) / 2!r}"
+            geoms.append(
+                f'    <geom name="{name}" type="box" size="{size}" pos="{pos}" {contact}/>'
+            )
+        return geoms
+    return [f'    <geom name="{FLOOR}" type="plane" size="0 0 1" pos="0 0 {-r!r}" {contact}/>']
 
 
 def mjcf(biped: PlanarBiped, options: MujocoOptions | None = None) -> str:
@@ -360,8 +403,7 @@ def _mjcf(biped: PlanarBiped, o: MujocoOptions) -> tuple[str, float]:
             f'  <option timestep="{o.timestep!r}" gravity="0 0 {-biped.gravity!r}" '
             f'integrator="{o.integrator}" cone="elliptic"/>',
             "  <worldbody>",
-            f'    <geom name="{FLOOR}" type="plane" size="0 0 1" pos="0 0 {-o.foot_radius!r}" '
-            f'contype="0" conaffinity="1" condim="3" {friction} {solref} {solimp}/>',
+            *_ground(o, f'contype="0" conaffinity="1" condim="3" {friction} {solref} {solimp}'),
             *root,
             "    </body>",
             "  </worldbody>",

@@ -516,6 +516,7 @@ class _Walker:
 
     def run(self, x0: np.ndarray, steps: int) -> MujocoWalk:
         mj, mjb, o, b = self.mj, self.mjb, self.o, self.biped
+        terrain = o.terrain
         m = mjb.model
         contype = m.geom_contype.copy()  # restored at the end: the model is reusable
         data = mj.MjData(m)
@@ -575,14 +576,18 @@ class _Walker:
                 )
                 swing_x = float(site_xpos[sites[swing]][0])
                 fx, fz = float(force[stance, 0]), float(force[stance, 1])
+                depth = -stance_z  # below the ground [m]
+                if not terrain.flat:  # [F_T, F_N] in the ground's frame, the depth below it
+                    fx, fz = terrain.in_frame(stance_x, np.array([fx, fz]))
+                    depth += terrain.height(stance_x)
                 if ticks % every == 0:
                     rec.t.append(t)
                     rec.x.append(x)
                     rec.u.append(u)
                     rec.grf.append((fx, fz))
                     rec.foot.append((stance_x, stance_z))
-                if -stance_z > rec.penetration:
-                    rec.penetration = -stance_z
+                if depth > rec.penetration:
+                    rec.penetration = depth
                 s = self.phase(x)
                 armed = s > self.arm_phase and swing_x > stance_x
                 if not touching[swing]:
