@@ -185,3 +185,15 @@ def test_a_gait_designed_for_a_downhill_slope_walks_its_orbit_there():
 def test_a_slope_beyond_the_limit_is_refused_by_the_optimizer():
     with pytest.raises(biped_pin.ParameterError, match="ground_slope"):
         biped_pin.GaitProblem(ground_slope=1.0)
+
+
+def test_the_replay_carries_the_ground_and_draws_it(walker, tmp_path):
+    from biped_pin.views.visualization import export_walk_html, replay_frames
+
+    biped, fl, x0, orbit = walker
+    ledge = Ledge(2.5 * orbit.step_length, -0.004)
+    walk = simulate(biped, fl, x0, 4, terrain=ledge)
+    frames = replay_frames(biped, walk)
+    assert frames.terrain == ledge
+    page = export_walk_html(biped, walk, tmp_path / "ledge.html")  # draws a slab per level
+    assert page.stat().st_size > 0

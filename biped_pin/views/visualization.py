@@ -16,6 +16,7 @@ from __future__ import annotations
 import contextlib
 import io
 import itertools
+import math
 import os
 import subprocess
 import sys
@@ -30,6 +31,7 @@ import pinocchio as pin
 from .._io import atomic_write, atomic_write_text
 from .._quiet import quiet
 from ..exceptions import BipedError, ParameterError
+from ..robot.terrain import Flat, Ledge, Profile, Slope, Terrain
 from ..robot.writers import COLORS
 
 if TYPE_CHECKING:
@@ -82,6 +84,7 @@ class ReplayFrames:
         first_leg_stance: True where the physical leg that started as stance leg is the stance leg.
         footprints: ``(x, leg)`` of every stance-foot position, leg 0 or 1 [m].
         fps: frames per second of the uniform grid.
+        terrain: the ground the walk was on (drawn: a slab, tilted for a slope, one per level).
         step: index of the walk's step each frame shows (a touchdown frame ends its step).
         step_ends: time at which each step of the walk ends [s].
     """
@@ -93,6 +96,7 @@ class ReplayFrames:
     fps: int
     step: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
     step_ends: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    terrain: Terrain = field(default_factory=Flat)
 
 
 # Two frame times closer than this are one frame [s] (a touchdown on a grid point).
@@ -148,6 +152,7 @@ def replay_frames(biped: PlanarBiped, walk: WalkResult, fps: int = DEFAULT_FPS) 
         first_leg_stance=np.array(parity),
         footprints=footprints,
         fps=fps,
+        terrain=walk.options.terrain,
         step=np.array([walk.steps[k].index for k in which], dtype=int),
         step_ends=ends,
     )
@@ -271,17 +276,37 @@ def _scene(viz, biped: PlanarBiped, frames: ReplayFrames) -> None:
     x_lo = min(x for x, _ in frames.footprints)
     x_hi = max(x for x, _ in frames.footprints)
     x_mid = 0.5 * (x_lo + x_hi)
-    scene["ground"].set_object(
-        mg.Box([length, width, thickness]), mg.MeshLambertMaterial(color=_GROUND_COLOR)
-    )
-    scene["ground"].set_transform(tf.translation_matrix([x_mid, 0.0, -thickness / 2]))
+    ground = mg.MeshLambertMaterial(color=_GROUND_COLOR)
+    terrain = frames.terrain
+    if isinstance(terrain, Slope):  # one slab along the slope, its top through the feet
+        a = terrain.angle
+        pose = tf.rotation_matrix(-a, [0.0, 1.0, 0.0])
+        pose[:3, 3] = [x_mid + thickness / 2 * math.sin(a), 0.0, terrain.height(x_mid)]
+        pose[:3, 3] -= thickness / 2 * np.array([0.0, 0.0, math.cos(a)])
+        scene["ground"].set_object(mg.Box([length, width, thickness]), ground)
+        scene["ground"].set_transform(pose)
+    elif isinstance(terrain, (Ledge, Profile)):  # a slab per level, down to the lowest
+        edges = (terrain.at,) if isinstance(terrain, Ledge) else terrain.edges
+        levels = (0.0, terrain.height_change) if isinstance(terrain, Ledge) else terrain.heights
+        lo_x, hi_x = x_mid - length / 2, x_mid + length / 2
+        bounds = (min(lo_x, edges[0] - 1.0), *edges, max(hi_x, edges[-1] + 1.0))
+        bottom = min(levels) - thickness
+        for i, level in enumerate(levels):
+            a_x, b_x = bounds[i], bounds[i + 1]
+            node = scene[f"ground/{i}"]
+            node.set_object(mg.Box([b_x - a_x, width, level - bottom]), ground)
+            node.set_transform(tf.translation_matrix([(a_x + b_x) / 2, 0.0, (level + bottom) / 2]))
+    else:
+        scene["ground"].set_object(mg.Box([length, width, thickness]), ground)
+        scene["ground"].set_transform(tf.translation_matrix([x_mid, 0.0, -thickness / 2]))
     legs = (COLORS["stance_leg"], COLORS["swing_leg"])  # first stance leg, other leg
     for i, (x, leg) in enumerate(frames.footprints):
         node = scene[f"footprints/{i}"]
         node.set_object(
             mg.Box(list(_FOOTPRINT_SIZE)), mg.MeshLambertMaterial(color=_color(legs[leg]))
         )
-        node.set_transform(tf.translation_matrix([x, 0.0, _FOOTPRINT_SIZE[2] / 2]))
+        z = terrain.height(x)
+        node.set_transform(tf.translation_matrix([x, 0.0, z + _FOOTPRINT_SIZE[2] / 2]))
     scene.set_transform(tf.translation_matrix([-x_mid, 0.0, -_VIEW_HEIGHT]))
     distance = max(_CAMERA_MIN_DISTANCE, (x_hi - x_lo + 1.5) / _VIEW_WIDTH_PER_DISTANCE)
     # The camera's position is in three.js's y-up frame: (x, z, -y) of the world.
