@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import json
 import multiprocessing
+import os
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -42,6 +44,27 @@ def _children() -> list:
     if psutil is not None:
         return psutil.Process().children(recursive=True)
     return multiprocessing.active_children()
+
+
+def _live_workers() -> list:
+    """Worker processes of this test process still running, as the OS sees them: /proc where
+    there is one (multiprocessing's own list can keep a worker that another thread reaped: its
+    pid is gone but its record says "started"), else multiprocessing's list."""
+    proc = Path("/proc")
+    if not proc.is_dir():
+        return multiprocessing.active_children()
+    me, live = str(os.getpid()), []
+    for status in proc.glob("[0-9]*/status"):
+        try:
+            fields = dict(
+                line.split(":", 1) for line in status.read_text().splitlines() if ":" in line
+            )
+        except OSError:  # ended while we looked
+            continue
+        state = fields.get("State", "").strip()[:1]  # Z: a zombie, X: dead
+        if fields.get("PPid", "").strip() == me and state not in ("Z", "X", ""):
+            live.append(int(status.parent.name))
+    return live
 
 
 @pytest.fixture(scope="module")
@@ -252,4 +275,4 @@ def test_workers_stop_even_when_the_parent_handles_sigterm(biped, controller, tm
         assert time.perf_counter() - t0 < 30.0
     finally:
         signal.signal(signal.SIGTERM, previous)
-    assert not multiprocessing.active_children()
+    assert not _live_workers()

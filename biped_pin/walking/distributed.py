@@ -309,10 +309,16 @@ def _run_processes(function, todo, count, on_result) -> None:
             pool.shutdown(wait=True)
         else:  # interrupted or failed: stop the workers now, do not wait for their walks
             procs = list((getattr(pool, "_processes", None) or {}).values())
-            pool.shutdown(wait=False, cancel_futures=True)
             for p in procs:
                 if p.is_alive():
                     p.terminate()
+            pool.shutdown(wait=False, cancel_futures=True)
+            # The executor's manager thread reaps the stopped workers too: let it finish before
+            # looking at them, or both threads wait on one pid and a live worker can look
+            # reaped (a worker outlived the study about one run in five).
+            manager = getattr(pool, "_executor_manager_thread", None)
+            if manager is not None:
+                manager.join(TERMINATE_GRACE)
             for p in procs:
                 p.join(TERMINATE_GRACE)
                 if p.is_alive():  # a worker that ignores SIGTERM
