@@ -33,7 +33,7 @@ ANGLES = np.arange(-5, 6) if FULL else np.array([-1.0, 1.0])  # degrees
 FRACTIONS = np.arange(10, 0, -1) / 10 if FULL else np.array([1.0, 0.5])  # of the orbit's peak
 
 robots = {"3-link": (biped_pin.ThreeLinkBiped(), biped_pin.default_gait())}
-if FULL:
+if FULL and "--three-link" not in sys.argv[1:]:  # --three-link: the 3-link biped alone
     robots["RABBIT"] = (biped_pin.rabbit(), biped_pin.rabbit_gait())
 
 print("| robot | controller | step down | step up | slopes walked [deg] | smallest u_max [N m] |")

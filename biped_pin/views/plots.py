@@ -439,8 +439,8 @@ def plot_studies(
     limits: dict[str, TorqueLimitStudy],
     steps: int,
 ) -> Figure:
-    """Steps walked (of ``steps``) per controller: against ledge height (down negative, up
-    positive), against slope and against the torque limit. Each dict maps a controller's label
+    """Steps walked per controller: against ledge height (down negative, up positive) and slope
+    (of ``steps``), and against the torque limit (of the limit studies' own steps). Each dict maps a controller's label
     to its studies (a missing label is skipped in that panel).
 
     Returns:
@@ -461,14 +461,15 @@ def plot_studies(
     for i, (label, study) in enumerate(limits.items()):
         walked = [t.steps_completed for t in study.trials]
         ax_limit.plot(study.limits, walked, "o-", ms=3, color=_color(i), label=label)
-    for ax, xlabel, title in (
-        (ax_ledge, "ledge height [cm] (down < 0 < up)", "Step down / step up"),
-        (ax_slope, "slope [deg]", "Slopes"),
-        (ax_limit, "torque limit u_max [N m]", "Torque limit"),
+    limit_steps = next(iter(limits.values())).steps if limits else steps
+    for ax, xlabel, title, asked in (
+        (ax_ledge, "ledge height [cm] (down < 0 < up)", "Step down / step up", steps),
+        (ax_slope, "slope [deg]", "Slopes", steps),
+        (ax_limit, "torque limit u_max [N m]", "Torque limit", limit_steps),
     ):
-        ax.axhline(steps, color="0.6", lw=0.8, ls="--")
+        ax.axhline(asked, color="0.6", lw=0.8, ls="--")
         ax.set_xlabel(xlabel)
-        ax.set_ylabel(f"steps walked (of {steps})")
+        ax.set_ylabel(f"steps walked (of {asked})")
         ax.set_title(title)
         ax.grid(alpha=0.3)
         if ax.get_legend_handles_labels()[0]:
