@@ -440,8 +440,8 @@ def plot_studies(
     steps: int,
 ) -> Figure:
     """Steps walked per controller: against ledge height (down negative, up positive) and slope
-    (of ``steps``), and against the torque limit (of the limit studies' own steps). Each dict maps a controller's label
-    to its studies (a missing label is skipped in that panel).
+    (of ``steps``), and against the torque limit (of the limit studies' own steps). Each dict
+    maps a controller's label to its studies (a missing label is skipped in that panel).
 
     Returns:
         A new ``Figure`` (1 x 3 panels).
