@@ -265,6 +265,7 @@ def test_workers_stop_even_when_the_parent_handles_sigterm(biped, controller, tm
     def raising(signum, frame):
         raise KeyboardInterrupt
 
+    before = set(_live_workers())  # other tests' servers and clusters may be running
     previous = signal.signal(signal.SIGTERM, raising)
     try:
         t0 = time.perf_counter()
@@ -275,4 +276,4 @@ def test_workers_stop_even_when_the_parent_handles_sigterm(biped, controller, tm
         assert time.perf_counter() - t0 < 30.0
     finally:
         signal.signal(signal.SIGTERM, previous)
-    assert not _live_workers()
+    assert not set(_live_workers()) - before
