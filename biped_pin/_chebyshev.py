@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import functools
 
-import numba as nb
 import numpy as np
 from numpy.polynomial import chebyshev as cheb
 
+from ._jit import kernel
 
-@nb.njit(cache=True, nogil=True)
+
+@kernel(nogil=True)
 def _clenshaw(c: np.ndarray, x: np.ndarray) -> np.ndarray:
     """Series c (k, degree + 1) at points x: numpy's ``chebval`` recurrence, operation for
     operation (so the same numbers to the last bit), without its Python loop over the degree."""

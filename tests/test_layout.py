@@ -21,6 +21,7 @@ ORDER = [
     "exceptions",
     "_validation",
     "_io",
+    "_jit",
     "_chebyshev",
     "_quiet",
     "robot.parameters",

@@ -31,10 +31,10 @@ import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
-import numba as nb
 import numpy as np
 
 from .._chebyshev import ChebyshevGrid
+from .._jit import kernel
 from .._validation import as_vector
 from ..exceptions import GaitError, ParameterError
 from ..robot.model import PlanarBiped as _Robot
@@ -181,7 +181,7 @@ def _outputs_at(alpha: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarra
     return h, dh, ddh
 
 
-@nb.njit(cache=True, nogil=True)
+@kernel(nogil=True)
 def _surface_algebra(Hi, d1, d2, D, h_rest, h_moving, W, w_rest, w_moving):  # pragma: no cover
     """The zero-dynamics coefficients from the dynamics at the nodes (see surface_terms), in
     z = H q coordinates: one loop over the nodes instead of numpy calls on tiny arrays."""

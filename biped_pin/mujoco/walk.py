@@ -25,9 +25,9 @@ import numbers
 import time
 from dataclasses import dataclass, field
 
-import numba as nb
 import numpy as np
 
+from .._jit import kernel
 from .._validation import as_vector
 from ..exceptions import ParameterError
 from ..hzd.gait import BezierGait, default_scuff_band
@@ -57,7 +57,7 @@ MID_STANCE = 0.5
 _FORCE = np.zeros(6)  # mj_contactForce's output buffer (reused)
 
 
-@nb.njit(cache=True, nogil=True)
+@kernel(nogil=True)
 def _compiled_control(P, x, dx, u, W) -> None:  # pragma: no cover - compiled
     """The compiled backend's controller (the same law as FeedbackLinearization.closed_loop,
     tested equal to it): u [N m] into ``u`` at state ``x``."""

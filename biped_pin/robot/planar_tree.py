@@ -29,10 +29,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numba as nb
 import numpy as np
 import pinocchio as pin
 
+from .._jit import kernel
 from ..exceptions import ModelError
 from .model import PlanarBiped
 
@@ -270,10 +270,10 @@ def _check(biped: PlanarBiped, tree: PlanarTree) -> tuple[float, str]:
 
 
 # --------------------------------------------------------------------------- compiled kernels
-_JIT = {"cache": True, "nogil": True, "fastmath": False, "error_model": "numpy"}
+_JIT = {"nogil": True, "fastmath": False, "error_model": "numpy"}
 
 
-@nb.njit(**_JIT)
+@kernel(**_JIT)
 def workspace(n_bodies, n):
     """Scratch arrays of the kernels below (allocated once per walk, not per sample)."""
     return (
@@ -286,7 +286,7 @@ def workspace(n_bodies, n):
     )
 
 
-@nb.njit(**_JIT, inline="always")
+@kernel(**_JIT, inline="always")
 def _points(arrays, q, dq, c, s, om):
     """Per body: cos and sin of its world pitch and its pitch rate (internal)."""
     A, a0 = arrays[0], arrays[1]
@@ -302,7 +302,7 @@ def _points(arrays, q, dq, c, s, om):
         om[b] = w
 
 
-@nb.njit(**_JIT, inline="always")
+@kernel(**_JIT, inline="always")
 def _point(V, A, c, s, om, pos, J, drift):
     """Position, Jacobian (2 x n) and velocity-product term of a point with vectors V."""
     nbod, n = A.shape
@@ -332,7 +332,7 @@ def _point(V, A, c, s, om, pos, J, drift):
         drift[1] -= rz * w2
 
 
-@nb.njit(**_JIT)
+@kernel(**_JIT)
 def stance_terms(arrays, q, dq, D, h, W, w):
     """D, h, the ground-reaction matrix W and bias w at (q, dq), written into the given arrays.
 
@@ -341,7 +341,7 @@ def stance_terms(arrays, q, dq, D, h, W, w):
     stance_terms_ws(arrays, q, dq, D, h, W, w, workspace(arrays[0].shape[0], arrays[0].shape[1]))
 
 
-@nb.njit(**_JIT, inline="always")
+@kernel(**_JIT, inline="always")
 def stance_terms_ws(arrays, q, dq, D, h, W, w, ws):
     """:func:`stance_terms` with scratch arrays from :func:`workspace`."""
     A, mass, inertia, com = arrays[0], arrays[2], arrays[3], arrays[4]
@@ -382,13 +382,13 @@ def stance_terms_ws(arrays, q, dq, D, h, W, w, ws):
             D[j, i] = D[i, j]
 
 
-@nb.njit(**_JIT)
+@kernel(**_JIT)
 def swing_state(arrays, q, dq, out):
     """(swing foot x, z, dz/dt, hip z, hip x) from the stance foot [m, m/s] into ``out``."""
     swing_state_ws(arrays, q, dq, out, workspace(arrays[0].shape[0], arrays[0].shape[1]))
 
 
-@nb.njit(**_JIT, inline="always")
+@kernel(**_JIT, inline="always")
 def swing_state_ws(arrays, q, dq, out, ws):
     """:func:`swing_state` with scratch arrays from :func:`workspace`."""
     A, swing, hip = arrays[0], arrays[5], arrays[6]
@@ -407,7 +407,7 @@ def swing_state_ws(arrays, q, dq, out, ws):
     out[4] = pos[0]
 
 
-@nb.njit(**_JIT)
+@kernel(**_JIT)
 def impact(arrays, x_minus):
     """Rigid inelastic impact of the swing foot on the extended model, then the leg swap.
 
@@ -466,7 +466,7 @@ def impact(arrays, x_minus):
     return x_plus, F, dqe_plus[:2].copy(), dqe_plus
 
 
-@nb.njit(**_JIT)
+@kernel(**_JIT)
 def surface_kernel(arrays, Q, DQ, D, h_rest, h_moving, W, w_rest, w_moving, foot):
     """At each row of Q: D, h at rest and moving at DQ, the ground-reaction map at rest and
     moving, and the swing foot's position (the zero dynamics' node terms), into the arrays."""

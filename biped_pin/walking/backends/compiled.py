@@ -16,8 +16,8 @@ Python in every sample, this module does in machine code, step for step the same
 - the per-step figures (work, peak torque, friction ratio from every sample).
 
 The kernels release the GIL: :func:`walk_batch` walks many starts in parallel threads. The first
-use compiles the kernels (tens of seconds) and caches them on disk (numba ``cache=True``); later
-processes load them in well under a second.
+use compiles the kernels (tens of seconds) and caches them on disk (in the user's cache
+directory, see :mod:`biped_pin._jit`); later processes load them in well under a second.
 """
 
 from __future__ import annotations
@@ -27,11 +27,11 @@ import os
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import replace
 
-import numba as nb
 import numpy as np
 from scipy.integrate import _dop as _dop_module
 from scipy.integrate._ivp import dop853_coefficients as _dop
 
+from ..._jit import kernel
 from ..._validation import as_vector
 from ...exceptions import ParameterError
 from ...robot.impact import ImpactResult
@@ -57,7 +57,7 @@ from ..results import (
 
 __all__ = ["STATUS_CODES", "compile_kernels", "walk_batch", "walk_kernel_inputs"]
 
-_JIT = {"cache": True, "nogil": True, "error_model": "numpy"}
+_JIT = {"nogil": True, "error_model": "numpy"}
 
 # DOP853 (Hairer, Norsett and Wanner; SciPy's coefficient tables, as the Fortran code has them).
 _STAGES = _dop.N_STAGES
@@ -163,7 +163,7 @@ I_FOOT_X, I_FOOT_Z, I_HIP_Z, I_FT, I_FN, I_SAT, I_FOOT_VZ, I_HIP_X = range(8)
 
 
 # ------------------------------------------------------------------------------ the closed loop
-@nb.njit(**_JIT, inline="always")
+@kernel(**_JIT, inline="always")
 def _horner3(coeffs, s):
     """P(s), P'(s), P''(s) of a power series (highest degree first), as ``gait._horner3``."""
     p = coeffs[0]
@@ -176,14 +176,14 @@ def _horner3(coeffs, s):
     return p, d, 2.0 * dd
 
 
-@nb.njit(**_JIT, inline="always")
+@kernel(**_JIT, inline="always")
 def _surface(G, s, hv, dhv, ddhv):
     power = G[0]
     for i in range(power.shape[0]):
         hv[i], dhv[i], ddhv[i] = _horner3(power[i], s)
 
 
-@nb.njit(**_JIT, inline="always")
+@kernel(**_JIT, inline="always")
 def _control(Tc, G, K, x, ddq, u, W_):
     """The controller's closed loop on its own model: ddq and u; returns saturated.
 
@@ -261,7 +261,7 @@ def _control(Tc, G, K, x, ddq, u, W_):
     return False
 
 
-@nb.njit(**_JIT, inline="always")
+@kernel(**_JIT, inline="always")
 def _closed_loop(P, x, dx, u, W_, Wsim):
     """dx/dt of the simulated robot under the controller; returns saturated.
 
@@ -288,7 +288,7 @@ def _closed_loop(P, x, dx, u, W_, Wsim):
     return sat
 
 
-@nb.njit(**_JIT)
+@kernel(**_JIT)
 def _sample(P, x, row, dx, u, W_, Wsim, foot):
     """One sample: t is set by the caller; x and the reference path's info tuple into ``row``."""
     T, same, G = P[0], P[2], P[3]
@@ -338,7 +338,7 @@ def _sample(P, x, row, dx, u, W_, Wsim, foot):
     return s
 
 
-@nb.njit(**_JIT, inline="always")
+@kernel(**_JIT, inline="always")
 def _phase(G, x):
     c, c0, theta_plus, delta = G[4], G[5], G[1], G[3]
     th = 0.0
@@ -347,7 +347,7 @@ def _phase(G, x):
     return (th + c0 - theta_plus) / delta
 
 
-@nb.njit(**_JIT)
+@kernel(**_JIT)
 def _guard(P, x, foot, ws):
     """(guard value, its time derivative): positive before touchdown."""
     T, G, opts = P[0], P[3], P[5]
@@ -362,7 +362,7 @@ def _guard(P, x, foot, ws):
     return foot[1], foot[2]
 
 
-@nb.njit(**_JIT, inline="always")
+@kernel(**_JIT, inline="always")
 def _guard_value(P, x, row):
     n2 = x.shape[0]
     if P[5][O_PHASE_GUARD] != 0.0:
@@ -370,7 +370,7 @@ def _guard_value(P, x, row):
     return row[1 + n2 + I_FOOT_Z]
 
 
-@nb.njit(**_JIT, inline="always")
+@kernel(**_JIT, inline="always")
 def _armed(P, x, row):
     opts = P[5]
     if opts[O_PHASE_GUARD] != 0.0:
@@ -379,7 +379,7 @@ def _armed(P, x, row):
     return row[1 + n2 + I_FOOT_X] > 0.0 and _phase(P[3], x) > opts[O_BAND_HI]
 
 
-@nb.njit(**_JIT)
+@kernel(**_JIT)
 def _failure(P, x, row):
     """(failure code, its figure) of a sample, as ``_StepRunner.failure``."""
     opts, lean, lean0 = P[5], P[6], P[7]
@@ -419,12 +419,12 @@ def _failure(P, x, row):
 
 
 # ------------------------------------------------------------------------------ DOP853
-@nb.njit(**_JIT)
+@kernel(**_JIT)
 def _rhs(P, x, out, W_, Wsim, u):
     _closed_loop(P, x, out, u, W_, Wsim)
 
 
-@nb.njit(**_JIT)
+@kernel(**_JIT)
 def _grow(buf, count):
     if count < buf.shape[0]:
         return buf
@@ -433,7 +433,7 @@ def _grow(buf, count):
     return bigger
 
 
-@nb.njit(**_JIT)
+@kernel(**_JIT)
 def _dop853(P, Z, t0, x0, t1, watch, rec, nrec, have_prev, prev_g):
     """Integrate from (t0, x0) to t1 as SciPy's ode("dop853") does.
 
@@ -588,7 +588,7 @@ def _dop853(P, Z, t0, x0, t1, watch, rec, nrec, have_prev, prev_g):
     return 0, t, y, rec, nrec, F_NONE, facold, have_prev, prev_g  # unreachable
 
 
-@nb.njit(**_JIT)
+@kernel(**_JIT)
 def _watch(P, t, y, rec, nrec, have_prev, prev_g, dx, u, W_, Wsim, foot):
     """The reference path's ``solout``: crossing first, then failures, then record."""
     rec = _grow(rec, nrec)
@@ -604,7 +604,7 @@ def _watch(P, t, y, rec, nrec, have_prev, prev_g, dx, u, W_, Wsim, foot):
     return 0, nrec + 1, rec, F_NONE, 0.0, True, g_now
 
 
-@nb.njit(**_JIT)
+@kernel(**_JIT)
 def _integrate_to(P, Z, ta, xa, t):
     if t == ta:
         return True, xa.copy()
@@ -613,7 +613,7 @@ def _integrate_to(P, Z, ta, xa, t):
     return flag == 0, x
 
 
-@nb.njit(**_JIT)
+@kernel(**_JIT)
 def _locate(P, Z, ta, xa, tb, xb):
     """Touchdown in (ta, tb]: Newton with re-integration from (ta, xa); (ok, t, x, t_fail)."""
     foot, ws = Z[3], Z[1][4]  # the simulated robot's scratch
@@ -646,7 +646,7 @@ def _locate(P, Z, ta, xa, tb, xb):
     return True, t, x
 
 
-@nb.njit(**_JIT)
+@kernel(**_JIT)
 def _run_phase(P, Z, t0, x0, rec):
     """One continuous phase (``_StepRunner.run``): (kind, code, figure, t, x, rec, nrec).
 
@@ -695,7 +695,7 @@ def _run_phase(P, Z, t0, x0, rec):
         x_start = xb
 
 
-@nb.njit(**_JIT)
+@kernel(**_JIT)
 def _step_figures(P, rec, nrec, figs):
     """Work, peak torque and worst friction ratio from every sample (``record`` in simulate)."""
     B = P[0][7]
@@ -726,7 +726,7 @@ def _step_figures(P, rec, nrec, figs):
     figs[S_RATIO] = worst if nrec > 0 else math.nan
 
 
-@nb.njit(**_JIT)
+@kernel(**_JIT)
 def _make_workspace(P):
     T = P[0]
     nbod, n = T[0].shape
@@ -766,7 +766,7 @@ def _make_workspace(P):
     )
 
 
-@nb.njit(**_JIT)
+@kernel(**_JIT)
 def walk_kernel(P, x0, t0, foot_x0, k0, steps, samples, nsamples):
     """Walk ``steps`` steps from the post-impact state x0 at time t0 (step numbers from k0).
 
@@ -858,7 +858,7 @@ def walk_kernel(P, x0, t0, foot_x0, k0, steps, samples, nsamples):
     return 0, F_NONE, 0.0, -1, t, table, steps, samples, nsamples
 
 
-@nb.njit(**_JIT)
+@kernel(**_JIT)
 def _walk_many(P, X0, steps, statuses, tables, counts, finals):
     """Walks from each row of X0 (touchdowns recorded only); outputs per walk."""
     width = 1 + X0.shape[1] + 8 + 3 * P[0][7].shape[1]

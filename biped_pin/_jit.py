@@ -1,0 +1,101 @@
+"""Numba kernels cached in the user's cache directory, never inside the installed package.
+
+Numba's ``cache=True`` writes ``__pycache__/*.nbi``/``*.nbc`` next to the source. For an installed
+package that is ``site-packages/biped_pin/...``: files pip does not know, so ``pip uninstall``
+leaves a ``biped_pin`` directory behind, and that directory then shadows a later editable install
+as an empty namespace package (``import biped_pin`` gives a module without the package's names).
+The kernels here go to ``$BIPED_PIN_CACHE_DIR`` if set, else the platform's user cache directory
+(``~/.cache/biped-pin/numba`` on Linux); ``NUMBA_CACHE_DIR`` and ``NUMBA_CACHE_LOCATOR_CLASSES``
+still win when a user sets them. If this numba's (private) cache classes are not the ones this
+module knows, kernels fall back to numba's own cache location rather than fail.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from typing import Any, ClassVar
+
+import numba as nb
+
+__all__ = ["CACHE_DIR_VARIABLE", "cache_directory", "kernel"]
+
+CACHE_DIR_VARIABLE = "BIPED_PIN_CACHE_DIR"
+"""Environment variable naming the directory for the compiled kernels' cache."""
+
+
+def cache_directory() -> str:
+    """The directory the package's compiled kernels are cached in (read at each compile).
+
+    Returns:
+        ``$BIPED_PIN_CACHE_DIR`` if set, else the user cache directory's ``biped-pin/numba``.
+    """
+    chosen = os.environ.get(CACHE_DIR_VARIABLE)
+    if chosen:
+        return os.path.abspath(os.path.expanduser(chosen))
+    from numba.misc.appdirs import AppDirs
+
+    return os.path.join(AppDirs(appname="biped-pin", appauthor=False).user_cache_dir, "numba")
+
+
+def _cache_class() -> type | None:
+    """A numba ``FunctionCache`` whose first own locator is the package's cache directory."""
+    try:
+        from numba.core import caching
+    except ImportError:  # pragma: no cover - a numba without the module
+        return None
+    needed = ("FunctionCache", "CompileResultCacheImpl", "UserWideCacheLocator")
+    if not all(hasattr(caching, name) for name in needed):  # pragma: no cover - another numba
+        return None
+
+    class _PackageCacheLocator(caching.UserWideCacheLocator):
+        """numba's user-wide locator with the package's directory instead of numba's."""
+
+        def __init__(self, py_func: Callable, py_file: str) -> None:
+            super().__init__(py_func, py_file)
+            self._cache_path = os.path.join(
+                cache_directory(), self.get_suitable_cache_subpath(py_file)
+            )
+
+    defaults = list(caching.CompileResultCacheImpl._locator_classes)
+    # After the user's NUMBA_CACHE_DIR locator (it is first in numba's list), before in-tree.
+    first = [c for c in defaults[:1] if c.__name__.endswith("UserProvidedCacheLocator")]
+    rest = [c for c in defaults if c not in first]
+
+    class _PackageCacheImpl(caching.CompileResultCacheImpl):
+        _locator_classes: ClassVar[list] = [*first, _PackageCacheLocator, *rest]
+
+    class _PackageFunctionCache(caching.FunctionCache):
+        _impl_class = _PackageCacheImpl
+
+    return _PackageFunctionCache
+
+
+_CACHE_CLASS = _cache_class()
+
+
+def kernel(**options: Any) -> Callable[[Callable], Any]:
+    """``numba.njit(cache=True, **options)``, with the cache in :func:`cache_directory`.
+
+    Args:
+        **options: Further ``numba.njit`` options (``nogil``, ``inline``, ``error_model``, ...).
+
+    Returns:
+        A decorator turning a Python function into a cached numba dispatcher.
+    """
+
+    def decorate(func: Callable) -> Any:
+        # Compiled without numba's cache first, so that its in-tree locator never creates
+        # anything beside the source; then the cache numba's ``enable_caching`` would set, located
+        # by the package.
+        dispatcher = nb.njit(**options)(func)
+        if _CACHE_CLASS is not None:
+            try:
+                dispatcher._cache = _CACHE_CLASS(dispatcher.py_func)
+                return dispatcher
+            except RuntimeError:  # the package's directory is not writable: numba's own choice
+                pass
+        dispatcher.enable_caching()
+        return dispatcher
+
+    return decorate

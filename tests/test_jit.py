@@ -1,0 +1,83 @@
+"""The compiled kernels' cache lives outside the installed package (biped_pin._jit)."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+from biped_pin._jit import CACHE_DIR_VARIABLE, cache_directory
+
+PACKAGE = Path(__file__).resolve().parent.parent / "biped_pin"
+
+# Compiles one small kernel (the Chebyshev recurrence, ~2 s) and reports where its cache went and
+# whether this process loaded it from disk.
+_PROBE = """
+import numpy as np
+from biped_pin._chebyshev import _clenshaw
+assert np.allclose(_clenshaw(np.ones((1, 3)), np.array([0.5])), [[1.0]])
+print(_clenshaw._cache.cache_path)
+print(_clenshaw.stats.cache_hits.get(_clenshaw.signatures[0], 0))
+"""
+
+
+def _probe(site: Path, env_extra: dict[str, str]) -> tuple[Path, int]:
+    env = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_CACHE")}
+    env.update(env_extra, PYTHONPATH=str(site), PYTHONDONTWRITEBYTECODE="1")
+    out = subprocess.run(
+        [sys.executable, "-c", _PROBE],
+        cwd=site,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=True,
+    ).stdout.split()
+    return Path(out[0]), int(out[1])
+
+
+def _files(root: Path) -> set[Path]:
+    return {p.relative_to(root) for p in root.rglob("*") if p.is_file()}
+
+
+def test_an_installed_copy_gets_no_files_and_a_second_process_loads_the_cache(tmp_path):
+    # A copy of the package stands in for site-packages: pip records exactly these files, so
+    # anything the kernels add there would survive `pip uninstall` (and shadow a later editable
+    # install as an empty namespace package, which is how this was found).
+    site = tmp_path / "site-packages"
+    shutil.copytree(PACKAGE, site / "biped_pin", ignore=shutil.ignore_patterns("__pycache__"))
+    before = _files(site)
+    cache = tmp_path / "cache"
+
+    path, hits = _probe(site, {CACHE_DIR_VARIABLE: str(cache)})
+    assert _files(site) == before
+    assert path.parent == cache
+    assert hits == 0  # compiled in this process
+    assert any(p.suffix == ".nbi" and "_clenshaw" in p.name for p in path.iterdir())
+
+    path_again, hits_again = _probe(site, {CACHE_DIR_VARIABLE: str(cache)})
+    assert path_again == path
+    assert hits_again == 1  # loaded from the cache, not compiled again
+    assert _files(site) == before
+
+
+def test_numbas_own_cache_variable_still_wins(tmp_path):
+    site = tmp_path / "site-packages"
+    shutil.copytree(PACKAGE, site / "biped_pin", ignore=shutil.ignore_patterns("__pycache__"))
+    ours, numbas = tmp_path / "ours", tmp_path / "numbas"
+    path, _ = _probe(site, {CACHE_DIR_VARIABLE: str(ours), "NUMBA_CACHE_DIR": str(numbas)})
+    assert path.parent == numbas
+    assert not ours.exists() or not any(ours.rglob("*.nbi"))
+
+
+def test_cache_directory_follows_the_variable_then_the_user_cache(monkeypatch, tmp_path):
+    monkeypatch.setenv(CACHE_DIR_VARIABLE, str(tmp_path / "x"))
+    assert cache_directory() == str(tmp_path / "x")
+    monkeypatch.delenv(CACHE_DIR_VARIABLE)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
+    if sys.platform.startswith("linux"):
+        assert cache_directory() == str(tmp_path / "xdg" / "biped-pin" / "numba")
+    else:  # macOS/Windows: the platform's user cache directory
+        assert cache_directory().endswith(os.path.join("biped-pin", "numba"))
