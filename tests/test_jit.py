@@ -81,3 +81,15 @@ def test_cache_directory_follows_the_variable_then_the_user_cache(monkeypatch, t
         assert cache_directory() == str(tmp_path / "xdg" / "biped-pin" / "numba")
     else:  # macOS/Windows: the platform's user cache directory
         assert cache_directory().endswith(os.path.join("biped-pin", "numba"))
+
+
+def test_an_unusable_cache_directory_falls_back_to_numbas_own(tmp_path):
+    # A read-only or bogus cache location (here: a path under a regular file) must not stop the
+    # kernels: numba's own locations take over.
+    site = tmp_path / "site-packages"
+    shutil.copytree(PACKAGE, site / "biped_pin", ignore=shutil.ignore_patterns("__pycache__"))
+    blocker = tmp_path / "not-a-directory"
+    blocker.write_text("")
+    path, _ = _probe(site, {CACHE_DIR_VARIABLE: str(blocker / "cache")})
+    assert blocker not in path.parents
+    assert any(p.suffix == ".nbi" for p in path.iterdir())
