@@ -197,3 +197,11 @@ def test_the_replay_carries_the_ground_and_draws_it(walker, tmp_path):
     assert frames.terrain == ledge
     page = export_walk_html(biped, walk, tmp_path / "ledge.html")  # draws a slab per level
     assert page.stat().st_size > 0
+
+
+def test_a_ledges_pieces_are_the_profile_of_the_same_ground():
+    ledge = Ledge(0.7, -0.03)
+    profile = Profile(*ledge.pieces())
+    assert profile.pieces() == ((0.7,), (0.0, -0.03))
+    for x in (-1.0, 0.0, 0.69, 0.7, 0.71, 5.0):
+        assert profile.height(x) == ledge.height(x)

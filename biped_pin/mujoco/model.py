@@ -293,8 +293,7 @@ def _ground(o: MujocoOptions, contact: str) -> list[str]:
             f'pos="0 0 {-r / math.cos(t.angle)!r}" {contact}/>'
         ]
     if isinstance(t, (Ledge, Profile)):
-        edges = (t.at,) if isinstance(t, Ledge) else t.edges
-        levels = (0.0, t.height_change) if isinstance(t, Ledge) else t.heights
+        edges, levels = t.pieces()
         bottom = min(levels) - r - _GROUND_DEPTH
         bounds = (-_GROUND_REACH, *edges, edges[-1] + _GROUND_REACH)
         geoms = []

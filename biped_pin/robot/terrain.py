@@ -138,6 +138,10 @@ class Ledge(Terrain):
     def height(self, x: float) -> float:
         return self.height_change if x >= self.at else 0.0
 
+    def pieces(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """``(edges, heights)`` [m] as :class:`Profile` holds them: one edge, two levels."""
+        return (self.at,), (0.0, self.height_change)
+
     def edge_between(self, x0: float, x1: float) -> bool:
         lo, hi = min(x0, x1), max(x0, x1)
         return lo < self.at <= hi and self.height_change != 0.0
@@ -182,6 +186,10 @@ class Profile(Terrain):
 
     def height(self, x: float) -> float:
         return self.heights[bisect.bisect_right(self.edges, x)]
+
+    def pieces(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """``(edges, heights)`` [m] of the level pieces."""
+        return self.edges, self.heights
 
     def edge_between(self, x0: float, x1: float) -> bool:
         return self.height(x0) != self.height(x1)

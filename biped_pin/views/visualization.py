@@ -286,8 +286,7 @@ def _scene(viz, biped: PlanarBiped, frames: ReplayFrames) -> None:
         scene["ground"].set_object(mg.Box([length, width, thickness]), ground)
         scene["ground"].set_transform(pose)
     elif isinstance(terrain, (Ledge, Profile)):  # a slab per level, down to the lowest
-        edges = (terrain.at,) if isinstance(terrain, Ledge) else terrain.edges
-        levels = (0.0, terrain.height_change) if isinstance(terrain, Ledge) else terrain.heights
+        edges, levels = terrain.pieces()
         lo_x, hi_x = x_mid - length / 2, x_mid + length / 2
         bounds = (min(lo_x, edges[0] - 1.0), *edges, max(hi_x, edges[-1] + 1.0))
         bottom = min(levels) - thickness
