@@ -58,12 +58,12 @@ def _cache_class() -> type | None:
             )
 
     defaults = list(caching.CompileResultCacheImpl._locator_classes)
-    # After the user's NUMBA_CACHE_DIR locator (it is first in numba's list), before in-tree.
-    first = [c for c in defaults[:1] if c.__name__.endswith("UserProvidedCacheLocator")]
-    rest = [c for c in defaults if c not in first]
+    # After the user's NUMBA_CACHE_DIR locator where numba has it (first), before the in-tree one.
+    user = [c for c in defaults if c.__name__.endswith("UserProvidedCacheLocator")][:1]
+    rest = [c for c in defaults if c not in user]
 
     class _PackageCacheImpl(caching.CompileResultCacheImpl):
-        _locator_classes: ClassVar[list] = [*first, _PackageCacheLocator, *rest]
+        _locator_classes: ClassVar[list] = [*user, _PackageCacheLocator, *rest]
 
     class _PackageFunctionCache(caching.FunctionCache):
         _impl_class = _PackageCacheImpl
@@ -85,17 +85,14 @@ def kernel(**options: Any) -> Callable[[Callable], Any]:
     """
 
     def decorate(func: Callable) -> Any:
-        # Compiled without numba's cache first, so that its in-tree locator never creates
-        # anything beside the source; then the cache numba's ``enable_caching`` would set, located
-        # by the package.
+        # Made without numba's cache first, so that its in-tree locator never creates anything
+        # beside the source; then the cache ``enable_caching`` would set, located by the package
+        # (an unwritable package directory falls through to numba's own locators).
         dispatcher = nb.njit(**options)(func)
-        if _CACHE_CLASS is not None:
-            try:
-                dispatcher._cache = _CACHE_CLASS(dispatcher.py_func)
-                return dispatcher
-            except RuntimeError:  # the package's directory is not writable: numba's own choice
-                pass
-        dispatcher.enable_caching()
+        if _CACHE_CLASS is None:
+            dispatcher.enable_caching()
+        else:
+            dispatcher._cache = _CACHE_CLASS(dispatcher.py_func)
         return dispatcher
 
     return decorate
