@@ -43,6 +43,7 @@ ORDER = [
     "walking.controller",
     "walking.pd",
     "walking.clf_qp",
+    "walking.events",
     "walking.results",
     "walking.backends",
     "walking.backends.compiled",

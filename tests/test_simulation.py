@@ -173,6 +173,41 @@ def test_touchdown_events_are_on_the_ground_past_the_band(walk, biped, gait):
         assert impact.is_valid(walk.options.mu)
 
 
+def test_touchdown_is_located_to_the_event_tolerance_in_few_reintegrations(
+    biped, ctrl, x0, monkeypatch
+):
+    """Newton from the guard's Hermite root: the located state's foot height is within the
+    event tolerance (in time) of zero, after at most three re-integrations a touchdown.
+
+    Before, a Newton update smaller than the time's rounding left the bracket and the locator
+    bisected to the tolerance: 12 re-integrations a touchdown on average, up to 22.
+    """
+    from biped_pin.walking import simulation as sim
+
+    calls = []
+    original = sim._StepRunner.integrate_to
+
+    def counted(self, t0, x0_, t1):
+        calls.append(t1)
+        return original(self, t0, x0_, t1)
+
+    monkeypatch.setattr(sim._StepRunner, "integrate_to", counted)
+    result = simulate(biped, ctrl, x0, 10)
+    assert result.status is WalkStatus.COMPLETED
+    assert len(calls) <= 3 * len(result.steps)
+    tol = result.options.event_tolerance
+    for step in result.steps:
+        q, dq = step.x_minus[:3], step.x_minus[3:]
+        _, foot_z = swing_foot(step.x_minus)
+        # d/dt of the closed-form foot height by a central difference along dq.
+        eps = 1e-7
+        vz = (swing_foot(np.r_[q + eps * dq, dq])[1] - swing_foot(np.r_[q - eps * dq, dq])[1]) / (
+            2 * eps
+        )
+        assert vz < 0.0
+        assert abs(foot_z) <= tol * abs(vz) + 1e-15
+
+
 def test_steps_chain_in_state_time_and_position(walk, x0):
     np.testing.assert_array_equal(walk.steps[0].x[0], x0)
     assert walk.steps[0].t[0] == 0.0

@@ -27,6 +27,7 @@ from ..robot.model import PlanarBiped
 from .backends import BACKENDS
 from .backends.compiled import simulate_compiled
 from .controller import Controller, FeedbackLinearization
+from .events import hermite_root
 from .results import (
     MAX_FULL_RECORD_STEPS,
     MAX_STEPS,
@@ -308,11 +309,18 @@ class _StepRunner:
     def locate(
         self, ta: float, xa: np.ndarray, tb: float, xb: np.ndarray
     ) -> tuple[float, np.ndarray]:
-        """Touchdown time in (ta, tb]: Newton on g(x(t)) with re-integration from (ta, xa)."""
-        ga, _ = self.guard(xa)
-        gb, _ = self.guard(xb)
+        """Touchdown time in (ta, tb]: Newton on g(x(t)) with re-integration from (ta, xa).
+
+        Newton starts at the root of the guard's cubic Hermite interpolant between the two
+        samples and stops when its next update is within ``event_tolerance``: the time it is
+        at then is the touchdown to that tolerance (an update below the time's rounding would
+        otherwise leave the bracket and fall back to bisection).
+        """
+        ga, ra = self.guard(xa)
+        gb, rb = self.guard(xb)
+        tol = self.opts.event_tolerance
         lo, hi = ta, tb
-        t = ta + (tb - ta) * ga / (ga - gb)  # secant start
+        t = ta + (tb - ta) * hermite_root(ga, ra, gb, rb, tb - ta)
         x = self.integrate_to(ta, xa, t)
         for _ in range(_NEWTON_ITERATIONS):
             g, rate = self.guard(x)
@@ -321,13 +329,14 @@ class _StepRunner:
             else:
                 hi = t
             step = -g / rate if rate != 0 else math.inf
+            if abs(step) <= tol:
+                break
             t_new = t + step
             if not lo < t_new < hi or not math.isfinite(t_new):
                 t_new = 0.5 * (lo + hi)  # keep the bracket
-            converged = abs(t_new - t) <= self.opts.event_tolerance
             t = t_new
             x = self.integrate_to(ta, xa, t)
-            if converged or hi - lo <= self.opts.event_tolerance:
+            if hi - lo <= tol:
                 break
         return t, x
 

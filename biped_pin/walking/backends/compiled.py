@@ -42,6 +42,7 @@ from ...robot.planar_tree import (
     swing_state_ws,
     workspace,
 )
+from ..events import hermite_root
 from ..results import (
     _STATUS_OF_FAILURE,
     RISING_FOOT_PENETRATION,
@@ -58,6 +59,7 @@ from ..results import (
 __all__ = ["STATUS_CODES", "compile_kernels", "walk_batch", "walk_kernel_inputs"]
 
 _JIT = {"nogil": True, "error_model": "numpy"}
+_hermite_root = kernel(**_JIT, inline="always")(hermite_root)
 
 # DOP853 (Hairer, Norsett and Wanner; SciPy's coefficient tables, as the Fortran code has them).
 _STAGES = _dop.N_STAGES
@@ -573,6 +575,10 @@ def _dop853(P, Z, t0, x0, t1, watch, rec, nrec, have_prev, prev_g):
                 )
                 if flag != 0:
                     return flag, t, y, rec, nrec, code, fig, have_prev, prev_g
+                # The sample evaluated f(y) (the same closed loop, so the same bits): it is the
+                # next step's first stage.
+                k[0, :] = dx
+                need_k0 = False
             if last:
                 return 0, t, y, rec, nrec, F_NONE, 0.0, have_prev, prev_g
             if abs(hnew) > hmax:
@@ -615,14 +621,18 @@ def _integrate_to(P, Z, ta, xa, t):
 
 @kernel(**_JIT)
 def _locate(P, Z, ta, xa, tb, xb):
-    """Touchdown in (ta, tb]: Newton with re-integration from (ta, xa); (ok, t, x, t_fail)."""
+    """Touchdown in (ta, tb]: Newton with re-integration from (ta, xa); (ok, t, x).
+
+    As the reference path's ``locate``: started at the guard's Hermite root, stopped when the
+    next update is within the event tolerance.
+    """
     foot, ws = Z[3], Z[1][4]  # the simulated robot's scratch
     tol = P[5][O_EVENT]
-    ga, _ = _guard(P, xa, foot, ws)
-    gb, _ = _guard(P, xb, foot, ws)
+    ga, ra = _guard(P, xa, foot, ws)
+    gb, rb = _guard(P, xb, foot, ws)
     lo = ta
     hi = tb
-    t = ta + (tb - ta) * ga / (ga - gb)
+    t = ta + (tb - ta) * _hermite_root(ga, ra, gb, rb, tb - ta)
     ok, x = _integrate_to(P, Z, ta, xa, t)
     if not ok:
         return False, t, x
@@ -633,15 +643,16 @@ def _locate(P, Z, ta, xa, tb, xb):
         else:
             hi = t
         step = -g / rate if rate != 0 else math.inf
+        if abs(step) <= tol:
+            break
         t_new = t + step
         if not (lo < t_new < hi) or not math.isfinite(t_new):
             t_new = 0.5 * (lo + hi)
-        converged = abs(t_new - t) <= tol
         t = t_new
         ok, x = _integrate_to(P, Z, ta, xa, t)
         if not ok:
             return False, t, x
-        if converged or hi - lo <= tol:
+        if hi - lo <= tol:
             break
     return True, t, x
 

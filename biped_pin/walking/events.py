@@ -1,0 +1,61 @@
+"""Event location helpers shared by both backends (plain Python, also compiled by Numba).
+
+The touchdown between two accepted integrator steps is found by Newton's method on the guard
+``g(x(t))`` with re-integration from the earlier step. Its start is the root of the cubic
+Hermite interpolant of the guard between the two steps (values and time derivatives at both
+ends), which is within a few 1e-10 s of the touchdown at the walks' step sizes, so that one
+Newton update reaches the event tolerance; the secant used before needed two more
+re-integrations.
+"""
+
+from __future__ import annotations
+
+__all__ = ["hermite_root"]
+
+_ROOT_ITERATIONS = 60  # safeguarded Newton on the cubic: bisection alone halves to 1e-18
+_ROOT_TOLERANCE = 1e-15  # in the unit interval [-]
+
+
+def hermite_root(ga: float, ra: float, gb: float, rb: float, h: float) -> float:
+    """Where in [0, 1] the cubic Hermite interpolant of a guard crosses zero.
+
+    Args:
+        ga: guard value at the interval's start (positive) [m or -].
+        ra: its time derivative there [1/s times the guard's unit].
+        gb: guard value at the end (zero or negative).
+        rb: its time derivative there.
+        h: the interval's length [s].
+
+    Returns:
+        The crossing as a fraction of the interval [-]: the root of the cubic bracketed by its
+        end values (Newton's method, kept inside the bracket by bisection). Without a sign
+        change (not a crossing) the secant fraction ``ga / (ga - gb)``, clipped to [0, 1].
+    """
+    secant = ga / (ga - gb) if ga != gb else 0.5
+    secant = min(max(secant, 0.0), 1.0)
+    if not (ga > 0.0 >= gb):
+        return secant
+    da = h * ra
+    db = h * rb
+    lo = 0.0
+    hi = 1.0
+    s = secant
+    for _ in range(_ROOT_ITERATIONS):
+        s2 = s * s
+        s3 = s2 * s
+        p = (2.0 * s3 - 3.0 * s2 + 1.0) * ga + (s3 - 2.0 * s2 + s) * da
+        p += (3.0 * s2 - 2.0 * s3) * gb + (s3 - s2) * db
+        if p > 0.0:
+            lo = s
+        else:
+            hi = s
+        dp = (6.0 * s2 - 6.0 * s) * (ga - gb) + (3.0 * s2 - 4.0 * s + 1.0) * da
+        dp += (3.0 * s2 - 2.0 * s) * db
+        s_new = s - p / dp if dp != 0.0 else -1.0
+        if not (lo < s_new < hi):
+            s_new = 0.5 * (lo + hi)
+        done = abs(s_new - s) <= _ROOT_TOLERANCE or hi - lo <= _ROOT_TOLERANCE
+        s = s_new
+        if done:
+            break
+    return s

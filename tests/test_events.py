@@ -1,0 +1,55 @@
+"""The touchdown locator's start: the root of the guard's cubic Hermite interpolant."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from biped_pin.walking.events import hermite_root
+
+
+@pytest.mark.parametrize(
+    "coeffs",
+    [
+        (0.3, -1.0, 0.0, 0.0),  # a line: the secant's root
+        (0.2, -0.1, -0.9, 0.0),  # a parabola
+        (0.05, 0.4, -2.0, 1.2),  # a cubic rising first, then falling through zero
+        (1e-6, -2e-3, 1e-4, -5e-5),  # a touchdown's scales: micrometres in a fraction of a ms
+    ],
+)
+def test_the_root_of_a_cubic_guard_is_exact(coeffs):
+    """A cubic guard is its own Hermite interpolant: the root must be the polynomial's."""
+    c0, c1, c2, c3 = coeffs
+    h = 0.7e-3 if c0 < 1e-3 else 1.0  # [s]
+    g = np.polynomial.Polynomial([c0, c1 / h, c2 / h**2, c3 / h**3])  # g(t), t in [0, h]
+    dg = g.deriv()
+    roots = [r.real for r in g.roots() if abs(r.imag) < 1e-12 and 0.0 < r.real <= h]
+    assert g(0.0) > 0.0 >= g(h) and len(roots) == 1
+    s = hermite_root(g(0.0), dg(0.0), g(h), dg(h), h)
+    assert s * h == pytest.approx(roots[0], rel=1e-12, abs=1e-15 * h)
+
+
+def test_a_quartic_guard_is_closer_than_the_secant():
+    """On a non-cubic guard the Hermite root beats the secant by orders of magnitude."""
+    h = 5e-3  # [s]: a walk's integrator step
+    t_root = 0.6 * h
+    g = np.polynomial.Polynomial.fromroots([t_root, -0.3, 0.4, 0.5]) * -1.0
+    dg = g.deriv()
+    ga, gb = g(0.0), g(h)
+    assert ga > 0.0 > gb
+    secant = ga / (ga - gb) * h
+    s = hermite_root(ga, dg(0.0), gb, dg(h), h) * h
+    assert abs(s - t_root) < 1e-3 * abs(secant - t_root)
+
+
+def test_the_root_stays_in_the_interval_and_ends_are_roots():
+    assert hermite_root(1.0, -1.0, 0.0, -1.0, 1.0) == pytest.approx(1.0, abs=1e-15)
+    # Derivatives pointing the wrong way (a wiggle) still give a root inside [0, 1].
+    s = hermite_root(1.0, 50.0, -1.0, 50.0, 1.0)
+    assert 0.0 < s < 1.0
+
+
+def test_without_a_sign_change_the_clipped_secant():
+    assert hermite_root(1.0, -1.0, 0.5, -1.0, 1.0) == 1.0  # both positive: secant 2, clipped
+    assert hermite_root(-1.0, 0.0, -3.0, 0.0, 1.0) == 0.0  # both negative: secant -0.5
+    assert hermite_root(1.0, 0.0, 1.0, 0.0, 1.0) == 0.5  # flat: the midpoint
