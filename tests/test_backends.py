@@ -102,6 +102,36 @@ def test_the_backends_walk_the_same_orbit(robots, name):
     assert [len(s.t) for s in ours.steps] == [len(s.t) for s in ref.steps]
 
 
+def test_the_compiled_touchdown_locator_is_the_reference_one(biped, controller, gait, monkeypatch):
+    """Both locators from the same brackets: the same touchdown time to 1e-14 s and the same
+    state to 1e-12 (the reference one after at most three re-integrations; the compiled one's
+    count is not observable from here, its result is)."""
+    from biped_pin.walking import simulation as sim
+    from biped_pin.walking.backends import compiled
+
+    ref = simulate(biped, controller, _start(biped, gait), 3)
+    runner = sim._StepRunner(biped, controller, ref.options)
+    P = compiled.walk_kernel_inputs(biped, controller, ref.options)
+    Z = compiled._make_workspace(P)
+    calls = []
+    integrate = sim._StepRunner.integrate_to
+    monkeypatch.setattr(
+        sim._StepRunner, "integrate_to", lambda self, *a: calls.append(1) or integrate(self, *a)
+    )
+    for step in ref.steps:
+        ta, xa, t_event = step.t[-2], step.x[-2], step.t[-1]
+        for stretch in (1.01, 1.5, 4.0):  # brackets of different widths around the touchdown
+            tb = ta + stretch * (t_event - ta)
+            xb = integrate(runner, ta, xa, tb)
+            calls.clear()
+            t_py, x_py = runner.locate(ta, xa, tb, xb)
+            assert len(calls) <= 3
+            ok, t_nb, x_nb = compiled._locate(P, Z, ta, xa, tb, xb)
+            assert ok
+            assert abs(t_nb - t_py) <= 1e-14 and abs(t_py - t_event) <= 1e-12
+            np.testing.assert_allclose(x_nb, x_py, rtol=0, atol=1e-12)
+
+
 @pytest.mark.parametrize("name", ["three_link", "rabbit"])
 def test_perturbed_starts_agree(robots, name):
     biped, gait = robots[name]

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -44,9 +46,26 @@ def test_a_quartic_guard_is_closer_than_the_secant():
 
 def test_the_root_stays_in_the_interval_and_ends_are_roots():
     assert hermite_root(1.0, -1.0, 0.0, -1.0, 1.0) == pytest.approx(1.0, abs=1e-15)
-    # Derivatives pointing the wrong way (a wiggle) still give a root inside [0, 1].
-    s = hermite_root(1.0, 50.0, -1.0, 50.0, 1.0)
-    assert 0.0 < s < 1.0
+    # Derivatives pointing the wrong way (a wiggle): the interpolant (1 - 2 s)(1 + 52 s - 52 s^2)
+    # has its one root in [0, 1] at s = 1/2 exactly.
+    assert hermite_root(1.0, 50.0, -1.0, 50.0, 1.0) == 0.5
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf])
+def test_non_finite_slopes_give_the_secant(bad):
+    assert hermite_root(1.0, bad, -3.0, -1.0, 1.0) == 0.25
+
+
+def test_the_compiled_root_is_the_same_function_bit_for_bit():
+    """The compiled backend compiles this very function; its roots must be the same bits."""
+    from biped_pin.walking.backends.compiled import _hermite_root
+
+    rng = np.random.default_rng(7)
+    for _ in range(200):
+        ga, gb = rng.uniform(1e-9, 1e-3), -rng.uniform(0.0, 1e-3)
+        ra, rb = rng.normal(0.0, 0.5, 2)
+        h = rng.uniform(1e-4, 1e-2)
+        assert _hermite_root(ga, ra, gb, rb, h) == hermite_root(ga, ra, gb, rb, h)
 
 
 def test_without_a_sign_change_the_clipped_secant():

@@ -176,36 +176,52 @@ def test_touchdown_events_are_on_the_ground_past_the_band(walk, biped, gait):
 def test_touchdown_is_located_to_the_event_tolerance_in_few_reintegrations(
     biped, ctrl, x0, monkeypatch
 ):
-    """Newton from the guard's Hermite root: the located state's foot height is within the
-    event tolerance (in time) of zero, after at most three re-integrations a touchdown.
+    """Newton from the guard's Hermite root: at most three re-integrations a touchdown, and the
+    touchdown time equal to an independent one (SciPy's event location at rtol 1e-13 from the
+    last sample before touchdown, on the closed-form foot height) to the tolerance, 1e-12 s.
 
     Before, a Newton update smaller than the time's rounding left the bracket and the locator
     bisected to the tolerance: 12 re-integrations a touchdown on average, up to 22.
     """
     from biped_pin.walking import simulation as sim
 
-    calls = []
-    original = sim._StepRunner.integrate_to
+    per_touchdown = []
+    original_locate = sim._StepRunner.locate
+    original_integrate = sim._StepRunner.integrate_to
 
-    def counted(self, t0, x0_, t1):
-        calls.append(t1)
-        return original(self, t0, x0_, t1)
+    def locate(self, *args):
+        per_touchdown.append(0)
+        return original_locate(self, *args)
 
-    monkeypatch.setattr(sim._StepRunner, "integrate_to", counted)
+    def integrate_to(self, *args):
+        if per_touchdown:
+            per_touchdown[-1] += 1
+        return original_integrate(self, *args)
+
+    monkeypatch.setattr(sim._StepRunner, "locate", locate)
+    monkeypatch.setattr(sim._StepRunner, "integrate_to", integrate_to)
     result = simulate(biped, ctrl, x0, 10)
     assert result.status is WalkStatus.COMPLETED
-    assert len(calls) <= 3 * len(result.steps)
-    tol = result.options.event_tolerance
+    assert len(per_touchdown) == 10 and max(per_touchdown) <= 3
+
+    def height(t, x):
+        return swing_foot(x)[1]
+
+    height.terminal = True
+    height.direction = -1
     for step in result.steps:
-        q, dq = step.x_minus[:3], step.x_minus[3:]
-        _, foot_z = swing_foot(step.x_minus)
-        # d/dt of the closed-form foot height by a central difference along dq.
-        eps = 1e-7
-        vz = (swing_foot(np.r_[q + eps * dq, dq])[1] - swing_foot(np.r_[q - eps * dq, dq])[1]) / (
-            2 * eps
+        ta, xa = step.t[-2], step.x[-2]
+        ref = solve_ivp(
+            lambda t, x: ctrl.closed_loop(x)[0],
+            (ta, ta + 0.1),
+            xa,
+            method="DOP853",
+            rtol=1e-13,
+            atol=1e-14,
+            events=height,
         )
-        assert vz < 0.0
-        assert abs(foot_z) <= tol * abs(vz) + 1e-15
+        (t_ref,) = ref.t_events[0]
+        assert step.t[-1] == pytest.approx(t_ref, abs=result.options.event_tolerance)
 
 
 def test_steps_chain_in_state_time_and_position(walk, x0):

@@ -10,6 +10,8 @@ re-integrations.
 
 from __future__ import annotations
 
+import math
+
 __all__ = ["hermite_root"]
 
 _ROOT_ITERATIONS = 60  # safeguarded Newton on the cubic: bisection alone halves to 1e-18
@@ -28,15 +30,16 @@ def hermite_root(ga: float, ra: float, gb: float, rb: float, h: float) -> float:
 
     Returns:
         The crossing as a fraction of the interval [-]: the root of the cubic bracketed by its
-        end values (Newton's method, kept inside the bracket by bisection). Without a sign
-        change (not a crossing) the secant fraction ``ga / (ga - gb)``, clipped to [0, 1].
+        end values (Newton's method, kept inside the bracket by bisection, stopped when its
+        update is below :data:`_ROOT_TOLERANCE`). Without a sign change (not a crossing), or
+        with a non-finite input, the secant fraction ``ga / (ga - gb)``, clipped to [0, 1].
     """
     secant = ga / (ga - gb) if ga != gb else 0.5
-    secant = min(max(secant, 0.0), 1.0)
-    if not (ga > 0.0 >= gb):
-        return secant
+    secant = min(max(secant, 0.0), 1.0) if math.isfinite(secant) else 0.5
     da = h * ra
     db = h * rb
+    if not (ga > 0.0 >= gb) or not (math.isfinite(ga + gb) and math.isfinite(da + db)):
+        return secant
     lo = 0.0
     hi = 1.0
     s = secant
@@ -45,17 +48,23 @@ def hermite_root(ga: float, ra: float, gb: float, rb: float, h: float) -> float:
         s3 = s2 * s
         p = (2.0 * s3 - 3.0 * s2 + 1.0) * ga + (s3 - 2.0 * s2 + s) * da
         p += (3.0 * s2 - 2.0 * s3) * gb + (s3 - s2) * db
+        if p == 0.0:
+            return s
         if p > 0.0:
             lo = s
         else:
             hi = s
         dp = (6.0 * s2 - 6.0 * s) * (ga - gb) + (3.0 * s2 - 4.0 * s + 1.0) * da
         dp += (3.0 * s2 - 2.0 * s) * db
-        s_new = s - p / dp if dp != 0.0 else -1.0
-        if not (lo < s_new < hi):
+        d = p / dp if dp != 0.0 else math.inf
+        s_new = s - d
+        # An update below the tolerance ends the search where it points, even when rounding
+        # puts that on the bracket's end; only a real jump out of the bracket bisects.
+        if abs(d) <= _ROOT_TOLERANCE:
+            return min(max(s_new, lo), hi)
+        if not (lo <= s_new <= hi):
             s_new = 0.5 * (lo + hi)
-        done = abs(s_new - s) <= _ROOT_TOLERANCE or hi - lo <= _ROOT_TOLERANCE
+        if hi - lo <= _ROOT_TOLERANCE:
+            return s_new
         s = s_new
-        if done:
-            break
     return s

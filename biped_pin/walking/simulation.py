@@ -329,7 +329,7 @@ class _StepRunner:
             else:
                 hi = t
             step = -g / rate if rate != 0 else math.inf
-            if abs(step) <= tol:
+            if abs(step) <= tol and t > ta:  # t within tol of the root, after the sample
                 break
             t_new = t + step
             if not lo < t_new < hi or not math.isfinite(t_new):

@@ -643,7 +643,7 @@ def _locate(P, Z, ta, xa, tb, xb):
         else:
             hi = t
         step = -g / rate if rate != 0 else math.inf
-        if abs(step) <= tol:
+        if abs(step) <= tol and t > ta:
             break
         t_new = t + step
         if not (lo < t_new < hi) or not math.isfinite(t_new):
