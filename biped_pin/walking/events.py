@@ -3,9 +3,8 @@
 The touchdown between two accepted integrator steps is found by Newton's method on the guard
 ``g(x(t))`` with re-integration from the earlier step. Its start is the root of the cubic
 Hermite interpolant of the guard between the two steps (values and time derivatives at both
-ends), which is within a few 1e-10 s of the touchdown at the walks' step sizes, so that one
-Newton update reaches the event tolerance; the secant used before needed two more
-re-integrations.
+ends). On the shipped gait it lies 6.5e-10 s from the touchdown (the secant: 1.2e-5 s), so one
+Newton update reaches the event tolerance (from the secant, two).
 """
 
 from __future__ import annotations
