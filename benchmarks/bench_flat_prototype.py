@@ -302,7 +302,6 @@ def integrate(par, off, t0, x0, t1, rtol, atol, nsteps_out):
         h = hnew
 
 
-STEP_PERIOD = 0.8485667852683801  # the shipped gait's step [s]
 REPEAT = 50
 
 
@@ -324,7 +323,8 @@ def main() -> int:
     opts = biped_pin.SimulationOptions(scuff_band=default_scuff_band(robot))
     P = compiled.walk_kernel_inputs(robot, controller, opts)
     par, off = pack(P)
-    t1 = 0.999 * STEP_PERIOD  # just before touchdown
+    period = biped_pin.simulate(robot, controller, x0, 1).steps[0].period  # [s]
+    t1 = 0.999 * period  # just before touchdown
     steps = np.zeros(1, dtype=np.int64)
     flat = integrate(par, off, 0.0, x0, t1, opts.rtol, opts.atol, steps)
     Z = compiled._make_workspace(P)

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from biped_pin.walking.events import hermite_root
+from biped_pin.walking.events import hermite_root, newton_update
 
 
 @pytest.mark.parametrize(
@@ -72,3 +72,28 @@ def test_without_a_sign_change_the_clipped_secant():
     assert hermite_root(1.0, -1.0, 0.5, -1.0, 1.0) == 1.0  # both positive: secant 2, clipped
     assert hermite_root(-1.0, 0.0, -3.0, 0.0, 1.0) == 0.0  # both negative: secant -0.5
     assert hermite_root(1.0, 0.0, 1.0, 0.0, 1.0) == 0.5  # flat: the midpoint
+
+
+def test_a_newton_update_below_the_tolerance_ends_the_search_where_it_is():
+    # The update 3e-16 s is below the rounding of t = 4.4 s: before, that left the bracket and
+    # the locator bisected; now t is the touchdown.
+    t = 4.4
+    t_next, lo, hi, done = newton_update(t, -1.1e-16, -0.37, 4.39, 4.41, 4.39, 1e-12)
+    assert done and t_next == t and (lo, hi) == (4.39, t)
+
+
+def test_a_newton_update_inside_the_bracket_is_taken():
+    t_next, lo, hi, done = newton_update(1.0, 2e-6, -0.4, 0.9, 1.1, 0.9, 1e-12)
+    assert not done and t_next == pytest.approx(1.0 + 5e-6, rel=1e-15) and (lo, hi) == (1.0, 1.1)
+
+
+@pytest.mark.parametrize("rate", [0.0, 0.4])  # no slope, and one pointing out of the bracket
+def test_a_newton_update_out_of_the_bracket_bisects(rate):
+    t_next, lo, hi, done = newton_update(1.0, -2e-6, rate, 0.9, 1.1, 0.9, 1e-12)
+    assert not done and (lo, hi) == (0.9, 1.0) and t_next == pytest.approx(0.95, rel=1e-15)
+
+
+def test_at_the_sample_itself_the_search_goes_on():
+    # A tiny update from the sample's own time must not end the search at the sample.
+    t_next, lo, hi, done = newton_update(0.9, 1e-13, -1.0, 0.9, 1.1, 0.9, 1e-12)
+    assert not done and (lo, hi) == (0.9, 1.1) and t_next == 0.9 + 1e-13

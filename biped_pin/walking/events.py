@@ -4,14 +4,16 @@ The touchdown between two accepted integrator steps is found by Newton's method 
 ``g(x(t))`` with re-integration from the earlier step. Its start is the root of the cubic
 Hermite interpolant of the guard between the two steps (values and time derivatives at both
 ends). On the shipped gait it lies 6.5e-10 s from the touchdown (the secant: 1.2e-5 s), so one
-Newton update reaches the event tolerance (from the secant, two).
+Newton update reaches the event tolerance (from the secant, two). :func:`newton_update` is the
+locator's one decision per iteration (bracket, stop, step or bisection), the same code on both
+backends.
 """
 
 from __future__ import annotations
 
 import math
 
-__all__ = ["hermite_root"]
+__all__ = ["hermite_root", "newton_update"]
 
 _ROOT_ITERATIONS = 60  # safeguarded Newton on the cubic: bisection alone halves to 1e-18
 _ROOT_TOLERANCE = 1e-15  # in the unit interval [-]
@@ -67,3 +69,36 @@ def hermite_root(ga: float, ra: float, gb: float, rb: float, h: float) -> float:
             return s_new
         s = s_new
     return s
+
+
+def newton_update(
+    t: float, g: float, rate: float, lo: float, hi: float, ta: float, tol: float
+) -> tuple[float, float, float, bool]:
+    """One iteration of the touchdown locator's safeguarded Newton method.
+
+    Args:
+        t: the current time [s], where the guard is ``g`` and its rate ``rate``.
+        g: guard value at t [m or -].
+        rate: its time derivative [unit/s].
+        lo: the bracket's start (guard positive there) [s].
+        hi: the bracket's end (guard zero or negative there) [s].
+        ta: the sample the re-integrations start from [s].
+        tol: the event tolerance [s].
+
+    Returns:
+        ``(t_next, lo, hi, done)``: the bracket with t in it; ``done`` when the Newton update is
+        within ``tol`` and t is after the sample (t is then the touchdown, to the tolerance,
+        and ``t_next`` is t); otherwise the Newton iterate, or the bracket's midpoint when that
+        leaves the open bracket (an update below the rounding of t included) or is not finite.
+    """
+    if g > 0:
+        lo = t
+    else:
+        hi = t
+    step = -g / rate if rate != 0 else math.inf
+    if abs(step) <= tol and t > ta:
+        return t, lo, hi, True
+    t_next = t + step
+    if not (lo < t_next < hi) or not math.isfinite(t_next):
+        t_next = 0.5 * (lo + hi)
+    return t_next, lo, hi, False

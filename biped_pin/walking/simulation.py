@@ -27,7 +27,7 @@ from ..robot.model import PlanarBiped
 from .backends import BACKENDS
 from .backends.compiled import simulate_compiled
 from .controller import Controller, FeedbackLinearization
-from .events import hermite_root
+from .events import hermite_root, newton_update
 from .results import (
     MAX_FULL_RECORD_STEPS,
     MAX_STEPS,
@@ -324,17 +324,9 @@ class _StepRunner:
         x = self.integrate_to(ta, xa, t)
         for _ in range(_NEWTON_ITERATIONS):
             g, rate = self.guard(x)
-            if g > 0:
-                lo = t
-            else:
-                hi = t
-            step = -g / rate if rate != 0 else math.inf
-            if abs(step) <= tol and t > ta:  # t within tol of the root, after the sample
+            t, lo, hi, done = newton_update(t, g, rate, lo, hi, ta, tol)
+            if done:
                 break
-            t_new = t + step
-            if not lo < t_new < hi or not math.isfinite(t_new):
-                t_new = 0.5 * (lo + hi)  # keep the bracket
-            t = t_new
             x = self.integrate_to(ta, xa, t)
             if hi - lo <= tol:
                 break

@@ -42,7 +42,7 @@ from ...robot.planar_tree import (
     swing_state_ws,
     workspace,
 )
-from ..events import hermite_root
+from ..events import hermite_root, newton_update
 from ..results import (
     _STATUS_OF_FAILURE,
     RISING_FOOT_PENETRATION,
@@ -60,6 +60,7 @@ __all__ = ["STATUS_CODES", "compile_kernels", "walk_batch", "walk_kernel_inputs"
 
 _JIT = {"nogil": True, "error_model": "numpy"}
 _hermite_root = kernel(**_JIT, inline="always")(hermite_root)
+_newton_update = kernel(**_JIT, inline="always")(newton_update)
 
 # DOP853 (Hairer, Norsett and Wanner; SciPy's coefficient tables, as the Fortran code has them).
 _STAGES = _dop.N_STAGES
@@ -638,17 +639,9 @@ def _locate(P, Z, ta, xa, tb, xb):
         return False, t, x
     for _ in range(_NEWTON_ITERATIONS):
         g, rate = _guard(P, x, foot, ws)
-        if g > 0:
-            lo = t
-        else:
-            hi = t
-        step = -g / rate if rate != 0 else math.inf
-        if abs(step) <= tol and t > ta:
+        t, lo, hi, done = _newton_update(t, g, rate, lo, hi, ta, tol)
+        if done:
             break
-        t_new = t + step
-        if not (lo < t_new < hi) or not math.isfinite(t_new):
-            t_new = 0.5 * (lo + hi)
-        t = t_new
         ok, x = _integrate_to(P, Z, ta, xa, t)
         if not ok:
             return False, t, x
