@@ -17,6 +17,7 @@ import pytest
 import biped_pin
 from biped_pin import BipedParameters, FeedbackLinearization, simulate
 from biped_pin.exceptions import ParameterError
+from biped_pin.hzd.gait import default_scuff_band
 from biped_pin.walking.batch import simulate_batch
 
 DATA = Path(__file__).parent / "data"
@@ -130,6 +131,57 @@ def test_the_compiled_touchdown_locator_is_the_reference_one(biped, controller, 
             assert ok
             assert abs(t_nb - t_py) <= 1e-14 and abs(t_py - t_event) <= 1e-12
             np.testing.assert_allclose(x_nb, x_py, rtol=0, atol=1e-12)
+
+
+def _closed_loops(biped, controller, x):
+    """dx/dt from the general compiled closed loop and from its fast path, at x."""
+    from biped_pin.walking.backends import compiled
+
+    opts = biped_pin.SimulationOptions(scuff_band=default_scuff_band(biped))
+    P = compiled.walk_kernel_inputs(biped, controller, opts)
+    Z = compiled._make_workspace(P)
+    general = np.empty_like(x)
+    compiled._rhs(P, x, general, Z[0], Z[1], Z[2])
+    fast = np.full_like(x, np.nan)
+    compiled._plain_closed_loop(P[9], P[10], x, fast, Z[7])
+    return P[8], general, fast
+
+
+@pytest.mark.parametrize("leg_mass", [None, 6.0])
+def test_the_closed_loops_fast_path_is_the_general_loop_bit_for_bit(biped, gait, leg_mass):
+    """The integrator's stages take the fast path when it applies: it must give the general
+    loop's dx/dt to the last bit (the same arithmetic in the same order), on the shipped robot
+    and on one with other masses, at states around the orbit and far from it."""
+    if leg_mass is not None:
+        biped = biped_pin.ThreeLinkBiped.from_parameters(BipedParameters(leg_mass=leg_mass))
+    controller = FeedbackLinearization(biped, gait)
+    x0 = _start(biped, gait)
+    rng = np.random.default_rng(7)
+    for scale in (0.0, 0.05, 0.5, 2.0):
+        for _ in range(25):
+            x = x0 + scale * rng.standard_normal(x0.shape)
+            plain, general, fast = _closed_loops(biped, controller, x)
+            assert plain
+            assert np.all(np.isfinite(general))
+            assert np.array_equal(fast, general), (x, fast - general)
+
+
+def test_the_fast_path_is_taken_only_where_it_applies(biped, gait, robots):
+    """Model mismatch, a torque limit or coordinates other than (theta, outputs) need the
+    general loop: the fast path is off for them (their walks agree with the reference path in
+    the tests above)."""
+    from biped_pin.walking.backends import compiled
+
+    def plain(robot, controller):
+        opts = biped_pin.SimulationOptions(scuff_band=default_scuff_band(robot))
+        return compiled.walk_kernel_inputs(robot, controller, opts)[8]
+
+    heavy = biped_pin.ThreeLinkBiped.from_parameters(BipedParameters(leg_mass=6.0))
+    assert plain(biped, FeedbackLinearization(biped, gait))
+    assert not plain(heavy, FeedbackLinearization(biped, gait))
+    assert not plain(biped, FeedbackLinearization(biped, gait, u_max=30.0))
+    rabbit, rgait = robots["rabbit"]
+    assert not plain(rabbit, FeedbackLinearization(rabbit, rgait))
 
 
 @pytest.mark.parametrize("name", ["three_link", "rabbit"])
