@@ -18,7 +18,7 @@ from typing import Any, ClassVar
 
 import numba as nb
 
-__all__ = ["CACHE_DIR_VARIABLE", "cache_directory", "kernel"]
+__all__ = ["CACHE_DIR_VARIABLE", "c_callback", "cache_directory", "kernel"]
 
 CACHE_DIR_VARIABLE = "BIPED_PIN_CACHE_DIR"
 """Environment variable naming the directory for the compiled kernels' cache."""
@@ -94,5 +94,36 @@ def kernel(**options: Any) -> Callable[[Callable], Any]:
         else:
             dispatcher._cache = _CACHE_CLASS(dispatcher.py_func)
         return dispatcher
+
+    return decorate
+
+
+def c_callback(signature: Any, **options: Any) -> Callable[[Callable], Any]:
+    """``numba.cfunc(signature, cache=True, **options)``, with the cache in :func:`cache_directory`.
+
+    A C callback is called through its address (``.address``), so that a kernel compiled once can
+    call functions compiled later, per robot shape, without being compiled again itself. A
+    closure's captured values are part of numba's cache key: each set of them gets its own entry.
+
+    Args:
+        signature: The C signature (numba types).
+        **options: Further ``numba.cfunc`` options (``nogil``, ``error_model``, ...).
+
+    Returns:
+        A decorator turning a Python function into a compiled (or cache-loaded) C callback.
+    """
+    from numba.core import sigutils
+    from numba.core.ccallback import CFunc
+
+    def decorate(func: Callable) -> Any:
+        # As kernel(): made without numba's cache, then given the package's (numba's own
+        # cfunc(cache=True) would write beside the source, inside the installed package).
+        callback = CFunc(func, sigutils.normalize_signature(signature), {}, options)
+        if _CACHE_CLASS is None:
+            callback.enable_caching()
+        else:
+            callback._cache = _CACHE_CLASS(func)
+        callback.compile()
+        return callback
 
     return decorate

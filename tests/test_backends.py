@@ -133,35 +133,62 @@ def test_the_compiled_touchdown_locator_is_the_reference_one(biped, controller, 
             np.testing.assert_allclose(x_nb, x_py, rtol=0, atol=1e-12)
 
 
-def _closed_loops(biped, controller, x):
-    """dx/dt from the general compiled closed loop and from its fast path, at x."""
-    from biped_pin.walking.backends import compiled
+def _fast_and_general(P, Z, x):
+    """dx/dt at x from the general compiled closed loop and from the fast path in P."""
+    from biped_pin.walking.backends import compiled, fast_path
 
-    opts = biped_pin.SimulationOptions(scuff_band=default_scuff_band(biped))
-    P = compiled.walk_kernel_inputs(biped, controller, opts)
-    Z = compiled._make_workspace(P)
     general = np.empty_like(x)
     compiled._rhs(P, x, general, Z[0], Z[1], Z[2])
     fast = np.full_like(x, np.nan)
-    compiled._plain_closed_loop(P[9], P[10], x, fast, Z[7])
-    return P[8], general, fast
+    fast_path.fast_closed_loop(P[11], P[9], P[10], x, fast, Z[7])
+    return general, fast
 
 
-@pytest.mark.parametrize("leg_mass", [None, 6.0])
-def test_the_closed_loops_fast_path_is_the_general_loop_bit_for_bit(biped, gait, leg_mass):
-    """The integrator's stages take the fast path when it applies: it must give the general
-    loop's dx/dt to the last bit (the same arithmetic in the same order), on the shipped robot
-    and on one with other masses, at states around the orbit and far from it."""
-    if leg_mass is not None:
-        biped = biped_pin.ThreeLinkBiped.from_parameters(BipedParameters(leg_mass=leg_mass))
+def _identity_coordinates(P):
+    """P with the gait's coordinates replaced by (theta = q[0], outputs = q[1:]): a synthetic
+    gait on which the fast path applies, for robots whose shipped gait's coordinates differ."""
+    from biped_pin.walking.backends import compiled, fast_path
+
+    G = list(P[3])
+    n = G[4].size
+    G[4] = np.eye(n)[0].copy()  # c
+    G[6] = np.ascontiguousarray(np.eye(n)[1:])  # H0
+    G[7] = np.eye(n)  # Hinv
+    G[8] = True
+    G = tuple(G)
+    plain, par, layout = fast_path.plain_inputs(P[1], G, P[4], P[2])
+    assert plain
+    address = fast_path.fast_path_address(par, layout)
+    P = (*P[:3], G, *P[4:8], plain, par, layout, address)
+    return P, compiled._make_workspace(P)
+
+
+@pytest.mark.parametrize("case", ["three_link", "heavy_legs", "rabbit_shape"])
+def test_the_closed_loops_fast_path_is_the_general_loop_bit_for_bit(robots, case):
+    """The integrator's stages take the fast path (compiled per robot shape) when it applies:
+    it must give the general loop's dx/dt to the last bit (the same arithmetic in the same
+    order), at states around the orbit and far from it: on the shipped robot, on one with other
+    masses (same shape, other parameters) and on RABBIT's shape (5 joints, 4 outputs) with
+    synthetic (theta, outputs) coordinates."""
+    from biped_pin.walking.backends import compiled
+
+    biped, gait = robots["rabbit" if case == "rabbit_shape" else "three_link"]
+    if case == "heavy_legs":
+        biped = biped_pin.ThreeLinkBiped.from_parameters(BipedParameters(leg_mass=6.0))
     controller = FeedbackLinearization(biped, gait)
     x0 = _start(biped, gait)
+    opts = biped_pin.SimulationOptions(scuff_band=default_scuff_band(biped))
+    P = compiled.walk_kernel_inputs(biped, controller, opts)
+    if case == "rabbit_shape":
+        P, Z = _identity_coordinates(P)
+    else:
+        Z = compiled._make_workspace(P)
+    assert P[8]
     rng = np.random.default_rng(7)
     for scale in (0.0, 0.05, 0.5, 2.0):
         for _ in range(25):
             x = x0 + scale * rng.standard_normal(x0.shape)
-            plain, general, fast = _closed_loops(biped, controller, x)
-            assert plain
+            general, fast = _fast_and_general(P, Z, x)
             assert np.all(np.isfinite(general))
             assert np.array_equal(fast, general), (x, fast - general)
 

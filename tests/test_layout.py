@@ -46,6 +46,7 @@ ORDER = [
     "walking.events",
     "walking.results",
     "walking.backends",
+    "walking.backends.fast_path",
     "walking.backends.compiled",
     "walking.simulation",
     "walking.batch",

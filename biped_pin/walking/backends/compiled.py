@@ -55,6 +55,7 @@ from ..results import (
     _labels,
     _step,
 )
+from .fast_path import L_SCRATCH, call_fast_path, fast_path_address, plain_inputs
 
 __all__ = ["STATUS_CODES", "compile_kernels", "walk_batch", "walk_kernel_inputs"]
 
@@ -291,181 +292,6 @@ def _closed_loop(P, x, dx, u, W_, Wsim):
     return sat
 
 
-# ------------------------------------------------------- the common closed loop's fast path
-# Offsets into the flat parameter vector of the fast path (see _plain_inputs), then its shapes.
-(
-    L_A,
-    L_A0,
-    L_MASS,
-    L_INERTIA,
-    L_COM,
-    L_GRAVITY,
-    L_POWER,
-    L_SCALARS,
-    L_C,
-    L_H0,
-    L_NBOD,
-    L_N,
-    L_M,
-    L_DEG1,
-    L_SCRATCH,
-) = range(15)
-N_LAYOUT = 15
-
-
-@kernel(**_JIT, inline="always")
-def _plain_closed_loop(par, lay, x, dx, w):
-    """dx/dt of the common closed loop, on one flat parameter vector and one scratch vector.
-
-    The common case: the simulated robot is the controller's model, the gait's coordinates are
-    (theta, outputs) themselves and there is no torque limit (``_plain_inputs`` says when).
-    The integrator's stages use it instead of :func:`_closed_loop`: the same arithmetic in the
-    same order (so the same bits, tests check it), without the nested tuples of arrays whose
-    loads and possible aliasing cost the general loop about a third of its time. u and the
-    ground reaction are not formed (the stages do not need them; the samples use the general
-    loop).
-    """
-    oA, oa0, omass, oI, ocom = lay[L_A], lay[L_A0], lay[L_MASS], lay[L_INERTIA], lay[L_COM]
-    opow, osc, oc, oH = lay[L_POWER], lay[L_SCALARS], lay[L_C], lay[L_H0]
-    nbod, n, m, deg1 = lay[L_NBOD], lay[L_N], lay[L_M], lay[L_DEG1]
-    gravity = par[lay[L_GRAVITY]]
-    theta_plus, inv_d, c0, kp, kd = (
-        par[osc],
-        par[osc + 1],
-        par[osc + 2],
-        par[osc + 3],
-        par[osc + 4],
-    )
-    # Scratch: cos, sin and rate of each body's pitch, D (n x n), h, a point's Jacobian (2 x n),
-    # the outputs' a and b (m each).
-    wc = 0
-    ws = nbod
-    wo = 2 * nbod
-    wD = 3 * nbod
-    wh = wD + n * n
-    wJ = wh + n
-    wa = wJ + 2 * n
-    wb = wa + m
-    rate = 0.0
-    th = 0.0
-    for i in range(n):
-        rate += par[oc + i] * x[n + i]
-        th += par[oc + i] * x[i]
-    s = (th + c0 - theta_plus) * inv_d
-    for i in range(m):
-        base = opow + i * deg1
-        p = par[base]
-        d = 0.0
-        dd = 0.0
-        for k in range(1, deg1):
-            dd = dd * s + d
-            d = d * s + p
-            p = p * s + par[base + k]
-        a = d * inv_d
-        yi = -p
-        dyi = -a * rate
-        for j in range(n):
-            yi += par[oH + i * n + j] * x[j]
-            dyi += par[oH + i * n + j] * x[n + j]
-        w[wa + i] = a
-        w[wb + i] = 2.0 * dd * (inv_d * inv_d * rate * rate) - kp * yi - kd * dyi
-    for b in range(nbod):
-        pitch = par[oa0 + b]
-        omega = 0.0
-        for i in range(n):
-            pitch += par[oA + b * n + i] * x[i]
-            omega += par[oA + b * n + i] * x[n + i]
-        w[wc + b] = math.cos(pitch)
-        w[ws + b] = math.sin(pitch)
-        w[wo + b] = omega
-    for i in range(n):
-        w[wh + i] = 0.0
-        for j in range(n):
-            w[wD + i * n + j] = 0.0
-    for k in range(nbod):
-        mk = par[omass + k]
-        inert = par[oI + k]
-        if mk != 0.0:
-            drx = 0.0
-            drz = 0.0
-            for i in range(n):
-                w[wJ + i] = 0.0
-                w[wJ + n + i] = 0.0
-            for b in range(nbod):
-                vx = par[ocom + (k * nbod + b) * 2]
-                vz = par[ocom + (k * nbod + b) * 2 + 1]
-                if vx == 0.0 and vz == 0.0:
-                    continue
-                cb = w[wc + b]
-                sb = w[ws + b]
-                rx = cb * vx + sb * vz
-                rz = -sb * vx + cb * vz
-                for i in range(n):
-                    aa = par[oA + b * n + i]
-                    if aa != 0.0:
-                        w[wJ + i] += rz * aa
-                        w[wJ + n + i] -= rx * aa
-                w2 = w[wo + b] * w[wo + b]
-                drx -= rx * w2
-                drz -= rz * w2
-            for i in range(n):
-                jx = w[wJ + i]
-                jz = w[wJ + n + i]
-                w[wh + i] += mk * (jx * drx + jz * (drz + gravity))
-                for j in range(i, n):
-                    w[wD + i * n + j] += mk * (jx * w[wJ + j] + jz * w[wJ + n + j])
-        if inert != 0.0:
-            for i in range(n):
-                ai = par[oA + k * n + i]
-                if ai != 0.0:
-                    for j in range(i, n):
-                        w[wD + i * n + j] += inert * ai * par[oA + k * n + j]
-    for i in range(n):
-        for j in range(i + 1, n):
-            w[wD + j * n + i] = w[wD + i * n + j]
-    num = 0.0
-    den = 0.0
-    for j in range(m):
-        num += w[wD + 1 + j] * w[wb + j]
-        den += w[wD + 1 + j] * w[wa + j]
-    ddtheta = -(num + w[wh]) / (w[wD] + den)
-    for i in range(n):
-        dx[i] = x[n + i]
-    dx[n] = ddtheta
-    for j in range(m):
-        dx[n + 1 + j] = w[wa + j] * ddtheta + w[wb + j]
-
-
-def _plain_inputs(tree_arrays: tuple, G: tuple, K: tuple, same: bool) -> tuple:
-    """(plain, flat parameters, layout) of the fast path; plain False: it does not apply.
-
-    The layout holds the offsets (L_A ... L_H0) into the parameters, the shapes (L_NBOD ...
-    L_DEG1) and the scratch length (L_SCRATCH).
-    """
-    A, a0, mass, inertia, com = tree_arrays[:5]
-    nbod, n = A.shape
-    power = G[0]
-    m, deg1 = power.shape
-    plain = bool(same) and bool(G[8]) and math.isinf(K[2])
-    parts = (
-        A.ravel(),
-        a0,
-        mass,
-        inertia,
-        com.ravel(),
-        np.array([tree_arrays[10]]),
-        power.ravel(),
-        np.array([G[1], G[2], G[5], K[0], K[1]]),
-        G[4],
-        G[6].ravel(),
-    )
-    layout = np.zeros(N_LAYOUT, dtype=np.int64)
-    layout[: len(parts)] = np.cumsum([0] + [part.size for part in parts[:-1]])
-    layout[L_NBOD], layout[L_N], layout[L_M], layout[L_DEG1] = nbod, n, m, deg1
-    layout[L_SCRATCH] = 3 * nbod + n * n + 3 * n + 2 * m
-    return plain, np.concatenate(parts).astype(float), layout
-
-
 @kernel(**_JIT)
 def _sample(P, x, row, dx, u, W_, Wsim, foot):
     """One sample: t is set by the caller; x and the reference path's info tuple into ``row``."""
@@ -626,7 +452,7 @@ def _dop853(P, Z, t0, x0, t1, watch, rec, nrec, have_prev, prev_g):
     rtol, atol = opts[O_RTOL], opts[O_ATOL]
     W_, Wsim, u, foot, k, y1 = Z[0], Z[1], Z[2], Z[3], Z[4], Z[5]
     dx = Z[6]
-    plain, par, lay, wflat = P[8], P[9], P[10], Z[7]
+    plain, par, lay, address, wflat = P[8], P[9], P[10], P[11], Z[7]
     n2 = x0.shape[0]
     y = x0.copy()
     t = t0
@@ -695,7 +521,7 @@ def _dop853(P, Z, t0, x0, t1, watch, rec, nrec, have_prev, prev_g):
                     y1[i] = y[i] + h * acc
                 src = y1
             if plain:
-                _plain_closed_loop(par, lay, src, k[st], wflat)
+                call_fast_path(address, par, lay, src, k[st], wflat)
             else:
                 _closed_loop(P, src, k[st], u, W_, Wsim)
         need_k0 = False
@@ -1103,7 +929,9 @@ def walk_kernel_inputs(biped, controller, opts) -> tuple:
     vector[O_PHASE_GUARD] = 1.0 if opts.guard == "phase" else 0.0
     vector[O_FULL] = 1.0 if opts.record == "full" else 0.0
     same = controller.biped is biped
-    plain, par, layout = _plain_inputs(design.arrays, G, K, same)
+    plain, par, layout = plain_inputs(design.arrays, G, K, same)
+    # The fast path compiled for this robot's shape (a C callback, cached like the kernels).
+    address = fast_path_address(par, layout) if plain else 0
     return (
         tree.arrays,
         design.arrays,
@@ -1116,6 +944,7 @@ def walk_kernel_inputs(biped, controller, opts) -> tuple:
         plain,
         par,
         layout,
+        address,
     )
 
 
