@@ -134,14 +134,21 @@ def test_the_compiled_touchdown_locator_is_the_reference_one(biped, controller, 
 
 
 def _fast_and_general(P, Z, x):
-    """dx/dt at x from the general compiled closed loop and from the fast path in P."""
+    """At x: dx/dt from the general compiled closed loop and from the fast path's stage
+    function; a sample's row and dx/dt from the general sample and the fast path's."""
     from biped_pin.walking.backends import compiled, fast_path
 
     general = np.empty_like(x)
     compiled._rhs(P, x, general, Z[0], Z[1], Z[2])
     fast = np.full_like(x, np.nan)
     fast_path.fast_closed_loop(P[11], P[9], P[10], x, fast, Z[7])
-    return general, fast
+    width = 1 + x.size + 8 + 3 * P[0][7].shape[1]
+    rows = np.full((2, width), np.nan)
+    dxs = np.full((2, x.size), np.nan)
+    general_P = (*P[:8], False, *P[9:])  # the same inputs with the fast path off
+    compiled._sample(general_P, x, rows[0], dxs[0], Z[2], Z[0], Z[1], Z[3], Z[7])
+    fast_path.fast_sample(P[12], P[9], P[10], x, rows[1], dxs[1], Z[7])
+    return (general, rows[0, 1:], dxs[0]), (fast, rows[1, 1:], dxs[1])
 
 
 def _identity_coordinates(P):
@@ -158,16 +165,17 @@ def _identity_coordinates(P):
     G = tuple(G)
     plain, par, layout = fast_path.plain_inputs(P[1], G, P[4], P[2])
     assert plain
-    address = fast_path.fast_path_address(par, layout)
-    P = (*P[:3], G, *P[4:8], plain, par, layout, address)
+    stage, sample = fast_path.fast_path_addresses(par, layout)
+    P = (*P[:3], G, *P[4:8], plain, par, layout, stage, sample)
     return P, compiled._make_workspace(P)
 
 
 @pytest.mark.parametrize("case", ["three_link", "heavy_legs", "rabbit_shape"])
 def test_the_closed_loops_fast_path_is_the_general_loop_bit_for_bit(robots, case):
-    """The integrator's stages take the fast path (compiled per robot shape) when it applies:
-    it must give the general loop's dx/dt to the last bit (the same arithmetic in the same
-    order), at states around the orbit and far from it: on the shipped robot, on one with other
+    """The integrator's stages and samples take the fast path (compiled per robot shape) when
+    it applies: it must give the general loop's dx/dt and sample rows (x, foot and hip
+    positions, ground reaction, torques, outputs) to the last bit (the same arithmetic in the
+    same order), at states around the orbit and far from it: on the shipped robot, on one with other
     masses (same shape, other parameters) and on RABBIT's shape (5 joints, 4 outputs) with
     synthetic (theta, outputs) coordinates."""
     from biped_pin.walking.backends import compiled
@@ -189,8 +197,9 @@ def test_the_closed_loops_fast_path_is_the_general_loop_bit_for_bit(robots, case
         for _ in range(25):
             x = x0 + scale * rng.standard_normal(x0.shape)
             general, fast = _fast_and_general(P, Z, x)
-            assert np.all(np.isfinite(general))
-            assert np.array_equal(fast, general), (x, fast - general)
+            for ours, theirs in zip(fast, general, strict=True):
+                assert np.all(np.isfinite(theirs))
+                assert np.array_equal(ours, theirs), (x, ours - theirs)
 
 
 def test_the_fast_path_is_taken_only_where_it_applies(biped, gait, robots):

@@ -55,7 +55,20 @@ from ..results import (
     _labels,
     _step,
 )
-from .fast_path import L_SCRATCH, call_fast_path, fast_path_address, plain_inputs
+from .fast_path import (
+    I_FN,
+    I_FOOT_VZ,
+    I_FOOT_X,
+    I_FOOT_Z,
+    I_FT,
+    I_HIP_X,
+    I_HIP_Z,
+    I_SAT,
+    L_SCRATCH,
+    call_fast_path,
+    fast_path_addresses,
+    plain_inputs,
+)
 
 __all__ = ["STATUS_CODES", "compile_kernels", "walk_batch", "walk_kernel_inputs"]
 
@@ -162,8 +175,7 @@ N_OPTIONS = 16
     S_IMPACT_OK,
 ) = range(12)
 N_STEP_FIGURES = 12
-# Columns of a sample: t, x (2n), then the reference path's info tuple (8 + 3m).
-I_FOOT_X, I_FOOT_Z, I_HIP_Z, I_FT, I_FN, I_SAT, I_FOOT_VZ, I_HIP_X = range(8)
+# Columns of a sample: t, x (2n), then the reference path's info tuple (8 + 3m): I_* (fast_path).
 
 
 # ------------------------------------------------------------------------------ the closed loop
@@ -293,8 +305,14 @@ def _closed_loop(P, x, dx, u, W_, Wsim):
 
 
 @kernel(**_JIT)
-def _sample(P, x, row, dx, u, W_, Wsim, foot):
-    """One sample: t is set by the caller; x and the reference path's info tuple into ``row``."""
+def _sample(P, x, row, dx, u, W_, Wsim, foot, wflat):
+    """One sample: t is set by the caller; x and the reference path's info tuple into ``row``.
+
+    The common closed loop takes the fast path (the same figures to the last bit).
+    """
+    if P[8]:
+        call_fast_path(P[12], (P[9], P[10], x, row, dx, wflat))
+        return
     T, same, G = P[0], P[2], P[3]
     theta_plus, delta, c, c0, H0 = G[1], G[3], G[4], G[5], G[6]
     n = c.shape[0]
@@ -339,7 +357,6 @@ def _sample(P, x, row, dx, u, W_, Wsim, foot):
             dyi += H0[i, j] * x[n + j]
         row[base + 8 + m + i] = yi
         row[base + 8 + 2 * m + i] = dyi - dhv[i] * rate
-    return s
 
 
 @kernel(**_JIT, inline="always")
@@ -483,7 +500,7 @@ def _dop853(P, Z, t0, x0, t1, watch, rec, nrec, have_prev, prev_g):
 
     if watch:
         flag, nrec, rec, code, fig, have_prev, prev_g = _watch(
-            P, t, y, rec, nrec, have_prev, prev_g, dx, u, W_, Wsim, foot
+            P, t, y, rec, nrec, have_prev, prev_g, dx, u, W_, Wsim, foot, wflat
         )
         if flag != 0:
             return flag, t, y, rec, nrec, code, fig, have_prev, prev_g
@@ -521,7 +538,7 @@ def _dop853(P, Z, t0, x0, t1, watch, rec, nrec, have_prev, prev_g):
                     y1[i] = y[i] + h * acc
                 src = y1
             if plain:
-                call_fast_path(address, par, lay, src, k[st], wflat)
+                call_fast_path(address, (par, lay, src, k[st], wflat))
             else:
                 _closed_loop(P, src, k[st], u, W_, Wsim)
         need_k0 = False
@@ -577,7 +594,7 @@ def _dop853(P, Z, t0, x0, t1, watch, rec, nrec, have_prev, prev_g):
             t = t + h
             if watch:
                 flag, nrec, rec, code, fig, have_prev, prev_g = _watch(
-                    P, t, y, rec, nrec, have_prev, prev_g, dx, u, W_, Wsim, foot
+                    P, t, y, rec, nrec, have_prev, prev_g, dx, u, W_, Wsim, foot, wflat
                 )
                 if flag != 0:
                     return flag, t, y, rec, nrec, code, fig, have_prev, prev_g
@@ -601,12 +618,12 @@ def _dop853(P, Z, t0, x0, t1, watch, rec, nrec, have_prev, prev_g):
 
 
 @kernel(**_JIT)
-def _watch(P, t, y, rec, nrec, have_prev, prev_g, dx, u, W_, Wsim, foot):
+def _watch(P, t, y, rec, nrec, have_prev, prev_g, dx, u, W_, Wsim, foot, wflat):
     """The reference path's ``solout``: crossing first, then failures, then record."""
     rec = _grow(rec, nrec)
     row = rec[nrec]
     row[0] = t
-    _sample(P, y, row, dx, u, W_, Wsim, foot)
+    _sample(P, y, row, dx, u, W_, Wsim, foot, wflat)
     g_now = _guard_value(P, y, row)
     if have_prev and prev_g > 0.0 >= g_now and _armed(P, y, row):
         return 1, nrec, rec, F_NONE, 0.0, have_prev, prev_g  # row nrec is scratch
@@ -690,7 +707,7 @@ def _run_phase(P, Z, t0, x0, rec):
         rec = _grow(rec, nrec)
         row = rec[nrec]
         row[0] = t_event
-        _sample(P, x_event, row, Z[6], Z[2], Z[0], Z[1], Z[3])
+        _sample(P, x_event, row, Z[6], Z[2], Z[0], Z[1], Z[3], Z[7])
         if _armed(P, x_event, row):
             code, fig = _failure(P, x_event, row)
             nrec += 1
@@ -807,7 +824,7 @@ def walk_kernel(P, x0, t0, foot_x0, k0, steps, samples, nsamples):
         figs[S_IMPACT_OK] = 0.0
         row = rec[0]
         row[0] = t
-        _sample(P, x, row, Z[6], Z[2], Z[0], Z[1], Z[3])
+        _sample(P, x, row, Z[6], Z[2], Z[0], Z[1], Z[3], Z[7])
         code, fig = _failure(P, x, row)
         x_end = x
         if code != F_NONE:
@@ -819,7 +836,7 @@ def walk_kernel(P, x0, t0, foot_x0, k0, steps, samples, nsamples):
             if kind == 2 and nrec == 0:
                 row = rec[0]
                 row[0] = t
-                _sample(P, x, row, Z[6], Z[2], Z[0], Z[1], Z[3])
+                _sample(P, x, row, Z[6], Z[2], Z[0], Z[1], Z[3], Z[7])
                 nrec = 1
         _step_figures(P, rec, nrec, figs)
         # Into the walk's record: every sample, or the step's ends.
@@ -931,7 +948,7 @@ def walk_kernel_inputs(biped, controller, opts) -> tuple:
     same = controller.biped is biped
     plain, par, layout = plain_inputs(design.arrays, G, K, same)
     # The fast path compiled for this robot's shape (a C callback, cached like the kernels).
-    address = fast_path_address(par, layout) if plain else 0
+    stage, sample = fast_path_addresses(par, layout) if plain else (0, 0)
     return (
         tree.arrays,
         design.arrays,
@@ -944,7 +961,8 @@ def walk_kernel_inputs(biped, controller, opts) -> tuple:
         plain,
         par,
         layout,
-        address,
+        stage,
+        sample,
     )
 
 

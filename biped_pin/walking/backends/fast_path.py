@@ -2,14 +2,16 @@
 
 The common case of a walk: the simulated robot is the controller's model, the gait's
 coordinates are (theta, outputs) themselves and there is no torque limit
-(:func:`plain_inputs` says when). There the integrator's stages (all but one of a DOP853 step's
-twelve evaluations) take this fast path instead of the general closed loop of
-:mod:`~biped_pin.walking.backends.compiled`:
+(:func:`plain_inputs` says when). There the integrator's stages and samples take this fast path
+instead of the general closed loop of :mod:`~biped_pin.walking.backends.compiled`:
 
 - the parameters in one flat vector and the scratch in one vector, instead of nested tuples of
   arrays whose loads and possible aliasing cost the general loop about a third of its time;
 - the robot's shapes (bodies, joints, outputs, the Bezier polynomials' length) compiled in as
   constants, so that the loops unroll and the scratch stays in registers (another 2x).
+
+The samples at accepted steps take a second function of it, which also forms the torques, the
+ground reaction, the swing foot's and the hip's positions and the outputs, into the sample's row.
 
 The per-shape code is a C callback (:func:`biped_pin._jit.c_callback`, cached on disk like the
 kernels), called by the kernels through its address: the kernels are compiled once for every
@@ -25,11 +27,12 @@ from functools import cache
 import numpy as np
 from llvmlite import ir
 from numba import carray, types
+from numba.core import cgutils
 from numba.extending import intrinsic
 
 from ..._jit import c_callback, kernel
 
-__all__ = ["N_LAYOUT", "call_fast_path", "fast_path_address", "plain_inputs"]
+__all__ = ["N_LAYOUT", "call_fast_path", "fast_path_addresses", "plain_inputs"]
 
 _JIT = {"nogil": True, "error_model": "numpy"}
 
@@ -41,7 +44,9 @@ _JIT = {"nogil": True, "error_model": "numpy"}
     L_MASS,
     L_INERTIA,
     L_COM,
-    L_GRAVITY,
+    L_SWING,
+    L_HIP,
+    L_PHYSICS,
     L_POWER,
     L_SCALARS,
     L_C,
@@ -51,20 +56,76 @@ _JIT = {"nogil": True, "error_model": "numpy"}
     L_M,
     L_DEG1,
     L_SCRATCH,
-) = range(15)
-N_LAYOUT = 15
+) = range(17)
+N_LAYOUT = 17
+# Columns of a sample: t, x (2n), then the reference path's info tuple (8 + 3m: these, then the
+# torques, the outputs and their rates).
+I_FOOT_X, I_FOOT_Z, I_HIP_Z, I_FT, I_FN, I_SAT, I_FOOT_VZ, I_HIP_X = range(8)
+N_INFO = 8
 
 
 @kernel(**_JIT, inline="always")
-def _shaped_closed_loop(par, lay, x, dx, w, nbod, n, m, deg1):
+def _point(par, ov, lay, w, nbod, n):
+    """Position, Jacobian (into the scratch) and velocity-product term of a point (internal).
+
+    ``ov`` is the offset of the point's vectors (one per body, 2 each) in the parameters; as
+    :func:`biped_pin.robot.planar_tree._point`, in the same order.
+    """
+    oA = lay[L_A]
+    wc, ws, wo, wJ = 0, nbod, 2 * nbod, 3 * nbod
+    px = 0.0
+    pz = 0.0
+    drx = 0.0
+    drz = 0.0
+    for i in range(n):
+        w[wJ + i] = 0.0
+        w[wJ + n + i] = 0.0
+    for b in range(nbod):
+        vx = par[ov + 2 * b]
+        vz = par[ov + 2 * b + 1]
+        if vx == 0.0 and vz == 0.0:
+            continue
+        cb = w[wc + b]
+        sb = w[ws + b]
+        rx = cb * vx + sb * vz
+        rz = -sb * vx + cb * vz
+        px += rx
+        pz += rz
+        for i in range(n):
+            aa = par[oA + b * n + i]
+            if aa != 0.0:
+                w[wJ + i] += rz * aa
+                w[wJ + n + i] -= rx * aa
+        w2 = w[wo + b] * w[wo + b]
+        drx -= rx * w2
+        drz -= rz * w2
+    return px, pz, drx, drz
+
+
+@kernel(**_JIT, inline="always")
+def _horner(par, base, deg1, s):
+    """P(s), P'(s) and P''(s)/2 of the power series at ``base`` (highest degree first)."""
+    p = par[base]
+    d = 0.0
+    dd = 0.0
+    for k in range(1, deg1):
+        dd = dd * s + d
+        d = d * s + p
+        p = p * s + par[base + k]
+    return p, d, dd
+
+
+@kernel(**_JIT, inline="always")
+def _shaped_closed_loop(par, lay, x, dx, w, nbod, n, m, deg1, full):
     """dx/dt of the common closed loop for nbod bodies, n joints, m outputs (internal).
 
-    Only dx is formed: the torques and the ground reaction are not (the stages do not need them;
-    the samples take the general loop).
+    With ``full`` also the ground-reaction matrix and bias and the torques, into the scratch;
+    the stages do not need them. The arithmetic of the general loop (``compiled._control`` and
+    ``planar_tree.stance_terms_ws``), in the same order.
     """
     oA, oa0, omass, oI, ocom = lay[L_A], lay[L_A0], lay[L_MASS], lay[L_INERTIA], lay[L_COM]
-    opow, osc, oc, oH = lay[L_POWER], lay[L_SCALARS], lay[L_C], lay[L_H0]
-    gravity = par[lay[L_GRAVITY]]
+    oph, opow, osc, oc, oH = lay[L_PHYSICS], lay[L_POWER], lay[L_SCALARS], lay[L_C], lay[L_H0]
+    gravity, total = par[oph], par[oph + 1]
     theta_plus, inv_d, c0, kp, kd = (
         par[osc],
         par[osc + 1],
@@ -72,16 +133,16 @@ def _shaped_closed_loop(par, lay, x, dx, w, nbod, n, m, deg1):
         par[osc + 3],
         par[osc + 4],
     )
-    # Scratch: cos, sin and rate of each body's pitch, D (n x n), h, a point's Jacobian (2 x n),
-    # the outputs' a and b (m each).
-    wc = 0
-    ws = nbod
-    wo = 2 * nbod
-    wD = 3 * nbod
+    # Scratch: cos, sin and rate of each body's pitch, a point's Jacobian (2 x n), D (n x n), h,
+    # the outputs' a and b (m each), the ground-reaction matrix (2 x n) and bias (2), u (m).
+    wc, ws, wo, wJ = 0, nbod, 2 * nbod, 3 * nbod
+    wD = wJ + 2 * n
     wh = wD + n * n
-    wJ = wh + n
-    wa = wJ + 2 * n
+    wa = wh + n
     wb = wa + m
+    wW = wb + m
+    ww = wW + 2 * n
+    wu = ww + 2
     rate = 0.0
     th = 0.0
     for i in range(n):
@@ -89,14 +150,7 @@ def _shaped_closed_loop(par, lay, x, dx, w, nbod, n, m, deg1):
         th += par[oc + i] * x[i]
     s = (th + c0 - theta_plus) * inv_d
     for i in range(m):
-        base = opow + i * deg1
-        p = par[base]
-        d = 0.0
-        dd = 0.0
-        for k in range(1, deg1):
-            dd = dd * s + d
-            d = d * s + p
-            p = p * s + par[base + k]
+        p, d, dd = _horner(par, opow + i * deg1, deg1, s)
         a = d * inv_d
         yi = -p
         dyi = -a * rate
@@ -116,40 +170,31 @@ def _shaped_closed_loop(par, lay, x, dx, w, nbod, n, m, deg1):
         w[wo + b] = omega
     for i in range(n):
         w[wh + i] = 0.0
+        if full:
+            w[wW + i] = 0.0
+            w[wW + n + i] = 0.0
         for j in range(n):
             w[wD + i * n + j] = 0.0
+    if full:
+        w[ww] = 0.0
+        w[ww + 1] = total * gravity
     for k in range(nbod):
         mk = par[omass + k]
         inert = par[oI + k]
         if mk != 0.0:
-            drx = 0.0
-            drz = 0.0
-            for i in range(n):
-                w[wJ + i] = 0.0
-                w[wJ + n + i] = 0.0
-            for b in range(nbod):
-                vx = par[ocom + (k * nbod + b) * 2]
-                vz = par[ocom + (k * nbod + b) * 2 + 1]
-                if vx == 0.0 and vz == 0.0:
-                    continue
-                cb = w[wc + b]
-                sb = w[ws + b]
-                rx = cb * vx + sb * vz
-                rz = -sb * vx + cb * vz
-                for i in range(n):
-                    aa = par[oA + b * n + i]
-                    if aa != 0.0:
-                        w[wJ + i] += rz * aa
-                        w[wJ + n + i] -= rx * aa
-                w2 = w[wo + b] * w[wo + b]
-                drx -= rx * w2
-                drz -= rz * w2
+            _, _, drx, drz = _point(par, ocom + 2 * nbod * k, lay, w, nbod, n)
             for i in range(n):
                 jx = w[wJ + i]
                 jz = w[wJ + n + i]
+                if full:
+                    w[wW + i] += mk * jx
+                    w[wW + n + i] += mk * jz
                 w[wh + i] += mk * (jx * drx + jz * (drz + gravity))
                 for j in range(i, n):
                     w[wD + i * n + j] += mk * (jx * w[wJ + j] + jz * w[wJ + n + j])
+            if full:
+                w[ww] += mk * drx
+                w[ww + 1] += mk * drz
         if inert != 0.0:
             for i in range(n):
                 ai = par[oA + k * n + i]
@@ -170,6 +215,67 @@ def _shaped_closed_loop(par, lay, x, dx, w, nbod, n, m, deg1):
     dx[n] = ddtheta
     for j in range(m):
         dx[n + 1 + j] = w[wa + j] * ddtheta + w[wb + j]
+    if full:
+        for i in range(m):
+            acc = 0.0
+            for j in range(n):
+                acc += w[wD + (1 + i) * n + j] * dx[n + j]
+            w[wu + i] = acc + w[wh + 1 + i]
+
+
+@kernel(**_JIT, inline="always")
+def _shaped_sample(par, lay, x, row, dx, w, nbod, n, m, deg1):
+    """A sample of the common closed loop: dx/dt, and x and the info tuple into ``row[1:]``.
+
+    As ``compiled._sample`` (the same figures in the same order): the swing foot's position
+    and height rate, the hip's position, the ground reaction [N], no saturation, the torques
+    [N m], the outputs [rad] and their rates [rad/s].
+    """
+    _shaped_closed_loop(par, lay, x, dx, w, nbod, n, m, deg1, True)
+    wJ = 3 * nbod
+    wW = wJ + 2 * n + n * n + n + 2 * m
+    ww = wW + 2 * n
+    wu = ww + 2
+    ft = w[ww]
+    fn = w[ww + 1]
+    for j in range(n):
+        ft += w[wW + j] * dx[n + j]
+        fn += w[wW + n + j] * dx[n + j]
+    foot_x, foot_z, _, _ = _point(par, lay[L_SWING], lay, w, nbod, n)
+    foot_vz = 0.0
+    for i in range(n):
+        foot_vz += w[wJ + n + i] * x[n + i]
+    hip_x, hip_z, _, _ = _point(par, lay[L_HIP], lay, w, nbod, n)
+    base = 1 + 2 * n
+    for i in range(2 * n):
+        row[1 + i] = x[i]
+    row[base + I_FOOT_X] = foot_x
+    row[base + I_FOOT_Z] = foot_z
+    row[base + I_HIP_Z] = hip_z
+    row[base + I_FT] = ft
+    row[base + I_FN] = fn
+    row[base + I_SAT] = 0.0
+    row[base + I_FOOT_VZ] = foot_vz
+    row[base + I_HIP_X] = hip_x
+    osc, oc, oH = lay[L_SCALARS], lay[L_C], lay[L_H0]
+    theta_plus, c0, delta = par[osc], par[osc + 2], par[osc + 5]
+    th = 0.0
+    rate = 0.0
+    for i in range(n):
+        th += par[oc + i] * x[i]
+        rate += par[oc + i] * x[n + i]
+    s = (th + c0 - theta_plus) / delta
+    rate = rate / delta
+    for i in range(m):
+        p, d, _ = _horner(par, lay[L_POWER] + i * deg1, deg1, s)
+        row[base + N_INFO + i] = w[wu + i]
+        yi = -p
+        dyi = 0.0
+        for j in range(n):
+            yi += par[oH + i * n + j] * x[j]
+            dyi += par[oH + i * n + j] * x[n + j]
+        row[base + N_INFO + m + i] = yi
+        row[base + N_INFO + 2 * m + i] = dyi - d * rate
 
 
 def plain_inputs(tree_arrays: tuple, G: tuple, K: tuple, same: bool) -> tuple:
@@ -188,7 +294,7 @@ def plain_inputs(tree_arrays: tuple, G: tuple, K: tuple, same: bool) -> tuple:
         holds the offsets (L_A ... L_H0) into the flat parameters, the shapes (L_NBOD ... L_DEG1)
         and the scratch length (L_SCRATCH).
     """
-    A, a0, mass, inertia, com = tree_arrays[:5]
+    A, a0, mass, inertia, com, swing, hip = tree_arrays[:7]
     nbod, n = A.shape
     power = G[0]
     m, deg1 = power.shape
@@ -199,35 +305,35 @@ def plain_inputs(tree_arrays: tuple, G: tuple, K: tuple, same: bool) -> tuple:
         mass,
         inertia,
         com.ravel(),
-        np.array([tree_arrays[10]]),
+        swing.ravel(),
+        hip.ravel(),
+        np.array([tree_arrays[10], tree_arrays[11]]),  # gravity [m/s^2], total mass [kg]
         power.ravel(),
-        np.array([G[1], G[2], G[5], K[0], K[1]]),
+        np.array([G[1], G[2], G[5], K[0], K[1], G[3]]),
         G[4],
         G[6].ravel(),
     )
     layout = np.zeros(N_LAYOUT, dtype=np.int64)
     layout[: len(parts)] = np.cumsum([0] + [part.size for part in parts[:-1]])
     layout[L_NBOD], layout[L_N], layout[L_M], layout[L_DEG1] = nbod, n, m, deg1
-    layout[L_SCRATCH] = 3 * nbod + n * n + 3 * n + 2 * m
+    layout[L_SCRATCH] = 3 * nbod + n * n + 5 * n + 3 * m + 2
     return plain, np.concatenate(parts).astype(float), layout
 
 
-# The C signature of a shape's callback: (parameters, layout, x, dx, scratch).
-_SIGNATURE = types.void(
-    types.CPointer(types.float64),
-    types.CPointer(types.int64),
-    types.CPointer(types.float64),
-    types.CPointer(types.float64),
-    types.CPointer(types.float64),
-)
+# The C signatures of a shape's callbacks: (parameters, layout, x, dx, scratch) for the stages,
+# (parameters, layout, x, row, dx, scratch) for the samples.
+_F64 = types.CPointer(types.float64)
+_STAGE_SIGNATURE = types.void(_F64, types.CPointer(types.int64), _F64, _F64, _F64)
+_SAMPLE_SIGNATURE = types.void(_F64, types.CPointer(types.int64), _F64, _F64, _F64, _F64)
 
 
 @cache
-def _callback(nbod: int, n: int, m: int, deg1: int, npar: int, nscratch: int):
+def _callbacks(nbod: int, n: int, m: int, deg1: int, npar: int, nscratch: int) -> tuple:
     """The fast path for one shape, compiled (or loaded from the cache) once per process."""
     n2 = 2 * n
+    width = 1 + n2 + N_INFO + 3 * m
 
-    def fast_path(par_p, lay_p, x_p, dx_p, w_p):  # pragma: no cover - compiled
+    def stage(par_p, lay_p, x_p, dx_p, w_p):  # pragma: no cover - compiled
         _shaped_closed_loop(
             carray(par_p, (npar,)),
             carray(lay_p, (N_LAYOUT,)),
@@ -238,48 +344,75 @@ def _callback(nbod: int, n: int, m: int, deg1: int, npar: int, nscratch: int):
             n,
             m,
             deg1,
+            False,
         )
 
-    return c_callback(_SIGNATURE, **_JIT)(fast_path)
+    def sample(par_p, lay_p, x_p, row_p, dx_p, w_p):  # pragma: no cover - compiled
+        _shaped_sample(
+            carray(par_p, (npar,)),
+            carray(lay_p, (N_LAYOUT,)),
+            carray(x_p, (n2,)),
+            carray(row_p, (width,)),
+            carray(dx_p, (n2,)),
+            carray(w_p, (nscratch,)),
+            nbod,
+            n,
+            m,
+            deg1,
+        )
 
-
-def fast_path_address(par: np.ndarray, layout: np.ndarray) -> int:
-    """The address of the fast path compiled for this layout's shape (compiled once a shape)."""
-    return int(
-        _callback(
-            int(layout[L_NBOD]),
-            int(layout[L_N]),
-            int(layout[L_M]),
-            int(layout[L_DEG1]),
-            int(par.size),
-            int(layout[L_SCRATCH]),
-        ).address
+    return (
+        c_callback(_STAGE_SIGNATURE, **_JIT)(stage),
+        c_callback(_SAMPLE_SIGNATURE, **_JIT)(sample),
     )
 
 
+def fast_path_addresses(par: np.ndarray, layout: np.ndarray) -> tuple[int, int]:
+    """The addresses of the stage and sample functions compiled for this layout's shape.
+
+    Each shape is compiled once (a few seconds) and cached on disk like the kernels. The
+    addresses are valid in this process only.
+    """
+    stage, sample = _callbacks(
+        int(layout[L_NBOD]),
+        int(layout[L_N]),
+        int(layout[L_M]),
+        int(layout[L_DEG1]),
+        int(par.size),
+        int(layout[L_SCRATCH]),
+    )
+    return int(stage.address), int(sample.address)
+
+
 @intrinsic
-def call_fast_path(typingctx, address, par, lay, x, dx, w):
-    """Call the fast path at ``address`` on these (contiguous) arrays' data (in kernels)."""
-    arrays = (par, lay, x, dx, w)
-    if not isinstance(address, types.Integer) or not all(
-        isinstance(a, types.Array) and a.layout == "C" for a in arrays
-    ):
+def call_fast_path(typingctx, address, arrays):
+    """Call the function at ``address`` on these contiguous arrays' data (in kernels)."""
+    if not isinstance(address, types.Integer) or not isinstance(arrays, types.BaseTuple):
+        return None
+    if not all(isinstance(a, types.Array) and a.layout == "C" for a in arrays):
         return None
 
     def codegen(context, builder, signature, args):
+        values = cgutils.unpack_tuple(builder, args[1], len(signature.args[1]))
         pointers = [
             context.make_array(ty)(context, builder, value=value).data
-            for ty, value in zip(signature.args[1:], args[1:], strict=True)
+            for ty, value in zip(signature.args[1], values, strict=True)
         ]
         function = ir.FunctionType(ir.VoidType(), [p.type for p in pointers])
         target = builder.inttoptr(args[0], function.as_pointer())
         builder.call(target, pointers)
         return context.get_dummy_value()
 
-    return types.void(address, par, lay, x, dx, w), codegen
+    return types.void(address, arrays), codegen
 
 
 @kernel(**_JIT)
 def fast_closed_loop(address, par, lay, x, dx, w):
-    """dx/dt by the fast path at ``address`` into dx (from Python: for tests and benchmarks)."""
-    call_fast_path(address, par, lay, x, dx, w)
+    """dx/dt by the stage function at ``address`` into dx (from Python: tests, benchmarks)."""
+    call_fast_path(address, (par, lay, x, dx, w))
+
+
+@kernel(**_JIT)
+def fast_sample(address, par, lay, x, row, dx, w):
+    """A sample by the sample function at ``address`` (from Python: tests, benchmarks)."""
+    call_fast_path(address, (par, lay, x, row, dx, w))
