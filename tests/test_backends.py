@@ -138,14 +138,14 @@ def _fast_and_general(P, Z, x):
     function; a sample's row and dx/dt from the general sample and the fast path's."""
     from biped_pin.walking.backends import compiled, fast_path
 
+    general_P = (*P[:8], False, *P[9:])  # the same inputs with the fast path off
     general = np.empty_like(x)
-    compiled._rhs(P, x, general, Z[0], Z[1], Z[2])
+    compiled._rhs(general_P, x, general, Z[0], Z[1], Z[2], Z[7])
     fast = np.full_like(x, np.nan)
     fast_path.fast_closed_loop(P[11], P[9], P[10], x, fast, Z[7])
     width = 1 + x.size + 8 + 3 * P[0][7].shape[1]
     rows = np.full((2, width), np.nan)
     dxs = np.full((2, x.size), np.nan)
-    general_P = (*P[:8], False, *P[9:])  # the same inputs with the fast path off
     compiled._sample(general_P, x, rows[0], dxs[0], Z[2], Z[0], Z[1], Z[3], Z[7])
     fast_path.fast_sample(P[12], P[9], P[10], x, rows[1], dxs[1], Z[7])
     return (general, rows[0, 1:], dxs[0]), (fast, rows[1, 1:], dxs[1])

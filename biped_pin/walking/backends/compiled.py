@@ -101,6 +101,7 @@ _NSTIFF = 1000  # stiffness test every this many accepted steps (the codes' defa
 _STIFF_LIMIT = 6.1  # h |lambda| beyond this counts as stiff; 15 times in a row ends the run
 _MAX_INTEGRATOR_STEPS = 200_000  # as the reference path (per integration)
 _NEWTON_ITERATIONS = 30  # as the reference path
+_CHUNKS_PER_THREAD = 4  # walk_batch's pieces of work per thread
 
 # Outcomes of one walk (the kernels' status codes) and the failure codes behind them.
 STATUS_CODES = {
@@ -361,7 +362,13 @@ def _sample(P, x, row, dx, u, W_, Wsim, foot, wflat):
 
 @kernel(**_JIT, inline="always")
 def _phase(G, x):
-    c, c0, theta_plus, delta = G[4], G[5], G[1], G[3]
+    return _phase_at((G[4], G[5], G[1], G[3]), x)
+
+
+@kernel(**_JIT, inline="always")
+def _phase_at(ph, x):
+    """The phase at x from ph = (c, phase offset, theta+, delta theta)."""
+    c, c0, theta_plus, delta = ph
     th = 0.0
     for i in range(c.shape[0]):
         th += c[i] * x[i]
@@ -384,26 +391,27 @@ def _guard(P, x, foot, ws):
 
 
 @kernel(**_JIT, inline="always")
-def _guard_value(P, x, row):
-    n2 = x.shape[0]
-    if P[5][O_PHASE_GUARD] != 0.0:
-        return 1.0 - _phase(P[3], x)
-    return row[1 + n2 + I_FOOT_Z]
+def _armed(P, x, row):
+    return _armed_at(P[5], _phase(P[3], x), x, row)
 
 
 @kernel(**_JIT, inline="always")
-def _armed(P, x, row):
-    opts = P[5]
+def _armed_at(opts, s, x, row):
+    """Whether a guard crossing at this sample (phase s) is a touchdown."""
     if opts[O_PHASE_GUARD] != 0.0:
         return True
-    n2 = x.shape[0]
-    return row[1 + n2 + I_FOOT_X] > 0.0 and _phase(P[3], x) > opts[O_BAND_HI]
+    return row[1 + x.shape[0] + I_FOOT_X] > 0.0 and s > opts[O_BAND_HI]
 
 
 @kernel(**_JIT)
 def _failure(P, x, row):
     """(failure code, its figure) of a sample, as ``_StepRunner.failure``."""
-    opts, lean, lean0 = P[5], P[6], P[7]
+    return _failure_at(P[5], P[6], P[7], _phase(P[3], x), x, row)
+
+
+@kernel(**_JIT, inline="always")
+def _failure_at(opts, lean, lean0, s, x, row):
+    """:func:`_failure` with its inputs unpacked (s: the sample's phase)."""
     n2 = x.shape[0]
     n = n2 // 2
     base = 1 + n2
@@ -424,7 +432,6 @@ def _failure(P, x, row):
     if abs(stance_angle) > opts[O_STANCE]:
         return F_STANCE, stance_angle
     foot_guard = opts[O_PHASE_GUARD] == 0.0
-    s = _phase(P[3], x)
     if foot_guard and s < 0.0 and foot_z < -opts[O_GROUND]:
         return F_ROCK, s
     rising_out = foot_vz > 0.0 and foot_z > -RISING_FOOT_PENETRATION
@@ -441,8 +448,12 @@ def _failure(P, x, row):
 
 # ------------------------------------------------------------------------------ DOP853
 @kernel(**_JIT)
-def _rhs(P, x, out, W_, Wsim, u):
-    _closed_loop(P, x, out, u, W_, Wsim)
+def _rhs(P, x, out, W_, Wsim, u, wflat):
+    """dx/dt of the closed loop into out, by the fast path where it applies."""
+    if P[8]:
+        call_fast_path(P[11], (P[9], P[10], x, out, wflat))
+    else:
+        _closed_loop(P, x, out, u, W_, Wsim)
 
 
 @kernel(**_JIT)
@@ -470,12 +481,15 @@ def _dop853(P, Z, t0, x0, t1, watch, rec, nrec, have_prev, prev_g):
     W_, Wsim, u, foot, k, y1 = Z[0], Z[1], Z[2], Z[3], Z[4], Z[5]
     dx = Z[6]
     plain, par, lay, address, wflat = P[8], P[9], P[10], P[11], Z[7]
+    # What the fast path's watcher reads: the torso lean's row, the phase's terms.
+    G, lean, lean0, sample = P[3], P[6], P[7], P[12]
+    ph = (G[4], G[5], G[1], G[3])
     n2 = x0.shape[0]
     y = x0.copy()
     t = t0
     posneg = 1.0 if t1 - t0 >= 0.0 else -1.0
     hmax = abs(t1 - t0)
-    _rhs(P, y, k[0], W_, Wsim, u)
+    _rhs(P, y, k[0], W_, Wsim, u, wflat)
     # Initial step (HINIT, order 8).
     dnf = 0.0
     dny = 0.0
@@ -488,7 +502,7 @@ def _dop853(P, Z, t0, x0, t1, watch, rec, nrec, have_prev, prev_g):
     h = abs(h) * posneg
     for i in range(n2):
         y1[i] = y[i] + h * k[0, i]
-    _rhs(P, y1, k[1], W_, Wsim, u)
+    _rhs(P, y1, k[1], W_, Wsim, u, wflat)
     der2 = 0.0
     for i in range(n2):
         sk = atol + rtol * abs(y[i])
@@ -499,9 +513,28 @@ def _dop853(P, Z, t0, x0, t1, watch, rec, nrec, have_prev, prev_g):
     h = min(100.0 * abs(h), h1, hmax) * posneg
 
     if watch:
-        flag, nrec, rec, code, fig, have_prev, prev_g = _watch(
-            P, t, y, rec, nrec, have_prev, prev_g, dx, u, W_, Wsim, foot, wflat
-        )
+        if plain:
+            flag, nrec, rec, code, fig, have_prev, prev_g = _watch_plain(
+                opts,
+                lean,
+                lean0,
+                ph,
+                par,
+                lay,
+                sample,
+                t,
+                y,
+                rec,
+                nrec,
+                have_prev,
+                prev_g,
+                dx,
+                wflat,
+            )
+        else:
+            flag, nrec, rec, code, fig, have_prev, prev_g = _watch(
+                P, t, y, rec, nrec, have_prev, prev_g, dx, u, W_, Wsim, foot, wflat
+            )
         if flag != 0:
             return flag, t, y, rec, nrec, code, fig, have_prev, prev_g
     facold = 1.0e-4
@@ -572,7 +605,7 @@ def _dop853(P, Z, t0, x0, t1, watch, rec, nrec, have_prev, prev_g):
             naccept += 1
             need_k0 = True  # the next step's first stage, f(ynew), at its start
             if naccept % _NSTIFF == 0 or iasti > 0:  # stiffness detection (needs f(ynew) now)
-                _rhs(P, ynew, k[0], W_, Wsim, u)
+                _rhs(P, ynew, k[0], W_, Wsim, u, wflat)
                 need_k0 = False
                 stnum = 0.0
                 stden = 0.0
@@ -593,9 +626,28 @@ def _dop853(P, Z, t0, x0, t1, watch, rec, nrec, have_prev, prev_g):
             y[:] = ynew
             t = t + h
             if watch:
-                flag, nrec, rec, code, fig, have_prev, prev_g = _watch(
-                    P, t, y, rec, nrec, have_prev, prev_g, dx, u, W_, Wsim, foot, wflat
-                )
+                if plain:
+                    flag, nrec, rec, code, fig, have_prev, prev_g = _watch_plain(
+                        opts,
+                        lean,
+                        lean0,
+                        ph,
+                        par,
+                        lay,
+                        sample,
+                        t,
+                        y,
+                        rec,
+                        nrec,
+                        have_prev,
+                        prev_g,
+                        dx,
+                        wflat,
+                    )
+                else:
+                    flag, nrec, rec, code, fig, have_prev, prev_g = _watch(
+                        P, t, y, rec, nrec, have_prev, prev_g, dx, u, W_, Wsim, foot, wflat
+                    )
                 if flag != 0:
                     return flag, t, y, rec, nrec, code, fig, have_prev, prev_g
                 # The sample evaluated f(y) (the same closed loop, so the same bits): it is the
@@ -624,10 +676,34 @@ def _watch(P, t, y, rec, nrec, have_prev, prev_g, dx, u, W_, Wsim, foot, wflat):
     row = rec[nrec]
     row[0] = t
     _sample(P, y, row, dx, u, W_, Wsim, foot, wflat)
-    g_now = _guard_value(P, y, row)
-    if have_prev and prev_g > 0.0 >= g_now and _armed(P, y, row):
+    return _watched(P[5], P[6], P[7], _phase(P[3], y), y, rec, nrec, have_prev, prev_g)
+
+
+@kernel(**_JIT)
+def _watch_plain(
+    opts, lean, lean0, ph, par, lay, address, t, y, rec, nrec, have_prev, prev_g, dx, w
+):
+    """:func:`_watch` on the fast path: the same outcome, without the parameter tuple.
+
+    A call that takes the kernels' parameter tuple costs more than the fast path's sample
+    itself; this one takes only what the sample and its checks read.
+    """
+    rec = _grow(rec, nrec)
+    row = rec[nrec]
+    row[0] = t
+    call_fast_path(address, (par, lay, y, row, dx, w))
+    return _watched(opts, lean, lean0, _phase_at(ph, y), y, rec, nrec, have_prev, prev_g)
+
+
+@kernel(**_JIT, inline="always")
+def _watched(opts, lean, lean0, s, y, rec, nrec, have_prev, prev_g):
+    """The watcher's decision on the sample in ``rec[nrec]`` (s: its phase)."""
+    row = rec[nrec]
+    n2 = y.shape[0]
+    g_now = 1.0 - s if opts[O_PHASE_GUARD] != 0.0 else row[1 + n2 + I_FOOT_Z]
+    if have_prev and prev_g > 0.0 >= g_now and _armed_at(opts, s, y, row):
         return 1, nrec, rec, F_NONE, 0.0, have_prev, prev_g  # row nrec is scratch
-    code, fig = _failure(P, y, row)
+    code, fig = _failure_at(opts, lean, lean0, s, y, row)
     if code != F_NONE:
         return 2, nrec + 1, rec, code, fig, have_prev, prev_g
     return 0, nrec + 1, rec, F_NONE, 0.0, True, g_now
@@ -1000,7 +1076,10 @@ def walk_batch(
     if count == 1 or N < 2:
         _walk_many(P, X0, steps, statuses, tables, counts, finals)
         return statuses, tables, counts, finals
-    bounds = np.linspace(0, N, count + 1).astype(int)
+    # More chunks than threads, handed out as threads free up: walks differ in length (a fall
+    # ends one early), and equal halves left one thread idle at the end.
+    pieces = min(N, count * _CHUNKS_PER_THREAD)
+    bounds = np.linspace(0, N, pieces + 1).astype(int)
 
     def chunk(i: int) -> None:
         lo, hi = bounds[i], bounds[i + 1]
@@ -1009,7 +1088,7 @@ def walk_batch(
         )
 
     with ThreadPoolExecutor(max_workers=count) as pool:
-        list(pool.map(chunk, range(count)))
+        list(pool.map(chunk, range(pieces)))
     return statuses, tables, counts, finals
 
 
