@@ -23,11 +23,21 @@ print(_clenshaw.stats.cache_hits.get(_clenshaw.signatures[0], 0))
 """
 
 
-def _probe(site: Path, env_extra: dict[str, str]) -> tuple[Path, int]:
+# Compiles (or loads) the compiled backend's fast path for one robot shape: two C callbacks.
+_CALLBACK_PROBE = """
+from biped_pin.walking.backends.fast_path import _callbacks
+stage, sample = _callbacks(3, 3, 2, 5, 64, 48)
+assert stage.address and sample.address
+print(stage._cache._cache_path)
+print(stage._cache_hits + sample._cache_hits)
+"""
+
+
+def _probe(site: Path, env_extra: dict[str, str], probe: str = _PROBE) -> tuple[Path, int]:
     env = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_CACHE")}
     env.update(env_extra, PYTHONPATH=str(site), PYTHONDONTWRITEBYTECODE="1")
     out = subprocess.run(
-        [sys.executable, "-c", _PROBE],
+        [sys.executable, "-c", probe],
         cwd=site,
         env=env,
         capture_output=True,
@@ -93,3 +103,21 @@ def test_an_unusable_cache_directory_falls_back_to_numbas_own(tmp_path):
     path, _ = _probe(site, {CACHE_DIR_VARIABLE: str(blocker / "cache")})
     assert blocker not in path.parents
     assert any(p.suffix == ".nbi" for p in path.iterdir())
+
+
+def test_the_fast_paths_callbacks_are_cached_outside_the_package_too(tmp_path):
+    """The per-shape C callbacks of the compiled backend's fast path go to the same cache
+    directory, never into the installed package, and a second process loads both."""
+    site = tmp_path / "site-packages"
+    shutil.copytree(PACKAGE, site / "biped_pin", ignore=shutil.ignore_patterns("__pycache__"))
+    before = _files(site)
+    cache = tmp_path / "cache"
+    env = {CACHE_DIR_VARIABLE: str(cache)}
+    path, hits = _probe(site, env, _CALLBACK_PROBE)
+    assert _files(site) == before
+    assert cache in path.parents or path.parent == cache
+    assert hits == 0
+    path_again, hits_again = _probe(site, env, _CALLBACK_PROBE)
+    assert path_again == path
+    assert hits_again == 2  # both callbacks loaded, none compiled
+    assert _files(site) == before

@@ -481,9 +481,10 @@ def _dop853(P, Z, t0, x0, t1, watch, rec, nrec, have_prev, prev_g):
     W_, Wsim, u, foot, k, y1 = Z[0], Z[1], Z[2], Z[3], Z[4], Z[5]
     dx = Z[6]
     plain, par, lay, address, wflat = P[8], P[9], P[10], P[11], Z[7]
-    # What the fast path's watcher reads: the torso lean's row, the phase's terms.
-    G, lean, lean0, sample = P[3], P[6], P[7], P[12]
-    ph = (G[4], G[5], G[1], G[3])
+    G = P[3]
+    # What the fast path's watcher reads, taken out of the tuples once (outside the loop).
+    lean, lean0, sample = P[6], P[7], P[12]
+    ph = (G[4], G[5], G[1], G[3])  # the phase's terms
     n2 = x0.shape[0]
     y = x0.copy()
     t = t0
@@ -512,31 +513,6 @@ def _dop853(P, Z, t0, x0, t1, watch, rec, nrec, have_prev, prev_g):
     h1 = max(1.0e-6, abs(h) * 1.0e-3) if der12 <= 1e-15 else (0.01 / der12) ** (1.0 / 8.0)
     h = min(100.0 * abs(h), h1, hmax) * posneg
 
-    if watch:
-        if plain:
-            flag, nrec, rec, code, fig, have_prev, prev_g = _watch_plain(
-                opts,
-                lean,
-                lean0,
-                ph,
-                par,
-                lay,
-                sample,
-                t,
-                y,
-                rec,
-                nrec,
-                have_prev,
-                prev_g,
-                dx,
-                wflat,
-            )
-        else:
-            flag, nrec, rec, code, fig, have_prev, prev_g = _watch(
-                P, t, y, rec, nrec, have_prev, prev_g, dx, u, W_, Wsim, foot, wflat
-            )
-        if flag != 0:
-            return flag, t, y, rec, nrec, code, fig, have_prev, prev_g
     facold = 1.0e-4
     reject = False
     last = False
@@ -547,7 +523,42 @@ def _dop853(P, Z, t0, x0, t1, watch, rec, nrec, have_prev, prev_g):
     hlamb = 0.0
     need_k0 = False
     ynew = np.empty(n2)
+    pending = watch  # a sample to take and check: the start, then each accepted step's end
+    finished = False
     while True:
+        if pending:
+            pending = False
+            if plain:
+                flag, nrec, rec, code, fig, have_prev, prev_g = _watch_plain(
+                    opts,
+                    lean,
+                    lean0,
+                    ph,
+                    par,
+                    lay,
+                    sample,
+                    t,
+                    y,
+                    rec,
+                    nrec,
+                    have_prev,
+                    prev_g,
+                    dx,
+                    wflat,
+                )
+            else:
+                flag, nrec, rec, code, fig, have_prev, prev_g = _watch(
+                    P, t, y, rec, nrec, have_prev, prev_g, dx, u, W_, Wsim, foot, wflat
+                )
+            if flag != 0:
+                return flag, t, y, rec, nrec, code, fig, have_prev, prev_g
+            if naccept > 0:
+                # The sample evaluated f(y) (the same closed loop, so the same bits): it is the
+                # next step's first stage.
+                k[0, :] = dx
+                need_k0 = False
+        if finished:
+            return 0, t, y, rec, nrec, F_NONE, 0.0, have_prev, prev_g
         if nstep > _MAX_INTEGRATOR_STEPS:
             return -1, t, y, rec, nrec, F_INTEGRATOR, 0.0, have_prev, prev_g
         if 0.1 * abs(h) <= abs(t) * _UROUND:
@@ -625,37 +636,8 @@ def _dop853(P, Z, t0, x0, t1, watch, rec, nrec, have_prev, prev_g):
                         iasti = 0
             y[:] = ynew
             t = t + h
-            if watch:
-                if plain:
-                    flag, nrec, rec, code, fig, have_prev, prev_g = _watch_plain(
-                        opts,
-                        lean,
-                        lean0,
-                        ph,
-                        par,
-                        lay,
-                        sample,
-                        t,
-                        y,
-                        rec,
-                        nrec,
-                        have_prev,
-                        prev_g,
-                        dx,
-                        wflat,
-                    )
-                else:
-                    flag, nrec, rec, code, fig, have_prev, prev_g = _watch(
-                        P, t, y, rec, nrec, have_prev, prev_g, dx, u, W_, Wsim, foot, wflat
-                    )
-                if flag != 0:
-                    return flag, t, y, rec, nrec, code, fig, have_prev, prev_g
-                # The sample evaluated f(y) (the same closed loop, so the same bits): it is the
-                # next step's first stage.
-                k[0, :] = dx
-                need_k0 = False
-            if last:
-                return 0, t, y, rec, nrec, F_NONE, 0.0, have_prev, prev_g
+            pending = watch  # sampled (and maybe stopped) at the loop's top, before anything else
+            finished = last
             if abs(hnew) > hmax:
                 hnew = posneg * hmax
             if reject:

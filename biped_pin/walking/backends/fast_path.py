@@ -22,6 +22,7 @@ order, so the walks are the same to the last bit (the tests check it).
 from __future__ import annotations
 
 import math
+import threading
 from functools import cache
 
 import numpy as np
@@ -327,9 +328,21 @@ _STAGE_SIGNATURE = types.void(_F64, types.CPointer(types.int64), _F64, _F64, _F6
 _SAMPLE_SIGNATURE = types.void(_F64, types.CPointer(types.int64), _F64, _F64, _F64, _F64)
 
 
-@cache
+# The kernels hold only the callbacks' addresses: a callback must live as long as the process,
+# and two threads asking for a new shape at once must not compile two (the cache would keep one
+# and drop the other while its address is in use).
+_CALLBACKS_LOCK = threading.Lock()
+
+
 def _callbacks(nbod: int, n: int, m: int, deg1: int, npar: int, nscratch: int) -> tuple:
-    """The fast path for one shape, compiled (or loaded from the cache) once per process."""
+    """The fast path for one shape, compiled (or loaded from the disk cache) once per process."""
+    with _CALLBACKS_LOCK:
+        return _compile_callbacks(nbod, n, m, deg1, npar, nscratch)
+
+
+@cache
+def _compile_callbacks(nbod: int, n: int, m: int, deg1: int, npar: int, nscratch: int) -> tuple:
+    """(stage, sample) C callbacks with these shapes compiled in (under the lock)."""
     n2 = 2 * n
     width = 1 + n2 + N_INFO + 3 * m
 
