@@ -15,9 +15,14 @@ Python in every sample, this module does in machine code, step for step the same
   touchdown located by Newton's method on re-integrations, the impact and the leg swap;
 - the per-step figures (work, peak torque, friction ratio from every sample).
 
+In the common case (the simulated robot is the controller's model, coordinates (theta, outputs),
+no torque limit) the integrator's evaluations and the samples take
+:mod:`~biped_pin.walking.backends.fast_path` instead, compiled per robot shape and called through
+its address: the same figures to the last bit, walks 2.5-3x faster.
+
 The kernels release the GIL: :func:`walk_batch` walks many starts in parallel threads. The first
-use compiles the kernels (tens of seconds) and caches them on disk (in the user's cache
-directory, see :mod:`biped_pin._jit`); later processes load them in well under a second.
+use compiles the kernels (about 3 minutes on 2 cores) and caches them on disk (in the user's
+cache directory, see :mod:`biped_pin._jit`); later processes load them in well under a second.
 """
 
 from __future__ import annotations
