@@ -7,13 +7,17 @@ as an empty namespace package (``import biped_pin`` gives a module without the p
 The kernels here go to ``$BIPED_PIN_CACHE_DIR`` if set, else the platform's user cache directory
 (``~/.cache/biped-pin/numba`` on Linux); ``NUMBA_CACHE_DIR`` and ``NUMBA_CACHE_LOCATOR_CLASSES``
 still win when a user sets them. If this numba's (private) cache classes are not the ones this
-module knows, kernels fall back to numba's own cache location rather than fail.
+module knows, kernels fall back to numba's own cache location rather than fail. A cached kernel
+is stamped with every Python file of the package, not only its own: kernels inline code from
+other modules, and one stale after an edit elsewhere must be compiled again, not loaded.
 """
 
 from __future__ import annotations
 
 import os
 from collections.abc import Callable
+from functools import cache
+from pathlib import Path
 from typing import Any, ClassVar
 
 import numba as nb
@@ -36,6 +40,33 @@ def cache_directory() -> str:
     from numba.misc.appdirs import AppDirs
 
     return os.path.join(AppDirs(appname="biped-pin", appauthor=False).user_cache_dir, "numba")
+
+
+@cache
+def _package_stamp() -> tuple:
+    """(path, mtime, size) of every Python file of the package, read once per process.
+
+    numba stamps a cached kernel with its own source file only, while the kernels inline code
+    and constants from other modules (and call the fast path's C callbacks by an ABI that
+    another module defines). A kernel cached before any of those files changed must not load.
+    """
+    root = Path(__file__).resolve().parent
+    entries = []
+    for path in sorted(root.rglob("*.py")):
+        st = path.stat()
+        entries.append((str(path.relative_to(root)), st.st_mtime_ns, st.st_size))
+    return tuple(entries)
+
+
+def _package_stamped(locator: type) -> type:
+    """``locator`` whose source stamp also covers every file of the package (see above)."""
+
+    class _Stamped(locator):
+        def get_source_stamp(self) -> Any:
+            return (super().get_source_stamp(), _package_stamp())
+
+    _Stamped.__name__ = f"PackageStamped{locator.__name__}"
+    return _Stamped
 
 
 def _cache_class() -> type | None:
@@ -61,9 +92,10 @@ def _cache_class() -> type | None:
     # After the user's NUMBA_CACHE_DIR locator where numba has it (first), before the in-tree one.
     user = [c for c in defaults if c.__name__.endswith("UserProvidedCacheLocator")][:1]
     rest = [c for c in defaults if c not in user]
+    located = [*user, _PackageCacheLocator, *rest]
 
     class _PackageCacheImpl(caching.CompileResultCacheImpl):
-        _locator_classes: ClassVar[list] = [*user, _PackageCacheLocator, *rest]
+        _locator_classes: ClassVar[list] = [_package_stamped(c) for c in located]
 
     class _PackageFunctionCache(caching.FunctionCache):
         _impl_class = _PackageCacheImpl

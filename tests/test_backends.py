@@ -133,21 +133,28 @@ def test_the_compiled_touchdown_locator_is_the_reference_one(biped, controller, 
             np.testing.assert_allclose(x_nb, x_py, rtol=0, atol=1e-12)
 
 
+def _general(P):
+    """The kernels' inputs P with the fast path off (the general closed loop everywhere)."""
+    return (*P[:8], False, *P[9:])
+
+
 def _fast_and_general(P, Z, x):
     """At x: dx/dt from the general compiled closed loop and from the fast path's stage
     function; a sample's row and dx/dt from the general sample and the fast path's."""
     from biped_pin.walking.backends import compiled, fast_path
 
-    general_P = (*P[:8], False, *P[9:])  # the same inputs with the fast path off
+    general_P = _general(P)
     general = np.empty_like(x)
     compiled._rhs(general_P, x, general, Z[0], Z[1], Z[2], Z[7])
     fast = np.full_like(x, np.nan)
-    fast_path.fast_closed_loop(P[11], P[9], P[10], x, fast, Z[7])
+    Z[7][:] = np.nan  # the fast path must not read scratch it did not write
+    fast_path._fast_closed_loop(P[11], P[9], P[10], x, fast, Z[7])
     width = 1 + x.size + 8 + 3 * P[0][7].shape[1]
     rows = np.full((2, width), np.nan)
     dxs = np.full((2, x.size), np.nan)
     compiled._sample(general_P, x, rows[0], dxs[0], Z[2], Z[0], Z[1], Z[3], Z[7])
-    fast_path.fast_sample(P[12], P[9], P[10], x, rows[1], dxs[1], Z[7])
+    Z[7][:] = np.nan
+    fast_path._fast_sample(P[12], P[9], P[10], x, rows[1], dxs[1], Z[7])
     return (general, rows[0, 1:], dxs[0]), (fast, rows[1, 1:], dxs[1])
 
 
@@ -193,9 +200,8 @@ def test_the_closed_loops_fast_path_is_the_general_loop_bit_for_bit(robots, case
         Z = compiled._make_workspace(P)
     assert P[8]
     rng = np.random.default_rng(7)
-    for scale in (0.0, 0.05, 0.5, 2.0):
-        for _ in range(25):
-            x = x0 + scale * rng.standard_normal(x0.shape)
+    for scale in (0.05, 0.5, 2.0):
+        for x in [x0] + [x0 + scale * rng.standard_normal(x0.shape) for _ in range(25)]:
             general, fast = _fast_and_general(P, Z, x)
             for ours, theirs in zip(fast, general, strict=True):
                 assert np.all(np.isfinite(theirs))
@@ -210,7 +216,9 @@ def test_the_fast_path_is_taken_only_where_it_applies(biped, gait, robots):
 
     def plain(robot, controller):
         opts = biped_pin.SimulationOptions(scuff_band=default_scuff_band(robot))
-        return compiled.walk_kernel_inputs(robot, controller, opts)[8]
+        P = compiled.walk_kernel_inputs(robot, controller, opts)
+        assert (P[11] != 0 and P[12] != 0) == P[8]  # the fast path's functions exactly when on
+        return P[8]
 
     heavy = biped_pin.ThreeLinkBiped.from_parameters(BipedParameters(leg_mass=6.0))
     assert plain(biped, FeedbackLinearization(biped, gait))
@@ -218,6 +226,35 @@ def test_the_fast_path_is_taken_only_where_it_applies(biped, gait, robots):
     assert not plain(biped, FeedbackLinearization(biped, gait, u_max=30.0))
     rabbit, rgait = robots["rabbit"]
     assert not plain(rabbit, FeedbackLinearization(rabbit, rgait))
+
+
+def test_walks_on_the_fast_path_are_the_general_kernels_walks_bit_for_bit(biped, gait):
+    """Whole walks (kicked starts, falls among them) with the fast path on and forced off:
+    every step figure, touchdown state and sample the same to the last bit."""
+    from biped_pin.walking.backends import compiled
+
+    controller = FeedbackLinearization(biped, gait)
+    opts = biped_pin.SimulationOptions(scuff_band=default_scuff_band(biped), record="full")
+    P = compiled.walk_kernel_inputs(biped, controller, opts)
+    assert P[8]
+    x0 = _start(biped, gait)
+    rng = np.random.default_rng(3)
+    statuses = set()
+    width = 1 + x0.size + 8 + 3 * biped.nu
+    for kick in [np.zeros(3)] + [rng.normal(0.0, 0.15, 3) for _ in range(11)]:
+        x = x0 + np.r_[np.zeros(3), kick]
+        walks = [
+            compiled.walk_kernel(inputs, x, 0.0, 0.0, 0, 6, np.empty((2, width)), 0)
+            for inputs in (P, _general(P))
+        ]
+        fast, general = walks
+        assert fast[:2] == general[:2] and fast[3] == general[3] and fast[6] == general[6]
+        assert fast[4] == general[4] and (fast[2] == general[2] or np.isnan(fast[2]))
+        np.testing.assert_array_equal(fast[5], general[5])  # the step table
+        assert fast[8] == general[8]
+        np.testing.assert_array_equal(fast[7][: fast[8]], general[7][: general[8]])  # samples
+        statuses.add(int(fast[0]))
+    assert 0 in statuses and len(statuses) > 1  # walks that completed and walks that failed
 
 
 @pytest.mark.parametrize("name", ["three_link", "rabbit"])

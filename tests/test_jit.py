@@ -121,3 +121,17 @@ def test_the_fast_paths_callbacks_are_cached_outside_the_package_too(tmp_path):
     assert path_again == path
     assert hits_again == 2  # both callbacks loaded, none compiled
     assert _files(site) == before
+
+
+def test_an_edit_anywhere_in_the_package_invalidates_the_cached_kernels(tmp_path):
+    """Kernels inline code from other modules (and call the fast path by an ABI another module
+    defines): a kernel cached before another package file changed must be compiled again."""
+    site = tmp_path / "site-packages"
+    shutil.copytree(PACKAGE, site / "biped_pin", ignore=shutil.ignore_patterns("__pycache__"))
+    env = {CACHE_DIR_VARIABLE: str(tmp_path / "cache")}
+    _probe(site, env)
+    assert _probe(site, env)[1] == 1  # unchanged: loaded
+    other = site / "biped_pin" / "walking" / "events.py"  # not the probed kernel's own file
+    other.write_text(other.read_text() + "\n# an edit\n")
+    assert _probe(site, env)[1] == 0  # compiled again
+    assert _probe(site, env)[1] == 1

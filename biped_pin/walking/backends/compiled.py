@@ -968,7 +968,11 @@ def _walk_many(P, X0, steps, statuses, tables, counts, finals):
 
 # ------------------------------------------------------------------------------ Python side
 def walk_kernel_inputs(biped, controller, opts) -> tuple:
-    """The kernels' parameter tuple for a robot, its controller and resolved options."""
+    """The kernels' parameter tuple for a robot, its controller and resolved options.
+
+    It holds the addresses of the fast path's compiled functions: valid in this process only
+    (build it where the kernels run, never pickle it to another process).
+    """
     tree = planar_tree(biped)
     design = planar_tree(controller.biped)
     gait = controller.gait

@@ -8,7 +8,8 @@ instead of the general closed loop of :mod:`~biped_pin.walking.backends.compiled
 - the parameters in one flat vector and the scratch in one vector, instead of nested tuples of
   arrays whose loads and possible aliasing cost the general loop about a third of its time;
 - the robot's shapes (bodies, joints, outputs, the Bezier polynomials' length) compiled in as
-  constants, so that the loops unroll and the scratch stays in registers (another 2x).
+  constants, so that the loops unroll and every offset into the scratch is a constant (another
+  2x).
 
 The samples at accepted steps take a second function of it, which also forms the torques, the
 ground reaction, the swing foot's and the hip's positions and the outputs, into the sample's row.
@@ -67,10 +68,10 @@ N_INFO = 8
 
 @kernel(**_JIT, inline="always")
 def _point(par, ov, lay, w, nbod, n):
-    """Position, Jacobian (into the scratch) and velocity-product term of a point (internal).
+    """A point's position [m], Jacobian (into the scratch) and velocity-product term [m/s^2].
 
-    ``ov`` is the offset of the point's vectors (one per body, 2 each) in the parameters; as
-    :func:`biped_pin.robot.planar_tree._point`, in the same order.
+    ``ov`` is the offset of the point's vectors (one per body, 2 each, [m]) in the parameters;
+    as :func:`biped_pin.robot.planar_tree._point`, in the same order (internal).
     """
     oA = lay[L_A]
     wc, ws, wo, wJ = 0, nbod, 2 * nbod, 3 * nbod
@@ -118,7 +119,7 @@ def _horner(par, base, deg1, s):
 
 @kernel(**_JIT, inline="always")
 def _shaped_closed_loop(par, lay, x, dx, w, nbod, n, m, deg1, full):
-    """dx/dt of the common closed loop for nbod bodies, n joints, m outputs (internal).
+    """dx/dt [rad/s, rad/s^2] of the common closed loop: nbod bodies, n joints, m outputs.
 
     With ``full`` also the ground-reaction matrix and bias and the torques, into the scratch;
     the stages do not need them. The arithmetic of the general loop (``compiled._control`` and
@@ -285,7 +286,8 @@ def plain_inputs(tree_arrays: tuple, G: tuple, K: tuple, same: bool) -> tuple:
     Args:
         tree_arrays: The controller's model as :attr:`PlanarTree.arrays`.
         G: The kernels' gait tuple (power series of the outputs, theta+ [rad], 1/delta theta
-            [1/rad], delta theta [rad], c, phase offset [rad], H0, H0's inverse, identity).
+            [1/rad], delta theta [rad], c, phase offset [rad], H0, the inverse of [c; H0],
+            whether that is the identity).
         K: The kernels' gains tuple (kp [1/s^2], kd [1/s], u_max [N m]).
         same: Whether the simulated robot is the controller's model.
 
@@ -299,7 +301,10 @@ def plain_inputs(tree_arrays: tuple, G: tuple, K: tuple, same: bool) -> tuple:
     nbod, n = A.shape
     power = G[0]
     m, deg1 = power.shape
-    plain = bool(same) and bool(G[8]) and math.isinf(K[2])
+    # The fast path forms dx as (theta, outputs) = q and one torque per output: it needs the
+    # coordinates to be the identity, with n - 1 outputs and as many motors.
+    B = tree_arrays[7]
+    plain = bool(same) and bool(G[8]) and math.isinf(K[2]) and m == n - 1 == B.shape[1]
     parts = (
         A.ravel(),
         a0,
@@ -384,7 +389,7 @@ def fast_path_addresses(par: np.ndarray, layout: np.ndarray) -> tuple[int, int]:
     """The addresses of the stage and sample functions compiled for this layout's shape.
 
     Each shape is compiled once (a few seconds) and cached on disk like the kernels. The
-    addresses are valid in this process only.
+    addresses are valid in this process only (never pickle them to another).
     """
     stage, sample = _callbacks(
         int(layout[L_NBOD]),
@@ -402,8 +407,15 @@ def call_fast_path(typingctx, address, arrays):
     """Call the function at ``address`` on these contiguous arrays' data (in kernels)."""
     if not isinstance(address, types.Integer) or not isinstance(arrays, types.BaseTuple):
         return None
-    if not all(isinstance(a, types.Array) and a.layout == "C" for a in arrays):
-        return None
+    # The C signatures: float64 arrays but the layout (int64), the second; all 1-D, contiguous.
+    wanted = [types.float64] * len(arrays)
+    if len(arrays) > 1:
+        wanted[1] = types.int64
+    for array, dtype in zip(arrays, wanted, strict=True):
+        if not (isinstance(array, types.Array) and array.ndim == 1 and array.layout == "C"):
+            return None
+        if array.dtype != dtype:
+            return None
 
     def codegen(context, builder, signature, args):
         values = cgutils.unpack_tuple(builder, args[1], len(signature.args[1]))
@@ -420,12 +432,16 @@ def call_fast_path(typingctx, address, arrays):
 
 
 @kernel(**_JIT)
-def fast_closed_loop(address, par, lay, x, dx, w):
-    """dx/dt by the stage function at ``address`` into dx (from Python: tests, benchmarks)."""
+def _fast_closed_loop(address, par, lay, x, dx, w):
+    """dx/dt by the stage function at ``address`` into dx (from Python: for the tests)."""
+    if address == 0:
+        raise ValueError("no fast path at address 0")
     call_fast_path(address, (par, lay, x, dx, w))
 
 
 @kernel(**_JIT)
-def fast_sample(address, par, lay, x, row, dx, w):
-    """A sample by the sample function at ``address`` (from Python: tests, benchmarks)."""
+def _fast_sample(address, par, lay, x, row, dx, w):
+    """A sample by the sample function at ``address`` (from Python: for the tests)."""
+    if address == 0:
+        raise ValueError("no fast path at address 0")
     call_fast_path(address, (par, lay, x, row, dx, w))
