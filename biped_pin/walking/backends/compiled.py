@@ -367,7 +367,13 @@ def _sample(P, x, row, dx, u, W_, Wsim, foot, wflat):
 
 @kernel(**_JIT, inline="always")
 def _phase(G, x):
-    return _phase_at((G[4], G[5], G[1], G[3]), x)
+    return _phase_at(_phase_terms(G), x)
+
+
+@kernel(**_JIT, inline="always")
+def _phase_terms(G):
+    """(c, phase offset, theta+, delta theta) of the gait tuple: what the phase reads."""
+    return G[4], G[5], G[1], G[3]
 
 
 @kernel(**_JIT, inline="always")
@@ -486,10 +492,8 @@ def _dop853(P, Z, t0, x0, t1, watch, rec, nrec, have_prev, prev_g):
     W_, Wsim, u, foot, k, y1 = Z[0], Z[1], Z[2], Z[3], Z[4], Z[5]
     dx = Z[6]
     plain, par, lay, address, wflat = P[8], P[9], P[10], P[11], Z[7]
-    G = P[3]
     # What the fast path's watcher reads, taken out of the tuples once (outside the loop).
-    lean, lean0, sample = P[6], P[7], P[12]
-    ph = (G[4], G[5], G[1], G[3])  # the phase's terms
+    lean, lean0, sample, ph = P[6], P[7], P[12], _phase_terms(P[3])
     n2 = x0.shape[0]
     y = x0.copy()
     t = t0

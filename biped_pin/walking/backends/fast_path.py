@@ -67,6 +67,24 @@ N_INFO = 8
 
 
 @kernel(**_JIT, inline="always")
+def _scratch(nbod, n, m):
+    """Offsets of the scratch's parts and its length (one layout for every function here).
+
+    cos, sin and rate of each body's pitch, a point's Jacobian (2 x n), D (n x n), h, the
+    outputs' a and b (m each), the ground-reaction matrix (2 x n) and bias (2), u (m).
+    """
+    wc, ws, wo, wJ = 0, nbod, 2 * nbod, 3 * nbod
+    wD = wJ + 2 * n
+    wh = wD + n * n
+    wa = wh + n
+    wb = wa + m
+    wW = wb + m
+    ww = wW + 2 * n
+    wu = ww + 2
+    return wc, ws, wo, wJ, wD, wh, wa, wb, wW, ww, wu, wu + m
+
+
+@kernel(**_JIT, inline="always")
 def _point(par, ov, lay, w, nbod, n):
     """A point's position [m], Jacobian (into the scratch) and velocity-product term [m/s^2].
 
@@ -74,7 +92,7 @@ def _point(par, ov, lay, w, nbod, n):
     as :func:`biped_pin.robot.planar_tree._point`, in the same order (internal).
     """
     oA = lay[L_A]
-    wc, ws, wo, wJ = 0, nbod, 2 * nbod, 3 * nbod
+    wc, ws, wo, wJ = _scratch(nbod, n, 0)[:4]
     px = 0.0
     pz = 0.0
     drx = 0.0
@@ -135,16 +153,7 @@ def _shaped_closed_loop(par, lay, x, dx, w, nbod, n, m, deg1, full):
         par[osc + 3],
         par[osc + 4],
     )
-    # Scratch: cos, sin and rate of each body's pitch, a point's Jacobian (2 x n), D (n x n), h,
-    # the outputs' a and b (m each), the ground-reaction matrix (2 x n) and bias (2), u (m).
-    wc, ws, wo, wJ = 0, nbod, 2 * nbod, 3 * nbod
-    wD = wJ + 2 * n
-    wh = wD + n * n
-    wa = wh + n
-    wb = wa + m
-    wW = wb + m
-    ww = wW + 2 * n
-    wu = ww + 2
+    wc, ws, wo, wJ, wD, wh, wa, wb, wW, ww, wu, _ = _scratch(nbod, n, m)
     rate = 0.0
     th = 0.0
     for i in range(n):
@@ -234,10 +243,7 @@ def _shaped_sample(par, lay, x, row, dx, w, nbod, n, m, deg1):
     [N m], the outputs [rad] and their rates [rad/s].
     """
     _shaped_closed_loop(par, lay, x, dx, w, nbod, n, m, deg1, True)
-    wJ = 3 * nbod
-    wW = wJ + 2 * n + n * n + n + 2 * m
-    ww = wW + 2 * n
-    wu = ww + 2
+    _, _, _, wJ, _, _, _, _, wW, ww, wu, _ = _scratch(nbod, n, m)
     ft = w[ww]
     fn = w[ww + 1]
     for j in range(n):
@@ -322,7 +328,7 @@ def plain_inputs(tree_arrays: tuple, G: tuple, K: tuple, same: bool) -> tuple:
     layout = np.zeros(N_LAYOUT, dtype=np.int64)
     layout[: len(parts)] = np.cumsum([0] + [part.size for part in parts[:-1]])
     layout[L_NBOD], layout[L_N], layout[L_M], layout[L_DEG1] = nbod, n, m, deg1
-    layout[L_SCRATCH] = 3 * nbod + n * n + 5 * n + 3 * m + 2
+    layout[L_SCRATCH] = _scratch.py_func(nbod, n, m)[-1]
     return plain, np.concatenate(parts).astype(float), layout
 
 
