@@ -8,13 +8,16 @@ from __future__ import annotations
 from ._version import __version__
 from .exceptions import (
     BipedError,
+    BipedWarning,
     DependencyError,
     GaitError,
     ModelError,
     ParameterError,
     StateError,
+    UnlimitedJointWarning,
 )
 from .hzd import bezier
+from .hzd.dense_check import DenseCheck, DenseMargin, dense_check
 from .hzd.gait import (
     KNEED_LEG_SCUFF_BAND,
     REPORT_SEED_VECTOR,
@@ -42,12 +45,13 @@ from .hzd.optimization import (
     GaitProblem,
     IterationReport,
     evaluate_gait_constraints,
-    optimize_gait,
+    solve_gait,
 )
 from .hzd.zero_dynamics import PeriodicOrbit, ZeroDynamics
 from .robot.description import Chart, FootPoint, JointLimit, Leg, PhaseVariable, RobotDescription
 from .robot.impact import ImpactResult
 from .robot.model import PlanarBiped, StanceDynamics, load_robot
+from .robot.motors import Drive, Motor, MotorSpec
 from .robot.parameters import STANDARD_GRAVITY, BipedParameters
 from .robot.robots import ROBOTS, ThreeLinkBiped, rabbit, shipped_robot
 from .robot.terrain import Flat, Ledge, Profile, Slope, Terrain
@@ -66,6 +70,7 @@ from .walking.backends import BACKENDS
 from .walking.batch import BatchResult, simulate_batch
 from .walking.clf_qp import ClfQp, ClfQpSettings, QpSolution
 from .walking.controller import REPORT_GAINS, Controller, ControlOutput, FeedbackLinearization
+from .walking.design import WalkCheck, optimize_gait, verify_walk
 from .walking.distributed import distribute
 from .walking.library import (
     GaitLibrary,
@@ -125,13 +130,17 @@ __all__ = [
     "BezierGait",
     "BipedError",
     "BipedParameters",
+    "BipedWarning",
     "Chart",
     "ClfQp",
     "ClfQpSettings",
     "ConstraintValue",
     "ControlOutput",
     "Controller",
+    "DenseCheck",
+    "DenseMargin",
     "DependencyError",
+    "Drive",
     "FeedbackLinearization",
     "Flat",
     "FootPoint",
@@ -151,6 +160,8 @@ __all__ = [
     "LibraryEntry",
     "MismatchStudy",
     "ModelError",
+    "Motor",
+    "MotorSpec",
     "OutputMap",
     "ParameterError",
     "PeriodicOrbit",
@@ -176,6 +187,8 @@ __all__ = [
     "ThreeLinkBiped",
     "TorqueLimitStudy",
     "Trial",
+    "UnlimitedJointWarning",
+    "WalkCheck",
     "WalkResult",
     "WalkStatus",
     "ZeroDynamics",
@@ -187,6 +200,7 @@ __all__ = [
     "default_gait",
     "default_gait_path",
     "default_scuff_band",
+    "dense_check",
     "design_robot",
     "distribute",
     "evaluate_gait_constraints",
@@ -217,11 +231,13 @@ __all__ = [
     "shipped_urdf_path",
     "simulate",
     "simulate_batch",
+    "solve_gait",
     "speed_grid",
     "terrain_study",
     "three_link_description",
     "three_link_urdf",
     "torque_limit_study",
+    "verify_walk",
     "walk_speed_schedule",
     "write_robot",
     "write_three_link_urdf",

@@ -30,7 +30,7 @@ from ._version import __version__
 from .exceptions import BipedError
 from .hzd.gait import BezierGait
 from .hzd.gait_io import design_robot, load_gait, robot_mismatch, save_gait, shipped_gait
-from .hzd.optimization import GaitProblem, IterationReport, optimize_gait
+from .hzd.optimization import GaitProblem, IterationReport
 from .hzd.zero_dynamics import ZeroDynamics
 from .mujoco.model import (
     DEFAULT_DAMPRATIO,
@@ -51,6 +51,7 @@ from .walking.controller import (
     Controller,
     FeedbackLinearization,
 )
+from .walking.design import optimize_gait
 from .walking.pd import DEFAULT_PD_KD, DEFAULT_PD_KP, JointPD
 from .walking.simulation import SimulationOptions, WalkResult, simulate
 

@@ -10,11 +10,13 @@ from __future__ import annotations
 
 __all__ = [
     "BipedError",
+    "BipedWarning",
     "DependencyError",
     "GaitError",
     "ModelError",
     "ParameterError",
     "StateError",
+    "UnlimitedJointWarning",
 ]
 
 
@@ -45,3 +47,14 @@ class GaitError(BipedError, ValueError):
 class DependencyError(BipedError, ImportError):
     """An optional dependency that a feature needs is not installed (the message says which, and
     the ``pip install`` that brings it)."""
+
+
+class BipedWarning(UserWarning):
+    """Base class of every warning biped-pin issues (``warnings.simplefilter("error",
+    BipedWarning)`` turns them all into errors)."""
+
+
+class UnlimitedJointWarning(BipedWarning):
+    """A leg joint has no position limits: the gait optimizer cannot keep it physical (a knee
+    may bend backward). Give limits in the URDF or the description's ``[limits]``, or mark the
+    knee (``knee = "..."`` in its ``[[legs]]`` table)."""

@@ -167,6 +167,7 @@ BAD = {
     "missing_leg_joint": (
         {
             ("legs", 1, "joints"): ["q1_left", "q3_left"],
+            ("legs", 1, "knee"): "q3_left",
             ("actuated",): ["q1_right", "q2_right", "q1_left", "q3_left"],
             ("limits",): _DELETE,
         },

@@ -518,5 +518,8 @@ def test_every_package_exception_derives_from_biped_error():
         for _, obj in inspect.getmembers(module, inspect.isclass):
             if issubclass(obj, BaseException) and obj.__module__.startswith("biped_pin"):
                 found.append(obj)
+                if issubclass(obj, Warning):  # warnings have their own base
+                    assert issubclass(obj, biped_pin.BipedWarning), obj
+                    continue
                 assert issubclass(obj, BipedError), obj
     assert {ModelError, ParameterError, StateError, biped_pin.GaitError} <= set(found)

@@ -148,10 +148,21 @@ class PeriodicOrbit:
     def figures(self) -> dict:
         """The scalar figures as a JSON-ready dict."""
         keys = (
-            "dtheta_minus", "dtheta_plus", "impact_gain", "slope", "period", "step_length", "speed",
-            "cost", "cost_of_transport", "peak_torque", "min_normal_force",
-            "max_friction_ratio", "impact_friction_ratio", "liftoff_velocity",
-        )  # fmt: skip
+            "dtheta_minus",
+            "dtheta_plus",
+            "impact_gain",
+            "slope",
+            "period",
+            "step_length",
+            "speed",
+            "cost",
+            "cost_of_transport",
+            "peak_torque",
+            "min_normal_force",
+            "max_friction_ratio",
+            "impact_friction_ratio",
+            "liftoff_velocity",
+        )
         out = {"exists": self.exists, "stable": self.stable, "message": self.message}
         out.update({k: float(getattr(self, k)) for k in keys})
         out["impact_impulse"] = [float(v) for v in self.impact_impulse]

@@ -55,6 +55,7 @@ from typing import Any
 import numpy as np
 
 from ..exceptions import ModelError
+from .motors import Drive
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -230,11 +231,15 @@ class Leg:
         joints: URDF joint names from the hip to the foot; the i-th joint of one leg is the
             mirror of the i-th joint of the other.
         foot: the contact point.
+        knee: the leg's knee, one of ``joints`` after the hip (None: no knee marked). Its URDF
+            zero is the straight leg; the gait optimizer keeps a marked knee from bending
+            backward past it when no limit is given on that side.
     """
 
     name: str
     joints: tuple[str, ...]
     foot: FootPoint
+    knee: str | None = None
 
     def __post_init__(self) -> None:
         _name(self.name, "Leg", "legs.name")
@@ -242,6 +247,8 @@ class Leg:
         object.__setattr__(self, "joints", _names(self.joints, src, "legs.joints"))
         if not isinstance(self.foot, FootPoint):
             raise _fail(src, "legs.foot", f"must be a FootPoint, got {self.foot!r}")
+        if self.knee is not None:
+            _name(self.knee, src, "legs.knee")
 
 
 @dataclass(frozen=True)
@@ -377,6 +384,8 @@ class RobotDescription:
         limits: ``(joint name, JointLimit)`` pairs; a value given here overrides the URDF's
             (None keeps it). Mirrored joints must have equal limits.
         chart: the robot's own coordinates (None: the generic ones).
+        motors: the drive of the actuated joints (the ``[motors]`` table; None: rigid joints
+            only), see :mod:`biped_pin.robot.motors`.
         mirror_tolerance: relative tolerance of the check that the legs are mirror images (same
             masses, inertias, lengths and feet), in ``(0, MAX_MIRROR_TOLERANCE]``; raise it for a
             CAD export whose legs differ by round-off. The model still treats the legs as
@@ -399,6 +408,7 @@ class RobotDescription:
     limits: tuple[tuple[str, JointLimit], ...] = ()
     chart: Chart | None = None
     mirror_tolerance: float = DEFAULT_MIRROR_TOLERANCE
+    motors: Drive | None = None
     source: str = field(default="<RobotDescription>", compare=False)
 
     def __post_init__(self) -> None:
@@ -419,6 +429,22 @@ class RobotDescription:
                 "legs",
                 f"leg '{a.name}' has {len(a.joints)} joints {list(a.joints)} but leg '{b.name}' "
                 f"has {len(b.joints)} {list(b.joints)}; the leg swap pairs them one to one",
+            )
+        for i, leg in enumerate((a, b)):
+            if leg.knee is not None and leg.knee not in leg.joints[1:]:
+                raise _fail(
+                    src,
+                    f"legs[{i}].knee",
+                    f"must be one of the leg's joints after the hip {list(leg.joints[1:])}, got "
+                    f"{leg.knee!r}",
+                )
+        knee_at = [leg.joints.index(leg.knee) if leg.knee is not None else None for leg in (a, b)]
+        if knee_at[0] != knee_at[1]:
+            raise _fail(
+                src,
+                "legs.knee",
+                f"the legs mark different knees ({a.knee!r} and {b.knee!r}); mark the mirrored "
+                "joints of both legs, or neither",
             )
         other = _names(self.other_joints, src, "other_joints", allow_empty=True)
         object.__setattr__(self, "other_joints", other)
@@ -505,6 +531,22 @@ class RobotDescription:
                 raise _fail(
                     src, "phase.coefficients", f"{unknown} are not coordinates {list(names)}"
                 )
+        if self.motors is not None:
+            if not isinstance(self.motors, Drive):
+                raise _fail(src, "motors", f"must be a Drive, got {self.motors!r}")
+            tables = dict(self.motors.joints)
+            stray = sorted(set(tables) - set(actuated))
+            if stray:
+                raise _fail(src, "motors", f"tables {stray} name joints without a motor")
+            for joint in actuated:
+                mirror = self.mirrored_joint(joint)
+                if tables.get(joint) != tables.get(mirror):
+                    raise _fail(
+                        src,
+                        "motors",
+                        f"the motors of '{joint}' and '{mirror}' differ; the leg swap needs the "
+                        "same drive on both legs",
+                    )
 
     # ------------------------------------------------------------------------------ derived
     @property
@@ -578,6 +620,7 @@ class RobotDescription:
             "limits",
             "chart",
             "mirror_tolerance",
+            "motors",
         }
         extra = sorted(set(data) - known)
         if extra:
@@ -595,7 +638,7 @@ class RobotDescription:
             where = f"legs[{i}]"
             if not isinstance(leg, Mapping):
                 raise _fail(source, where, "must be a table")
-            _known_keys(leg, ("name", "joints", "foot"), source, where)
+            _known_keys(leg, ("name", "joints", "foot", "knee"), source, where)
             for key in ("name", "joints", "foot"):
                 if key not in leg:
                     raise _fail(source, f"{where}.{key}", "is missing")
@@ -614,7 +657,9 @@ class RobotDescription:
                     source,
                     "legs",
                     where,
-                    lambda leg=leg, point=point: Leg(leg["name"], leg["joints"], point),
+                    lambda leg=leg, point=point: Leg(
+                        leg["name"], leg["joints"], point, leg.get("knee")
+                    ),
                 )
             )
         phase = None
@@ -675,6 +720,7 @@ class RobotDescription:
             limits=tuple(limits),
             chart=chart,
             mirror_tolerance=data.get("mirror_tolerance", DEFAULT_MIRROR_TOLERANCE),
+            motors=Drive.from_table(data["motors"], source) if "motors" in data else None,
             source=source,
         )
 
@@ -732,6 +778,8 @@ class RobotDescription:
                 f"joints = {strs(leg.joints)}",
                 f"foot = {foot}",
             ]
+            if leg.knee is not None:
+                lines.append(f"knee = {_toml_string(leg.knee)}")
         if self.phase is not None:
             coeffs = ", ".join(f"{_toml_key(n)} = {num(c)}" for n, c in self.phase.coefficients)
             lines += ["", "[phase]", f"coefficients = {{ {coeffs} }}"]
@@ -753,4 +801,6 @@ class RobotDescription:
             for key in _LIMIT_KEYS:
                 if getattr(lim, key) is not None:
                     lines.append(f"{key} = {num(getattr(lim, key))}")
+        if self.motors is not None:
+            lines += self.motors.to_toml_lines()
         return "\n".join(lines) + "\n"

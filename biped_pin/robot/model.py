@@ -46,6 +46,7 @@ from .._validation import as_vector, finite, positive
 from ..exceptions import ModelError, ParameterError
 from .description import MAX_CONDITION_NUMBER, RobotDescription, condition_number
 from .impact import ImpactResult
+from .motors import Motor
 from .parameters import STANDARD_GRAVITY
 from .urdf import URDFInfo, check_urdf, parse_urdf, read_urdf_text
 
@@ -123,6 +124,12 @@ class PlanarBiped:
         urdf: a parsed URDF (:func:`~biped_pin.robot.urdf.parse_urdf`).
         description: what the URDF does not say (legs, feet, motors, torso, phase).
         gravity: gravitational acceleration along -z [m/s^2].
+        motors: use the description's motor model (``[motors]``: each motor's reflected rotor
+            inertia joins the dynamics); ``None`` follows the table's ``enabled`` (rigid joints
+            when the description has no ``[motors]``).
+
+    Attributes (beside those above):
+        motors: the motors in use, one per actuated joint (None: rigid joints).
 
     Raises:
         ModelError: when the URDF does not fit the description, the legs are not mirror images
@@ -135,6 +142,7 @@ class PlanarBiped:
         urdf: URDFInfo,
         description: RobotDescription,
         gravity: float = STANDARD_GRAVITY,
+        motors: bool | None = None,
     ) -> None:
         if not isinstance(urdf, URDFInfo):
             raise ModelError(f"urdf must be a parsed URDF (URDFInfo), got {type(urdf).__name__}")
@@ -159,6 +167,7 @@ class PlanarBiped:
                 f"Pinocchio could not build a model from {urdf.source}: {exc}{said}"
             ) from exc
         self.model.gravity = pin.Motion(np.array([0.0, 0.0, -self.gravity]), np.zeros(3))
+        self.motors = self._motors(motors)
         n = description.nq
         self.nq = n
         self._map_coordinates()
@@ -171,6 +180,26 @@ class PlanarBiped:
         self._check_symmetry()
 
     # ----------------------------------------------------------------- construction helpers
+    def _motors(self, wanted: bool | None) -> tuple[Motor, ...] | None:
+        """The motors in use, with their reflected rotor inertia in Pinocchio's ``armature``
+        (CRBA, RNEA and the impulse dynamics then carry it)."""
+        if wanted is not None and not isinstance(wanted, bool):
+            raise ModelError(f"motors must be True, False or None, got {wanted!r}")
+        drive = self.description.motors
+        use = drive is not None and drive.enabled if wanted is None else wanted
+        if not use:
+            return None
+        if drive is None:
+            raise ModelError(
+                f"{self.source}: motors were asked for, but the description of "
+                f"'{self.description.name}' has no [motors] table"
+            )
+        motors = drive.resolve(self.description.actuated, self.urdf.gear_ratios, self.source)
+        for motor in motors:
+            joint = self.model.joints[self.model.getJointId(motor.joint)]
+            self.model.armature[joint.idx_v] = motor.armature
+        return motors
+
     def _map_coordinates(self) -> None:
         """Where each generic coordinate sits in Pinocchio's configuration and velocity."""
         model = self.model
@@ -871,6 +900,7 @@ def load_robot(
     urdf: str | os.PathLike,
     description: str | os.PathLike | RobotDescription,
     gravity: float = STANDARD_GRAVITY,
+    motors: bool | None = None,
 ) -> PlanarBiped:
     """Load a user's planar biped from its URDF and its description.
 
@@ -878,6 +908,8 @@ def load_robot(
         urdf: path of the URDF file.
         description: path of the TOML description, or a :class:`RobotDescription`.
         gravity: gravitational acceleration along -z [m/s^2].
+        motors: use the description's motor model (None: its ``[motors]`` table's
+            ``enabled``; see :class:`PlanarBiped`).
 
     Raises:
         ModelError: for a missing or malformed file, or a URDF that does not fit the description.
@@ -892,4 +924,4 @@ def load_robot(
     if not isinstance(urdf, (str, os.PathLike)):
         raise ModelError(f"urdf must be a file path, got {type(urdf).__name__}")
     info = parse_urdf(read_urdf_text(urdf), str(urdf))
-    return PlanarBiped(info, description, gravity)
+    return PlanarBiped(info, description, gravity, motors)

@@ -181,6 +181,22 @@ def _build(biped: PlanarBiped) -> PlanarTree:
         com[k] = vectors(j, _xz(centre)) - stance
     swing = frame_vectors(biped._fid["swing_foot"]) - stance
     hip = frame_vectors(biped._fid["hip"]) - stance
+    # Each motor's rotor as one more body: no mass, its reflected inertia N^2 I_rotor turning
+    # with its joint's angle (the kinetic energy N^2 I_rotor dq_j^2 / 2 of the armature).
+    rotors = biped.motors or ()
+    if rotors:
+        r = len(rotors)
+        rows = np.zeros((r, n))
+        for i, motor in enumerate(rotors):
+            rows[i, 1 + biped.description.joint_names.index(motor.joint)] = 1.0
+        angle_g = np.vstack([angle_g, rows])
+        mass = np.r_[mass, np.zeros(r)]
+        inertia = np.r_[inertia, [m.armature for m in rotors]]
+        com = np.pad(com, ((0, r), (0, r), (0, 0)))
+        swing = np.pad(swing, ((0, r), (0, 0)))
+        hip = np.pad(hip, ((0, r), (0, 0)))
+        A = angle_g @ Q
+        a0 = -(angle_g @ (Q @ p))
     # Torso lean: pitch plus the joints between the root and the torso (PlanarBiped._torso_lean).
     lean_g = np.zeros(n)
     lean_g[0] = biped.joint_axis_signs[0]

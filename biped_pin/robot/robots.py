@@ -116,12 +116,21 @@ class ThreeLinkBiped(PlanarBiped):
         )
 
 
-def rabbit(params: RabbitParameters | None = None) -> PlanarBiped:
-    """RABBIT, the 5-link walker with knees: the shipped URDF, or one written for ``params``."""
+def rabbit(params: RabbitParameters | None = None, motors: bool | None = None) -> PlanarBiped:
+    """RABBIT, the 5-link walker with knees: the shipped URDF, or one written for ``params``.
+
+    Args:
+        params: physical parameters (None: the shipped files).
+        motors: ``True`` adds RABBIT's published drive (50:1 gears, 3.32e-4 kg m^2 rotors: a
+            reflected inertia of 0.83 kg m^2 at every joint) to the dynamics; the default is the
+            rigid-body model (the one FROST's file and the published comparisons use).
+    """
     if params is None:
         urdf, toml = shipped_robot_files("rabbit")
         return PlanarBiped(
-            parse_urdf(read_urdf_text(urdf), str(urdf)), RobotDescription.from_toml(toml)
+            parse_urdf(read_urdf_text(urdf), str(urdf)),
+            RobotDescription.from_toml(toml),
+            motors=motors,
         )
     if not isinstance(params, RabbitParameters):
         raise ModelError(f"params must be a RabbitParameters, got {type(params).__name__}")
@@ -129,6 +138,7 @@ def rabbit(params: RabbitParameters | None = None) -> PlanarBiped:
         parse_urdf(rabbit_urdf(params), "<RabbitParameters>"),
         rabbit_description(params),
         params.gravity,
+        motors,
     )
 
 

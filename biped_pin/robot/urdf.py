@@ -19,7 +19,7 @@ from __future__ import annotations
 import io
 import math
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -119,6 +119,7 @@ class URDFInfo:
         joints: every joint by name.
         inertials: mass properties of every link that has them, by link name.
         links: every link name.
+        gear_ratios: the ``mechanicalReduction`` of each joint's ``<transmission>`` [-].
     """
 
     xml: str
@@ -128,6 +129,7 @@ class URDFInfo:
     joints: dict[str, URDFJoint]
     inertials: dict[str, LinkInertial]
     links: tuple[str, ...]
+    gear_ratios: dict[str, float] = field(default_factory=dict)
 
     @property
     def movable_joints(self) -> tuple[str, ...]:
@@ -345,7 +347,35 @@ def parse_urdf(xml: str, source: str = "<string>") -> URDFInfo:
         joints=joints,
         inertials=inertials,
         links=links,
+        gear_ratios=_gear_ratios(tree, joints, source),
     )
+
+
+def _gear_ratios(tree, joints: dict, source: str) -> dict[str, float]:
+    """The ``mechanicalReduction`` of every ``<transmission>`` by joint (ROS's format: in the
+    ``<actuator>``, or directly in the transmission as older files have it)."""
+    out: dict[str, float] = {}
+    for t in tree.iter("transmission"):
+        text = t.findtext("actuator/mechanicalReduction") or t.findtext("mechanicalReduction")
+        if text is None:
+            continue
+        try:
+            value = float(text)
+        except ValueError:
+            raise ModelError(
+                f"{source}: transmission '{t.get('name')}': mechanicalReduction {text!r} is not "
+                "a number"
+            ) from None
+        if not (math.isfinite(value) and value > 0):
+            raise ModelError(
+                f"{source}: transmission '{t.get('name')}': mechanicalReduction must be > 0, got "
+                f"{value:g}"
+            )
+        for j in t.iter("joint"):
+            name = j.get("name")
+            if name in joints:
+                out[name] = value
+    return out
 
 
 def _axis_name(sign: float) -> str:

@@ -32,6 +32,7 @@ from .._io import atomic_write_text
 from .._validation import positive
 from ..exceptions import ModelError
 from .description import Chart, FootPoint, JointLimit, Leg, PhaseVariable, RobotDescription
+from .motors import Drive, MotorSpec
 from .parameters import STANDARD_GRAVITY, BipedParameters
 
 __all__ = [
@@ -369,6 +370,16 @@ def rabbit_urdf(params: RabbitParameters | None = None) -> str:
 #: RABBIT's knee range [rad]: straight (0) to folded; the package's design limit (the
 #: publication gives none), keeping the knees from bending backward.
 RABBIT_KNEE_RANGE = (0.0, 2.5)
+#: RABBIT's hip range [rad], the femur within a quarter turn of hanging straight below the torso
+#: (pi); the package's design limit (the publication gives none), so that every leg joint has
+#: limits.
+RABBIT_HIP_RANGE = (math.pi / 2, 3 * math.pi / 2)
+
+
+#: RABBIT's drive (Chevallereau et al., "RABBIT: a testbed for advanced control theory", IEEE
+#: Control Systems Magazine 23(5), 2003): 50:1 gears [-] and 3.32e-4 kg m^2 rotors.
+RABBIT_GEAR_RATIO = 50.0
+RABBIT_ROTOR_INERTIA = 3.32e-4
 
 
 def rabbit_description(params: RabbitParameters | None = None) -> RobotDescription:
@@ -383,8 +394,8 @@ def rabbit_description(params: RabbitParameters | None = None) -> RobotDescripti
     return RobotDescription(
         name="rabbit",
         legs=(
-            Leg("right", ("q1_right", "q2_right"), FootPoint("right_shin", toe)),
-            Leg("left", ("q1_left", "q2_left"), FootPoint("left_shin", toe)),
+            Leg("right", ("q1_right", "q2_right"), FootPoint("right_shin", toe), knee="q2_right"),
+            Leg("left", ("q1_left", "q2_left"), FootPoint("left_shin", toe), knee="q2_left"),
         ),
         actuated=("q1_right", "q2_right", "q1_left", "q2_left"),
         torso="torso",
@@ -394,8 +405,18 @@ def rabbit_description(params: RabbitParameters | None = None) -> RobotDescripti
         # Knees flex one way only (a positive angle folds the shin back, as a human knee does);
         # the URDF's joints are continuous, so the design limit lives here.
         limits=tuple(
-            (knee, JointLimit(lower=RABBIT_KNEE_RANGE[0], upper=RABBIT_KNEE_RANGE[1]))
-            for knee in ("q2_right", "q2_left")
+            (joint, JointLimit(lower=low, upper=high))
+            for joint, (low, high) in (
+                ("q1_right", RABBIT_HIP_RANGE),
+                ("q2_right", RABBIT_KNEE_RANGE),
+                ("q1_left", RABBIT_HIP_RANGE),
+                ("q2_left", RABBIT_KNEE_RANGE),
+            )
+        ),
+        # Declared, off by default: rabbit(motors=True) or the CLI's --motors turns it on.
+        motors=Drive(
+            MotorSpec(gear_ratio=RABBIT_GEAR_RATIO, rotor_inertia=RABBIT_ROTOR_INERTIA),
+            enabled=False,
         ),
     )
 

@@ -35,10 +35,11 @@ from .._version import __version__
 from ..exceptions import BipedError, GaitError, ParameterError
 from ..hzd.gait import BezierGait, impact_invariance_residual
 from ..hzd.gait_io import _strict, gait_document, gait_from_document, robot_record, urdf_digest
-from ..hzd.optimization import GaitDesign, GaitProblem, optimize_gait
+from ..hzd.optimization import GaitDesign, GaitProblem
 from ..hzd.zero_dynamics import ZeroDynamics
 from ..robot.model import PlanarBiped
 from .controller import FeedbackLinearization
+from .design import optimize_gait
 from .distributed import check_scheduler, distribute
 from .poincare import poincare_analysis
 from .robustness import _build_robot, _robot_spec, _RobotSpec

@@ -1,0 +1,290 @@
+"""IPOPT on the smooth transcription, with exact derivatives from CasADi (the default solver).
+
+The program (:class:`~biped_pin.hzd.transcription.ReducedOrderNLP`) and its IPOPT instance are
+built once per robot and problem structure and kept (a few per robot, dropped with the robot),
+so a library's many speeds and a refinement's re-solves pay for them once: the bounds, the
+target speed and the friction coefficient are inputs of the built program.
+
+IPOPT runs on the exact Hessian of the Lagrangian (measured on the RABBIT speed grid: 23 of 23
+from the built-in start, against 15 of 23 to IPOPT's full tolerance with its limited-memory
+quasi-Newton Hessian, which needs 2 to 8 times the iterations).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import weakref
+from collections import OrderedDict
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from ...exceptions import GaitError, ParameterError
+from ..constraints import closed_form_orbit
+from ..problem import GaitDesign
+from ..transcription import ReducedOrderNLP
+from ..zero_dynamics import ZeroDynamics
+from .base import IterationReport, SolverOutcome
+
+__all__ = ["DEFAULT_TOLERANCE", "IpoptWarmStart", "solve"]
+
+#: IPOPT's convergence tolerance on the scaled problem when the problem gives none [-].
+DEFAULT_TOLERANCE = 1e-9
+#: Constraint violation IPOPT accepts on the scaled rows [-] (a force row is scaled by the
+#: robot's weight: 1e-9 of it is micro-newtons).
+CONSTRAINT_TOLERANCE = 1e-9
+#: How far IPOPT may relax a bound [-, relative] (its default 1e-8 lets an active stability
+#: margin end at 0.80000001).
+BOUND_RELAX = 1e-10
+#: The friction cone is imposed this much inside mu [-]: a gait on the cone's edge slips in a
+#: simulation by the integration's round-off (measured: RABBIT at 0.7 m/s, |F_T|/F_N at mu
+#: to 1e-9, "slipped" at step 0).
+FRICTION_MARGIN = 1e-6
+#: IPOPT statuses that count as converged, and the one that counts as optimal.
+CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+OPTIMAL = "Solve_Succeeded"
+#: Built programs kept per robot (the least recently used goes first).
+_PER_ROBOT = 8
+#: The start's dtheta-^2 [rad^2/s^2] when its gait has no periodic orbit.
+_FALLBACK_W_MINUS = 1.0
+
+_cache: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+@dataclass(frozen=True, eq=False)
+class IpoptWarmStart:
+    """IPOPT's end state: the full variable vector and the multipliers (a neighbour's start).
+
+    Attributes:
+        X: the transcription's variables.
+        lam_g: the constraints' multipliers.
+        lam_x: the bounds' multipliers.
+        key: the structure the state belongs to (a state of another structure is ignored).
+    """
+
+    X: np.ndarray
+    lam_g: np.ndarray
+    lam_x: np.ndarray
+    key: tuple
+
+
+class _Progress(ca.Callback):
+    """IPOPT's per-iteration callback: the cost and the tightest constraint, to a reporter."""
+
+    def __init__(self, nlp: ReducedOrderNLP, n_x: int, n_g: int) -> None:
+        ca.Callback.__init__(self)
+        self.nlp = nlp
+        self.n_x, self.n_g = n_x, n_g
+        self.report: Callable[[float, np.ndarray], None] | None = None
+        self.construct("progress", {})
+
+    def get_n_in(self):
+        return ca.nlpsol_n_out()
+
+    def get_n_out(self):
+        return 1
+
+    def get_name_in(self, i):
+        return ca.nlpsol_out(i)
+
+    def get_name_out(self, i):
+        return "ret"
+
+    def get_sparsity_in(self, i):
+        name = ca.nlpsol_out(i)
+        size = {"x": self.n_x, "lam_x": self.n_x, "g": self.n_g, "lam_g": self.n_g}.get(name, 0)
+        if name in ("f",):
+            return ca.Sparsity.dense(1)
+        if name == "lam_p":
+            return ca.Sparsity.dense(1)
+        return ca.Sparsity.dense(size)
+
+    def eval(self, arg):
+        if self.report is not None:
+            self.report(float(arg[1]), np.asarray(arg[2]).ravel())
+        return [0]
+
+
+class _Program:
+    """A built transcription and its IPOPT instance."""
+
+    def __init__(self, design: GaitDesign, extra_phases: tuple[float, ...]) -> None:
+        p = design.problem
+        self.nlp = nlp = ReducedOrderNLP(design, extra_phases)
+        n_x, n_g = nlp.X.shape[0], nlp.g.shape[0]
+        self.progress = _Progress(nlp, n_x, n_g)
+        options = {
+            "print_level": 0,
+            "sb": "yes",
+            "tol": p.tolerance if p.tolerance is not None else DEFAULT_TOLERANCE,
+            "constr_viol_tol": CONSTRAINT_TOLERANCE,
+            "bound_relax_factor": BOUND_RELAX,
+            "max_iter": p.max_iterations,
+        }
+        self.solver = ca.nlpsol(
+            "gait",
+            "ipopt",
+            {"x": nlp.X, "p": nlp.mu, "f": nlp.cost, "g": nlp.g},
+            {"print_time": False, "ipopt": options, "iteration_callback": self.progress},
+        )
+
+
+def _structure(design: GaitDesign, extra_phases: tuple[float, ...]) -> tuple:
+    """What a built program depends on beyond its inputs (bounds, target speed, mu)."""
+    p = design.problem
+    return (
+        p.order,
+        p.nodes,
+        p.objective,
+        p.ground_slope,
+        p.min_speed_squared,
+        p.max_iterations,
+        p.tolerance,
+        tuple(design.scuff_band),
+        float(design.min_clearance),
+        tuple(float(u) for u in design.u_max),
+        tuple(design.joint_limits),
+        design.k,
+        design.direction_sign,
+        tuple(np.asarray(design.copper_loss_or_none, dtype=float).tolist())
+        if design.copper_loss_or_none is not None
+        else None,
+        extra_phases,
+    )
+
+
+def _program(design: GaitDesign, extra_phases: tuple[float, ...]) -> _Program:
+    """The built program of this structure (built now, or kept from an earlier solve)."""
+    programs = _cache.setdefault(design.biped, OrderedDict())
+    key = _structure(design, extra_phases)
+    if key in programs:
+        programs.move_to_end(key)
+        return programs[key]
+    program = _Program(design, extra_phases)
+    programs[key] = program
+    while len(programs) > _PER_ROBOT:
+        programs.popitem(last=False)
+    return program
+
+
+def is_built(design: GaitDesign, extra_phases: tuple[float, ...] = ()) -> bool:
+    """True when the program of this structure is built already (no build time to report)."""
+    programs = _cache.get(design.biped)
+    return programs is not None and _structure(design, extra_phases) in programs
+
+
+def _initial(design: GaitDesign, nlp: ReducedOrderNLP, x0: np.ndarray) -> np.ndarray:
+    """The transcription's variables at the design vector ``x0``: the solved touchdown output
+    by Newton's method, w- from the closed-form fixed point (or a guess without an orbit)."""
+    p = design.problem
+    try:
+        last = design.touchdown_outputs(float(x0[0]), x0[1 + design.m * (design.M - 2) :])
+        gait = design.decode(x0)
+    except GaitError as exc:
+        raise ParameterError(
+            f"the problem's start does not give a gait on {design.biped.description.name}: {exc}"
+            " (check theta_minus_bounds, start_stride or start)"
+        ) from exc
+    w_minus = _FALLBACK_W_MINUS
+    with np.errstate(all="ignore"):
+        zd = ZeroDynamics(design.biped, gait, nodes=p.nodes)
+        if not zd.singular:
+            _, wm, _ = closed_form_orbit(zd)
+            if math.isfinite(wm) and wm > p.min_speed_squared:
+                w_minus = float(wm)
+    return nlp.full_vector(x0, float(last[design.k]), w_minus)
+
+
+def solve(
+    design: GaitDesign,
+    x0: np.ndarray,
+    *,
+    extra_phases: tuple[float, ...] = (),
+    tightening: dict[str, float] | None = None,
+    warm: IpoptWarmStart | None = None,
+    report: Callable[[IterationReport], None] | None = None,
+    stage: str = "solve",
+    t0: float | None = None,
+) -> SolverOutcome:
+    """Solve ``design``'s problem with IPOPT from ``x0`` (or from a warm start).
+
+    Args:
+        design: the problem resolved for its robot.
+        x0: the start (the design's decision vector).
+        extra_phases: phases [-] where every path constraint is imposed besides the default
+            ones (the refinement's).
+        tightening: how far each constraint's bound moves inward, by its key (the
+            refinement's; see :meth:`ReducedOrderNLP.constraint_bounds`).
+        warm: a neighbour's end state; used when its structure is this one.
+        report: called after every iteration with an :class:`IterationReport`.
+        stage: the stage's name in the reports.
+        t0: ``time.perf_counter()`` when the optimization started (for ``elapsed``).
+
+    Raises:
+        ParameterError: when the start gives no gait.
+    """
+    t0 = time.perf_counter() if t0 is None else t0
+    p = design.problem
+    extra = tuple(sorted({float(s) for s in extra_phases}))
+    program = _program(design, extra)
+    nlp = program.nlp
+    key = _structure(design, extra)
+    lbx, ubx = nlp.bounds(design)
+    lbg, ubg = nlp.constraint_bounds(p, tightening)
+    mu = p.mu - FRICTION_MARGIN - (tightening or {}).get("friction", 0.0)
+    args = {"p": mu, "lbx": lbx, "ubx": ubx, "lbg": lbg, "ubg": ubg}
+    if warm is not None and warm.key == key:
+        args.update(x0=np.clip(warm.X, lbx, ubx), lam_g0=warm.lam_g, lam_x0=warm.lam_x)
+    else:
+        args["x0"] = np.clip(_initial(design, nlp, np.asarray(x0, dtype=float)), lbx, ubx)
+    count = [0]
+
+    def on_iteration(cost: float, g: np.ndarray) -> None:
+        count[0] += 1
+        margin = np.minimum(g - lbg, ubg - g)
+        i = int(np.argmin(margin))
+        row = nlp.row(i)
+        report(
+            IterationReport(
+                iteration=count[0],
+                cost=cost,
+                worst_constraint=row.name,
+                worst_margin=float(margin[i] * row.scale),
+                elapsed=time.perf_counter() - t0,
+                stage=stage,
+            )
+        )
+
+    program.progress.report = on_iteration if report is not None else None
+    try:
+        result = program.solver(**args)
+    finally:
+        program.progress.report = None
+    stats = program.solver.stats()
+    status = str(stats.get("return_status", "unknown"))
+    X = np.asarray(result["x"], dtype=float).ravel()
+    g = np.asarray(result["g"], dtype=float).ravel()
+    violation = np.maximum(lbg - g, g - ubg)
+    worst = ""
+    if violation.size and violation.max() > CONSTRAINT_TOLERANCE:
+        row = nlp.row(int(np.argmax(violation)))
+        worst = f"{row.name} (off by {violation.max() * row.scale:.3g} {row.unit})"
+    return SolverOutcome(
+        x=nlp.design_vector(X),
+        converged=status in CONVERGED,
+        optimal=status == OPTIMAL,
+        status=status,
+        message=f"IPOPT: {status.replace('_', ' ').lower()}",
+        iterations=int(stats.get("iter_count", 0)),
+        evaluations=int(stats.get("n_call_nlp_f", 0)),
+        worst=worst,
+        warm=IpoptWarmStart(
+            X=X,
+            lam_g=np.asarray(result["lam_g"], dtype=float).ravel(),
+            lam_x=np.asarray(result["lam_x"], dtype=float).ravel(),
+            key=key,
+        ),
+    )
