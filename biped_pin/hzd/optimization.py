@@ -339,7 +339,7 @@ def solve_gait(
             if new == extra or refinements == p.max_refinements:
                 tight = _tighten(tight, dense)  # the phases did not help: move the bounds
             extra = new
-            outcome = run(outcome.x, f"refine {refinements}", extra, tight)
+            outcome = run(outcome.x, f"refine {refinements}", extra, tight, warm=outcome.warm)
             gait, zd, dense = check(outcome)
         rank = (
             2

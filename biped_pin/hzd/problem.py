@@ -57,8 +57,9 @@ KNEED_LEG_CLEARANCE = 0.02
 #: Magnitude range [rad] of the phase variable at touchdown when the problem gives none (the
 #: step angle; its sign follows from the robot's walking direction).
 DEFAULT_STEP_ANGLE_RANGE = (0.02, 0.8)
-#: Half-width [rad] of the default box of the free coefficients around the standing posture.
-DEFAULT_OUTPUT_RANGE = 1.2
+#: Half-width [rad] of the default box of the free coefficients around the standing posture (a
+#: half turn: a safeguard, the joint limits bound the motion; control points are not postures).
+DEFAULT_OUTPUT_RANGE = math.pi
 #: Joint limits narrower than a full turn [rad] are design limits that every node must respect.
 _FULL_TURN = 2 * math.pi
 _TOUCHDOWN_NEWTON_STEPS = 40  # the ground-contact solve converges in 3-5 from the reference

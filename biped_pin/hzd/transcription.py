@@ -38,11 +38,16 @@ from ..robot.planar_tree import planar_tree
 from ..robot.symbolic import SymbolicTree
 from .bezier import bernstein
 
-__all__ = ["NLPRow", "ReducedOrderNLP"]
+__all__ = ["ENDS", "SLOTS", "NLPRow", "ReducedOrderNLP"]
 
 #: The rates in the objective are clipped at this fraction of the stall bound (only infeasible
 #: iterates reach it; a feasible gait has dtheta^2 >= min_speed_squared everywhere) [-].
 RATE_CLIP = 0.5
+#: Free phases of a program (set per solve): where refinements add constraint points.
+SLOTS = 12
+#: The step's ends [-], where the path constraints that need the dynamics are imposed besides
+#: the Chebyshev nodes (first-kind nodes are interior).
+ENDS = np.array([0.0, 1.0])
 
 
 @dataclass(frozen=True)
@@ -76,14 +81,18 @@ class ReducedOrderNLP:
     the first ``1 + m (M - 2)`` entries and the touchdown outputs but the solved one are the
     decision vector of :class:`~biped_pin.hzd.optimization.GaitDesign` (``x``).
 
+    Parameters ``P = [mu, slot phases]``: the friction coefficient and :data:`SLOTS` phases
+    [-] where every path constraint is imposed besides the fixed ones (the Chebyshev nodes and
+    the step's ends for the dynamics, uniform phases for the kinematics). A refinement puts the
+    phases the dense check found violated into the slots (:meth:`slot_phases`): the program is
+    built once and serves every refinement and every speed of a library.
+
     Args:
         design: the problem resolved for its robot.
-        extra_phases: phases [-] where the path constraints that need the dynamics (stance
-            force, friction, torque, no stall) are imposed besides the Chebyshev nodes (the
-            dense check adds the phases it found violated).
+        slots: how many free phases.
     """
 
-    def __init__(self, design, extra_phases: tuple[float, ...] = ()) -> None:
+    def __init__(self, design, slots: int = SLOTS) -> None:
         self.design = design
         p = design.problem
         self.biped = biped = design.biped
@@ -91,9 +100,7 @@ class ReducedOrderNLP:
         self.omap = design.omap
         self.n, self.m, self.M = n, m, M = design.n, design.m, design.M
         self.grid = grid = ChebyshevGrid(p.nodes)
-        # The step's ends are not Chebyshev nodes (first-kind nodes are interior): the path
-        # constraints that need the dynamics are imposed there too.
-        self.extra_phases = tuple(sorted({0.0, 1.0} | {float(s) for s in extra_phases}))
+        self.n_slots = slots
         self.objective = p.objective
         N = grid.n
         self.n_head = head = 1 + m * (M - 2) + m  # theta-, interior, touchdown outputs
@@ -104,24 +111,28 @@ class ReducedOrderNLP:
         # over the phases: far smaller derivatives to build than one SX graph of it all.
         X = ca.MX.sym("X", n_vars + self.slacks)
         self.X = X
-        self.mu = mu = ca.MX.sym("mu")
+        self.P = P = ca.MX.sym("P", 1 + slots)
+        mu = P[0]
+        sigma = P[1:]  # the slots' phases
         touchdown = self._touchdown_function()
         td = touchdown(X[:head])
         alpha, theta_p, delta, k = td[0], td[1], td[2], td[3]
         impulse_unit, liftoff_unit, foot_rate_unit, foot_minus = td[4], td[5], td[6], td[7]
         w_minus = X[head]
         direction = design.direction_sign
-        # Dynamics at the nodes and the extra phases.
-        s_dyn = np.concatenate([grid.nodes, np.asarray(self.extra_phases, dtype=float)])
-        terms = self._surface_terms(alpha, theta_p, delta, s_dyn)
+        # Dynamics at the nodes, the step's ends (first-kind Chebyshev nodes are interior) and
+        # the slots.
+        s_fixed = np.concatenate([grid.nodes, ENDS])
+        self.dynamic_phases = s_fixed
+        terms = self._surface_terms(alpha, theta_p, delta, s_fixed, sigma)
         a, b = terms["a"], terms["b"]  # (1, S)
         # Closed-form step map on the Chebyshev grid (ZeroDynamics._integrate_step), with each
-        # "samples -> antiderivative series -> values" chain folded into one constant matrix.
+        # "samples -> antiderivative series -> values" chain folded into one matrix.
         cumulative = np.asarray(grid._cumulative)  # (N, N + 1)
-        at_phases = np.hstack(
-            [grid._node_basis[: N + 1], cheb.chebvander(2.0 * s_dyn[N:] - 1.0, N).T]
-        )  # T_0..T_N at the nodes and the extra phases, (N + 1, S)
-        L = ca.DM(cumulative @ at_phases)  # samples at the nodes -> int_0^s at s_dyn
+        at_fixed = np.hstack([grid._node_basis[: N + 1], cheb.chebvander(2.0 * ENDS - 1.0, N).T])
+        L = ca.horzcat(
+            ca.DM(cumulative @ at_fixed), ca.DM(cumulative) @ _chebyshev_basis(sigma, N)
+        )  # samples at the nodes -> int_0^s at every phase, (N, S)
         weights = cumulative.sum(axis=1)  # int_0^1 f ds = weights . f (all > 0: Fejer)
         end = ca.DM(weights[:, None])
         rate_a = 2.0 * delta * a[:, :N]
@@ -150,22 +161,22 @@ class ReducedOrderNLP:
         liftoff = (to_ground @ liftoff_unit)[1] * dtheta_m
         foot_rate = to_ground @ foot_rate_unit * dtheta_m
         fn, ft = grf[1, :], grf[0, :]
-        # Kinematic path constraints (clearance, joint limits) at their phases and the extra ones.
-        lo_band, hi_band = design.scuff_band
-        extra = np.asarray(self.extra_phases, dtype=float)
-        outside = extra[((extra <= lo_band) | (extra >= hi_band)) & (extra > 0) & (extra < 1)]
-        clearance_s = np.union1d(np.asarray(design.clearance_phases(), dtype=float), outside)
-        limit_s = np.union1d(np.asarray(design.limit_phases(), dtype=float), extra)
+        # Kinematic path constraints (clearance, joint limits) at their phases and the slots.
+        clearance_s = np.asarray(design.clearance_phases(), dtype=float)
+        limit_s = np.asarray(design.limit_phases(), dtype=float)
         self.clearance_phases, self.limit_phases = clearance_s, limit_s
         qs = ca.SX.sym("q", n)
         foot_q = self.tree.swing_foot(qs)
         above = ca.Function("height", [qs], [foot_q[1] - math.tan(slope) * foot_q[0]])
-        height = (
-            above.map(clearance_s.size)(self._configurations(alpha, theta_p, delta, clearance_s))
-            if clearance_s.size
-            else ca.MX.zeros(1, 0)
+        q_clear = ca.horzcat(
+            self._configurations(alpha, theta_p, delta, clearance_s),
+            self._configurations(alpha, theta_p, delta, None, sigma),
         )
-        q_lim = self._configurations(alpha, theta_p, delta, limit_s)  # (n, len(limit_s))
+        height = above.map(q_clear.shape[1])(q_clear)
+        q_lim = ca.horzcat(
+            self._configurations(alpha, theta_p, delta, limit_s),
+            self._configurations(alpha, theta_p, delta, None, sigma),
+        )
         # Rows: each with a key (what the dense check calls it), a scale and its bounds.
         force_scale = biped.total_mass * biped.gravity
         u_max = np.asarray(design.u_max, dtype=float)
@@ -247,7 +258,9 @@ class ReducedOrderNLP:
             1.0,
             "m/s",
         )
-        phases = tuple(float(v) for v in s_dyn)
+        # A path row's phases: the fixed ones, then the slots (NaN: set per solve).
+        slot_tags = tuple([math.nan] * slots)
+        phases = tuple(float(v) for v in s_fixed) + slot_tags
         add(
             "stall",
             "min dtheta^2 along the step (no stall)",
@@ -301,19 +314,27 @@ class ReducedOrderNLP:
                 lambda pr, t, k, lo=lo, hi=hi: (lo + t.get(k, 0.0), hi - t.get(k, 0.0)),
                 1.0,
                 "rad",
-                tuple(limit_s.tolist()),
+                tuple(limit_s.tolist()) + slot_tags,
             )
-        if clearance_s.size:
-            needed = np.asarray(design.required_clearance(clearance_s), dtype=float)
-            add(
-                "clearance",
-                "swing-foot clearance",
-                height,
-                lambda pr, t, k: (needed + t.get(k, 0.0), inf),
-                0.01,
-                "m",
-                tuple(clearance_s.tolist()),
-            )
+        needed = np.asarray(design.required_clearance(clearance_s), dtype=float)
+        lo_band, hi_band = design.scuff_band
+
+        def clearance(pr, t, key):
+            # At a slot inside the band, or at the step's ends, there is nothing to clear.
+            at = np.asarray(t.get("_slots", ()), dtype=float)
+            outside = ((at <= lo_band) | (at >= hi_band)) & (at > 0) & (at < 1)
+            extra = np.where(outside, design.required_clearance(at), -inf)
+            return np.r_[needed, extra] + t.get(key, 0.0), inf
+
+        add(
+            "clearance",
+            "swing-foot clearance",
+            height,
+            clearance,
+            0.01,
+            "m",
+            tuple(clearance_s.tolist()) + slot_tags,
+        )
 
         def speed_band(pr, t, key):
             v = pr.target_speed
@@ -353,9 +374,9 @@ class ReducedOrderNLP:
         self.g = ca.vertcat(*g)
         self.figures = ca.Function(
             "figures",
-            [X, mu],
+            [X, P],
             [cost, lam, w_minus, period, step_length, speed, k, self.g],
-            ["X", "mu"],
+            ["X", "P"],
             ["cost", "slope", "w_minus", "period", "step_length", "speed", "impact_gain", "g"],
         )
 
@@ -402,28 +423,34 @@ class ReducedOrderNLP:
         )
 
     # ------------------------------------------------------------------------- surface terms
-    def _configurations(self, alpha, theta_p, delta, s: np.ndarray):
-        """q (n x len(s)) on the surface at phases s (kinematics only)."""
+    def _configurations(self, alpha, theta_p, delta, s: np.ndarray | None, sigma=None):
+        """q (n x len(s)) on the surface at phases s, or at the symbolic phases sigma."""
         M = self.M
-        B0 = ca.DM(bernstein(M, s))  # (M + 1, S)
+        if s is not None:
+            B0, row = ca.DM(bernstein(M, s)), ca.DM(s[None, :])
+        else:
+            B0, row = _bernstein_basis(sigma, M), ca.transpose(sigma)
         h = alpha @ B0
-        theta = theta_p + delta * ca.DM(s[None, :]) - self.omap.phase_offset
+        theta = theta_p + delta * row - self.omap.phase_offset
         return ca.DM(self.omap.Hinv) @ ca.vertcat(theta, h)
 
-    def _surface_terms(self, alpha, theta_p, delta, s: np.ndarray) -> dict:
-        """The zero dynamics' coefficients at phases s (ZeroDynamics.surface_terms)."""
+    def _surface_terms(self, alpha, theta_p, delta, s: np.ndarray, sigma) -> dict:
+        """The zero dynamics' coefficients at phases s and the symbolic phases sigma
+        (ZeroDynamics.surface_terms)."""
         M = self.M
-        B0 = ca.DM(bernstein(M, s))
-        B1 = ca.DM(bernstein(M - 1, s))
-        B2 = ca.DM(bernstein(M - 2, s))
+        B0 = ca.horzcat(ca.DM(bernstein(M, s)), _bernstein_basis(sigma, M))
+        B1 = ca.horzcat(ca.DM(bernstein(M - 1, s)), _bernstein_basis(sigma, M - 1))
+        B2 = ca.horzcat(ca.DM(bernstein(M - 2, s)), _bernstein_basis(sigma, M - 2))
+        phases = ca.horzcat(ca.DM(s[None, :]), ca.transpose(sigma))
         diff1 = alpha[:, 1:] - alpha[:, :-1]
         diff2 = diff1[:, 1:] - diff1[:, :-1]
         h = alpha @ B0
         dh = M * (diff1 @ B1)
         ddh = M * (M - 1) * (diff2 @ B2)
-        theta = theta_p + delta * ca.DM(s[None, :]) - self.omap.phase_offset
-        node = self._node_function().map(s.size, "thread", 2)
-        values = node(theta, h, dh, ddh, ca.repmat(delta, 1, s.size))
+        theta = theta_p + delta * phases - self.omap.phase_offset
+        count = phases.shape[1]
+        node = self._node_function().map(count, "thread", 2)
+        values = node(theta, h, dh, ddh, ca.repmat(delta, 1, count))
         keys = ("a", "b", "u0", "u1", "f0", "f1", "den", "dq")
         return dict(zip(keys, values, strict=True))
 
@@ -495,13 +522,26 @@ class ReducedOrderNLP:
         upper += [math.inf] * self.slacks
         return np.array(lower), np.array(upper)
 
+    def slot_phases(self, phases: tuple[float, ...] = ()) -> np.ndarray:
+        """The slots' phases [-]: ``phases`` (at most :attr:`n_slots`), the rest spread over
+        the step so that every slot is a distinct constraint."""
+        given = sorted({float(v) for v in phases})[: self.n_slots]
+        fill = [(j + 0.5) / self.n_slots for j in range(self.n_slots)]
+        rest = [f for f in fill if all(abs(f - g) > 1e-6 for g in given)]
+        return np.array(given + rest[: self.n_slots - len(given)], dtype=float)
+
     def constraint_bounds(
-        self, problem, tightening: dict[str, float] | None = None
+        self,
+        problem,
+        tightening: dict[str, float] | None = None,
+        slots: np.ndarray | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
         """``lbg, ubg`` of the rows for ``problem`` (a problem of the same structure as the
         design's: its bounds, target speed and friction may differ), with each constraint
-        ``tightening[key]`` [its unit; for torques a fraction of the limit] further inside."""
+        ``tightening[key]`` [its unit; for torques a fraction of the limit] further inside and
+        the slots at ``slots`` (default :meth:`slot_phases`)."""
         t = dict(tightening or {})
+        t["_slots"] = self.slot_phases() if slots is None else np.asarray(slots, dtype=float)
         lower, upper = [], []
         for row, bounds in zip(self.rows, self._bounds, strict=True):
             lo, hi = bounds(problem, t, row.key)
@@ -516,6 +556,22 @@ class ReducedOrderNLP:
             if r.start <= index < r.stop:
                 return r
         raise IndexError(index)
+
+
+def _bernstein_basis(sigma, order: int):
+    """``C(M, k) s^k (1 - s)^(M - k)`` at the symbolic phases sigma, (M + 1, len(sigma))."""
+    s = ca.transpose(sigma)
+    rows = [math.comb(order, k) * s**k * (1 - s) ** (order - k) for k in range(order + 1)]
+    return ca.vertcat(*rows)
+
+
+def _chebyshev_basis(sigma, degree: int):
+    """T_0 .. T_degree at x = 2 s - 1 for the symbolic phases sigma, (degree + 1, len(sigma))."""
+    x = 2.0 * ca.transpose(sigma) - 1.0
+    rows = [ca.MX.ones(1, sigma.shape[0]), x]
+    for _ in range(2, degree + 1):
+        rows.append(2.0 * x * rows[-1] - rows[-2])
+    return ca.vertcat(*rows[: degree + 1])
 
 
 def _constant(a: np.ndarray) -> ca.DM:

@@ -46,6 +46,20 @@ FRICTION_MARGIN = 1e-6
 #: IPOPT statuses that count as converged, and the one that counts as optimal.
 CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 OPTIMAL = "Solve_Succeeded"
+#: IPOPT's options for a warm start from a neighbour's solution and multipliers: a small
+#: barrier parameter and small pushes off the bounds, so that the start is kept (a warm start
+#: that does not converge in WARM_ITERATIONS is solved again cold).
+WARM_ITERATIONS = 60
+WARM_OPTIONS = {
+    "warm_start_init_point": "yes",
+    "mu_strategy": "monotone",
+    "mu_init": 1e-6,
+    "warm_start_bound_push": 1e-9,
+    "warm_start_bound_frac": 1e-9,
+    "warm_start_slack_bound_push": 1e-9,
+    "warm_start_slack_bound_frac": 1e-9,
+    "warm_start_mult_bound_push": 1e-9,
+}
 #: Built programs kept per robot (the least recently used goes first).
 _PER_ROBOT = 8
 #: The start's dtheta-^2 [rad^2/s^2] when its gait has no periodic orbit.
@@ -62,22 +76,33 @@ class IpoptWarmStart:
         X: the transcription's variables.
         lam_g: the constraints' multipliers.
         lam_x: the bounds' multipliers.
-        key: the structure the state belongs to (a state of another structure is ignored).
+        key: the structure the state belongs to.
+        labels: what each constraint row is (key, phase, occurrence), so that the multipliers
+            carry over to a program with more phases.
     """
 
     X: np.ndarray
     lam_g: np.ndarray
     lam_x: np.ndarray
     key: tuple
+    labels: tuple = ()
+
+    def multipliers_for(self, labels: tuple) -> np.ndarray:
+        """The constraint multipliers for a program whose rows are ``labels`` (0 for rows this
+        state does not have)."""
+        if labels == self.labels:
+            return self.lam_g
+        known = dict(zip(self.labels, self.lam_g, strict=True))
+        return np.array([known.get(label, 0.0) for label in labels])
 
 
 class _Progress(ca.Callback):
     """IPOPT's per-iteration callback: the cost and the tightest constraint, to a reporter."""
 
-    def __init__(self, nlp: ReducedOrderNLP, n_x: int, n_g: int) -> None:
+    def __init__(self, nlp: ReducedOrderNLP, n_x: int, n_g: int, n_p: int) -> None:
         ca.Callback.__init__(self)
         self.nlp = nlp
-        self.n_x, self.n_g = n_x, n_g
+        self.n_x, self.n_g, self.n_p = n_x, n_g, n_p
         self.report: Callable[[float, np.ndarray], None] | None = None
         self.construct("progress", {})
 
@@ -99,7 +124,7 @@ class _Progress(ca.Callback):
         if name in ("f",):
             return ca.Sparsity.dense(1)
         if name == "lam_p":
-            return ca.Sparsity.dense(1)
+            return ca.Sparsity.dense(self.n_p)
         return ca.Sparsity.dense(size)
 
     def eval(self, arg):
@@ -109,31 +134,62 @@ class _Progress(ca.Callback):
 
 
 class _Program:
-    """A built transcription and its IPOPT instance."""
+    """A built transcription and its IPOPT instances (cold start; warm start, built when
+    first needed)."""
 
-    def __init__(self, design: GaitDesign, extra_phases: tuple[float, ...]) -> None:
+    def __init__(self, design: GaitDesign) -> None:
         p = design.problem
-        self.nlp = nlp = ReducedOrderNLP(design, extra_phases)
+        self.nlp = nlp = ReducedOrderNLP(design)
         n_x, n_g = nlp.X.shape[0], nlp.g.shape[0]
-        self.progress = _Progress(nlp, n_x, n_g)
-        options = {
+        self.progress = _Progress(nlp, n_x, n_g, nlp.P.shape[0])
+        self.options = {
             "print_level": 0,
             "sb": "yes",
-            "tol": p.tolerance if p.tolerance is not None else DEFAULT_TOLERANCE,
             "constr_viol_tol": CONSTRAINT_TOLERANCE,
             "bound_relax_factor": BOUND_RELAX,
-            "max_iter": p.max_iterations,
+            # Measured on the RABBIT speed grid: half the iterations of the monotone default.
+            "mu_strategy": "adaptive",
         }
-        self.solver = ca.nlpsol(
-            "gait",
-            "ipopt",
-            {"x": nlp.X, "p": nlp.mu, "f": nlp.cost, "g": nlp.g},
-            {"print_time": False, "ipopt": options, "iteration_callback": self.progress},
-        )
+        self.solvers: dict[tuple, ca.Function] = {}
+
+    def solver(self, warm: bool, problem) -> ca.Function:
+        """The IPOPT instance for a cold or a warm start with the problem's iteration limit
+        and tolerance (instances share the program and its derivatives)."""
+        tol = problem.tolerance if problem.tolerance is not None else DEFAULT_TOLERANCE
+        key = (warm, problem.max_iterations, tol)
+        if key not in self.solvers:
+            nlp = self.nlp
+            options = {**self.options, "tol": tol, "max_iter": problem.max_iterations}
+            if warm:
+                options.update(WARM_OPTIONS)
+                options["max_iter"] = min(problem.max_iterations, WARM_ITERATIONS)
+            self.solvers[key] = ca.nlpsol(
+                "gait",
+                "ipopt",
+                {"x": nlp.X, "p": nlp.P, "f": nlp.cost, "g": nlp.g},
+                {"print_time": False, "ipopt": options, "iteration_callback": self.progress},
+            )
+        return self.solvers[key]
 
 
-def _structure(design: GaitDesign, extra_phases: tuple[float, ...]) -> tuple:
-    """What a built program depends on beyond its inputs (bounds, target speed, mu)."""
+def _labels(nlp: ReducedOrderNLP, slots: np.ndarray) -> tuple:
+    """(key, phase, occurrence) of every constraint row, with the slots at their phases."""
+    out = []
+    for row in nlp.rows:
+        seen: dict = {}
+        j = 0
+        for i in range(row.stop - row.start):
+            phase = row.phases[i] if i < len(row.phases) else ("row", i)
+            if isinstance(phase, float) and math.isnan(phase):
+                phase = float(slots[j % slots.size])
+                j += 1
+            seen[phase] = seen.get(phase, -1) + 1
+            out.append((row.key, phase, seen[phase]))
+    return tuple(out)
+
+
+def _structure(design: GaitDesign) -> tuple:
+    """What a built program depends on beyond its inputs (bounds, target speed, mu, slots)."""
     p = design.problem
     return (
         p.order,
@@ -141,8 +197,6 @@ def _structure(design: GaitDesign, extra_phases: tuple[float, ...]) -> tuple:
         p.objective,
         p.ground_slope,
         p.min_speed_squared,
-        p.max_iterations,
-        p.tolerance,
         tuple(design.scuff_band),
         float(design.min_clearance),
         tuple(float(u) for u in design.u_max),
@@ -152,28 +206,27 @@ def _structure(design: GaitDesign, extra_phases: tuple[float, ...]) -> tuple:
         tuple(np.asarray(design.copper_loss_or_none, dtype=float).tolist())
         if design.copper_loss_or_none is not None
         else None,
-        extra_phases,
     )
 
 
-def _program(design: GaitDesign, extra_phases: tuple[float, ...]) -> _Program:
+def _program(design: GaitDesign) -> _Program:
     """The built program of this structure (built now, or kept from an earlier solve)."""
     programs = _cache.setdefault(design.biped, OrderedDict())
-    key = _structure(design, extra_phases)
+    key = _structure(design)
     if key in programs:
         programs.move_to_end(key)
         return programs[key]
-    program = _Program(design, extra_phases)
+    program = _Program(design)
     programs[key] = program
     while len(programs) > _PER_ROBOT:
         programs.popitem(last=False)
     return program
 
 
-def is_built(design: GaitDesign, extra_phases: tuple[float, ...] = ()) -> bool:
+def is_built(design: GaitDesign) -> bool:
     """True when the program of this structure is built already (no build time to report)."""
     programs = _cache.get(design.biped)
-    return programs is not None and _structure(design, extra_phases) in programs
+    return programs is not None and _structure(design) in programs
 
 
 def _initial(design: GaitDesign, nlp: ReducedOrderNLP, x0: np.ndarray) -> np.ndarray:
@@ -215,7 +268,7 @@ def solve(
         design: the problem resolved for its robot.
         x0: the start (the design's decision vector).
         extra_phases: phases [-] where every path constraint is imposed besides the default
-            ones (the refinement's).
+            ones (the refinement's; at most the program's slots, the rest are ignored).
         tightening: how far each constraint's bound moves inward, by its key (the
             refinement's; see :meth:`ReducedOrderNLP.constraint_bounds`).
         warm: a neighbour's end state; used when its structure is this one.
@@ -228,18 +281,25 @@ def solve(
     """
     t0 = time.perf_counter() if t0 is None else t0
     p = design.problem
-    extra = tuple(sorted({float(s) for s in extra_phases}))
-    program = _program(design, extra)
+    program = _program(design)
     nlp = program.nlp
-    key = _structure(design, extra)
+    key = _structure(design)
+    slots = nlp.slot_phases(extra_phases)
+    labels = _labels(nlp, slots)
     lbx, ubx = nlp.bounds(design)
-    lbg, ubg = nlp.constraint_bounds(p, tightening)
+    lbg, ubg = nlp.constraint_bounds(p, tightening, slots)
     mu = p.mu - FRICTION_MARGIN - (tightening or {}).get("friction", 0.0)
-    args = {"p": mu, "lbx": lbx, "ubx": ubx, "lbg": lbg, "ubg": ubg}
-    if warm is not None and warm.key == key:
-        args.update(x0=np.clip(warm.X, lbx, ubx), lam_g0=warm.lam_g, lam_x0=warm.lam_x)
+    args = {"p": np.r_[mu, slots], "lbx": lbx, "ubx": ubx, "lbg": lbg, "ubg": ubg}
+    use_warm = warm is not None and warm.X.shape == lbx.shape
+    if use_warm:
+        args.update(
+            x0=np.clip(warm.X, lbx, ubx),
+            lam_g0=warm.multipliers_for(labels),
+            lam_x0=warm.lam_x,
+        )
     else:
         args["x0"] = np.clip(_initial(design, nlp, np.asarray(x0, dtype=float)), lbx, ubx)
+    solver = program.solver(use_warm, p)
     count = [0]
 
     def on_iteration(cost: float, g: np.ndarray) -> None:
@@ -260,11 +320,21 @@ def solve(
 
     program.progress.report = on_iteration if report is not None else None
     try:
-        result = program.solver(**args)
+        result = solver(**args)
+        stats = solver.stats()
+        status = str(stats.get("return_status", "unknown"))
+        if use_warm and status not in CONVERGED:  # the warm start did not hold: start cold
+            iterations = int(stats.get("iter_count", 0))
+            for k in ("lam_g0", "lam_x0"):
+                args.pop(k)
+            args["x0"] = np.clip(np.asarray(result["x"], dtype=float).ravel(), lbx, ubx)
+            solver = program.solver(False, p)
+            result = solver(**args)
+            stats = dict(solver.stats())
+            stats["iter_count"] = int(stats.get("iter_count", 0)) + iterations
+            status = str(stats.get("return_status", "unknown"))
     finally:
         program.progress.report = None
-    stats = program.solver.stats()
-    status = str(stats.get("return_status", "unknown"))
     X = np.asarray(result["x"], dtype=float).ravel()
     g = np.asarray(result["g"], dtype=float).ravel()
     violation = np.maximum(lbg - g, g - ubg)
@@ -286,5 +356,6 @@ def solve(
             lam_g=np.asarray(result["lam_g"], dtype=float).ravel(),
             lam_x=np.asarray(result["lam_x"], dtype=float).ravel(),
             key=key,
+            labels=labels,
         ),
     )
