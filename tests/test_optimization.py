@@ -1,4 +1,5 @@
-"""Gait optimization: the optimum checked by an independent evaluation of every constraint."""
+"""Gait optimization on the 3-link biped: the optimum checked by an independent evaluation of
+every constraint, the three parts of ``success``, and the problem's validation."""
 
 from __future__ import annotations
 
@@ -12,9 +13,8 @@ from biped_pin import GaitProblem, optimize_gait
 
 from hzd_reference import independent_orbit_check
 
-# Tolerances of the independent check (the optimizer imposes constraints at sample points):
-CLEARANCE_TOL = 2e-5  # m; clearance is sampled every 0.01 in s, the foot is ~1 cm high there
-RATIO_TOL = 1e-9  # closed form vs brute force agree to ~1e-8 for the slope, far below this use
+# Tolerances of the independent check (a brute-force integration against the closed form):
+CLEARANCE_TOL = 2e-5  # m; the brute force samples in time, the foot is ~1 cm high there
 
 
 @pytest.fixture(scope="module")
@@ -27,18 +27,28 @@ def check(biped, result):
     return independent_orbit_check(biped, result.gait, result.orbit.dtheta_minus)
 
 
-def test_default_optimization_succeeds(result):
+def test_default_optimization_succeeds_on_all_three_counts(result):
     assert result.success, result.message
-    assert result.is_feasible()
+    assert result.failed == ()
+    assert result.converged and result.solver_status == "Solve_Succeeded"
+    assert result.dense is not None and result.dense.holds and result.dense.samples >= 2000
+    assert result.walk.completed and result.walk.finished == result.problem.verify_steps >= 10
     assert result.orbit.exists and result.orbit.stable
-    assert result.iterations > 0 and result.evaluations > result.iterations
-    assert result.wall_time > 0
+    assert result.iterations > 0 and result.evaluations >= result.iterations
+    assert result.wall_time >= sum(result.timings.values()) - 1e-9
     names = {c.name for c in result.constraints}
     for word in (
-        "slope", "normal force", "F_T", "impact", "lift-off", "motor torque", "height", "stall",
+        "slope", "normal force", "F_T", "impact", "lift-off", "torque", "height", "stall",
         "horizontal speed at touchdown",
     ):  # fmt: skip
         assert any(word in n for n in names), word
+
+
+def test_the_optimum_is_decided_by_physics_not_by_a_box(result):
+    # The stability margin and the clearance at the scuff band's edges decide it.
+    assert any("slope" in a for a in result.active)
+    assert any("swing-foot height" in a for a in result.active)
+    assert not [a for a in result.active if a.startswith("box")]
 
 
 def test_every_constraint_holds_under_independent_evaluation(biped, result, check):
@@ -68,17 +78,29 @@ def test_every_constraint_holds_under_independent_evaluation(biped, result, chec
 
 
 def test_shipped_default_gait_is_the_default_optimum(result):
+    """IPOPT finds the optimum SLSQP found (the shipped gait) to the coefficients' 1e-6 rad
+    that scripts/make_default_gait.py states, and no higher cost."""
     shipped = biped_pin.default_gait()
-    # scripts/make_default_gait.py states this tolerance for a re-run.
     assert np.abs(shipped.alpha - result.gait.alpha).max() <= 1e-6
     assert shipped.theta_minus == pytest.approx(result.gait.theta_minus, abs=1e-6)
+    zd = biped_pin.ZeroDynamics(biped_pin.ThreeLinkBiped(), shipped)
+    assert result.cost <= zd.periodic_orbit().cost * (1 + 1e-9)
 
 
-def test_infeasible_problem_reports_the_violated_constraint(biped):
-    res = optimize_gait(biped, GaitProblem(max_torque=2.0, max_iterations=30))
+def test_slsqp_stays_an_option_and_reaches_the_same_optimum(biped, result):
+    old = optimize_gait(biped, GaitProblem(solver="slsqp"))
+    assert old.success, old.message
+    assert old.message.startswith("SLSQP")
+    assert np.abs(old.gait.alpha - result.gait.alpha).max() <= 1e-6
+    assert old.cost == pytest.approx(result.cost, rel=1e-8)
+
+
+def test_infeasible_problem_names_the_binding_constraint(biped):
+    res = optimize_gait(biped, GaitProblem(max_torque=2.0, multistart=0, max_iterations=200))
     assert not res.success
-    assert "peak motor torque" in res.message
-    assert any("peak motor torque" in c.name for c in res.violated())
+    assert "solver" in res.failed
+    assert "torque" in res.message
+    assert res.walk is None  # an undesigned gait is not walked
 
 
 def test_target_speed(biped):
@@ -88,6 +110,7 @@ def test_target_speed(biped):
     check = independent_orbit_check(biped, res.gait, res.orbit.dtheta_minus)
     speed = check["step_length"] / check["period"]
     assert abs(speed - target) <= res.problem.speed_tolerance + 1e-6
+    assert res.walk.measured_speed == pytest.approx(target, abs=res.problem.speed_tolerance + 1e-5)
 
 
 def test_each_objective_is_optimal_for_itself(biped, result):
@@ -95,12 +118,20 @@ def test_each_objective_is_optimal_for_itself(biped, result):
     assert cot.success, cot.message
     assert cot.orbit.cost_of_transport <= result.orbit.cost_of_transport * (1 + 1e-6)
     assert result.orbit.cost <= cot.orbit.cost * (1 + 1e-6)
+    assert cot.cost == pytest.approx(cot.orbit.cost_of_transport, rel=1e-6)
+
+
+def test_order_five(biped, result):
+    res = optimize_gait(biped, GaitProblem(order=5))
+    assert res.success, res.message
+    assert res.gait.order == 5
+    assert res.cost <= result.cost * (1 + 1e-6)  # more freedom cannot cost more
 
 
 def test_a_breakdown_of_slsqp_is_restarted_where_it_stopped(biped, monkeypatch):
     """SLSQP's exit 4 (incompatible linearized constraints) next to the optimum is a numerical
     breakdown: the optimizer starts again from that point, with central differences."""
-    import biped_pin.hzd.optimization as module
+    import biped_pin.hzd.solvers.slsqp as module
 
     calls = []
     real = module.minimize
@@ -113,18 +144,19 @@ def test_a_breakdown_of_slsqp_is_restarted_where_it_stopped(biped, monkeypatch):
         return res
 
     monkeypatch.setattr(module, "minimize", broken_once)
-    res = optimize_gait(biped)
+    res = optimize_gait(biped, GaitProblem(solver="slsqp"))
     assert len(calls) == 2 and res.success, res.message
     np.testing.assert_array_equal(calls[1][0], calls[0][2])  # restarted where it stopped
     assert calls[0][1] is None and calls[1][1] == "3-point"
 
 
-def test_progress_callback(biped):
+@pytest.mark.parametrize("solver", ["ipopt", "slsqp"])
+def test_progress_callback(biped, solver):
     seen = []
-    res = optimize_gait(biped, GaitProblem(max_iterations=5), callback=seen.append)
-    assert [r.iteration for r in seen] == list(range(1, len(seen) + 1))
-    assert len(seen) == res.iterations
-    assert all(math.isfinite(r.cost) and r.worst_constraint for r in seen)
+    res = optimize_gait(biped, GaitProblem(solver=solver, max_iterations=5), callback=seen.append)
+    assert [r.iteration for r in seen if r.stage == "solve"][:5] == list(range(1, 6))
+    assert all(math.isfinite(r.cost) and r.worst_constraint and r.elapsed >= 0 for r in seen)
+    assert not res.converged and "solver" in res.failed  # 5 iterations are not enough
 
 
 def test_start_of_the_wrong_length_is_refused(biped):
@@ -137,6 +169,7 @@ def test_start_of_the_wrong_length_is_refused(biped):
     [
         {"order": 2},
         {"objective": "speed"},
+        {"solver": "fmincon"},
         {"theta_minus_bounds": (-0.2, 0.1)},
         {"theta_minus_bounds": (-0.1, -0.2)},
         {"scuff_band": (0.6, 0.4)},
@@ -149,6 +182,15 @@ def test_start_of_the_wrong_length_is_refused(biped):
         {"output_bounds": ((0.0, 1.0), (2.0, 1.0))},
         {"max_touchdown_swing_speed": 0.0},
         {"mu": True},
+        {"dense_samples": 100},
+        {"max_refinements": -1},
+        {"verify_steps": 3},
+        {"multistart": 100},
+        {"tolerance": 0.5},
+        {"joint_limits": (("q2_right", 0.5, 0.1),)},
+        {"joint_limits": (("q2_right", 0.0),)},
+        {"joint_limits": (("q2_right", 0.0, 1.0), ("q2_right", 0.0, 2.0))},
+        {"joint_limits": "knees"},
     ],
 )
 def test_bad_problem_raises_parameter_error(kwargs):
@@ -156,8 +198,14 @@ def test_bad_problem_raises_parameter_error(kwargs):
         GaitProblem(**kwargs)
 
 
-def test_order_five(biped):
-    res = optimize_gait(biped, GaitProblem(order=5))
-    assert res.success, res.message
-    assert res.gait.order == 5
-    assert res.cost <= optimize_gait(biped).cost * (1 + 1e-6)  # more freedom cannot cost more
+def test_joint_limits_naming_an_unknown_joint_are_refused(biped):
+    with pytest.raises(biped_pin.ParameterError, match="not joints of three_link_biped"):
+        optimize_gait(biped, GaitProblem(joint_limits=(("knee", 0.0, 1.0),)))
+
+
+def test_the_walk_can_be_left_out_and_then_success_says_so(biped):
+    from biped_pin.walking.design import optimize_gait as verified
+
+    res = verified(biped, walk=False)
+    assert res.designed and not res.success and res.failed == ("walk",)
+    assert "walk: not run" in res.message

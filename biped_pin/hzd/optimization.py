@@ -229,6 +229,17 @@ def _active(design: GaitDesign, dense: DenseCheck | None, x: np.ndarray) -> tupl
     return tuple(names)
 
 
+def _around(phases: Sequence[float], nodes: int) -> list[float]:
+    """Each violated phase and two beside it, half a node spacing away [-]: one point alone
+    leaves the constraint free just beside it (measured: the 3-link at 0.3 m/s, whose stall
+    bound is violated at one phase, needs 1060 iterations with it and 21 with its neighbours)."""
+    h = 0.5 / nodes
+    out = []
+    for s in phases:
+        out += [s, min(s + h, 1.0), max(s - h, 0.0)]
+    return out
+
+
 def _tighten(tightening: dict[str, float], dense: DenseCheck) -> dict[str, float]:
     """Each violated constraint's bound moved inward by TIGHTEN_FACTOR times its overshoot."""
     out = dict(tightening)
@@ -335,7 +346,7 @@ def solve_gait(
             and refinements < p.max_refinements
         ):
             refinements += 1
-            new = tuple(sorted(set(extra) | set(dense.violated_phases())))
+            new = tuple(sorted(set(extra) | set(_around(dense.violated_phases(), p.nodes))))
             if new == extra or refinements == p.max_refinements:
                 tight = _tighten(tight, dense)  # the phases did not help: move the bounds
             extra = new

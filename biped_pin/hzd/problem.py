@@ -195,7 +195,7 @@ class GaitProblem:
     max_iterations: int = 500
     tolerance: float | None = None
     dense_samples: int = DEFAULT_DENSE_SAMPLES
-    max_refinements: int = 5
+    max_refinements: int = 8
     verify_steps: int = 10
     multistart: int = 4
     start: tuple[float, ...] | None = None

@@ -369,7 +369,7 @@ class ReducedOrderNLP:
             )
             paid = plus + minus if p.objective == "cost_of_transport" else plus
             cost = (ca.sum1(paid) * inv_rate) @ end / (force_scale * step_length)
-            self._power = ca.Function("power", [X], [power])
+            self._power = ca.Function("power", [X, P], [power])
         self.cost = cost
         self.g = ca.vertcat(*g)
         self.figures = ca.Function(
@@ -497,7 +497,9 @@ class ReducedOrderNLP:
         return X
 
     def _initial_slacks(self, X: np.ndarray) -> np.ndarray:
-        power = np.asarray(self._power(np.concatenate([X, np.zeros(self.slacks)])))
+        # The power at the nodes (the slots do not enter it; any phases do).
+        P = np.r_[self.design.problem.mu, self.slot_phases()]
+        power = np.asarray(self._power(np.concatenate([X, np.zeros(self.slacks)]), P))
         plus, minus = np.maximum(power, 0.0), np.maximum(-power, 0.0)
         return np.concatenate([plus.ravel(order="F"), minus.ravel(order="F")])
 

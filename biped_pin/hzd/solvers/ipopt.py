@@ -39,6 +39,8 @@ CONSTRAINT_TOLERANCE = 1e-9
 #: How far IPOPT may relax a bound [-, relative] (its default 1e-8 lets an active stability
 #: margin end at 0.80000001).
 BOUND_RELAX = 1e-10
+#: A row within this of its bound (scaled) is held at its limit [-].
+HELD_MARGIN = 1e-7
 #: The friction cone is imposed this much inside mu [-]: a gait on the cone's edge slips in a
 #: simulation by the integration's round-off (measured: RABBIT at 0.7 m/s, |F_T|/F_N at mu
 #: to 1e-9, "slipped" at step 0).
@@ -138,7 +140,6 @@ class _Program:
     first needed)."""
 
     def __init__(self, design: GaitDesign) -> None:
-        p = design.problem
         self.nlp = nlp = ReducedOrderNLP(design)
         n_x, n_g = nlp.X.shape[0], nlp.g.shape[0]
         self.progress = _Progress(nlp, n_x, n_g, nlp.P.shape[0])
@@ -152,22 +153,31 @@ class _Program:
         }
         self.solvers: dict[tuple, ca.Function] = {}
 
-    def solver(self, warm: bool, problem) -> ca.Function:
-        """The IPOPT instance for a cold or a warm start with the problem's iteration limit
-        and tolerance (instances share the program and its derivatives)."""
+    def solver(self, mode: str, problem) -> ca.Function:
+        """The IPOPT instance for a start (``"cold"``, ``"warm"`` or ``"monotone"``, the cold
+        start's fallback) with the problem's iteration limit and tolerance (instances share the
+        program and its derivatives)."""
         tol = problem.tolerance if problem.tolerance is not None else DEFAULT_TOLERANCE
-        key = (warm, problem.max_iterations, tol)
+        key = (mode, problem.max_iterations, tol)
         if key not in self.solvers:
             nlp = self.nlp
             options = {**self.options, "tol": tol, "max_iter": problem.max_iterations}
-            if warm:
+            if mode == "warm":
                 options.update(WARM_OPTIONS)
                 options["max_iter"] = min(problem.max_iterations, WARM_ITERATIONS)
+            elif mode == "monotone":
+                options["mu_strategy"] = "monotone"
             self.solvers[key] = ca.nlpsol(
                 "gait",
                 "ipopt",
                 {"x": nlp.X, "p": nlp.P, "f": nlp.cost, "g": nlp.g},
-                {"print_time": False, "ipopt": options, "iteration_callback": self.progress},
+                {
+                    "print_time": False,
+                    "ipopt": options,
+                    "iteration_callback": self.progress,
+                    # An iterate where the dynamics are undefined is stepped back from.
+                    "show_eval_warnings": False,
+                },
             )
         return self.solvers[key]
 
@@ -251,6 +261,25 @@ def _initial(design: GaitDesign, nlp: ReducedOrderNLP, x0: np.ndarray) -> np.nda
     return nlp.full_vector(x0, float(last[design.k]), w_minus)
 
 
+def _diagnosis(nlp: ReducedOrderNLP, g: np.ndarray, lbg: np.ndarray, ubg: np.ndarray) -> str:
+    """In words, at the solver's last point: the constraints violated most, and those held at
+    their limits (for an infeasible problem, the constraints that bind)."""
+    violation = np.maximum(lbg - g, g - ubg)
+    margin = np.minimum(g - lbg, ubg - g)
+    worst: dict[str, float] = {}
+    held = []
+    for row in nlp.rows:
+        part = violation[row.start : row.stop] * row.scale
+        if part.size and part.max() > CONSTRAINT_TOLERANCE * row.scale:
+            worst[f"{row.name} (off by {part.max():.3g} {row.unit})"] = part.max() / row.scale
+        elif part.size and np.abs(margin[row.start : row.stop]).min() <= HELD_MARGIN:
+            held.append(row.name)
+    text = ", ".join(sorted(worst, key=worst.get, reverse=True)[:3]) or "none violated"
+    if held:
+        text += "; at their limits: " + ", ".join(held)
+    return text
+
+
 def solve(
     design: GaitDesign,
     x0: np.ndarray,
@@ -299,7 +328,7 @@ def solve(
         )
     else:
         args["x0"] = np.clip(_initial(design, nlp, np.asarray(x0, dtype=float)), lbx, ubx)
-    solver = program.solver(use_warm, p)
+    solver = program.solver("warm" if use_warm else "cold", p)
     count = [0]
 
     def on_iteration(cost: float, g: np.ndarray) -> None:
@@ -321,14 +350,20 @@ def solve(
     program.progress.report = on_iteration if report is not None else None
     try:
         result = solver(**args)
-        stats = solver.stats()
+        stats = dict(solver.stats())
         status = str(stats.get("return_status", "unknown"))
-        if use_warm and status not in CONVERGED:  # the warm start did not hold: start cold
+        # A warm start that does not hold is solved again cold from where it ended; a cold
+        # start that fails with the adaptive barrier, again with the monotone one (measured:
+        # the 3-link at 0.3 m/s converges only so).
+        for mode in ("cold", "monotone") if use_warm else ("monotone",):
+            if status in CONVERGED:
+                break
             iterations = int(stats.get("iter_count", 0))
             for k in ("lam_g0", "lam_x0"):
-                args.pop(k)
-            args["x0"] = np.clip(np.asarray(result["x"], dtype=float).ravel(), lbx, ubx)
-            solver = program.solver(False, p)
+                args.pop(k, None)
+            if mode == "cold":
+                args["x0"] = np.clip(np.asarray(result["x"], dtype=float).ravel(), lbx, ubx)
+            solver = program.solver(mode, p)
             result = solver(**args)
             stats = dict(solver.stats())
             stats["iter_count"] = int(stats.get("iter_count", 0)) + iterations
@@ -337,11 +372,7 @@ def solve(
         program.progress.report = None
     X = np.asarray(result["x"], dtype=float).ravel()
     g = np.asarray(result["g"], dtype=float).ravel()
-    violation = np.maximum(lbg - g, g - ubg)
-    worst = ""
-    if violation.size and violation.max() > CONSTRAINT_TOLERANCE:
-        row = nlp.row(int(np.argmax(violation)))
-        worst = f"{row.name} (off by {violation.max() * row.scale:.3g} {row.unit})"
+    worst = "" if status in CONVERGED else _diagnosis(nlp, g, lbg, ubg)
     return SolverOutcome(
         x=nlp.design_vector(X),
         converged=status in CONVERGED,
