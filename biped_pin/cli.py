@@ -20,6 +20,7 @@ import math
 import os
 import signal
 import sys
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -27,10 +28,11 @@ from typing import Any
 import numpy as np
 
 from ._version import __version__
-from .exceptions import BipedError
+from .exceptions import BipedError, BipedWarning
 from .hzd.gait import BezierGait
 from .hzd.gait_io import design_robot, load_gait, robot_mismatch, save_gait, shipped_gait
-from .hzd.optimization import GaitProblem, IterationReport
+from .hzd.optimization import OBJECTIVES, GaitProblem, IterationReport
+from .hzd.solvers import SOLVERS
 from .hzd.zero_dynamics import ZeroDynamics
 from .mujoco.model import (
     DEFAULT_DAMPRATIO,
@@ -83,6 +85,17 @@ FIGURE_SPEEDUP = 0.1
 PROGRESS_WIDTH = 30
 #: A constraint whose margin is smaller than this (in its unit) is shown as active.
 ACTIVE_MARGIN = 1e-9
+#: GaitProblem fields that optimize and library take as options (over --config).
+PROBLEM_OPTIONS = (
+    "order",
+    "objective",
+    "solver",
+    "max_slope",
+    "mu",
+    "max_torque",
+    "target_speed",
+    "max_iterations",
+)
 DEFAULT_LIBRARY_OUT = "gait-library.json"  # library's file
 #: ``library``'s default speed grids ``low:high:step`` [m/s] for the shipped robots: the 3-link
 #: biped's free optimum walks about 0.50 m/s and the range below verifies entirely (0.35 and
@@ -154,11 +167,14 @@ def _any_robot(args: argparse.Namespace) -> PlanarBiped:
         raise UsageError("--description needs --urdf (the robot's URDF)")
     if urdf is not None and args.robot is not None:
         raise UsageError("give either --robot or --urdf, not both")
-    if description is not None:
-        return load_robot(urdf, description)
-    if urdf is not None:
+    if description is None and urdf is not None and args.robot is None:
+        if getattr(args, "motors", False):
+            raise UsageError("--motors needs a robot with a [motors] table (--description)")
         return ThreeLinkBiped(urdf)
-    return shipped_robot(args.robot or "three_link")
+    motors = True if getattr(args, "motors", False) else None
+    if description is not None:
+        return load_robot(urdf, description, motors=motors)
+    return shipped_robot(args.robot or "three_link", motors=motors)
 
 
 def _sample_states(biped: PlanarBiped) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -440,49 +456,33 @@ def _walk_cmd(args: argparse.Namespace) -> int:
 
 
 def _load_problem(args: argparse.Namespace) -> GaitProblem:
+    """``--config problem.toml`` (GaitProblem fields, optionally under ``[problem]``) with the
+    command line's options on top."""
+    base = GaitProblem.from_toml(args.config) if args.config else GaitProblem()
     fields: dict[str, Any] = {}
-    if args.config:
-        try:
-            import tomllib
-        except ModuleNotFoundError:  # Python 3.10
-            import tomli as tomllib  # type: ignore[no-redef]
-        path = Path(args.config)
-        if not path.is_file():
-            raise UsageError(f"config file not found: {path}")
-        try:
-            data = tomllib.loads(path.read_text(encoding="utf-8"))
-        except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
-            raise UsageError(f"config file {path} is not valid TOML: {exc}") from exc
-        table = data.get("problem", data)
-        if not isinstance(table, dict):
-            raise UsageError(f"config file {path}: [problem] must be a table of GaitProblem fields")
-        known = {f.name for f in dataclasses.fields(GaitProblem)}
-        unknown = sorted(set(table) - known)
-        if unknown:
-            raise UsageError(f"config file {path}: unknown GaitProblem fields {unknown}")
-        for key, value in table.items():
-            fields[key] = tuple(value) if isinstance(value, list) else value
-    for key in (
-        "order",
-        "objective",
-        "max_slope",
-        "mu",
-        "max_torque",
-        "target_speed",
-        "max_iterations",
-    ):
-        value = getattr(args, key)
+    for key in PROBLEM_OPTIONS:
+        value = getattr(args, key, None)
         if value is not None:
             fields[key] = value
-    try:
-        return GaitProblem(**fields)
-    except TypeError as exc:
-        raise UsageError(f"bad gait problem ({', '.join(sorted(fields))}): {exc}") from exc
+    return dataclasses.replace(base, **fields) if fields else base
+
+
+def _robot_warnings(biped: PlanarBiped, problem: GaitProblem) -> None:
+    """The design's warnings about the robot (leg joints without limits), one line each."""
+    from .hzd.problem import GaitDesign
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", BipedWarning)
+        GaitDesign(biped, problem)
+    for w in caught:
+        if issubclass(w.category, BipedWarning):
+            print(f"warning: {w.message}", file=sys.stderr)
 
 
 def _optimize(args: argparse.Namespace) -> int:
     biped = _any_robot(args)
     problem = _load_problem(args)
+    _robot_warnings(biped, problem)
     out = Path(args.out)
     if not out.parent.is_dir():
         raise UsageError(f"cannot write {out}: folder {out.parent} does not exist")
@@ -504,15 +504,16 @@ def _optimize(args: argparse.Namespace) -> int:
     def progress(r: IterationReport) -> None:
         done = min(r.iteration / problem.max_iterations, 1.0)
         if not math.isfinite(r.worst_margin):  # this iterate gives no gait: SLSQP backs off
-            show(done, f"iter {r.iteration:3d}  no gait at this iterate (stepping back)")
+            show(done, f"{r.stage} iter {r.iteration:3d}  no gait at this iterate (stepping back)")
             return
         margin = "active" if abs(r.worst_margin) <= ACTIVE_MARGIN else f"{r.worst_margin:+.2e}"
-        show(done, f"iter {r.iteration:3d}  cost {r.cost:11.5g}  tightest: {r.worst_constraint} "
-                   f"({margin})")  # fmt: skip
+        show(done, f"{r.stage} iter {r.iteration:3d}  cost {r.cost:11.5g}  tightest: "
+                   f"{r.worst_constraint} ({margin})")  # fmt: skip
 
     result = optimize_gait(biped, problem, callback=None if args.json else progress)
     if not args.json:  # the bar ends full, whatever the iteration count
         show(1.0, f"done: {result.iterations} iterations, {result.wall_time:.2f} s")
+        print(file=sys.stderr) if interactive else None
         if interactive:
             print(file=sys.stderr)
     if result.success:
@@ -521,7 +522,26 @@ def _optimize(args: argparse.Namespace) -> int:
         _emit(
             {
                 "success": result.success,
+                "failed": list(result.failed),
                 "message": result.message,
+                "solver": problem.solver,
+                "solver_status": result.solver_status,
+                "converged": result.converged,
+                "dense_check": {
+                    "samples": result.dense.samples if result.dense else 0,
+                    "holds": result.dense_holds,
+                },
+                "walk": None
+                if result.walk is None
+                else {
+                    "completed": result.walk.completed,
+                    "steps": result.walk.finished,
+                    "message": result.walk.message,
+                },
+                "active": list(result.active),
+                "refinements": result.refinements,
+                "starts": result.starts,
+                "timings": result.timings,
                 "cost": result.cost,
                 "iterations": result.iterations,
                 "evaluations": result.evaluations,
@@ -543,10 +563,15 @@ def _optimize(args: argparse.Namespace) -> int:
         )
     else:
         print(result.message)
+        verdict = "success" if result.success else "FAILED: " + ", ".join(result.failed)
         print(
-            f"cost {result.cost:.6g}; {result.iterations} iterations, "
-            f"{result.evaluations} evaluations, {result.wall_time:.2f} s"
+            f"{verdict}; cost {result.cost:.6g}; {result.iterations} iterations "
+            f"({result.starts} start{'s' if result.starts > 1 else ''}, {result.refinements} "
+            f"refinements), {result.wall_time:.2f} s "
+            f"({', '.join(f'{k} {v:.2f} s' for k, v in result.timings.items())})"
         )
+        samples = result.dense.samples if result.dense else 0
+        print(f"worst margin of every constraint over {samples} phases (the dense check):")
         width = max(len("constraint"), *(len(c.name) for c in result.constraints))
         print(f"{'constraint':{width}s} {'value':>12s} {'limit':>14s} {'margin':>12s}  unit")
         for c in result.constraints:
@@ -555,6 +580,8 @@ def _optimize(args: argparse.Namespace) -> int:
                 f"{c.name:{width}s} {c.value:12.5g} {c.kind + ' ' + format(c.bound, '.4g'):>14s} "
                 f"{margin:>12s}  {c.unit}"
             )
+        if result.active:
+            print("active (what decides the optimum): " + "; ".join(result.active))
         o = result.orbit
         if o.exists:
             asked = (
@@ -995,6 +1022,20 @@ def _crosscheck(args: argparse.Namespace) -> int:
 
 
 # ------------------------------------------------------------------------------------ parser
+def _add_problem_options(p: argparse.ArgumentParser) -> None:
+    """The gait problem's options of optimize and library (over ``--config``)."""
+    p.add_argument(
+        "--config", help="TOML file with GaitProblem fields (optionally under [problem])"
+    )
+    p.add_argument("--order", type=int, help="Bezier order M (default 4)")
+    p.add_argument("--objective", choices=OBJECTIVES, help="cost (default torque_squared)")
+    p.add_argument("--solver", choices=tuple(SOLVERS), help="solver (default ipopt)")
+    p.add_argument("--max-slope", type=float, help="stability margin on |slope| (default 0.8)")
+    p.add_argument("--mu", type=float, help="friction coefficient (default 0.6)")
+    p.add_argument("--max-torque", type=float, help="torque limit [N m] (default: the URDF's)")
+    p.add_argument("--max-iterations", type=int, help="solver iteration limit (default 500)")
+
+
 def _add_common(
     p: argparse.ArgumentParser, gait: bool = True, control: bool = True, any_robot: bool = False
 ) -> None:
@@ -1004,6 +1045,12 @@ def _add_common(
         )
         p.add_argument("--urdf", help="URDF of your robot (with --description)")
         p.add_argument("--description", help="TOML robot description beside your URDF")
+        p.add_argument(
+            "--motors",
+            action="store_true",
+            help="use the robot's motor model (its description's [motors] table: gear ratios, "
+            "rotor inertias; RABBIT's published drive for --robot rabbit)",
+        )
     else:
         p.add_argument("--urdf", help="URDF of a 3-link biped (default: the shipped one)")
     p.add_argument("--json", action="store_true", help="machine-readable output on stdout")
@@ -1184,16 +1231,8 @@ def build_parser(json_errors: bool = False) -> argparse.ArgumentParser:
 
     opt = sub.add_parser("optimize", help="design an energy-optimal, impact-invariant gait")
     _add_common(opt, gait=False, control=False, any_robot=True)
-    opt.add_argument(
-        "--config", help="TOML file with GaitProblem fields (optionally under [problem])"
-    )
-    opt.add_argument("--order", type=int, help="Bezier order M")
-    opt.add_argument("--objective", choices=("torque_squared", "cost_of_transport"))
-    opt.add_argument("--max-slope", type=float, help="stability margin on |slope|")
-    opt.add_argument("--mu", type=float, help="friction coefficient")
-    opt.add_argument("--max-torque", type=float, help="torque limit [N m]")
+    _add_problem_options(opt)
     opt.add_argument("--target-speed", type=float, help="walking speed [m/s]")
-    opt.add_argument("--max-iterations", type=int, help="SLSQP iteration limit")
     opt.add_argument("--out", default="gait.json", help="gait file to write (default gait.json)")
     opt.set_defaults(func=_optimize)
 
@@ -1216,6 +1255,7 @@ def build_parser(json_errors: bool = False) -> argparse.ArgumentParser:
         "library", help="a family of verified optimal gaits over a speed range (gait library)"
     )
     _add_common(lib, gait=False, control=False, any_robot=True)
+    _add_problem_options(lib)
     defaults = ", ".join(f"{k} {v}" for k, v in DEFAULT_LIBRARY_SPEEDS.items())
     lib.add_argument(
         "--speeds",

@@ -272,7 +272,9 @@ def dense_check(zd: ZeroDynamics, design: GaitDesign) -> DenseCheck:
         margins.append(
             _path(
                 "clearance",
-                f"swing-foot height over the clearance asked outside s in "
+                "swing-foot height over the clearance asked (margin)"
+                if lo_band >= hi_band
+                else f"swing-foot height over the clearance asked outside s in "
                 f"[{lo_band:g}, {hi_band:g}] (margin)",
                 height[outside] - needed,
                 0.0,

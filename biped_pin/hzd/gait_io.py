@@ -98,11 +98,24 @@ def robot_mismatch(gait: BezierGait, biped: PlanarBiped) -> str | None:
             f"(sha256 {digest[:12]}...) than {biped.source} ({mine[:12]}...)"
         )
     described = model.get("description")
-    if described is not None and RobotDescription.from_dict(described) != biped.description:
+    if described is not None and (
+        RobotDescription.from_dict(described).dynamics_part() != biped.description.dynamics_part()
+    ):
         return (
             f"the gait was designed for robot '{name}' with another description "
             f"(legs, feet, motors or phase) than the one given"
         )
+    recorded = model.get("motors")
+    mine_motors = [m.document() for m in biped.motors] if biped.motors else None
+    if recorded != mine_motors and not (recorded is None and mine_motors is None):
+        if recorded is None:
+            return f"the gait was designed for robot '{name}' without motors; this one has them"
+        if mine_motors is None:
+            return (
+                f"the gait was designed for robot '{name}' with its motor model (reflected rotor "
+                "inertia in the dynamics); load the robot with motors=True (--motors)"
+            )
+        return f"the gait was designed for robot '{name}' with other motors"
     params = model.get("parameters")
     if digest is None and params is not None and getattr(biped, "params", None) != params:
         return f"the gait was designed for 3-link parameters {params}, not those of {biped.source}"
@@ -118,6 +131,8 @@ def robot_record(biped: PlanarBiped) -> dict:
         "description": tomllib.loads(biped.description.to_toml()),
         "parameters": None if params is None else dict(params.__dict__),
         "relabel": biped.relabel_matrix.tolist(),
+        # The motors in use (None: rigid joints): a gait designed with motors says so.
+        "motors": [m.document() for m in biped.motors] if biped.motors else None,
     }
 
 
@@ -190,12 +205,13 @@ def design_robot(gait: BezierGait) -> PlanarBiped | None:
     if isinstance(params, BipedParameters):
         return ThreeLinkBiped.from_parameters(params)
     digest = model.get("urdf_sha256")
+    motors = True if model.get("motors") else None
     for name in ROBOTS:
         robot = shipped_robot(name)
         if digest is None and model.get("name") == robot.description.name:
             return robot  # a version 1 file: the shipped 3-link biped
         if digest == urdf_digest(robot):
-            return robot
+            return shipped_robot(name, motors=motors) if motors else robot
     return None
 
 
@@ -372,6 +388,13 @@ def gait_from_document(doc: Any, where: str = "gait document") -> BezierGait:
         digest = _require(model, "urdf_sha256", str, f"{where}: model")
         description = _require(model, "description", dict, f"{where}: model")
         record.update(urdf_sha256=digest, description=description)
+        motors = model.get("motors")  # the motors in use (absent before 0.3: none)
+        if motors is not None and (
+            not isinstance(motors, list)
+            or not all(isinstance(m, dict) and isinstance(m.get("joint"), str) for m in motors)
+        ):
+            raise GaitError(f"{where}: model field 'motors' must be a list of motor objects")
+        record["motors"] = motors
     orbit = _require(doc, "orbit", dict, where)
     exists = orbit.get("exists", True)
     if not isinstance(exists, bool):

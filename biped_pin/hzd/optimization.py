@@ -61,8 +61,10 @@ __all__ = [
     "swing_heights",
 ]
 
-#: A constraint whose margin is within this fraction of its bound's scale is active [-].
+#: A constraint is active when its margin is within this fraction of its bound [-], or within
+#: ACTIVE_TOLERANCES times the dense check's tolerance of it.
 ACTIVE_FRACTION = 1e-5
+ACTIVE_TOLERANCES = 10.0
 #: A tightening moves a bound inward by this many times the measured overshoot [-].
 TIGHTEN_FACTOR = 2.0
 #: Perturbations of the built-in start for the multi-start: (stride, lean, knee bend) [rad]
@@ -216,8 +218,9 @@ def _active(design: GaitDesign, dense: DenseCheck | None, x: np.ndarray) -> tupl
     names = []
     if dense is not None:
         for m in dense.margins:
-            scale = max(abs(m.bound), m.tolerance * 1e3, 1e-3)
-            if abs(m.margin) <= ACTIVE_FRACTION * scale:
+            if abs(m.margin) <= max(
+                ACTIVE_TOLERANCES * m.tolerance, ACTIVE_FRACTION * abs(m.bound)
+            ):
                 names.append(m.name)
     labels = design.variable_names()
     for value, (lo, hi), label in zip(x, design.bounds(), labels, strict=True):
@@ -393,7 +396,7 @@ def solve_gait(
     parts.append("walk: not run")
     extra_meta = {"ground_slope": p.ground_slope} if p.ground_slope != 0.0 else {}
     if design.motors is not None:
-        extra_meta["motors"] = design.motors.document()
+        extra_meta["motors"] = [m.document() for m in design.motors]
     gait = gait.with_metadata(
         source="biped_pin.optimize_gait",
         objective=p.objective,

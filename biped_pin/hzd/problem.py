@@ -12,10 +12,14 @@ biped q2-) follows from the swing foot being on the ground at touchdown (for the
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
+import os
+import sys
 import warnings
 from dataclasses import dataclass
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -25,6 +29,11 @@ from ..exceptions import GaitError, ParameterError, UnlimitedJointWarning
 from ..robot.terrain import MAX_SLOPE
 from .gait import MAX_BEZIER_ORDER, BezierGait, OutputMap, default_scuff_band
 from .zero_dynamics import DEFAULT_NODES, MAX_NODES
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - Python 3.10
+    import tomli as tomllib
 
 if TYPE_CHECKING:
     from ..robot.model import PlanarBiped
@@ -300,10 +309,57 @@ class GaitProblem:
                 raise ParameterError("start must be a flat vector of finite numbers")
             object.__setattr__(self, "start", tuple(float(v) for v in start))
 
+    @classmethod
+    def from_mapping(cls, table: object, source: str = "<mapping>") -> GaitProblem:
+        """A problem from a table of its fields (a TOML file's ``[problem]``, a JSON object):
+        lists become tuples, ``joint_limits`` may be a table ``{joint = [lower, upper]}``.
+
+        Raises:
+            ParameterError: for a table that is not one, unknown fields or bad values (naming
+                ``source``).
+        """
+        if not isinstance(table, dict):
+            raise ParameterError(f"{source}: a gait problem must be a table of GaitProblem fields")
+        known = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(table) - known)
+        if unknown:
+            raise ParameterError(f"{source}: unknown GaitProblem fields {unknown}")
+        fields = {k: _tuples(v) if k != "joint_limits" else v for k, v in table.items()}
+        try:
+            return cls(**fields)
+        except ParameterError as exc:
+            raise ParameterError(f"{source}: {exc}") from exc
+        except TypeError as exc:  # a value of a type the checks above do not expect
+            raise ParameterError(f"{source}: bad gait problem: {exc}") from exc
+
+    @classmethod
+    def from_toml(cls, path: str | os.PathLike) -> GaitProblem:
+        """A problem from a TOML file of its fields, optionally under ``[problem]``.
+
+        Raises:
+            ParameterError: for a missing or unreadable file, bad TOML, unknown fields or bad
+                values.
+        """
+        file = Path(path)
+        if not file.is_file():
+            raise ParameterError(f"problem file not found: {file}")
+        try:
+            data = tomllib.loads(file.read_text(encoding="utf-8"))
+        except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+            raise ParameterError(f"problem file {file} is not valid TOML: {exc}") from exc
+        return cls.from_mapping(data.get("problem", data), str(file))
+
     def n_variables(self, n_outputs: int) -> int:
         """Number of decision variables for a robot with ``n_outputs`` outputs:
         theta-, ``n_outputs (M - 2)`` interior coefficients, ``n_outputs - 1`` touchdown ones."""
         return 1 + n_outputs * (self.order - 2) + n_outputs - 1
+
+
+def _tuples(value: object) -> object:
+    """Lists (from TOML or JSON) as tuples, recursively."""
+    if isinstance(value, list):
+        return tuple(_tuples(v) for v in value)
+    return value
 
 
 def _joint_limits(value: object) -> tuple[tuple[str, float, float], ...]:

@@ -42,6 +42,7 @@ quantities are then expressed in the chart.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import numbers
 import os
@@ -549,6 +550,13 @@ class RobotDescription:
                     )
 
     # ------------------------------------------------------------------------------ derived
+    def dynamics_part(self) -> RobotDescription:
+        """This description without what only gait design reads (the joints' limits, the knee
+        marks, the declared motor table): two descriptions whose dynamics parts are equal
+        describe the same rigid-body model."""
+        legs = tuple(dataclasses.replace(leg, knee=None) for leg in self.legs)
+        return dataclasses.replace(self, legs=legs, limits=(), motors=None)
+
     @property
     def joint_names(self) -> tuple[str, ...]:
         """The joints in coordinate order: both legs, then the other joints."""

@@ -142,14 +142,19 @@ def rabbit(params: RabbitParameters | None = None, motors: bool | None = None) -
     )
 
 
-def shipped_robot(name: str) -> PlanarBiped:
-    """A shipped robot by name: ``"three_link"`` or ``"rabbit"``.
+def shipped_robot(name: str, motors: bool | None = None) -> PlanarBiped:
+    """A shipped robot by name: ``"three_link"`` or ``"rabbit"``; ``motors=True`` with its motor
+    model (RABBIT's drive; the 3-link biped declares none).
 
     Raises:
-        ModelError: for an unknown name.
+        ModelError: for an unknown name, or motors for a robot that declares none.
     """
     if name == "three_link":
+        if motors:
+            raise ModelError(
+                "the 3-link biped declares no motors (its description has no [motors])"
+            )
         return ThreeLinkBiped()
     if name == "rabbit":
-        return rabbit()
+        return rabbit(motors=motors)
     raise ModelError(f"unknown robot {name!r}; the package ships {list(ROBOTS)}")

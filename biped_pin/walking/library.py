@@ -1,17 +1,20 @@
 """Gait libraries: a family of optimal gaits over a speed range, each verified by simulation.
 
 :func:`build_library` designs one energy-optimal gait per target speed **by continuation**: the
-speeds are sorted; the first optimized is the one nearest the robot's free optimum (the
-problem without a target speed), warm-started from that optimum; every next speed, going up and
-then down from there, is warm-started from its neighbour's decision vector. The optimizations
-are sequential (each needs its neighbour); the verification of every gait (a simulated walk from
-its orbit and a full-order Poincare analysis) runs in parallel on
+speeds are sorted; the middle one is solved from the built-in start (the next ones outward
+when it fails); every next speed, going up and then down from there, is warm-started from its
+neighbour's solution (IPOPT's end state and multipliers), and retried from the built-in start
+and a small multi-start when that fails. Each design is solved and checked densely
+(:func:`~biped_pin.hzd.optimization.solve_gait`). The optimizations are sequential (each needs
+its neighbour); the verification of every gait (a simulated walk from its orbit and a
+full-order Poincare analysis) runs in parallel on
 :func:`~biped_pin.walking.distributed.distribute` (local processes or a Dask cluster).
 
-A speed whose optimization or verification fails stays in the library as an entry with
-``success`` False and a message. :func:`save_library` writes one self-describing JSON file
-(every gait inside is a complete gait document, see :mod:`biped_pin.hzd.gait_io`),
-:func:`load_library` reads it back. :func:`walk_speed_schedule` walks a schedule of speeds by
+A gait that passes the dense check and the verification is kept even when the solver's exit
+status was not "optimal" (the entry's message says so). A speed whose design or verification
+fails stays in the library as an entry with ``success`` False and a message.
+:func:`save_library` writes one self-describing JSON file (every gait inside is a complete gait
+document, see :mod:`biped_pin.hzd.gait_io`), :func:`load_library` reads it back. :func:`walk_speed_schedule` walks a schedule of speeds by
 switching the controller's gait between steps.
 """
 
@@ -35,11 +38,10 @@ from .._version import __version__
 from ..exceptions import BipedError, GaitError, ParameterError
 from ..hzd.gait import BezierGait, impact_invariance_residual
 from ..hzd.gait_io import _strict, gait_document, gait_from_document, robot_record, urdf_digest
-from ..hzd.optimization import GaitDesign, GaitProblem
+from ..hzd.optimization import GaitDesign, GaitOptimizationResult, GaitProblem, solve_gait
 from ..hzd.zero_dynamics import ZeroDynamics
 from ..robot.model import PlanarBiped
 from .controller import FeedbackLinearization
-from .design import optimize_gait
 from .distributed import check_scheduler, distribute
 from .poincare import poincare_analysis
 from .robustness import _build_robot, _robot_spec, _RobotSpec
@@ -95,7 +97,8 @@ class LibraryEntry:
 
     Attributes:
         target_speed: the speed asked for [m/s].
-        optimized: the optimizer found a feasible gait.
+        optimized: the optimizer found a gait that passes the dense check of every constraint
+            (its solver's status may still be short of "optimal": see ``solver_status``).
         verified: its simulated walk and Poincare analysis passed every check.
         message: what happened (the optimizer's or the failed check's words).
         gait: the gait (None when the optimization failed); it records its robot and orbit.
@@ -108,6 +111,9 @@ class LibraryEntry:
         slope: slope of the restricted Poincare map [-].
         spectral_radius: largest |eigenvalue| of the full-order Poincare map [-].
         iterations: optimizer iterations.
+        cost_of_transport: the orbit's mechanical cost of transport [-].
+        active: the constraints with no margin at the optimum (what decides it).
+        solver_status: the solver's own status word.
         x: the optimizer's decision vector (a warm start for a neighbour speed).
         checks: the verification figures: invariance residual, friction ratios, minimum
             swing-foot height, torque ratios, walk status (JSON-ready).
@@ -128,6 +134,9 @@ class LibraryEntry:
     slope: float = math.nan
     spectral_radius: float = math.nan
     iterations: int = 0
+    cost_of_transport: float = math.nan
+    active: tuple[str, ...] = ()
+    solver_status: str = ""
     x: tuple[float, ...] = field(default=(), repr=False)
     checks: dict = field(default_factory=dict, repr=False, compare=False)
     document: dict | None = field(default=None, repr=False, compare=False)
@@ -392,42 +401,52 @@ def _speeds(speeds: object) -> list[float]:
 def _continuation(
     biped: PlanarBiped, speeds: list[float], base: GaitProblem, report: Callable[[], None]
 ) -> list[Any]:
-    """One optimization result (or an error message) per speed, by continuation."""
-    free = optimize_gait(biped, replace(base, target_speed=None))
-    if free.success and free.orbit.exists:
-        centre, seed = free.orbit.speed, tuple(free.x)
-    else:
-        centre, seed = speeds[0], base.start
-    first = int(np.argmin([abs(v - centre) for v in speeds]))
+    """One design (a :class:`GaitOptimizationResult`, or an error message) per speed, by
+    continuation up and down from the middle speed."""
+    builtin = tuple(GaitDesign(biped, base, warn=False).start())
     results: list[Any] = [None] * len(speeds)
 
-    def solve(i: int, start: tuple | None) -> tuple | None:
-        """Optimize speed i from ``start`` (retried from the free optimum); its x or None."""
-        tries = [start] + ([seed] if seed is not None and seed != start else [])
-        outcome: Any = None
-        for s in tries:
-            try:
-                outcome = optimize_gait(biped, replace(base, target_speed=speeds[i], start=s))
-            except BipedError as exc:
-                outcome = f"the optimization could not start: {exc}"
-                continue
-            if outcome.success:
-                break
+    def solve(i: int, neighbour: GaitOptimizationResult | None) -> GaitOptimizationResult | None:
+        """Design speed i from its neighbour (else the built-in start); the result if usable."""
+        problem = replace(
+            base, target_speed=speeds[i], start=tuple(neighbour.x) if neighbour else base.start
+        )
+        try:
+            outcome: Any = solve_gait(
+                biped,
+                problem,
+                starts=[builtin] if neighbour is not None else [],
+                warm_start=neighbour.warm_start if neighbour is not None else None,
+            )
+        except BipedError as exc:
+            outcome = f"the optimization could not start: {exc}"
         results[i] = outcome
         report()
-        return tuple(outcome.x) if not isinstance(outcome, str) and outcome.success else None
+        return outcome if _ok(outcome) else None
 
-    x = solve(first, seed) or seed
-    for i in range(first + 1, len(speeds)):  # up from the start ...
-        x = solve(i, x) or x
-    x = tuple(results[first].x) if _ok(results[first]) else seed
+    middle = len(speeds) // 2
+    order = sorted(range(len(speeds)), key=lambda i: (abs(i - middle), i))
+    first, anchor = order[0], None
+    for i in order:  # the middle speed, else the nearest one that can be designed cold
+        anchor = solve(i, None)
+        first = i
+        if anchor is not None:
+            break
+    done = {i for i in order[: order.index(first) + 1]}
+    last = anchor
+    for i in range(first + 1, len(speeds)):  # up from the anchor ...
+        if i not in done:
+            last = solve(i, last) or last
+    last = anchor
     for i in range(first - 1, -1, -1):  # ... and down from it
-        x = solve(i, x) or x
+        if i not in done:
+            last = solve(i, last) or last
     return results
 
 
 def _ok(result: Any) -> bool:
-    return not isinstance(result, str) and result is not None and result.success
+    """A design worth verifying: it passes the dense check (converged or not)."""
+    return not isinstance(result, str) and result is not None and result.dense_holds
 
 
 def build_library(
@@ -555,18 +574,26 @@ def _entry(biped: PlanarBiped, speed: float, result: Any, check: dict | None) ->
         "step_length": float(o.step_length),
         "slope": float(o.slope),
         "iterations": int(result.iterations),
+        "cost_of_transport": float(o.cost_of_transport),
+        "active": tuple(result.active),
+        "solver_status": result.solver_status,
         "x": tuple(float(v) for v in result.x),
     }
-    if not result.success:
+    if not result.dense_holds:
         return LibraryEntry(speed, False, False, f"not optimized: {result.message}", **common)
     document = _strict(gait_document(result.gait, biped))
     gait = gait_from_document(document, "library gait")
     check = check or {}
+    message = str(check.get("message", "not verified"))
+    if not result.converged and check.get("verified", False):
+        message += (
+            f" (kept: it passes every check although the solver ended with {result.solver_status})"
+        )
     return LibraryEntry(
         speed,
         True,
         bool(check.get("verified", False)),
-        str(check.get("message", "not verified")),
+        message,
         gait=gait,
         measured_speed=float(check.get("measured_speed", math.nan)),
         peak_torque=tuple(float(t) for t in check.get("peak_torque", ())),
@@ -605,6 +632,9 @@ def _entry_document(e: LibraryEntry) -> dict:
         "stability_margin": e.stability_margin,
         "spectral_radius": e.spectral_radius,
         "iterations": e.iterations,
+        "cost_of_transport": e.cost_of_transport,
+        "active": list(e.active),
+        "solver_status": e.solver_status,
         "x": list(e.x),
         "checks": json.loads(json.dumps(_strict(e.checks))),
         "gait": e.document,
@@ -634,6 +664,13 @@ def _numbers(doc: dict, key: str, where: str) -> tuple[float, ...]:
     return tuple(math.nan if v is None else float(v) for v in value)
 
 
+def _names(doc: dict, key: str, where: str) -> tuple[str, ...]:
+    value = doc.get(key, [])
+    if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+        raise GaitError(f"{where}: field '{key}' must be a list of strings")
+    return tuple(value)
+
+
 def library_from_document(doc: Any, where: str = "gait library") -> GaitLibrary:
     """Validate a parsed library document and build its :class:`GaitLibrary`.
 
@@ -658,13 +695,9 @@ def library_from_document(doc: Any, where: str = "gait library") -> GaitLibrary:
     raw_problem = doc.get("problem")
     if not isinstance(raw_problem, dict):
         raise GaitError(f"{where}: field 'problem' must be an object of GaitProblem fields")
-    known = {f.name for f in dataclasses.fields(GaitProblem)}
-    unknown = sorted(set(raw_problem) - known)
-    if unknown:
-        raise GaitError(f"{where}: field 'problem' has unknown GaitProblem fields {unknown}")
     try:
-        problem = GaitProblem(**{k: _tuples(v) for k, v in raw_problem.items()})
-    except (BipedError, TypeError) as exc:
+        problem = GaitProblem.from_mapping(raw_problem, f"{where}: field 'problem'")
+    except BipedError as exc:
         raise GaitError(f"{where}: field 'problem' is not a valid GaitProblem: {exc}") from exc
     steps = doc.get("verification_steps")
     if not isinstance(steps, int) or isinstance(steps, bool) or steps < 1:
@@ -716,6 +749,9 @@ def library_from_document(doc: Any, where: str = "gait library") -> GaitLibrary:
                 slope=_figure(e, "slope", at),
                 spectral_radius=_figure(e, "spectral_radius", at),
                 iterations=iterations,
+                cost_of_transport=_figure(e, "cost_of_transport", at),
+                active=_names(e, "active", at),
+                solver_status=str(e.get("solver_status", "")),
                 x=_numbers(e, "x", at),
                 checks=checks,
                 document=raw_gait,

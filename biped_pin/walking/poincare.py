@@ -197,7 +197,11 @@ def poincare_analysis(
         x_minus: initial guess of the pre-impact fixed point; ``None`` starts from the zero
             dynamics' fixed point of the controller's gait after ``warmup_steps`` steps.
         options: simulator options (guard, tolerances, time limit); the default tightens the
-            tolerances to 1e-12 for the central differences.
+            tolerances to 1e-12 for the central differences and turns the contact checks off:
+            the map is the rigid-contact return map, and a gait designed with its friction cone
+            active (an optimum often is) would "slip" at every state a central difference
+            perturbs. Whether the orbit itself keeps its contacts is a walk's check
+            (:func:`~biped_pin.verify_walk`).
         tol: Newton tolerance on ``|P(x) - x|``.
         max_iterations: Newton iteration limit.
         fd_step: central-difference step in section coordinates [rad, rad/s].
@@ -217,7 +221,7 @@ def poincare_analysis(
         )
     t_start = time.perf_counter()
     if options is None:
-        options = SimulationOptions(rtol=ANALYSIS_RTOL, atol=ANALYSIS_ATOL)
+        options = SimulationOptions(rtol=ANALYSIS_RTOL, atol=ANALYSIS_ATOL, contact_checks=False)
     if option_overrides:
         try:
             options = replace(options, **option_overrides)
