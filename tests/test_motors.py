@@ -134,7 +134,8 @@ def test_motor_tables_per_joint_and_from_the_urdf_transmissions(tmp_path):
         ("[motors]\ngear_ratio = 50.0\nrotor_inertia = 1e-4\nvoltage = 24\n", "unknown field"),
         ("[motors]\nenabled = 1\n", "motors.enabled must be true or false"),
         (
-            "[motors]\ngear_ratio = 50.0\nrotor_inertia = 1e-4\n[motors.q2_right]\ngear_ratio = 9\n",
+            "[motors]\ngear_ratio = 50.0\nrotor_inertia = 1e-4\n"
+            "[motors.q2_right]\ngear_ratio = 9\n",
             "the leg swap needs the same drive",
         ),
         ("[motors]\ngear_ratio = 50.0\nrotor_inertia = 1e-4\n[motors.elbow]\n", "without a motor"),

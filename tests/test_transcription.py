@@ -62,7 +62,7 @@ def _rows(nlp, g, key):
 
 def test_the_program_is_the_numeric_evaluation(case):
     robot, problem, design, nlp, zd, X, P, slots = case
-    cost, slope, w_minus, period, step_length, speed, k, g = (
+    cost, slope, _, period, step_length, speed, k, g = (
         np.asarray(v, dtype=float).ravel() for v in nlp.figures(X, P)
     )
     ref_cost, _, _ = evaluate_gait_constraints(zd, problem, design)

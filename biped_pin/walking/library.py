@@ -14,8 +14,9 @@ A gait that passes the dense check and the verification is kept even when the so
 status was not "optimal" (the entry's message says so). A speed whose design or verification
 fails stays in the library as an entry with ``success`` False and a message.
 :func:`save_library` writes one self-describing JSON file (every gait inside is a complete gait
-document, see :mod:`biped_pin.hzd.gait_io`), :func:`load_library` reads it back. :func:`walk_speed_schedule` walks a schedule of speeds by
-switching the controller's gait between steps.
+document, see :mod:`biped_pin.hzd.gait_io`), :func:`load_library` reads it back.
+:func:`walk_speed_schedule` walks a schedule of speeds by switching the controller's gait
+between steps.
 """
 
 from __future__ import annotations
