@@ -1,11 +1,11 @@
 """Regenerate the gaits shipped with biped-pin (``biped_pin/data/*.json``).
 
 Run: ``python scripts/make_default_gait.py [--robot three_link|rabbit] [--check]``. It solves the
-default :class:`biped_pin.GaitProblem` (torque-squared cost per metre, stability margin
-|slope| <= 0.8, friction mu = 0.6, ...) for the shipped robot from the problem's built-in start and
-writes the result. With ``--check`` it writes nothing and exits non-zero when the fresh solution
-differs from the shipped file by more than ``COEFFICIENT_TOLERANCE`` in any coefficient or in
-theta-.
+robot's shipped problem (``biped_pin/data/<robot>_gait_problem.toml``: the 3-link biped's is the
+default :class:`biped_pin.GaitProblem`, RABBIT's order 5 at 0.7 m/s with mu = 0.5, ...) from the
+problem's built-in start, verifies it (dense check, a 10-step walk) and writes the result. With
+``--check`` it writes nothing and exits non-zero when the fresh solution differs from the shipped
+file by more than ``COEFFICIENT_TOLERANCE`` in any coefficient or in theta-.
 """
 
 from __future__ import annotations
@@ -17,6 +17,7 @@ import numpy as np
 
 import biped_pin
 from biped_pin.hzd import gait_io
+from biped_pin.hzd.problem import shipped_problem
 
 #: Largest allowed difference [rad] between a fresh solution and the shipped coefficients.
 COEFFICIENT_TOLERANCE = 1e-6
@@ -24,8 +25,8 @@ PATHS = {"three_link": gait_io.default_gait_path, "rabbit": gait_io.rabbit_gait_
 
 
 def solve(robot: str = "three_link") -> biped_pin.GaitOptimizationResult:
-    """Solve the default problem for a shipped robot."""
-    return biped_pin.optimize_gait(biped_pin.shipped_robot(robot), biped_pin.GaitProblem())
+    """Solve a shipped robot's shipped problem (and verify the gait)."""
+    return biped_pin.optimize_gait(biped_pin.shipped_robot(robot), shipped_problem(robot))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -37,7 +38,7 @@ def main(argv: list[str] | None = None) -> int:
     print(result.message)
     print(f"cost {result.cost:.6g}, {result.iterations} iterations, {result.wall_time:.2f} s")
     if not result.success:
-        print("the default problem did not solve; nothing written", file=sys.stderr)
+        print("the shipped problem did not solve; nothing written", file=sys.stderr)
         return 1
     path = PATHS[args.robot]()
     if args.check:

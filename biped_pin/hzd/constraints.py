@@ -140,6 +140,8 @@ def evaluate_gait_constraints(
         (p.mu * impulse[1] + impulse[0]) / 10.0,
         (-foot_rate[1] - p.min_touchdown_speed),
     ]
+    if p.max_touchdown_speed is not None:
+        g.append(p.max_touchdown_speed + foot_rate[1])
     if p.max_touchdown_swing_speed is not None:
         g += [
             p.max_touchdown_swing_speed - foot_rate[0],
@@ -223,6 +225,16 @@ def evaluate_gait_constraints(
             "m/s",
         ),
     ]
+    if p.max_touchdown_speed is not None:
+        summary.append(
+            ConstraintValue(
+                "swing foot touchdown speed (downward), at most",
+                float(-foot_rate[1]),
+                p.max_touchdown_speed,
+                "<=",
+                "m/s",
+            )
+        )
     if p.max_touchdown_swing_speed is not None:
         summary.append(
             ConstraintValue(

@@ -231,6 +231,17 @@ def dense_check(zd: ZeroDynamics, design: GaitDesign) -> DenseCheck:
             "m/s",
         ),
     ]
+    if p.max_touchdown_speed is not None:
+        margins.append(
+            _point(
+                "touchdown_speed",
+                "swing foot touchdown speed (downward), at most",
+                -foot_rate[1],
+                p.max_touchdown_speed,
+                "<=",
+                "m/s",
+            )
+        )
     if p.max_touchdown_swing_speed is not None:
         margins.append(
             _point(

@@ -17,6 +17,8 @@ of :func:`solve_gait` alone has ``walk=None`` and says so.
 
 from __future__ import annotations
 
+import dataclasses
+import json
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
@@ -172,8 +174,10 @@ class GaitOptimizationResult:
         timings = {**self.timings, "walk": walk_time}
         done = bool(self.designed and walk is not None and walk.completed)
         text = self.message.split("; walk:")[0] + f"; walk: {walk.message}"
+        record = {"steps": walk.steps, "completed": bool(walk.completed), "message": walk.message}
         return replace(
             self,
+            gait=self.gait.with_metadata(walk=record),
             walk=walk,
             success=done,
             message=text,
@@ -259,6 +263,7 @@ def solve_gait(
     *,
     starts: Sequence[Sequence[float]] = (),
     warm_start: Any = None,
+    phases: Sequence[float] = (),
     _solver_options: dict | None = None,
 ) -> GaitOptimizationResult:
     """Design a gait for ``biped``: solve, check densely, refine, and retry other starts.
@@ -271,6 +276,9 @@ def solve_gait(
         starts: further starts (decision vectors) tried, in order, when the first fails (a
             library passes its neighbours' solutions).
         warm_start: a neighbour's ``result.warm_start`` for the first solve.
+        phases: phases [-] where the path constraints are imposed from the first solve on,
+            besides the default ones (a neighbour's ``result.extra_phases``: where its dense
+            check found them violated).
 
     Returns:
         A :class:`GaitOptimizationResult` with ``walk=None`` (the walking layer's
@@ -337,9 +345,9 @@ def solve_gait(
     while queue:
         stage, x0 = queue.pop(0)
         tried += 1
-        outcome = run(x0, stage, warm=warm_start if tried == 1 else None)
+        extra: tuple[float, ...] = tuple(sorted({float(v) for v in phases})) if tried == 1 else ()
+        outcome = run(x0, stage, extra, warm=warm_start if tried == 1 else None)
         gait, zd, dense = check(outcome)
-        extra: tuple[float, ...] = ()
         tight: dict[str, float] = {}
         refinements = 0
         while (
@@ -402,6 +410,8 @@ def solve_gait(
         objective=p.objective,
         cost=cost,
         solver=p.solver,
+        problem=json.loads(json.dumps(dataclasses.asdict(replace(p, start=None)))),
+        dense_check={"samples": p.dense_samples, "holds": bool(dense.holds)},
         **extra_meta,
     )
     return GaitOptimizationResult(

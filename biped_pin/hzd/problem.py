@@ -47,6 +47,7 @@ __all__ = [
     "GaitProblem",
     "UnlimitedJointWarning",
     "required_clearance",
+    "shipped_problem",
 ]
 
 OBJECTIVES = ("torque_squared", "cost_of_transport", "electrical_cost_of_transport")
@@ -153,6 +154,8 @@ class GaitProblem:
             description's) effort limits.
         min_touchdown_speed: the swing foot must come down at least this fast at touchdown
             [m/s] (so the foot guard sees a crossing from above).
+        max_touchdown_speed: the swing foot comes down at most this fast at touchdown [m/s] (a
+            softer impact); ``None``: no limit.
         max_touchdown_swing_speed: the swing foot's horizontal speed at touchdown is at most
             this [m/s] (without it an optimum can land with the foot swinging at metres per
             second); ``None``: no limit.
@@ -197,6 +200,7 @@ class GaitProblem:
     mu: float = 0.6
     max_torque: float | None = None
     min_touchdown_speed: float = 0.05
+    max_touchdown_speed: float | None = None
     max_touchdown_swing_speed: float | None = 0.5
     target_speed: float | None = None
     speed_tolerance: float = 0.001
@@ -293,6 +297,7 @@ class GaitProblem:
         for name, unit in (
             ("max_torque", "N m"),
             ("target_speed", "m/s"),
+            ("max_touchdown_speed", "m/s"),
             ("max_touchdown_swing_speed", "m/s"),
         ):
             value = getattr(self, name)
@@ -300,6 +305,13 @@ class GaitProblem:
                 not is_real(value) or not (math.isfinite(value) and value > 0)
             ):
                 raise ParameterError(f"{name} must be > 0 {unit} or None, got {value!r}")
+        if self.max_touchdown_speed is not None and not (
+            self.max_touchdown_speed >= self.min_touchdown_speed
+        ):
+            raise ParameterError(
+                f"max_touchdown_speed {self.max_touchdown_speed!r} m/s is below "
+                f"min_touchdown_speed {self.min_touchdown_speed!r} m/s"
+            )
         if self.start is not None:
             try:
                 start = np.asarray(self.start, dtype=float)
@@ -353,6 +365,21 @@ class GaitProblem:
         """Number of decision variables for a robot with ``n_outputs`` outputs:
         theta-, ``n_outputs (M - 2)`` interior coefficients, ``n_outputs - 1`` touchdown ones."""
         return 1 + n_outputs * (self.order - 2) + n_outputs - 1
+
+
+def shipped_problem(robot: str) -> GaitProblem:
+    """The problem whose optimum is a shipped robot's shipped gait (``"three_link"``,
+    ``"rabbit"``), from the package's ``data/<robot>_gait_problem.toml``.
+
+    Raises:
+        ParameterError: for a robot without a shipped problem.
+    """
+    from importlib import resources
+
+    path = resources.files("biped_pin").joinpath("data", f"{robot}_gait_problem.toml")
+    if not isinstance(robot, str) or not path.is_file():
+        raise ParameterError(f"no shipped gait problem for robot {robot!r}")
+    return GaitProblem.from_toml(Path(str(path)))
 
 
 def _tuples(value: object) -> object:

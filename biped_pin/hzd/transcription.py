@@ -241,7 +241,10 @@ class ReducedOrderNLP:
             "touchdown_speed",
             "swing foot touchdown speed (downward)",
             -foot_rate[1],
-            at_least(lambda pr: pr.min_touchdown_speed),
+            lambda pr, t, k: (
+                pr.min_touchdown_speed + t.get(k, 0.0),
+                inf if pr.max_touchdown_speed is None else pr.max_touchdown_speed - t.get(k, 0.0),
+            ),
             1.0,
             "m/s",
         )

@@ -418,6 +418,7 @@ def _continuation(
                 problem,
                 starts=[builtin] if neighbour is not None else [],
                 warm_start=neighbour.warm_start if neighbour is not None else None,
+                phases=neighbour.extra_phases if neighbour is not None else (),
             )
         except BipedError as exc:
             outcome = f"the optimization could not start: {exc}"

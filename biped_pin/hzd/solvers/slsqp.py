@@ -105,6 +105,8 @@ def _constraint_layout(design: GaitDesign, n: int) -> list[str]:
         "impact friction -",
         "touchdown",
     ]
+    if p.max_touchdown_speed is not None:
+        names += ["touchdown speed, at most"]
     if p.max_touchdown_swing_speed is not None:
         names += ["touchdown swing speed +", "touchdown swing speed -"]
     names += ["no stall"] * n + ["normal force"] * n + ["friction +"] * n + ["friction -"] * n
