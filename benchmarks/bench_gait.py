@@ -6,9 +6,11 @@ Run: ``python benchmarks/bench_gait.py``.
    finds the fixed point and slope in closed form (one Chebyshev quadrature). The baseline
    integrates the same zero dynamics with ``solve_ivp`` (q1 as the independent variable, rtol
    1e-10), finds the fixed point with ``brentq`` and the slope by a central difference.
-2. The default gait optimization from its default start: biped-pin's SLSQP loop, and the same
-   SLSQP loop whose every evaluation finds the orbit the baseline way (root search on the
-   integrated map, central-difference slope, integrated rates at the constraint nodes).
+2. The default gait optimization from its default start with SLSQP (``solver="slsqp"``: the
+   closed-form evaluation is what it speeds up), and the same SLSQP loop whose every evaluation
+   finds the orbit the baseline way (root search on the integrated map, central-difference
+   slope, integrated rates at the constraint nodes). The default solver, IPOPT on exact
+   derivatives, is measured against SLSQP in ``bench_gait_design.py``.
 
 Ratios are baseline / biped-pin (> 1: biped-pin is faster).
 """
@@ -26,7 +28,7 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 import biped_pin
-from biped_pin.hzd.optimization import _Evaluator
+from biped_pin.hzd.solvers.slsqp import Evaluator
 
 REPEATS = 5
 OPT_REPEATS = 3  # runs of the default optimization (the best is reported)
@@ -104,7 +106,7 @@ def time_map(biped, gait) -> tuple[float, float, float, float]:
     return t_ours, t_base, abs(root - orbit.dtheta_minus), abs(slope - orbit.slope)
 
 
-class BaselineEvaluator(_Evaluator):
+class BaselineEvaluator(Evaluator):
     """Every evaluation finds the orbit by integration and root search."""
 
     guess = None  # rad/s; the first one is 1 rad/s in the walking direction
@@ -144,13 +146,16 @@ def main() -> int:
         print(f"  target <= {target} ms: {'met' if t_ours * 1e3 <= target else 'NOT met'}")
 
     biped = robots["3-link biped"][0]
-    ours = biped_pin.optimize_gait(biped)
+    slsqp = biped_pin.GaitProblem(solver="slsqp")
+    ours = biped_pin.solve_gait(biped, slsqp)
     # Best of a few runs: the first also loads the compiled kernels from numba's cache.
-    t_opt = min(timeit.repeat(lambda: biped_pin.optimize_gait(biped), number=1, repeat=OPT_REPEATS))
+    t_opt = min(
+        timeit.repeat(lambda: biped_pin.solve_gait(biped, slsqp), number=1, repeat=OPT_REPEATS)
+    )
     t0 = time.perf_counter()
-    base = biped_pin.optimize_gait(biped, _evaluator=BaselineEvaluator)
+    base = biped_pin.solve_gait(biped, slsqp, _solver_options={"evaluator": BaselineEvaluator})
     t_opt_base = time.perf_counter() - t0
-    print("\n3-link biped: default gait optimization from the default start")
+    print("\n3-link biped: default gait optimization from the default start (SLSQP)")
     print(
         f"  biped-pin: {t_opt:6.2f} s, {ours.iterations} iterations, {ours.evaluations} "
         f"evaluations, cost {ours.cost:.4f}, success {ours.success}"
@@ -179,9 +184,9 @@ def main() -> int:
 
     rabbit = robots["RABBIT"][0]
     t0 = time.perf_counter()
-    res = biped_pin.optimize_gait(rabbit)
+    res = biped_pin.solve_gait(rabbit, biped_pin.GaitProblem(solver="slsqp", target_speed=0.3))
     t_rabbit = time.perf_counter() - t0
-    print("\nRABBIT: default gait optimization from the default start")
+    print("\nRABBIT: gait optimization at 0.3 m/s from the default start (SLSQP)")
     print(
         f"  biped-pin: {t_rabbit:6.2f} s, {res.iterations} iterations, {res.evaluations} "
         f"evaluations ({t_rabbit / res.evaluations * 1e3:.2f} ms each), cost {res.cost:.4f}, "

@@ -458,6 +458,8 @@ def _walk_cmd(args: argparse.Namespace) -> int:
 def _load_problem(args: argparse.Namespace) -> GaitProblem:
     """``--config problem.toml`` (GaitProblem fields, optionally under ``[problem]``) with the
     command line's options on top."""
+    if args.config and not Path(args.config).is_file():
+        raise UsageError(f"config file not found: {args.config}")
     base = GaitProblem.from_toml(args.config) if args.config else GaitProblem()
     fields: dict[str, Any] = {}
     for key in PROBLEM_OPTIONS:

@@ -725,7 +725,9 @@ def test_walk_analyze_and_view_take_the_robot(capsys, tmp_path, new_meshcat_serv
     )  # fmt: skip
     assert code == 0
     data = strict_json(out)
-    assert data["poincare"]["spectral_radius"] == pytest.approx(0.8, abs=1e-4)
+    # The full-order map's spectral radius is the zero dynamics' slope (the shipped gait's).
+    slope = biped_pin.ZeroDynamics(biped_pin.rabbit(), biped_pin.rabbit_gait()).periodic_orbit()
+    assert data["poincare"]["spectral_radius"] == pytest.approx(slope.slope, abs=1e-4)
     assert len(data["kicks"]) == 7
     code, out, _ = run(
         capsys, "view", "--robot", "rabbit", "--no-browser", "--hold", "0", "--steps", "1", "--json"

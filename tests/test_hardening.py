@@ -350,7 +350,8 @@ def test_a_phase_variable_that_is_not_zero_at_standing(tmp_path, rabbit):
     )
     assert walk.completed, walk.message
     design = biped_pin.GaitDesign(robot, biped_pin.GaitProblem())
-    assert design.theta_bounds == pytest.approx((math.pi + 0.12, math.pi + 0.40))
+    low, high = biped_pin.hzd.problem.DEFAULT_STEP_ANGLE_RANGE
+    assert design.theta_bounds == pytest.approx((math.pi + low, math.pi + high))
 
 
 def test_the_cli_refuses_a_gait_designed_for_another_description(tmp_path):

@@ -64,16 +64,19 @@ def test_faster_gaits_take_shorter_steps_in_time(library):
     assert periods == sorted(periods, reverse=True)
 
 
-def test_a_warm_start_from_a_gaits_own_vector_returns_it(biped, library):
+def test_a_start_at_a_gaits_own_vector_returns_it(biped, library):
     e = library.entries[1]
+    cold = biped_pin.solve_gait(biped, biped_pin.GaitProblem(target_speed=e.target_speed))
     problem = biped_pin.GaitProblem(target_speed=e.target_speed, start=e.x)
     result = biped_pin.optimize_gait(biped, problem)
     assert result.success
-    # It stays where it starts, at the price of at most three finite-difference gradients
-    # (SLSQP's iteration count also counts iterations whose step is zero: not a measure here).
-    np.testing.assert_allclose(result.x, e.x, rtol=0, atol=1e-9)
-    assert result.evaluations <= 3 * (len(e.x) + 1)
-    np.testing.assert_allclose(result.gait.alpha, e.gait.alpha, atol=1e-7)
+    np.testing.assert_allclose(result.x, e.x, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(result.gait.alpha, e.gait.alpha, atol=1e-6)
+    assert result.iterations <= cold.iterations
+    # IPOPT's own end state (primal and multipliers) as the start: back in a few iterations.
+    again = biped_pin.solve_gait(biped, problem, warm_start=result.warm_start)
+    assert again.designed and again.iterations <= 5
+    np.testing.assert_allclose(again.x, result.x, rtol=0, atol=1e-8)
 
 
 def test_the_decision_vector_is_theta_interior_and_touchdown_outputs(biped, library):

@@ -303,6 +303,15 @@ def solve_gait(
         if len(s) != n:
             raise ParameterError(f"starts[{i}] must hold {n} numbers, got {len(s)}")
     first = np.asarray(p.start, dtype=float) if p.start is not None else design.start()
+    box = design.bounds()
+    first = np.clip(first, [b[0] for b in box], [b[1] for b in box])
+    try:
+        design.decode(first)
+    except GaitError as exc:
+        raise ParameterError(
+            f"the problem's start does not give a gait on {biped.description.name}: {exc} "
+            "(check theta_minus_bounds, start_stride or start)"
+        ) from exc
     t0 = time.perf_counter()
     timings = {"solve": 0.0, "dense check": 0.0}
     totals = {"iterations": 0, "evaluations": 0}
