@@ -348,16 +348,17 @@ def plot_basin(ax: Axes, basin: BasinResult) -> Axes:
 
 
 def plot_library(library: GaitLibrary) -> Figure:
-    """A gait library against speed: cost, period, step length, peak torque per motor and the
-    stability margins (``1 - |slope|`` of the restricted map, ``1 - rho`` of the full-order
-    map). Verified entries are dots on lines; failed ones are red crosses (at their optimizer's
-    figures when it gave any, else on the axis).
+    """A gait library against speed: cost, mechanical cost of transport, period, step length,
+    peak torque per motor, the stability margins (``1 - |slope|`` of the restricted map,
+    ``1 - rho`` of the full-order map), the walk's speed and which constraints are active (what
+    decides each optimum). Verified entries are dots on lines; failed ones are red crosses (at
+    their optimizer's figures when it gave any, else on the axis).
 
     Returns:
-        A new ``Figure`` (2 x 3 panels).
+        A new ``Figure`` (2 x 4 panels).
     """
-    fig = Figure(figsize=(13.0, 7.0))
-    axes = fig.subplots(2, 3).ravel()
+    fig = Figure(figsize=(17.0, 7.5))
+    axes = fig.subplots(2, 4).ravel()
     good = [e for e in library.entries if e.success]
     bad = [e for e in library.entries if not e.success]
     v_good = np.array([e.target_speed for e in good])
@@ -418,11 +419,36 @@ def plot_library(library: GaitLibrary) -> Figure:
     tol = library.problem.speed_tolerance
     ax.axhspan(-tol, tol, color="tab:green", alpha=0.15, label="tolerance")
     ax.legend(fontsize="small")
+    panel(
+        axes[6],
+        lambda es: [e.cost_of_transport for e in es],
+        "cost of transport [-]",
+        "Mechanical cost of transport",
+    )
+    _active_panel(axes[7], library)
     fig.suptitle(
         f"Gait library of {library.name}: {len(good)} of {len(library.entries)} speeds verified"
     )
     fig.tight_layout()
     return fig
+
+
+def _active_panel(ax, library: GaitLibrary) -> None:
+    """Which constraints hold with no margin at each speed's optimum (a dot per active one)."""
+    names = sorted({_short(a) for e in library.entries for a in e.active})
+    for i, name in enumerate(names):
+        speeds = [e.target_speed for e in library.entries if name in {_short(a) for a in e.active}]
+        ax.plot(speeds, [i] * len(speeds), "o", color=_color(i), ms=5)
+    ax.set_yticks(range(len(names)), names, fontsize="x-small")
+    ax.set_xlabel("target speed [m/s]")
+    ax.set_title("Active constraints (what decides the optimum)")
+    ax.grid(alpha=0.3)
+
+
+def _short(name: str) -> str:
+    """A constraint's name for the active-constraint panel's axis."""
+    cut = name.split(" (")[0].split(" over ")[0]
+    return cut if len(cut) <= 34 else cut[:33] + "..."
 
 
 def save_library_figure(out_dir: str | os.PathLike, library: GaitLibrary) -> Path:
