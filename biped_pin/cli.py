@@ -100,7 +100,7 @@ DEFAULT_LIBRARY_OUT = "gait-library.json"  # library's file
 #: ``library``'s default speed grids ``low:high:step`` [m/s] for the shipped robots: the 3-link
 #: biped's free optimum walks about 0.50 m/s and the range below verifies entirely (0.35 and
 #: slower are infeasible: stall or slope limits); RABBIT's shipped gait walks 0.27 m/s.
-DEFAULT_LIBRARY_SPEEDS = {"three_link": "0.4:0.7:0.05", "rabbit": "0.3:0.45:0.05"}
+DEFAULT_LIBRARY_SPEEDS = {"three_link": "0.3:1.2:0.05", "rabbit": "0.2:1.3:0.05"}
 #: analyze's velocity kicks: fractions of the orbit's post-impact velocity [-].
 KICK_FRACTIONS = (-0.3, -0.2, -0.1, 0.0, 0.1, 0.2, 0.3)
 
@@ -1262,8 +1262,8 @@ def build_parser(json_errors: bool = False) -> argparse.ArgumentParser:
     lib.add_argument(
         "--speeds",
         metavar="LOW:HIGH:STEP",
-        help=f"target speeds [m/s], at most 200 (default: {defaults}; the 3-link's free "
-        "optimum walks about 0.5 m/s)",
+        help=f"target speeds [m/s], at most 200 (default: {defaults}: every speed each robot "
+        "verifies at)",
     )
     lib.add_argument(
         "--steps", type=int, default=20, help="steps of each verification walk (default 20)"

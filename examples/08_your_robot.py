@@ -2,8 +2,9 @@
 
 Run: ``python examples/08_your_robot.py``. The script writes RABBIT's URDF and description into
 an output folder as a user would have them (rooted at the torso, ``continuous`` joints, no foot
-frames), loads them with ``biped_pin.load_robot``, checks the model, and writes a web page of the
-robot in a posture. Replace the two files by your own robot's.
+frames), loads them with ``biped_pin.load_robot``, checks the model, writes a web page of the
+robot in a posture, and designs a verified gait for it. Replace the two files by your own
+robot's.
 """
 
 import os
@@ -71,3 +72,14 @@ try:
     print("wrote", save_screenshot(page, out / "my_biped.png", size=(900, 500)))
 except VisualizationError as exc:  # no Chromium or playwright here
     print(f"skipped the screenshot: {exc}")
+
+# 7. A gait for it: IPOPT on exact derivatives, every constraint checked on 2001 phases, then a
+#    10-step closed-loop walk. The description's joint limits are design limits (its knees are
+#    marked: they never bend backward); a leg joint without limits would be warned about.
+result = biped_pin.optimize_gait(robot, biped_pin.GaitProblem(target_speed=0.6))
+print(result.message)
+print(
+    f"success {result.success}; cost {result.cost:.1f} N^2 m s; active: {'; '.join(result.active)}"
+)
+biped_pin.save_gait(out / "my_biped_gait.json", result.gait, robot)
+print("wrote", out / "my_biped_gait.json", "(walk it: biped-pin walk --urdf ... --description ...")

@@ -18,7 +18,7 @@ OUT = Path(os.environ.get("BIPED_PIN_EXAMPLE_OUT", "example_output"))
 OUT.mkdir(parents=True, exist_ok=True)
 
 rabbit = biped_pin.rabbit()
-gait = biped_pin.rabbit_gait()  # the optimum of the default GaitProblem for RABBIT
+gait = biped_pin.rabbit_gait()  # the verified optimum of its shipped problem: order 5, 0.7 m/s
 print(gait)
 print("phase variable theta = pitch + q1_right + q2_right / 2 - pi (stance toe-to-hip line)")
 

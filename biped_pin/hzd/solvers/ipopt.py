@@ -5,9 +5,10 @@ built once per robot and problem structure and kept (a few per robot, dropped wi
 so a library's many speeds and a refinement's re-solves pay for them once: the bounds, the
 target speed and the friction coefficient are inputs of the built program.
 
-IPOPT runs on the exact Hessian of the Lagrangian (measured on the RABBIT speed grid: 23 of 23
-from the built-in start, against 15 of 23 to IPOPT's full tolerance with its limited-memory
-quasi-Newton Hessian, which needs 2 to 8 times the iterations).
+IPOPT runs on the exact Hessian of the Lagrangian with the adaptive barrier (measured on the
+RABBIT speed grid from the built-in start: 23 of 23 optimal; with the limited-memory
+quasi-Newton Hessian 2 to 8 times the iterations and 4 of 7 speeds tried only to the acceptable
+level; the monotone barrier twice the iterations, kept as the fallback of a failed start).
 """
 
 from __future__ import annotations
