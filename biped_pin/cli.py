@@ -479,6 +479,7 @@ def _robot_warnings(biped: PlanarBiped, problem: GaitProblem) -> None:
     for w in caught:
         if issubclass(w.category, BipedWarning):
             print(f"warning: {w.message}", file=sys.stderr)
+    warnings.filterwarnings("ignore", category=BipedWarning)  # said once, on one line each
 
 
 def _optimize(args: argparse.Namespace) -> int:
@@ -782,6 +783,8 @@ def _library(args: argparse.Namespace) -> int:
     else:
         speeds = _speed_range(args.speeds)
     biped = _any_robot(args)
+    problem = _load_problem(args)
+    _robot_warnings(biped, problem)
     if args.steps < 2:
         raise UsageError(f"--steps must be at least 2, got {args.steps}")
     interactive = sys.stderr.isatty()
@@ -800,6 +803,7 @@ def _library(args: argparse.Namespace) -> int:
     library = build_library(
         biped,
         speeds,
+        problem,
         steps=args.steps,
         scheduler=args.scheduler,
         workers=args.workers,

@@ -39,6 +39,36 @@ def test_library_writes_the_file_the_table_and_the_figure(capsys, tmp_path, bipe
     assert (tmp_path / "figs" / "library.png").stat().st_size > 0
 
 
+def test_library_takes_the_problems_options(capsys, tmp_path, rabbit):
+    """--config, --order and --objective shape every speed's problem; the entries say what
+    decides each optimum."""
+    config = tmp_path / "problem.toml"
+    config.write_text("[problem]\nmu = 0.5\nmax_touchdown_swing_speed = 0.3\n", encoding="utf-8")
+    out = tmp_path / "lib.json"
+    code, stdout, stderr = run(
+        capsys,
+        "library", "--robot", "rabbit",
+        "--speeds", "0.6:0.7:0.1",
+        "--config", str(config),
+        "--order", "5",
+        "--objective", "cost_of_transport",
+        "--steps", "3",
+        "--workers", "1",
+        "--out", str(out),
+        "--json",
+    )  # fmt: skip
+    assert code == 0, stderr
+    lib = biped_pin.load_library(out, rabbit)
+    assert lib.problem.order == 5 and lib.problem.objective == "cost_of_transport"
+    assert lib.problem.mu == 0.5 and lib.problem.max_touchdown_swing_speed == 0.3
+    for e in lib.entries:
+        assert e.success and e.gait.order == 5
+        assert e.cost == pytest.approx(e.cost_of_transport, rel=1e-6)
+        assert e.active and e.solver_status
+        assert e.checks["max_friction_ratio"] <= 0.5
+    assert json.loads(stdout)["entries"][0]["active"]
+
+
 def test_library_json_and_a_failed_speed_is_exit_1(capsys, tmp_path):
     out = tmp_path / "lib.json"
     code, stdout, _ = run(

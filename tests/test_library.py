@@ -214,8 +214,13 @@ def test_the_library_figure_marks_failed_speeds(mixed):
     from biped_pin.views.plots import plot_library
 
     fig = plot_library(mixed)
-    assert len(fig.axes) == 6
-    for ax in fig.axes:
+    assert len(fig.axes) == 8
+    *panels, active = fig.axes
+    # The last panel marks the verified speed's active constraints (one dot per constraint).
+    assert {float(x) for line in active.get_lines() for x in line.get_xdata()} == {0.5}
+    labels = [t.get_text() for t in active.get_yticklabels()]
+    assert any("speed" in name for name in labels), labels
+    for ax in panels:
         failed = [line for line in ax.get_lines() if line.get_label() == "failed"]
         assert len(failed) == 1 and list(failed[0].get_xdata()) == [5.0]
         verified = [line for line in ax.get_lines() if line.get_label() == "verified"]

@@ -236,11 +236,11 @@ def test_shipped_gait_walks_10_steps_within_3_percent_of_the_prediction(
     assert [s.stance_leg for s in walk.steps] == [k % 2 for k in range(10)]
 
 
-#: Step 0 starts on the rigid orbit and has no MuJoCo impact: over its first STANCE_WINDOW [s] the
-#: MuJoCo walk follows the package's pinned-foot simulation to the contact's compliance (the foot
-#: sinks a fraction of a millimetre and slips). Measured: 2.0e-3 rad and 3.7e-3 rad/s (3-link),
-#: 1.0e-3 rad and 1.1e-2 rad/s (RABBIT).
-STANCE_WINDOW = 0.6
+#: Step 0 starts on the rigid orbit and has no MuJoCo impact: over its first STANCE_WINDOW of the
+#: orbit's period the MuJoCo walk follows the package's pinned-foot simulation to the contact's
+#: compliance (the foot sinks a fraction of a millimetre and slips), up to just before touchdown.
+#: Measured: 2.0e-3 rad and 3.7e-3 rad/s (3-link), 1.0e-3 rad and 1.1e-2 rad/s (RABBIT).
+STANCE_WINDOW = 0.8  # of the period [-]
 STANCE_Q_BOUND = 5e-3  # rad
 STANCE_DQ_BOUND = 3e-2  # rad/s
 
@@ -251,7 +251,7 @@ def _stance_gap(biped, controller, walk) -> tuple[float, float]:
     x0 = controller.gait.state(controller.gait.theta_plus, orbit.dtheta_plus)
     rigid = biped_pin.simulate(biped, controller, x0, steps=1).steps[0]
     step = walk.steps[0]
-    keep = step.t <= STANCE_WINDOW
+    keep = step.t <= STANCE_WINDOW * orbit.period
     ref = np.column_stack([np.interp(step.t[keep], rigid.t, col) for col in rigid.x.T])
     gap = np.abs(step.x[keep] - ref)
     return float(gap[:, : biped.nq].max()), float(gap[:, biped.nq :].max())

@@ -81,7 +81,8 @@ def test_slower_controller_has_larger_transverse_eigenvalues(biped, setup):
 def test_a_failing_walk_is_reported_not_raised(biped):
     gait = biped_pin.BezierGait.from_seed_vector()
     controller = FeedbackLinearization(biped, gait, *biped_pin.REPORT_GAINS)
-    res = poincare_analysis(biped, controller, guard="phase")  # contact checks on: it slips
+    # With the contact checks on (the default runs without them: see poincare_analysis) it slips.
+    res = poincare_analysis(biped, controller, guard="phase", contact_checks=True)
     assert not res.converged and not res.stable
     assert "slipped" in res.message
 
