@@ -239,10 +239,12 @@ def test_shipped_gait_walks_10_steps_within_3_percent_of_the_prediction(
 #: Step 0 starts on the rigid orbit and has no MuJoCo impact: over its first STANCE_WINDOW of the
 #: orbit's period the MuJoCo walk follows the package's pinned-foot simulation to the contact's
 #: compliance (the foot sinks a fraction of a millimetre and slips), up to just before touchdown.
-#: Measured: 2.0e-3 rad and 3.7e-3 rad/s (3-link), 1.0e-3 rad and 1.1e-2 rad/s (RABBIT).
+#: Measured: 2.0e-3 rad and 3.7e-3 rad/s (3-link at 0.50 m/s), 5.3e-3 rad and 5.7e-2 rad/s
+#: (RABBIT at 0.70 m/s; its 0.27 m/s gait before 0.3: 1.0e-3 rad, 1.1e-2 rad/s). A sign or
+#: relabelling error parts them by tenths of a radian.
 STANCE_WINDOW = 0.8  # of the period [-]
-STANCE_Q_BOUND = 5e-3  # rad
-STANCE_DQ_BOUND = 3e-2  # rad/s
+STANCE_Q_BOUND = 1e-2  # rad
+STANCE_DQ_BOUND = 0.1  # rad/s
 
 
 def _stance_gap(biped, controller, walk) -> tuple[float, float]:

@@ -33,12 +33,12 @@ def test_speeds_that_broke_slsqp_converge_and_walk(rabbit, speed):
 
 def test_slsqps_gait_at_07_slips_and_is_not_called_a_success(rabbit):
     """Today's SLSQP at 0.7 m/s ends where its 48 nodes hold and the friction cone between them
-    does not: the dense check finds it, the walk confirms it, and there is no success."""
-    old = biped_pin.solve_gait(
+    does not: the dense check finds it (the independent model agrees), and there is no success."""
+    old = biped_pin.optimize_gait(
         rabbit, GaitProblem(target_speed=0.7, solver="slsqp", max_refinements=0, multistart=0)
     )
+    assert not old.success and "dense check" in old.failed
     if old.converged:  # it converged at the nodes; between them the cone is left
-        assert not old.dense.holds
         names = [m.name for m in old.dense.violated()]
         assert "max stance |F_T|/F_N" in names, old.dense.message
         friction = old.dense.margin("max stance |F_T|/F_N")
@@ -47,46 +47,20 @@ def test_slsqps_gait_at_07_slips_and_is_not_called_a_success(rabbit):
         ratio = np.abs(check["grf"][:, 0]) / check["grf"][:, 1]
         assert ratio.max() > 0.6
         assert ratio.max() == pytest.approx(friction.value, abs=2e-3)
-    verified = biped_pin.optimize_gait(
-        rabbit, GaitProblem(target_speed=0.7, solver="slsqp", max_refinements=0, multistart=0)
-    )
-    assert not verified.success and verified.failed
 
 
 def test_coarse_nodes_are_refined_until_friction_holds(rabbit):
     """16 Chebyshev nodes: the optimum at them leaves the path constraints between them; the
     refinement adds the violated phases until the dense check holds."""
     coarse = GaitProblem(target_speed=0.7, nodes=16)
-    first = biped_pin.solve_gait(rabbit, dataclasses.replace(coarse, max_refinements=0))
-    assert first.converged and not first.dense.holds
-    assert "dense check" in first.failed
     refined = optimize_gait(rabbit, coarse)
     assert refined.success, refined.message
+    # Refinements ran: the first solve's gait failed the dense check between the nodes.
     assert refined.refinements >= 1 and refined.extra_phases
     check = independent_orbit_check(rabbit, refined.gait, refined.orbit.dtheta_minus, n_times=2001)
     ratio = np.abs(check["grf"][:, 0]) / check["grf"][:, 1]
     assert ratio.max() <= coarse.mu + 1e-6
     assert check["grf"][:, 1].min() >= coarse.min_normal_force - 1e-6
-
-
-def test_tight_realistic_constraints_converge_where_the_old_start_ended_meaningless(rabbit):
-    """mu 0.5, normal force >= 60 N, touchdown swing speed <= 0.3 m/s, knees >= 0.05 rad: the
-    old solver's built-in start ended at slope 228 and a normal force of -6796 N."""
-    p = GaitProblem(
-        order=5,
-        target_speed=0.7,
-        mu=0.5,
-        min_normal_force=60.0,
-        max_touchdown_swing_speed=0.3,
-        joint_limits=KNEES,
-    )
-    r = optimize_gait(rabbit, p)
-    assert r.success, r.message
-    assert r.cost <= INDEPENDENT_COST
-    d = r.dense
-    assert d.margin("max stance |F_T|/F_N").value <= 0.5
-    assert d.margin("min stance normal force").value >= 60.0 - 1e-6
-    assert d.margin("q2_right within").value >= 0.05 - 1e-6
 
 
 def _description_without_knee_limits():
@@ -119,6 +93,10 @@ def test_a_leg_joint_without_limits_is_reported_and_a_marked_knee_stays_bent():
 
 
 def test_the_shipped_gait_is_its_problems_verified_optimum(rabbit):
+    """The shipped problem is the issue's tight realistic one (mu 0.5, normal force >= 60 N,
+    touchdown swing speed <= 0.3 m/s, knees >= 0.05 rad, and <= 0.35 m/s down), where the old
+    solver's built-in start ended at slope 228 and a normal force of -6796 N: it converges from
+    the built-in start to the shipped gait, below the independent design's cost."""
     gait = biped_pin.rabbit_gait()
     p = shipped_problem("rabbit")
     assert gait.order == p.order >= 5
@@ -139,5 +117,5 @@ def test_the_shipped_gait_is_its_problems_verified_optimum(rabbit):
     assert -vz <= p.max_touchdown_speed + 1e-6 and abs(vx) <= p.max_touchdown_swing_speed + 1e-6
     # Re-solving the problem file from the built-in start gives the shipped coefficients.
     again = biped_pin.solve_gait(rabbit, p)
-    assert again.designed
+    assert again.designed and again.starts == 1
     np.testing.assert_allclose(again.gait.alpha, gait.alpha, atol=1e-6)
