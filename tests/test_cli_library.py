@@ -48,7 +48,7 @@ def test_library_takes_the_problems_options(capsys, tmp_path, rabbit):
     code, stdout, stderr = run(
         capsys,
         "library", "--robot", "rabbit",
-        "--speeds", "0.6:0.7:0.1",
+        "--speeds", "0.7:0.7:0.1",
         "--config", str(config),
         "--order", "5",
         "--objective", "cost_of_transport",
