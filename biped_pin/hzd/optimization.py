@@ -354,7 +354,7 @@ def solve_gait(
     while queue:
         stage, x0 = queue.pop(0)
         tried += 1
-        extra: tuple[float, ...] = tuple(sorted({float(v) for v in phases})) if tried == 1 else ()
+        extra: tuple[float, ...] = tuple(dict.fromkeys(map(float, phases))) if tried == 1 else ()
         outcome = run(x0, stage, extra, warm=warm_start if tried == 1 else None)
         gait, zd, dense = check(outcome)
         tight: dict[str, float] = {}
@@ -366,8 +366,10 @@ def solve_gait(
             and refinements < p.max_refinements
         ):
             refinements += 1
-            new = tuple(sorted(set(extra) | set(_around(dense.violated_phases(), p.nodes))))
-            if new == extra or refinements == p.max_refinements:
+            # The newest violations first: when the slots run out, the oldest phases go.
+            found = _around(dense.violated_phases(), p.nodes)
+            new = tuple(dict.fromkeys([*found, *extra]))
+            if set(new) == set(extra) or refinements == p.max_refinements:
                 tight = _tighten(tight, dense)  # the phases did not help: move the bounds
             extra = new
             outcome = run(outcome.x, f"refine {refinements}", extra, tight, warm=outcome.warm)

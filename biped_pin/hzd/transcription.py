@@ -528,9 +528,10 @@ class ReducedOrderNLP:
         return np.array(lower), np.array(upper)
 
     def slot_phases(self, phases: tuple[float, ...] = ()) -> np.ndarray:
-        """The slots' phases [-]: ``phases`` (at most :attr:`n_slots`), the rest spread over
-        the step so that every slot is a distinct constraint."""
-        given = sorted({float(v) for v in phases})[: self.n_slots]
+        """The slots' phases [-]: the first :attr:`n_slots` distinct ``phases`` (in the order
+        given: a refinement puts the newest first), the rest spread over the step so that every
+        slot is a distinct constraint."""
+        given = list(dict.fromkeys(float(v) for v in phases))[: self.n_slots]
         fill = [(j + 0.5) / self.n_slots for j in range(self.n_slots)]
         rest = [f for f in fill if all(abs(f - g) > 1e-6 for g in given)]
         return np.array(given + rest[: self.n_slots - len(given)], dtype=float)
