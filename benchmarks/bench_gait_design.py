@@ -72,7 +72,7 @@ def summary(name: str, rows: dict[str, list[dict]]) -> None:
             f"  {solver:5s}: {len(ok[solver])} of {n} succeed; time per gait median "
             f"{np.median(times):.2f} s, total {times.sum():.1f} s"
         )
-    both = sorted(ok["ipopt"] & ok["slsqp"])
+    both = sorted(ok["ipopt"] & ok.get("slsqp", set()))
     if both:
         cost = {k: {r["speed"]: r["cost"] for r in v} for k, v in rows.items()}
         ratio = np.array([cost["ipopt"][v] / cost["slsqp"][v] for v in both])
@@ -145,7 +145,11 @@ def library() -> None:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="every fourth speed, no library")
+    parser.add_argument(
+        "--ipopt-only", action="store_true", help="leave SLSQP's grids out (they take minutes)"
+    )
     args = parser.parse_args(argv)
+    solvers = ("ipopt",) if args.ipopt_only else ("ipopt", "slsqp")
     step = 4 if args.quick else 1
     robots = {
         "RABBIT": (biped_pin.rabbit(), speed_grid(0.2, 1.3, 0.05)[::step]),
@@ -154,7 +158,7 @@ def main(argv: list[str] | None = None) -> int:
     for name, (robot, speeds) in robots.items():
         optimize_gait(robot, GaitProblem(max_iterations=3, max_refinements=0, multistart=0))
         print(f"{name}: every speed from the built-in start")
-        rows = {solver: grid(robot, speeds, solver) for solver in ("ipopt", "slsqp")}
+        rows = {solver: grid(robot, speeds, solver) for solver in solvers}
         summary(name, rows)
     one_gait()
     three_link()

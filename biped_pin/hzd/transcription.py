@@ -44,7 +44,7 @@ __all__ = ["ENDS", "SLOTS", "NLPRow", "ReducedOrderNLP"]
 #: iterates reach it; a feasible gait has dtheta^2 >= min_speed_squared everywhere) [-].
 RATE_CLIP = 0.5
 #: Free phases of a program (set per solve): where refinements add constraint points.
-SLOTS = 12
+SLOTS = 20
 #: The step's ends [-], where the path constraints that need the dynamics are imposed besides
 #: the Chebyshev nodes (first-kind nodes are interior).
 ENDS = np.array([0.0, 1.0])
