@@ -32,8 +32,9 @@ CHROMIUM_ARGS = [
     "--no-first-run",
 ]
 VIEWPORT = {"width": 960, "height": 540}
-FIRST_SHOT_S = 1.0  # s after load
-SECOND_SHOT_S = 2.5
+PLAY_FRACTIONS = (0.25, 0.75)  # of the clip's duration, when the two shots are taken
+CLIP_TIME = "viewer.animator.actions.reduce((m, a) => Math.max(m, a.time), 0)"
+HUD_TIMEOUT_MS = 20_000
 COLOUR_TOLERANCE = 60  # Lambert shading darkens and lightens the material colour
 MIN_PIXELS = 150  # the robot's legs and torso each cover at least this many pixels
 MIN_SHIFT_PX = 20  # the torso must move at least this far between the shots
@@ -108,9 +109,26 @@ def _screenshots(page_path, times_s: tuple[float, ...]) -> tuple[list[np.ndarray
 
 
 def test_replay_plays_in_headless_chromium(html):
-    shots, errors = _screenshots(html, (FIRST_SHOT_S, SECOND_SHOT_S))
+    """The clip plays by itself and the robot moves forward on screen between two shots taken
+    at a quarter and at three quarters of the clip (by the clip's clock: a loaded machine draws
+    late, and wall-clock shots landed after the end). The HUD is hidden for the shots: its green
+    "completed" border matches the torso's colour."""
+    from PIL import Image
+
+    def shoot(page):
+        page.evaluate("document.getElementById('biped-pin-hud').style.visibility = 'hidden'")
+        out = []
+        for fraction in PLAY_FRACTIONS:
+            page.wait_for_function(
+                f"{CLIP_TIME} >= {fraction} * viewer.animator.duration", timeout=HUD_TIMEOUT_MS
+            )
+            out.append(page.screenshot())
+        return out
+
+    pngs, errors = _open(html, shoot)
     centroids = []
-    for image in shots:
+    for png in pngs:
+        image = np.asarray(Image.open(io.BytesIO(png)).convert("RGB"))
         legs = [colour_mask(image, COLORS[name]) for name in ("stance_leg", "swing_leg")]
         torso = colour_mask(image, COLORS["torso"])
         for mask in (*legs, torso):
@@ -144,10 +162,6 @@ def test_rabbit_pose_with_bent_knees_is_drawn(rabbit, tmp_path):
     knee_band = np.abs(rows["l"] - np.percentile(rows["l"], 50)) < 5
     assert cols["l"][low].mean() < cols["l"][knee_band].mean()
     assert not errors, f"the page logged errors: {errors}"
-
-
-CLIP_TIME = "viewer.animator.actions.reduce((m, a) => Math.max(m, a.time), 0)"
-HUD_TIMEOUT_MS = 20_000
 
 
 def test_the_replay_lasts_as_long_as_the_walk_and_says_how_it_ended(html):

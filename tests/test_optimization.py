@@ -95,11 +95,16 @@ def test_slsqp_stays_an_option_and_reaches_the_same_optimum(biped, result):
     assert old.cost == pytest.approx(result.cost, rel=1e-8)
 
 
-def test_infeasible_problem_names_the_binding_constraint(biped):
+def test_infeasible_problem_names_the_binding_constraint(biped, result):
+    """2 N m cannot walk the 3-link; the solver's last iterate violates other constraints more
+    (clearance, slope), so the limit is named by solving again without it (``result``, the same
+    problem without the torque limit, is the independent evidence that it solves)."""
     res = optimize_gait(biped, GaitProblem(max_torque=2.0, multistart=0, max_iterations=200))
     assert not res.success
     assert "solver" in res.failed
-    assert "torque" in res.message
+    assert res.binding == ("the torque limits",)
+    assert "binding: the torque limits" in res.message
+    assert result.success and result.problem.max_torque is None
     assert res.walk is None  # an undesigned gait is not walked
 
 

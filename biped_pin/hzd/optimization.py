@@ -69,6 +69,28 @@ ACTIVE_FRACTION = 1e-5
 ACTIVE_TOLERANCES = 10.0
 #: A tightening moves a bound inward by this many times the measured overshoot [-].
 TIGHTEN_FACTOR = 2.0
+#: The problem's own limits a failed design is solved again without, one at a time, to name the
+#: one that binds: (in words, the constraint keys (a trailing ":" matches every joint's), the
+#: relaxation as a tightening by key (negative: outward) from the problem). A limit is tried
+#: when the solver's last iterate is within RELAX_NEAR of it (relative to its scale) or beyond.
+_RELAXABLE = (
+    ("the torque limits", ("torque:",), lambda p: -RELAX_FAR),
+    ("the friction coefficient mu", ("friction", "impact_friction"), lambda p: -RELAX_FAR),
+    ("the minimum normal force", ("normal_force",), lambda p: -p.min_normal_force),
+    ("the touchdown speed limits", ("touchdown_speed", "touchdown_swing"), lambda p: -RELAX_FAR),
+    ("the joint limits", ("joint:",), lambda p: -RELAX_FAR),
+    ("the swing-foot clearance", ("clearance",), lambda p: -RELAX_FAR),
+    ("the maximum |slope| (max_slope)", ("slope",), lambda p: -RELAX_FAR),
+    ("the target speed", ("speed",), lambda p: -RELAX_FAR),
+    ("the minimum dtheta^2 (min_speed_squared)", ("stall",), lambda p: -p.min_speed_squared),
+)
+#: How far a relaxed limit moves outward [its unit; for torque limits a fraction of them].
+RELAX_FAR = 1e3
+#: A limit is a candidate when its relative margin at the last iterate is below this [-].
+RELAX_NEAR = 0.05
+#: At most this many limits are tried, each solve capped at RELAX_ITERATIONS iterations.
+MAX_RELAXATIONS = 3
+RELAX_ITERATIONS = 150
 #: Perturbations of the built-in start for the multi-start: (stride, lean, knee bend) [rad]
 #: added to the problem's, in the order tried.
 _PERTURBATIONS = (
@@ -111,6 +133,8 @@ class GaitOptimizationResult:
         extra_phases: the phases [-] the refinements added.
         tightening: bounds moved inward by the refinements, by constraint key [its unit].
         starts: starts tried (1 when the first converged).
+        binding: when no start converged, the problem's limits without which it solves (each
+            tried alone; empty when none of those tried was it, or the solver converged).
         timings: seconds by stage (``"solve"``, ``"dense check"``, ``"walk"``).
         warm_start: the solver's end state, a warm start for a neighbouring problem.
     """
@@ -135,6 +159,7 @@ class GaitOptimizationResult:
     extra_phases: tuple[float, ...] = field(default=(), repr=False)
     tightening: dict = field(default_factory=dict, repr=False)
     starts: int = 1
+    binding: tuple[str, ...] = ()
     timings: dict = field(default_factory=dict, repr=False)
     warm_start: Any = field(default=None, repr=False, compare=False)
 
@@ -254,6 +279,29 @@ def _tighten(tightening: dict[str, float], dense: DenseCheck) -> dict[str, float
         key = "friction" if m.key == "impact_friction" else m.key
         out[key] = out.get(key, 0.0) + TIGHTEN_FACTOR * max(-m.margin, m.tolerance)
     return out
+
+
+def _binding(design: GaitDesign, margins: dict[str, float], run) -> tuple[list[str], list[str]]:
+    """The problem's limits that bind: those near or beyond their bound at the last iterate,
+    closest first, each relaxed alone; returns (the ones whose relaxation solves, the tried)."""
+    p = design.problem
+    near = []
+    for name, keys, relax in _RELAXABLE:
+        mine = {k: v for k, v in margins.items() if any(_matches(k, key) for key in keys)}
+        if mine and min(mine.values()) <= RELAX_NEAR:
+            near.append((abs(min(mine.values())), name, {k: relax(p) for k in mine}))
+    near.sort(key=lambda item: item[0])
+    found, tried = [], []
+    for _, name, relaxation in near[:MAX_RELAXATIONS]:
+        tried.append(name)
+        if run(relaxation).converged:
+            found.append(name)
+            break
+    return found, tried
+
+
+def _matches(key: str, pattern: str) -> bool:
+    return key.startswith(pattern) if pattern.endswith(":") else key == pattern
 
 
 def solve_gait(
@@ -399,6 +447,18 @@ def solve_gait(
         best = (0, outcome, gait, zd, dense, 0, (), {})
         x = first
     rank, outcome, gait, zd, dense, refinements, extra, tight = best
+    binding: list[str] = []
+    tried_limits: list[str] = []
+    if not outcome.converged and rank == 0 and outcome.margins:
+        capped = GaitDesign(biped, replace(p, max_iterations=RELAX_ITERATIONS), warn=False)
+
+        def relaxed(relaxation: dict[str, float]) -> SolverOutcome:
+            ts = time.perf_counter()
+            out = solve(capped, first, tightening=relaxation, stage="relaxed", t0=t0)
+            timings["diagnosis"] = timings.get("diagnosis", 0.0) + time.perf_counter() - ts
+            return out
+
+        binding, tried_limits = _binding(design, outcome.margins, relaxed)
     x = _encode(design, gait)
     orbit = zd.periodic_orbit()
     cost, _, _ = evaluate_gait_constraints(zd, p, design)
@@ -407,6 +467,10 @@ def solve_gait(
         outcome.message
         + (f" (worst: {outcome.worst})" if outcome.worst and not outcome.converged else "")
     ]
+    if binding:
+        parts.append(f"binding: {binding[0]} (the problem solves without them)")
+    elif tried_limits:
+        parts.append(f"binding: none of {', '.join(tried_limits)} alone")
     if refinements:
         parts.append(f"{refinements} refinement{'s' if refinements > 1 else ''}")
     parts.append(f"dense check ({p.dense_samples} phases): {dense.message}")
@@ -446,6 +510,7 @@ def solve_gait(
         extra_phases=tuple(extra),
         tightening=dict(tight),
         starts=tried,
+        binding=tuple(binding),
         timings=timings,
         warm_start=outcome.warm,
     )

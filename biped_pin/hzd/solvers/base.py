@@ -48,6 +48,8 @@ class SolverOutcome:
         worst: the constraint the solver's last iterate violates most, or "" (an infeasible
             problem names its binding constraint with it).
         warm: solver-specific state for a warm start of a neighbouring problem.
+        margins: each constraint's smallest margin at the last iterate, by constraint key,
+            relative to its scale (negative: violated) [-]; empty when the solver does not say.
     """
 
     x: np.ndarray
@@ -59,3 +61,4 @@ class SolverOutcome:
     evaluations: int
     worst: str = ""
     warm: Any = field(default=None, repr=False, compare=False)
+    margins: dict = field(default_factory=dict, repr=False, compare=False)

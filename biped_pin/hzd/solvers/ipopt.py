@@ -262,6 +262,16 @@ def _initial(design: GaitDesign, nlp: ReducedOrderNLP, x0: np.ndarray) -> np.nda
     return nlp.full_vector(x0, float(last[design.k]), w_minus)
 
 
+def _margins(nlp: ReducedOrderNLP, g: np.ndarray, lbg: np.ndarray, ubg: np.ndarray) -> dict:
+    """Each row's smallest margin at ``g`` in its scaled units (negative: violated) [-]."""
+    margin = np.minimum(g - lbg, ubg - g)
+    return {
+        row.key: float(margin[row.start : row.stop].min())
+        for row in nlp.rows
+        if row.stop > row.start and np.isfinite(margin[row.start : row.stop].min())
+    }
+
+
 def _diagnosis(nlp: ReducedOrderNLP, g: np.ndarray, lbg: np.ndarray, ubg: np.ndarray) -> str:
     """In words, at the solver's last point: the constraints violated most, and those held at
     their limits (for an infeasible problem, the constraints that bind)."""
@@ -383,6 +393,7 @@ def solve(
         iterations=int(stats.get("iter_count", 0)),
         evaluations=int(stats.get("n_call_nlp_f", 0)),
         worst=worst,
+        margins=_margins(nlp, g, lbg, ubg),
         warm=IpoptWarmStart(
             X=X,
             lam_g=np.asarray(result["lam_g"], dtype=float).ravel(),
