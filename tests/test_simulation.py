@@ -183,7 +183,7 @@ def test_touchdown_is_located_to_the_event_tolerance_in_few_reintegrations(
     Before, a Newton update smaller than the time's rounding left the bracket and the locator
     bisected to the tolerance: 12 re-integrations a touchdown on average, up to 22.
     """
-    from biped_pin.walking import simulation as sim
+    from biped_pin.walking.backends import reference as sim
 
     per_touchdown = []
     original_locate = sim._StepRunner.locate

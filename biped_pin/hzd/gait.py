@@ -306,6 +306,12 @@ class BezierGait:
 
     # ------------------------------------------------------------------------ basic figures
     @property
+    def power_series(self) -> tuple:
+        """The outputs' polynomials in the power basis, highest degree first, one row per
+        output [rad] (of the phase s in [0, 1]; the compiled backends' form of the gait)."""
+        return self._power
+
+    @property
     def order(self) -> int:
         """Bezier order M."""
         return self.alpha.shape[1] - 1

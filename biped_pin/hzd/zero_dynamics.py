@@ -363,9 +363,9 @@ class ZeroDynamics:
             return D, h_rest, h_moving, W, w_rest, w_moving, foot
         zero = np.zeros(nq)
         for i in range(n):
-            rest = b._stance_terms(q[i], zero)
-            foot[i] = b._swing_foot_after_stance()  # same configuration: reuse the kinematics
-            moving = b._stance_terms(q[i], dq[i])
+            rest = b.stance_dynamics_unchecked(q[i], zero)
+            foot[i] = b.swing_foot_after_stance()  # same configuration: reuse the kinematics
+            moving = b.stance_dynamics_unchecked(q[i], dq[i])
             D[i], h_rest[i], W[i], w_rest[i] = rest.D, rest.h, rest.grf_matrix, rest.grf_bias
             h_moving[i], w_moving[i] = moving.h, moving.grf_bias
         return D, h_rest, h_moving, W, w_rest, w_moving, foot

@@ -27,15 +27,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._jit import kernel
 from .._validation import as_vector
 from ..exceptions import ParameterError
 from ..hzd.gait import BezierGait, default_scuff_band
 from ..hzd.zero_dynamics import ZeroDynamics
 from ..robot.impact import ImpactResult
 from ..robot.model import PlanarBiped
-from ..walking.backends import BACKENDS
-from ..walking.backends.compiled import _closed_loop, _make_workspace, walk_kernel_inputs
+from ..walking.backends import Backend, get_backend
 from ..walking.controller import Controller, FeedbackLinearization
 from ..walking.results import (
     MAX_STEPS,
@@ -55,13 +53,6 @@ IMPACT_END_FRACTION = 0.01
 #: Mid-stance: touchdown is armed only past this phase (and past the retraction band) [-].
 MID_STANCE = 0.5
 _FORCE = np.zeros(6)  # mj_contactForce's output buffer (reused)
-
-
-@kernel(nogil=True)
-def _compiled_control(P, x, dx, u, W) -> None:  # pragma: no cover - compiled
-    """The compiled backend's controller (the same law as FeedbackLinearization.closed_loop,
-    tested equal to it): u [N m] into ``u`` at state ``x``."""
-    _closed_loop(P, x, dx, u, W[0], W[1])
 
 
 @dataclass(frozen=True)
@@ -353,7 +344,7 @@ def mujoco_walk(
     steps: int = 10,
     options: MujocoOptions | None = None,
     model: MujocoBiped | None = None,
-    backend: str = "pinocchio",
+    backend: str | Backend = "pinocchio",
 ) -> MujocoWalk:
     """Walk ``steps`` steps in MuJoCo from the post-impact state ``x0``.
 
@@ -368,10 +359,11 @@ def mujoco_walk(
             (default: compiled and checked here). The walk switches its swing foot's contact
             flags in the retraction band and restores them at the end: one model walks one walk
             at a time (not shared between threads).
-        backend: how the controller is evaluated at every tick: ``"pinocchio"`` (the
-            controller's own :meth:`~biped_pin.FeedbackLinearization.closed_loop`) or
-            ``"numba"`` (the compiled backend's controller, the same law, about 5-10 times
-            cheaper a tick; the first use in a fresh environment compiles it, ~15 s).
+        backend: whose :meth:`~biped_pin.walking.backends.Backend.control_law` is evaluated
+            at every tick: ``"pinocchio"`` or ``"scipy"`` (the controller's own law;
+            feedback linearization's exact closed-loop form) or ``"numba"`` (the compiled
+            backend's controller, the same law, about 5-10 times cheaper a tick; the first use
+            in a fresh environment compiles it, ~15 s), or a Backend object.
 
     Returns:
         A :class:`MujocoWalk`; failures are reported in its status, never raised.
@@ -386,16 +378,12 @@ def mujoco_walk(
         raise ParameterError(f"biped must be a PlanarBiped, got {type(biped).__name__}")
     if not isinstance(controller, Controller):
         raise ParameterError(f"controller must be a Controller, got {type(controller).__name__}")
-    if backend == "numba" and type(controller) is not FeedbackLinearization:
-        raise ParameterError(
-            f"the numba backend runs FeedbackLinearization only, not {type(controller).__name__}"
-            " (use backend='pinocchio')"
-        )
+    get_backend(backend).check(
+        biped, controller, SimulationOptions(scuff_band=default_scuff_band(biped))
+    )
     gait: BezierGait = controller.gait
     gait.outputs.check_robot(biped, "mujoco_walk")
     steps = _check_steps(steps)
-    if backend not in BACKENDS:
-        raise ParameterError(f"backend must be one of {BACKENDS}, got {backend!r}")
     o = options if options is not None else MujocoOptions()
     if not isinstance(o, MujocoOptions):
         raise ParameterError(f"options must be MujocoOptions, got {type(o).__name__}")
@@ -453,31 +441,17 @@ class _Walker:
         self.sign = mjb.generic_sign
 
     def _control_function(self, backend: str):
-        """``x -> u`` [N m]: the controller on the backend."""
+        """``x -> u`` [N m]: the controller as ``backend`` computes it."""
         self.control_failure = ""  # what a failing controller said at the last tick
-        if backend == "pinocchio" and type(self.controller) is FeedbackLinearization:
-            closed_loop = self.controller.closed_loop  # its exact fast form of control(x).u
-            return lambda x: closed_loop(x)[1]
-        if backend == "pinocchio":
-            law = self.controller.control
-
-            def control_any(x: np.ndarray) -> np.ndarray:
-                out = law(x)
-                if out.failed:
-                    self.control_failure = out.message or "the controller failed"
-                return out.u
-
-            return control_any
         b = self.biped
-        P = walk_kernel_inputs(
-            b, self.controller, SimulationOptions(scuff_band=default_scuff_band(b))
-        )
-        W = _make_workspace(P)
-        dx, u = np.empty(2 * b.nq), np.empty(b.nu)
+        options = SimulationOptions(scuff_band=default_scuff_band(b))
+        law = get_backend(backend).control_law(b, self.controller, options)
 
         def control(x: np.ndarray) -> np.ndarray:
-            _compiled_control(P, x, dx, u, W)
-            return u.copy()
+            u, failure = law(x)
+            if failure:
+                self.control_failure = failure
+            return u
 
         return control
 
@@ -711,7 +685,7 @@ class _Walker:
         hip_z = float(hip[2])
         if hip_z < self.min_hip:
             return WalkStatus.FELL, f"the hip dropped to {hip_z:.3f} m"
-        lean = self.biped._torso_lean(x[: self.n])
+        lean = self.biped.torso_lean(x[: self.n])
         if abs(lean) > o.max_torso_lean:
             return WalkStatus.FELL, f"the torso leans {lean:+.3f} rad from upright"
         angle = math.atan2(float(hip[0] - foot[0]), float(hip[2] - foot[2]))

@@ -373,7 +373,7 @@ class PlanarBiped:
 
     def _check_definite(self, g: np.ndarray) -> None:
         """The stance-phase mass matrix at generic coordinates g is positive definite."""
-        D = self._stance(self._chart(g), np.zeros(self.nq))[0]
+        D = self.stance_arrays(self._chart(g), np.zeros(self.nq))[0]
         D = 0.5 * (D + D.T)
         try:
             values, vectors = np.linalg.eigh(D) if np.isfinite(D).all() else (None, None)
@@ -456,12 +456,13 @@ class PlanarBiped:
         T[:2] = -(J[_XZ][:, self._vsel] * self._vsign)
         return T
 
-    def _stance(self, q: np.ndarray, dq: np.ndarray) -> tuple:
-        """(D, h, grf_matrix, grf_bias) in the model's coordinates (internal; not validated).
+    def stance_arrays(self, q: np.ndarray, dq: np.ndarray) -> tuple:
+        """(D, h, grf_matrix, grf_bias) in the model's coordinates, not validated.
 
-        This is the simulator's hot path: the chart is folded into the projection (T_c = T Q),
-        and D is exactly symmetric only after :meth:`_stance_terms` (the fast paths read its
-        upper triangle).
+        The package's internal API for the simulator's hot path: ``q`` and ``dq`` must be float
+        arrays of length ``nq``. The chart is folded into the projection (T_c = T Q), and D is
+        exactly symmetric only after :meth:`stance_dynamics_unchecked` (the fast paths read
+        its upper triangle).
         """
         model, data = self.model, self.data
         fid = self._fid["stance_foot"]
@@ -551,29 +552,31 @@ class PlanarBiped:
     # ------------------------------------------------------------------------------ dynamics
     def stance_dynamics(self, q: object, dq: object) -> StanceDynamics:
         """D, h and the ground-reaction map at one state, from one Pinocchio pass."""
-        return self._stance_terms(as_vector(q, self.nq, "q"), as_vector(dq, self.nq, "dq"))
+        return self.stance_dynamics_unchecked(
+            as_vector(q, self.nq, "q"), as_vector(dq, self.nq, "dq")
+        )
 
-    def _swing_foot_after_stance(self) -> np.ndarray:
-        """Swing foot ``[x, z]`` relative to the stance foot at the configuration of the last
-        :meth:`_stance` call (internal: reuses its forward kinematics)."""
+    def swing_foot_after_stance(self) -> np.ndarray:
+        """Swing foot ``[x, z]`` [m] relative to the stance foot at the configuration of the
+        last :meth:`stance_arrays` call (internal API: reuses its forward kinematics)."""
         model, data = self.model, self.data
         fs, fw = self._fid["stance_foot"], self._fid["swing_foot"]
         stance = pin.updateFramePlacement(model, data, fs).translation
         swing = pin.updateFramePlacement(model, data, fw).translation
         return np.array([swing[0] - stance[0], swing[2] - stance[2]])
 
-    def _stance_terms(self, q: np.ndarray, dq: np.ndarray) -> StanceDynamics:
+    def stance_dynamics_unchecked(self, q: np.ndarray, dq: np.ndarray) -> StanceDynamics:
         """:meth:`stance_dynamics` without input checks (for the package's own arrays)."""
-        D, h, W, w = self._stance(q, dq)
+        D, h, W, w = self.stance_arrays(q, dq)
         return StanceDynamics(0.5 * (D + D.T), h, W, w)
 
     def mass_matrix(self, q: object) -> np.ndarray:
         """Mass matrix D(q) [kg m^2] of the stance phase (symmetric, positive definite)."""
-        return self._stance_terms(as_vector(q, self.nq, "q"), np.zeros(self.nq)).D
+        return self.stance_dynamics_unchecked(as_vector(q, self.nq, "q"), np.zeros(self.nq)).D
 
     def nonlinear_effects(self, q: object, dq: object) -> np.ndarray:
         """``C(q, dq) dq + G(q)`` [N m] of the stance phase."""
-        return self._stance(as_vector(q, self.nq, "q"), as_vector(dq, self.nq, "dq"))[1]
+        return self.stance_arrays(as_vector(q, self.nq, "q"), as_vector(dq, self.nq, "dq"))[1]
 
     def gravity_vector(self, q: object) -> np.ndarray:
         """Gravity vector G(q) = dV/dq [N m]."""
@@ -599,7 +602,7 @@ class PlanarBiped:
 
     def forward_dynamics(self, q: object, dq: object, u: object) -> np.ndarray:
         """Accelerations ddq [rad/s^2] under inputs u [N m]: ``D ddq + C dq + G = B u``."""
-        D, h, _, _ = self._stance(as_vector(q, self.nq, "q"), as_vector(dq, self.nq, "dq"))
+        D, h, _, _ = self.stance_arrays(as_vector(q, self.nq, "q"), as_vector(dq, self.nq, "dq"))
         return np.linalg.solve(D, self._B @ as_vector(u, self.nu, "u") - h)
 
     def ground_reaction(self, q: object, dq: object, u: object) -> np.ndarray:
@@ -664,11 +667,12 @@ class PlanarBiped:
         Jg = (J - Js)[:, self._vsel] * self._vsign
         return Jg if self._identity else Jg @ self._Q
 
-    def _swing_foot_state(
+    def swing_foot_state(
         self, q: np.ndarray, dq: np.ndarray
     ) -> tuple[float, float, float, float, float]:
-        """(foot x, foot z, foot dz/dt, hip z, hip x) in one kinematics pass (internal; the
-        simulator's guard and watchers), relative to the stance foot."""
+        """(foot x, foot z, foot dz/dt, hip z, hip x) [m, m, m/s, m, m] relative to the stance
+        foot, in one kinematics pass; not validated (the package's internal API for the
+        simulator's guard and watchers: float arrays of length ``nq``)."""
         model, data = self.model, self.data
         qf = self._config(q if self._identity else self._Q @ (q - self._p))
         pin.computeJointJacobians(model, data, qf)

@@ -266,7 +266,7 @@ def _check(biped: PlanarBiped, tree: PlanarTree) -> tuple[float, str]:
         stance_terms(arrays, q, dq, D, h, W, w)
         foot = np.empty(5)
         swing_state(arrays, q, dq, foot)
-        ref_foot = np.array(biped._swing_foot_state(q, dq))
+        ref_foot = np.array(biped.swing_foot_state(q, dq))
         x_plus, impulse, _, _ = impact(arrays, np.concatenate([q, dq]))
         ref_impact = biped.impact_map(np.concatenate([q, dq]))
         for name, ours, theirs in (

@@ -206,7 +206,7 @@ class ClfQp(Controller):
         st = self.settings
         n, m = self.biped.nq, self.biped.nu
         y, dy, J, dJdq = self.outputs(x)
-        D, h, W, w = self.biped._stance(x[:n], x[n:])
+        D, h, W, w = self.biped.stance_arrays(x[:n], x[n:])
         D = np.triu(D) + np.triu(D, 1).T  # the upper triangle is the exact one (see _stance)
         Dinv_B = np.linalg.solve(D, self._B)
         Dinv_h = np.linalg.solve(D, h)
@@ -218,7 +218,8 @@ class ClfQp(Controller):
         Peta = P @ eta
         LfV = 2.0 * float(Peta[:m] @ dy) + 2.0 * float(Peta[m:] @ L2f)  # F eta = [dy, 0]
         LgV = 2.0 * Peta[m:] @ LgLf
-        v = -self._fl._kp_eff * y - self._fl._kd_eff * dy
+        kp_eff, kd_eff = self._fl.effective_gains
+        v = -kp_eff * y - kd_eff * dy
         u_fl = np.linalg.solve(LgLf, v - L2f)
         # Ground reaction, affine in u: F = Fu u + F0.
         Fu = W @ Dinv_B

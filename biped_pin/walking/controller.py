@@ -154,7 +154,7 @@ class Controller(abc.ABC):
         """``(dx/dt, u, saturated)`` of the robot under this controller (x not validated)."""
         out = self.control(x)
         n = self.biped.nq
-        D, h, _, _ = self.biped._stance(x[:n], x[n:])
+        D, h, _, _ = self.biped.stance_arrays(x[:n], x[n:])
         ddq = np.linalg.solve(D, self.biped._B @ out.u - h)
         return np.concatenate([x[n:], ddq]), out.u, out.saturated
 
@@ -248,6 +248,18 @@ class FeedbackLinearization(Controller):
         u = u_req if self.u_max is None else np.clip(u_req, -self.u_max, self.u_max)
         return ControlOutput(u, u_req, y, dy, bool(np.any(u != u_req)))
 
+    @property
+    def effective_gains(self) -> tuple[float, float]:
+        """The output dynamics' gains ``(kp / epsilon^2, kd / epsilon)`` [1/s^2, 1/s]:
+        ``ddy = -kp_eff y - kd_eff dy`` (the compiled backends' form of the controller)."""
+        return self._kp_eff, self._kd_eff
+
+    @property
+    def outputs_are_coordinates(self) -> bool:
+        """True when ``z = [theta, y_a]`` are the model's coordinates themselves (identity
+        ``[c; H0]``, no phase offset): the closed loop's cheaper form applies."""
+        return self._identity
+
     # ---------------------------------------------------------------- the simulator's path
     def closed_loop(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:
         """Closed-loop ``dx/dt`` and the inputs, without the explicit inverse (internal).
@@ -280,7 +292,7 @@ class FeedbackLinearization(Controller):
         y = self._H0 @ q - h
         dy = self._H0 @ dq - a * rate
         b = np.array(ddh) * (inv_d * inv_d * rate * rate) - self._kp_eff * y - self._kd_eff * dy
-        D, hq, _, _ = self.biped._stance(q, dq)
+        D, hq, _, _ = self.biped.stance_arrays(q, dq)
         if self._identity:
             Dz, hz = D, hq
         else:
@@ -312,7 +324,7 @@ class FeedbackLinearization(Controller):
         c2, c3 = ddh2 * inv_d * inv_d * w, ddh3 * inv_d * inv_d * w
         v2 = -self._kp_eff * (q2 - h2) - self._kd_eff * (dq2 - a2 * dq1)
         v3 = -self._kp_eff * (q3 - h3) - self._kd_eff * (dq3 - a3 * dq1)
-        D, h, _, _ = self.biped._stance(x[:3], x[3:])
+        D, h, _, _ = self.biped.stance_arrays(x[:3], x[3:])
         # Only the upper triangle is read (the projection is symmetric to round-off).
         (m00, m01, m02), (_, m11, m12), (_, _, m22) = D.tolist()
         n0, n1, n2 = h.tolist()

@@ -20,6 +20,7 @@ from .._validation import as_vector, instance
 from ..exceptions import ParameterError
 from ..hzd.gait import BezierGait
 from ..robot.model import PlanarBiped
+from .backends import DEFAULT_BACKEND, Backend
 from .batch import simulate_batch
 from .simulation import SimulationOptions, WalkResult, simulate
 
@@ -157,7 +158,7 @@ def return_map(
     controller: FeedbackLinearization,
     x_minus: object,
     options: SimulationOptions | None = None,
-    backend: str = "pinocchio",
+    backend: str | Backend = DEFAULT_BACKEND,
     **option_overrides: object,
 ) -> tuple[np.ndarray | None, WalkResult]:
     """One application of the return map: impact of ``x_minus``, then one step.
@@ -186,7 +187,7 @@ def poincare_analysis(
     max_iterations: int = 10,
     fd_step: float = 1e-5,
     warmup_steps: int = 3,
-    backend: str = "pinocchio",
+    backend: str | Backend = DEFAULT_BACKEND,
     **option_overrides: object,
 ) -> PoincareResult:
     """Fixed point, Jacobian and eigenvalues of the full-order return map.
@@ -206,8 +207,8 @@ def poincare_analysis(
         max_iterations: Newton iteration limit.
         fd_step: central-difference step in section coordinates [rad, rad/s].
         warmup_steps: steps walked from the guess before Newton's method.
-        backend: ``"pinocchio"`` (the reference) or ``"numba"``: the compiled simulator, with
-            the central differences of each Jacobian walked as one batch in parallel threads.
+        backend: the simulator (:func:`~biped_pin.simulate`'s ``backend``); the central
+            differences of each Jacobian are one batch (parallel threads on ``"numba"``).
 
     Returns:
         A :class:`PoincareResult`; ``converged`` is False (with a message) when a step fails or
@@ -279,30 +280,18 @@ def poincare_analysis(
         nxt, _ = return_map(biped, controller, section.embed(point), options, backend)
         return None if nxt is None else section.coordinates(nxt)
 
-    def jacobian_batched(point: np.ndarray) -> np.ndarray | None:
-        """All 2 m central differences walked as one batch (compiled backend)."""
+    def jacobian(point: np.ndarray) -> np.ndarray | None:
+        """All 2 m central differences walked as one batch (in parallel threads on the
+        compiled backend, one after the other on the SciPy ones)."""
         nonlocal evaluations
         offsets = np.vstack([np.eye(m), -np.eye(m)]) * fd_step
         starts = np.array([biped.impact_map(section.embed(point + e)).x_plus for e in offsets])
-        batch = simulate_batch(biped, controller, starts, 1, options, backend="numba")
+        batch = simulate_batch(biped, controller, starts, 1, options, backend=backend)
         evaluations += 2 * m
         if not batch.completed.all():
             return None
         images = np.array([section.coordinates(x) for x in batch.x_minus[:, 0]])
         return ((images[:m] - images[m:]) / (2 * fd_step)).T
-
-    def jacobian(point: np.ndarray) -> np.ndarray | None:
-        if backend == "numba":
-            return jacobian_batched(point)
-        J = np.empty((m, m))
-        for i in range(m):
-            e = np.zeros(m)
-            e[i] = fd_step
-            up, down = P(point + e), P(point - e)
-            if up is None or down is None:
-                return None
-            J[:, i] = (up - down) / (2 * fd_step)
-        return J
 
     converged = False
     for _ in range(max_iterations):

@@ -1,8 +1,10 @@
 """What a walk returns and how it is set up: options, steps, results, statuses and endings.
 
-Shared by both simulation backends (:mod:`biped_pin.walking.simulation` and
-:mod:`biped_pin.walking.backends.compiled`), so that they report walks in the same records with
-the same words.
+Shared by every simulation backend (:mod:`biped_pin.walking.backends`), so that they report
+walks in the same records with the same words. Besides the public records, the module holds the
+backends' internal API (documented, not re-exported by the package): :class:`Failure` codes,
+:class:`Ending`, :func:`ending_of`, :func:`impact_ending`, :func:`make_step`,
+:func:`walk_labels` and :func:`ended_walk`.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ __all__ = [
     "MAX_STEPS",
     "RECORDS",
     "RISING_FOOT_PENETRATION",
+    "BatchResult",
     "SimulationOptions",
     "Step",
     "WalkOutcome",
@@ -315,16 +318,18 @@ class WalkResult(WalkOutcome):
 
 
 @dataclass(frozen=True)
-class _Ending:
-    """Internal: why and when a walk ended early."""
+class Ending:
+    """Why and when a walk ended early (the backends' internal API: each backend reports its
+    endings with it, so that every backend words them alike)."""
 
     status: WalkStatus
     reason: str
     t: float
 
 
-class _Failure(enum.IntEnum):
-    """Internal: the ways a step ends early (shared with the compiled backend's kernels)."""
+class Failure(enum.IntEnum):
+    """The ways a step ends early, as codes (the backends' internal API; the compiled
+    backend's kernels return these numbers)."""
 
     NONE = 0
     HIP = 1
@@ -343,68 +348,69 @@ class _Failure(enum.IntEnum):
     RISER = 14
 
 
-_STATUS_OF_FAILURE = {
-    _Failure.HIP: WalkStatus.FELL,
-    _Failure.LEAN: WalkStatus.FELL,
-    _Failure.STANCE: WalkStatus.FELL,
-    _Failure.ROCK: WalkStatus.FELL,
-    _Failure.TRIP: WalkStatus.FELL,
-    _Failure.LIFT: WalkStatus.STANCE_FOOT_LIFTED,
-    _Failure.SLIP: WalkStatus.STANCE_FOOT_SLIPPED,
-    _Failure.INTEGRATOR: WalkStatus.INTEGRATION_FAILED,
-    _Failure.TIME_STEP: WalkStatus.TIME_LIMIT,
-    _Failure.STALL: WalkStatus.STALLED,
-    _Failure.IMPACT: WalkStatus.IMPACT_INVALID,
-    _Failure.TIME_WALK: WalkStatus.TIME_LIMIT,
-    _Failure.CONTROLLER: WalkStatus.CONTROLLER_FAILED,
-    _Failure.RISER: WalkStatus.FELL,
+STATUS_OF_FAILURE = {
+    Failure.HIP: WalkStatus.FELL,
+    Failure.LEAN: WalkStatus.FELL,
+    Failure.STANCE: WalkStatus.FELL,
+    Failure.ROCK: WalkStatus.FELL,
+    Failure.TRIP: WalkStatus.FELL,
+    Failure.LIFT: WalkStatus.STANCE_FOOT_LIFTED,
+    Failure.SLIP: WalkStatus.STANCE_FOOT_SLIPPED,
+    Failure.INTEGRATOR: WalkStatus.INTEGRATION_FAILED,
+    Failure.TIME_STEP: WalkStatus.TIME_LIMIT,
+    Failure.STALL: WalkStatus.STALLED,
+    Failure.IMPACT: WalkStatus.IMPACT_INVALID,
+    Failure.TIME_WALK: WalkStatus.TIME_LIMIT,
+    Failure.CONTROLLER: WalkStatus.CONTROLLER_FAILED,
+    Failure.RISER: WalkStatus.FELL,
 }
 
 
-def _ending(code: int, figure: float, t: float, opts: SimulationOptions) -> _Ending:
+def ending_of(code: int, figure: float, t: float, opts: SimulationOptions) -> Ending:
     """The ending of a failure code and its figure (hip height, lean, phase, force, ratio)."""
-    code = _Failure(code)
+    code = Failure(code)
     reason = {
-        _Failure.HIP: lambda: f"the hip dropped to {figure:.3f} m",
-        _Failure.LEAN: lambda: f"the torso leans {figure:+.3f} rad from upright",
-        _Failure.STANCE: lambda: f"the stance leg is {figure:+.3f} rad from vertical (foot to hip)",
-        _Failure.ROCK: lambda: (
+        Failure.HIP: lambda: f"the hip dropped to {figure:.3f} m",
+        Failure.LEAN: lambda: f"the torso leans {figure:+.3f} rad from upright",
+        Failure.STANCE: lambda: f"the stance leg is {figure:+.3f} rad from vertical (foot to hip)",
+        Failure.ROCK: lambda: (
             f"the robot rocked back past the start of the step (s = {figure:.3f}) and its swing "
             "foot struck the ground behind: it stalled and fell back"
         ),
-        _Failure.TRIP: lambda: (
+        Failure.TRIP: lambda: (
             f"the swing foot struck the ground before mid-stance (s = {figure:.3f}): tripped"
         ),
-        _Failure.LIFT: lambda: f"the stance foot's normal force is {figure:.3f} N",
-        _Failure.SLIP: lambda: f"|F_T|/F_N = {figure:.3f} exceeds mu = {opts.mu}",
-        _Failure.INTEGRATOR: lambda: "the integrator failed",
-        _Failure.TIME_STEP: lambda: (
+        Failure.LIFT: lambda: f"the stance foot's normal force is {figure:.3f} N",
+        Failure.SLIP: lambda: f"|F_T|/F_N = {figure:.3f} exceeds mu = {opts.mu}",
+        Failure.INTEGRATOR: lambda: "the integrator failed",
+        Failure.TIME_STEP: lambda: (
             f"the walk reached max_walk_duration = {opts.max_walk_duration:g} s"
         ),
-        _Failure.TIME_WALK: lambda: (
+        Failure.TIME_WALK: lambda: (
             f"the walk reached max_walk_duration = {opts.max_walk_duration:g} s"
         ),
-        _Failure.STALL: lambda: (
+        Failure.STALL: lambda: (
             f"no touchdown within {opts.max_step_duration} s (the robot stalled)"
         ),
-        _Failure.CONTROLLER: lambda: "the controller could not compute its law",
-        _Failure.RISER: lambda: (
+        Failure.CONTROLLER: lambda: "the controller could not compute its law",
+        Failure.RISER: lambda: (
             f"the swing foot struck the riser of a step up at x = {figure:.3f} m: tripped"
         ),
     }[code]()
-    return _Ending(_STATUS_OF_FAILURE[code], reason, t)
+    return Ending(STATUS_OF_FAILURE[code], reason, t)
 
 
-def _impact_ending(impact: ImpactResult, t: float, opts: SimulationOptions) -> _Ending:
+def impact_ending(impact: ImpactResult, t: float, opts: SimulationOptions) -> Ending:
+    """The ending of an invalid impact at time ``t`` [s], with its impulse in words."""
     why = (
         f"impulse F_N = {impact.normal_impulse:.4g} N s, |F_T|/F_N = "
         f"{impact.friction_ratio:.3f} (mu = {opts.mu}), new swing foot vz = "
         f"{impact.swing_foot_velocity[1]:+.4f} m/s"
     )
-    return _Ending(WalkStatus.IMPACT_INVALID, why, t)
+    return Ending(WalkStatus.IMPACT_INVALID, why, t)
 
 
-def _step(
+def make_step(
     index: int,
     t: np.ndarray,
     x: np.ndarray,
@@ -438,7 +444,7 @@ def _step(
     )
 
 
-def _labels(biped, controller) -> dict:
+def walk_labels(biped, controller) -> dict:
     """The robot's figures and names a walk record carries (for its plots and tables)."""
     omap = controller.gait.outputs
     return {
@@ -453,7 +459,8 @@ def _labels(biped, controller) -> dict:
     }
 
 
-def _ended(done, failure: _Ending, k: int, opts, biped, controller) -> WalkResult:
+def ended_walk(done, failure: Ending, k: int, opts, biped, controller) -> WalkResult:
+    """The :class:`WalkResult` of a walk that ended early at step ``k`` with ``done`` steps."""
     return WalkResult(
         status=failure.status,
         message=f"{failure.status.value} at step {k}, t = {failure.t:.4f} s: {failure.reason}",
@@ -461,5 +468,42 @@ def _ended(done, failure: _Ending, k: int, opts, biped, controller) -> WalkResul
         failed_step=k,
         failed_time=float(failure.t),
         options=opts,
-        **_labels(biped, controller),
+        **walk_labels(biped, controller),
     )
+
+
+@dataclass(frozen=True)
+class BatchResult:
+    """The outcome of :func:`simulate_batch`: one row per start.
+
+    Attributes:
+        statuses: how each walk ended.
+        messages: the same in words (as :attr:`~biped_pin.WalkResult.message`).
+        steps_completed: finished steps (touchdown and a valid impact) per walk.
+        x_minus: pre-impact states, shape (N, steps, 2 n) [rad, rad/s]; NaN past a walk's end.
+        x_plus: post-impact states after the leg swap, likewise.
+        dtheta_minus: phase-variable rate at each touchdown [rad/s], shape (N, steps).
+        period: duration of each step [s], shape (N, steps).
+        step_length: length of each step [m], shape (N, steps).
+        end_time: time at which each walk ended [s], shape (N,).
+        backend: the backend that walked them.
+    """
+
+    statuses: tuple[WalkStatus, ...]
+    messages: tuple[str, ...]
+    steps_completed: np.ndarray
+    x_minus: np.ndarray
+    x_plus: np.ndarray
+    dtheta_minus: np.ndarray
+    period: np.ndarray
+    step_length: np.ndarray
+    end_time: np.ndarray
+    backend: str
+
+    @property
+    def completed(self) -> np.ndarray:
+        """True for each walk that took every step, shape (N,)."""
+        return np.array([s is WalkStatus.COMPLETED for s in self.statuses], dtype=bool)
+
+    def __len__(self) -> int:
+        return len(self.statuses)

@@ -30,7 +30,7 @@ from __future__ import annotations
 import math
 import os
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.integrate import _dop as _dop_module
@@ -49,17 +49,19 @@ from ...robot.planar_tree import (
 )
 from ..events import hermite_root, newton_update
 from ..results import (
-    _STATUS_OF_FAILURE,
     RISING_FOOT_PENETRATION,
+    STATUS_OF_FAILURE,
+    BatchResult,
+    Failure,
     WalkResult,
     WalkStatus,
-    _ended,
-    _ending,
-    _Failure,
-    _impact_ending,
-    _labels,
-    _step,
+    ended_walk,
+    ending_of,
+    impact_ending,
+    make_step,
+    walk_labels,
 )
+from .base import require_feedback_linearization
 from .fast_path import (
     I_FN,
     I_FOOT_VZ,
@@ -75,7 +77,14 @@ from .fast_path import (
     plain_inputs,
 )
 
-__all__ = ["STATUS_CODES", "compile_kernels", "walk_batch", "walk_kernel_inputs"]
+__all__ = [
+    "NUMBA",
+    "STATUS_CODES",
+    "NumbaBackend",
+    "compile_kernels",
+    "walk_batch",
+    "walk_kernel_inputs",
+]
 
 _JIT = {"nogil": True, "error_model": "numpy"}
 _hermite_root = kernel(**_JIT, inline="always")(hermite_root)
@@ -122,26 +131,26 @@ STATUS_CODES = {
 }
 # The failure codes of the reference path, as plain ints for the kernels.
 F_NONE, F_HIP, F_LEAN, F_STANCE = (
-    int(_Failure.NONE),
-    int(_Failure.HIP),
-    int(_Failure.LEAN),
-    int(_Failure.STANCE),
+    int(Failure.NONE),
+    int(Failure.HIP),
+    int(Failure.LEAN),
+    int(Failure.STANCE),
 )
 F_ROCK, F_TRIP, F_LIFT, F_SLIP = (
-    int(_Failure.ROCK),
-    int(_Failure.TRIP),
-    int(_Failure.LIFT),
-    int(_Failure.SLIP),
+    int(Failure.ROCK),
+    int(Failure.TRIP),
+    int(Failure.LIFT),
+    int(Failure.SLIP),
 )
 F_INTEGRATOR, F_TIME_STEP, F_STALL = (
-    int(_Failure.INTEGRATOR),
-    int(_Failure.TIME_STEP),
-    int(_Failure.STALL),
+    int(Failure.INTEGRATOR),
+    int(Failure.TIME_STEP),
+    int(Failure.STALL),
 )
-F_IMPACT, F_TIME_WALK = int(_Failure.IMPACT), int(_Failure.TIME_WALK)
+F_IMPACT, F_TIME_WALK = int(Failure.IMPACT), int(Failure.TIME_WALK)
 _STATUS_NAMES = tuple(STATUS_CODES.values())
-_STATUS_OF = np.zeros(len(_Failure), dtype=np.int64)
-for _code, _status in _STATUS_OF_FAILURE.items():
+_STATUS_OF = np.zeros(len(Failure), dtype=np.int64)
+for _code, _status in STATUS_OF_FAILURE.items():
     _STATUS_OF[int(_code)] = _STATUS_NAMES.index(_status.value)
 
 # Indices of the options vector.
@@ -971,17 +980,18 @@ def _walk_many(P, X0, steps, statuses, tables, counts, finals):
 
 
 # ------------------------------------------------------------------------------ Python side
-def walk_kernel_inputs(biped, controller, opts) -> tuple:
+def walk_kernel_inputs(biped, controller, opts, addresses: bool = True) -> tuple:
     """The kernels' parameter tuple for a robot, its controller and resolved options.
 
     It holds the addresses of the fast path's compiled functions: valid in this process only
-    (build it where the kernels run, never pickle it to another process).
+    (build it where the kernels run, never pickle it to another process). With
+    ``addresses=False`` they are 0 and nothing is compiled for them.
     """
     tree = planar_tree(biped)
     design = planar_tree(controller.biped)
     gait = controller.gait
     omap = gait.outputs
-    power = np.array(gait._power, dtype=float)
+    power = np.array(gait.power_series, dtype=float)
     G = (
         np.ascontiguousarray(power),
         float(gait.theta_plus),
@@ -991,11 +1001,12 @@ def walk_kernel_inputs(biped, controller, opts) -> tuple:
         float(omap.phase_offset),
         np.ascontiguousarray(np.array(omap.H0, dtype=float)),
         np.ascontiguousarray(np.array(omap.Hinv, dtype=float)),
-        bool(controller._identity),
+        bool(controller.outputs_are_coordinates),
     )
+    kp_eff, kd_eff = controller.effective_gains
     K = (
-        float(controller._kp_eff),
-        float(controller._kd_eff),
+        float(kp_eff),
+        float(kd_eff),
         math.inf if controller.u_max is None else float(controller.u_max),
     )
     band = opts.scuff_band
@@ -1019,7 +1030,7 @@ def walk_kernel_inputs(biped, controller, opts) -> tuple:
     same = controller.biped is biped
     plain, par, layout = plain_inputs(design.arrays, G, K, same)
     # The fast path compiled for this robot's shape (a C callback, cached like the kernels).
-    stage, sample = fast_path_addresses(par, layout) if plain else (0, 0)
+    stage, sample = fast_path_addresses(par, layout) if plain and addresses else (0, 0)
     return (
         tree.arrays,
         design.arrays,
@@ -1119,11 +1130,11 @@ def simulate_compiled(biped, controller, x0, steps, opts, perturbation) -> WalkR
         if status != 0:
             if code == F_IMPACT:
                 last = done[-1]
-                ending = _impact_ending(last.impact, ft, opts)
+                ending = impact_ending(last.impact, ft, opts)
                 done[-1] = _replace_plus(last)
             else:
-                ending = _ending(code, fig, ft, opts)
-            return _ended(done, ending, int(fk), opts, biped, controller)
+                ending = ending_of(code, fig, ft, opts)
+            return ended_walk(done, ending, int(fk), opts, biped, controller)
         k += count
         last = done[-1]
         t0 = float(last.t[-1])
@@ -1138,7 +1149,7 @@ def simulate_compiled(biped, controller, x0, steps, opts, perturbation) -> WalkR
         failed_step=None,
         failed_time=None,
         options=opts,
-        **_labels(biped, controller),
+        **walk_labels(biped, controller),
     )
 
 
@@ -1175,4 +1186,122 @@ def _table_step(figs: np.ndarray, index: int, samples: np.ndarray, n: int, m: in
             "dtheta_minus": float(figs[S_DTHETA]),
         }
     figures = (float(figs[S_WORK]), float(figs[S_PEAK]), float(figs[S_RATIO]))
-    return _step(index, t, x, info, m, float(figs[S_FOOT_X]), figures, extra)
+    return make_step(index, t, x, info, m, float(figs[S_FOOT_X]), figures, extra)
+
+
+def _batch_result(biped, opts, steps: int, raw: tuple, name: str) -> BatchResult:
+    """The :class:`BatchResult` of :func:`walk_batch`'s tables (their one decoder)."""
+    codes, tables, counts, finals = raw
+    n = biped.nq
+    n2 = 2 * n
+    N = tables.shape[0]
+    shape = (N, steps)
+    out = {
+        "x_minus": np.full((*shape, n2), np.nan),
+        "x_plus": np.full((*shape, n2), np.nan),
+        "dtheta_minus": np.full(shape, np.nan),
+        "period": np.full(shape, np.nan),
+        "step_length": np.full(shape, np.nan),
+    }
+    completed = np.zeros(N, dtype=int)
+    end_time = np.full(N, np.nan)
+    statuses: list[WalkStatus] = []
+    messages: list[str] = []
+    o = N_STEP_FIGURES
+    for i in range(N):
+        taken = int(counts[i])
+        table = tables[i, :taken]
+        done = table[:, S_TOUCHDOWN] != 0.0
+        if opts.contact_checks:
+            done &= table[:, S_IMPACT_OK] != 0.0
+        k = int(done.sum())
+        completed[i] = k
+        out["x_minus"][i, :k] = table[:k, o : o + n2]
+        out["x_plus"][i, :k] = table[:k, o + n2 : o + 2 * n2]
+        out["dtheta_minus"][i, :k] = table[:k, S_DTHETA]
+        out["period"][i, :k] = table[:k, S_PERIOD]
+        out["step_length"][i, :k] = table[:k, S_LENGTH]
+        status, code = int(codes[i, 0]), int(codes[i, 1])
+        end_time[i] = finals[i, 1]
+        if status == 0:
+            statuses.append(WalkStatus.COMPLETED)
+            messages.append(f"walked {steps} step{'s' if steps != 1 else ''}")
+            continue
+        if code == int(Failure.IMPACT):
+            ending = impact_ending(_table_impact(table[taken - 1], n), finals[i, 1], opts)
+        else:
+            ending = ending_of(code, finals[i, 0], finals[i, 1], opts)
+        failed_step = int(codes[i, 2])
+        statuses.append(ending.status)
+        messages.append(
+            f"{ending.status.value} at step {failed_step}, t = {ending.t:.4f} s: {ending.reason}"
+        )
+    return BatchResult(
+        tuple(statuses), tuple(messages), completed, **out, end_time=end_time, backend=name
+    )
+
+
+def _table_impact(figs: np.ndarray, n: int) -> ImpactResult:
+    """The impact of a row of the kernels' step table."""
+    o, n2 = N_STEP_FIGURES, 2 * n
+    return ImpactResult(
+        x_minus=figs[o : o + n2].copy(),
+        x_plus=figs[o + n2 : o + 2 * n2].copy(),
+        impulse=figs[o + 2 * n2 : o + 2 * n2 + 2].copy(),
+        swing_foot_velocity=figs[o + 2 * n2 + 2 : o + 2 * n2 + 4].copy(),
+        dqe_plus=figs[o + 2 * n2 + 4 : o + 2 * n2 + 4 + n + 2].copy(),
+    )
+
+
+@kernel(nogil=True)
+def _control_kernel(P, x, dx, u, W) -> None:  # pragma: no cover - compiled
+    """The compiled controller from Python: u [N m] into ``u`` at state ``x``."""
+    _closed_loop(P, x, dx, u, W[0], W[1])
+
+
+@dataclass(frozen=True)
+class NumbaBackend:
+    """The whole hybrid closed loop compiled (see :mod:`biped_pin.walking.backends`).
+
+    Attributes:
+        name: ``"numba"``.
+        description: one line on what it is.
+    """
+
+    name: str = "numba"
+    description: str = "the whole closed loop compiled (numba), batches in parallel threads"
+
+    def check(self, biped, controller, options) -> None:
+        """Feedback linearization on flat ground only (ParameterError otherwise)."""
+        require_feedback_linearization(self.name, controller)
+        if not options.terrain.flat:
+            raise ParameterError(
+                f"the {self.name} backend walks on flat ground only, not on "
+                f"{options.terrain.describe()} (use backend='pinocchio')"
+            )
+
+    def walk(self, biped, controller, x0, steps, options, perturbation) -> WalkResult:
+        """The walk in one kernel call (a call per step with a perturbation)."""
+        return simulate_compiled(biped, controller, x0, steps, options, perturbation)
+
+    def walk_batch(self, biped, controller, starts, steps, options, threads) -> BatchResult:
+        """The walks in parallel threads, ``threads`` of them (None: one per core)."""
+        raw = walk_batch(biped, controller, starts, steps, options, threads)
+        return _batch_result(biped, options, steps, raw, self.name)
+
+    def control_law(self, biped, controller, options):
+        """The compiled controller (the same law as ``FeedbackLinearization.closed_loop``,
+        tested equal to it)."""
+        P = walk_kernel_inputs(biped, controller, options)
+        W = _make_workspace(P)
+        dx, u = np.empty(2 * biped.nq), np.empty(biped.nu)
+
+        def law(x: np.ndarray) -> tuple[np.ndarray, str]:
+            _control_kernel(P, np.ascontiguousarray(x, dtype=float), dx, u, W)
+            return u.copy(), ""
+
+        return law
+
+
+#: The compiled backend.
+NUMBA = NumbaBackend()

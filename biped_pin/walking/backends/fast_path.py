@@ -34,7 +34,14 @@ from numba.extending import intrinsic
 
 from ..._jit import c_callback, kernel
 
-__all__ = ["N_LAYOUT", "call_fast_path", "fast_path_addresses", "plain_inputs"]
+__all__ = [
+    "N_LAYOUT",
+    "CompiledClosedLoop",
+    "call_fast_path",
+    "compiled_closed_loop",
+    "fast_path_addresses",
+    "plain_inputs",
+]
 
 _JIT = {"nogil": True, "error_model": "numpy"}
 
@@ -451,3 +458,74 @@ def _fast_sample(address, par, lay, x, row, dx, w):
     if address == 0:
         raise ValueError("no fast path at address 0")
     call_fast_path(address, (par, lay, x, row, dx, w))
+
+
+class CompiledClosedLoop:
+    """The fast path's stage and sample functions called from Python (the ``"scipy"``
+    backend's right-hand side and samples), through ctypes on buffers made once.
+
+    Args:
+        parameters: the flat parameters of :func:`plain_inputs`.
+        layout: its layout.
+        n: the robot's coordinates.
+        m: its inputs.
+    """
+
+    def __init__(self, parameters: np.ndarray, layout: np.ndarray, n: int, m: int) -> None:
+        import ctypes
+
+        stage, sample = _callbacks(
+            int(layout[L_NBOD]),
+            int(layout[L_N]),
+            int(layout[L_M]),
+            int(layout[L_DEG1]),
+            int(parameters.size),
+            int(layout[L_SCRATCH]),
+        )
+        self._n2 = 2 * n
+        # The buffers the C functions read and write: they must outlive every call.
+        self._par = np.ascontiguousarray(parameters, dtype=float)
+        self._lay = np.ascontiguousarray(layout, dtype=np.int64)
+        self._x = np.zeros(2 * n)
+        self._dx = np.zeros(2 * n)
+        self._row = np.zeros(1 + 2 * n + 8 + 3 * m)
+        self._w = np.zeros(int(layout[L_SCRATCH]))
+        double = ctypes.POINTER(ctypes.c_double)
+        ptr = [a.ctypes.data_as(double) for a in (self._par, self._x, self._dx, self._w)]
+        lay = self._lay.ctypes.data_as(ctypes.POINTER(ctypes.c_int64))
+        row = self._row.ctypes.data_as(double)
+        stage_c, sample_c = stage.ctypes, sample.ctypes
+        par, x, dx, w = ptr
+        self._stage = lambda: stage_c(par, lay, x, dx, w)
+        self._sample = lambda: sample_c(par, lay, x, row, dx, w)
+
+    def rhs(self, x: np.ndarray) -> np.ndarray:
+        """dx/dt [rad/s, rad/s^2] of the closed loop at ``x`` (a new array)."""
+        self._x[:] = x
+        self._stage()
+        return self._dx.copy()
+
+    def sample(self, x: np.ndarray) -> tuple:
+        """The reference's sample tuple at ``x``: (foot_x, foot_z, hip_z, grf_T, grf_N,
+        saturated, foot_vz, hip_x, *u, *y, *dy) [m, N, m/s, N m, rad, rad/s]."""
+        self._x[:] = x
+        self._sample()
+        return tuple(self._row[1 + self._n2 :].tolist())
+
+
+def compiled_closed_loop(biped, controller, opts) -> CompiledClosedLoop:
+    """The fast path of a walk of ``biped`` under its own feedback linearization, compiled for
+    the robot's shape (a few seconds the first time, then from the disk cache).
+
+    Raises:
+        ParameterError: when the fast path does not apply (see
+            :func:`~biped_pin.walking.backends.reference.fast_path_applies`).
+    """
+    from ...exceptions import ParameterError
+    from .compiled import walk_kernel_inputs
+
+    inputs = walk_kernel_inputs(biped, controller, opts, addresses=False)
+    plain, parameters, layout = inputs[8], inputs[9], inputs[10]
+    if not plain:
+        raise ParameterError("the compiled fast path does not apply to this walk")
+    return CompiledClosedLoop(parameters, layout, biped.nq, biped.nu)
