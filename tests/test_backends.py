@@ -107,8 +107,8 @@ def test_the_compiled_touchdown_locator_is_the_reference_one(biped, controller, 
     """Both locators from the same brackets: the same touchdown time to 1e-14 s and the same
     state to 1e-12 (the reference one after at most three re-integrations; the compiled one's
     count is not observable from here, its result is)."""
-    from biped_pin.walking.backends import reference as sim
     from biped_pin.walking.backends import compiled
+    from biped_pin.walking.backends import reference as sim
 
     ref = simulate(biped, controller, _start(biped, gait), 3)
     runner = sim._StepRunner(biped, controller, ref.options)
