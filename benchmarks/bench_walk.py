@@ -3,7 +3,9 @@
 Run: ``python benchmarks/bench_walk.py``.
 
 - biped-pin: ``simulate`` of the shipped gait for 10 steps at the default tolerances
-  (DOP853, rtol 1e-9, atol 1e-10), touchdown by the foot guard.
+  (DOP853, rtol 1e-9, atol 1e-10), touchdown by the foot guard, on the default backend
+  (``"scipy"``: the compiled fast path's right-hand side) and on the reference
+  (``"pinocchio"``: Pinocchio's algorithms in every sample).
 - baseline: the same controller law (u = LgLfh^-1 (v - L2fh)) and the same guard on the
   sympy-lambdified D, C, G of the test suite's independent model (``tests/symbolic_reference``),
   integrated by ``scipy.integrate.solve_ivp`` (DOP853) at the same tolerances, with solve_ivp's
@@ -88,10 +90,15 @@ def main() -> int:
     def ours():
         return biped_pin.simulate(biped, controller, x0, steps=STEPS)
 
+    def reference():
+        return biped_pin.simulate(biped, controller, x0, steps=STEPS, backend="pinocchio")
+
     def base():
         return baseline_walk(sym, gait, controller, x0, opts.rtol, opts.atol)
 
+    ours()  # the fast path's callbacks compiled or loaded before the timing
     t_ours = min(timeit.repeat(ours, number=1, repeat=REPEATS))
+    t_ref = min(timeit.repeat(reference, number=1, repeat=REPEATS))
     t_base = min(timeit.repeat(base, number=1, repeat=2))
     walk = ours()
     ours_rates = np.array([s.dtheta_minus for s in walk.steps])
@@ -100,7 +107,9 @@ def main() -> int:
     print(
         f"  biped-pin:                                 {t_ours * 1e3:9.1f} ms ({walk.status.value})"
     )
+    print(f"  reference (backend='pinocchio'):           {t_ref * 1e3:9.1f} ms")
     print(f"  baseline (lambdified sympy + solve_ivp):   {t_base * 1e3:9.1f} ms")
+    print(f"  reference ratio {t_base / t_ref:.1f}x")
     print(f"  ratio {t_base / t_ours:.1f}x; touchdown rates agree to {diff:.1e} rad/s")
     met = t_ours * 1e3 <= TARGET_WALK_MS and t_base / t_ours >= 10
     print(f"  targets (<= {TARGET_WALK_MS} ms, >= 10x): {'met' if met else 'NOT met'}")

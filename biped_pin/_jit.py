@@ -14,7 +14,9 @@ other modules, and one stale after an edit elsewhere must be compiled again, not
 
 from __future__ import annotations
 
+import logging
 import os
+import time
 from collections.abc import Callable
 from functools import cache
 from pathlib import Path
@@ -22,7 +24,15 @@ from typing import Any, ClassVar
 
 import numba as nb
 
-__all__ = ["CACHE_DIR_VARIABLE", "c_callback", "cache_directory", "kernel"]
+__all__ = ["CACHE_DIR_VARIABLE", "COMPILE_LOG", "c_callback", "cache_directory", "kernel"]
+
+#: The logger that announces a compile before it starts and says when it ended (INFO); the
+#: CLI prints it on stderr. A cache hit says nothing.
+COMPILE_LOG = logging.getLogger("biped_pin.compile")
+
+#: What a C callback's compile takes on a 2-core machine [s] (measured: 2.3 and 6.9 s for the
+#: fast path's two; announced).
+CALLBACK_COMPILE_ESTIMATE_S = 5
 
 CACHE_DIR_VARIABLE = "BIPED_PIN_CACHE_DIR"
 """Environment variable naming the directory for the compiled kernels' cache."""
@@ -155,7 +165,21 @@ def c_callback(signature: Any, **options: Any) -> Callable[[Callable], Any]:
             callback.enable_caching()
         else:
             callback._cache = _CACHE_CLASS(func)
+        try:  # numba's (private) cache lookup, as CFunc.compile makes it: is this a hit?
+            hit = callback._cache.load_overload(callback._sig, callback._targetdescr.target_context)
+        except Exception:  # an unknown numba: announce, as for a miss
+            hit = None
+        start = time.perf_counter()
+        if hit is None:
+            COMPILE_LOG.info(
+                "compiling %s for this robot's shape (once; about %d s, then cached in %s)",
+                func.__name__,
+                CALLBACK_COMPILE_ESTIMATE_S,
+                cache_directory(),
+            )
         callback.compile()
+        if hit is None:
+            COMPILE_LOG.info("compiled %s in %.1f s", func.__name__, time.perf_counter() - start)
         return callback
 
     return decorate

@@ -1,4 +1,8 @@
-"""The compiled backend against the reference (Pinocchio + SciPy's DOP853), walk for walk.
+"""Every registered backend against the reference (Pinocchio + SciPy's DOP853), walk for walk.
+
+The ``"scipy"`` backend shares the reference's integrator and events and takes the compiled
+planar tree's right-hand side where the fast path applies: it agrees far tighter than the
+bounds below (see test_backend_registry.py for its own bounds).
 
 Both backends run the same algorithm; they differ in how the dynamics are computed (Pinocchio's
 algorithms against the planar tree) and so in round-off, which the integrator's error estimate
@@ -18,6 +22,7 @@ import biped_pin
 from biped_pin import BipedParameters, FeedbackLinearization, simulate
 from biped_pin.exceptions import ParameterError
 from biped_pin.hzd.gait import default_scuff_band
+from biped_pin.walking.backends import backend_names
 from biped_pin.walking.batch import simulate_batch
 
 DATA = Path(__file__).parent / "data"
@@ -74,11 +79,22 @@ def assert_same_walk(ref, ours):
     )
 
 
+#: Every registered backend but the reference, each compared with it walk for walk.
+OTHERS = tuple(name for name in backend_names() if name != "pinocchio")
+
+
 def both(biped, controller, x0, steps=10, **kw):
-    ref = simulate(biped, controller, x0, steps, **kw)
-    ours = simulate(biped, controller, x0, steps, backend="numba", **kw)
-    assert_same_walk(ref, ours)
-    return ref, ours
+    """The reference's walk and the compiled backend's, after every other registered backend
+    was checked against the reference too (returns the reference's and numba's)."""
+    ref = simulate(biped, controller, x0, steps, backend="pinocchio", **kw)
+    walks = {}
+    for name in OTHERS:
+        walks[name] = simulate(biped, controller, x0, steps, backend=name, **kw)
+        try:
+            assert_same_walk(ref, walks[name])
+        except AssertionError as exc:
+            raise AssertionError(f"backend {name!r}: {exc}") from exc
+    return ref, walks["numba"]
 
 
 @pytest.fixture(scope="module")

@@ -135,3 +135,27 @@ def test_an_edit_anywhere_in_the_package_invalidates_the_cached_kernels(tmp_path
     other.write_text(other.read_text() + "\n# an edit\n")
     assert _probe(site, env)[1] == 0  # compiled again
     assert _probe(site, env)[1] == 1
+
+
+def test_a_compile_is_announced_before_it_starts_and_a_cache_hit_is_silent(tmp_path):
+    """The fast path's callbacks: the first process logs "compiling ..." for each before the
+    compile and how long it took after; the second, loading them from the cache, logs none."""
+    probe = "import logging; logging.basicConfig(level=logging.INFO)\n" + _CALLBACK_PROBE
+    env = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_CACHE")}
+    env.update({CACHE_DIR_VARIABLE: str(tmp_path / "cache")}, PYTHONPATH=str(PACKAGE.parent))
+
+    def run() -> str:
+        return subprocess.run(
+            [sys.executable, "-c", probe],
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=120,
+            check=True,
+        ).stderr
+
+    first = run()
+    for name in ("stage", "sample"):
+        start = first.index(f"compiling {name} for this robot's shape")
+        assert first.index(f"compiled {name} in ", start) > start
+    assert "compil" not in run()
