@@ -64,11 +64,17 @@ class ChebyshevGrid:
 
     Args:
         n: number of nodes (the interpolant has degree n - 1).
+
+    Attributes:
+        nodes: the nodes s_k [-].
+        cumulative_matrix: samples at the nodes to the Chebyshev coefficients of their
+            cumulative integral from 0 (:meth:`cumulative_integral` is ``values @`` it).
+        node_basis: the Chebyshev polynomials at the nodes, one row per degree.
     """
 
     def __init__(self, n: int) -> None:
         self.n = n
-        self._x, self._Vinv, self._cumulative, self.nodes, self._node_basis = _grid(n)
+        self._x, self._Vinv, self.cumulative_matrix, self.nodes, self.node_basis = _grid(n)
 
     def coefficients(self, values: np.ndarray) -> np.ndarray:
         """Chebyshev coefficients (in x = 2 s - 1) of samples at the nodes (last axis)."""
@@ -76,7 +82,7 @@ class ChebyshevGrid:
 
     def cumulative_integral(self, values: np.ndarray) -> np.ndarray:
         """Coefficients of ``F(s) = int_0^s f`` for samples ``f`` at the nodes."""
-        return np.asarray(values) @ self._cumulative
+        return np.asarray(values) @ self.cumulative_matrix
 
     def uniform(self, m: int) -> np.ndarray:
         """``m`` uniform phases on [0, 1] (ends included), the same read-only array each call,
@@ -91,7 +97,7 @@ class ChebyshevGrid:
         if isinstance(s, float) and s == 1.0:
             return c.sum(axis=-1)
         if s is self.nodes:
-            return c @ self._node_basis[: c.shape[-1]]
+            return c @ self.node_basis[: c.shape[-1]]
         if isinstance(s, np.ndarray) and s.ndim == 1 and not s.flags.writeable:
             cached, basis = _uniform(self.n, s.size)
             if s is cached:

@@ -101,7 +101,7 @@ def evaluate_gait_constraints(
     d = design if design is not None else GaitDesign(zd.biped, p)
     gait = zd.gait
     biped = zd.biped
-    terms = zd._node_terms
+    terms = zd.node_terms
     lam, w_minus, w = orbit if orbit is not None else closed_form_orbit(zd)
     # Rates clipped at the stall margin keep the objective finite (and smooth) off the orbit.
     w_pos = np.maximum(w, p.min_speed_squared)
@@ -111,11 +111,11 @@ def evaluate_gait_constraints(
     fn, ft = grf[:, 1], grf[:, 0]
     # Impact: the impulse and the lift-off velocity scale with dtheta- (linear impact map).
     dtheta_m = zd.direction * math.sqrt(max(w_minus, p.min_speed_squared))
-    unit = zd._unit_impact
+    unit = zd.unit_impact
     impulse = unit.impulse * dtheta_m
     liftoff = unit.swing_foot_velocity[1] * dtheta_m
-    q_minus = zd._q_minus  # the touchdown posture and dq/dtheta there, from the zero dynamics
-    foot_rate = biped.swing_foot_jacobian(q_minus) @ (zd._tangent * dtheta_m)
+    q_minus = zd.q_minus  # the touchdown posture and dq/dtheta there, from the zero dynamics
+    foot_rate = biped.swing_foot_jacobian(q_minus) @ (zd.touchdown_tangent * dtheta_m)
     phases = d.clearance_phases()
     height = swing_heights(zd, phases)
     if p.ground_slope != 0.0:
@@ -173,7 +173,7 @@ def evaluate_gait_constraints(
     )
     # Objective on the clipped rates (defined even without an orbit).
     inv_rate = abs(gait.delta_theta) / np.sqrt(w_pos)
-    period = zd._integral(inv_rate)
+    period = zd.step_integral(inv_rate)
     step_length = float(biped.swing_foot_position(q_minus)[0])
     speed = step_length / period
     if p.target_speed is not None:
@@ -187,16 +187,16 @@ def evaluate_gait_constraints(
             ]
         )
     if p.objective == "torque_squared":
-        cost = zd._integral((u**2).sum(axis=1) * inv_rate) / step_length
+        cost = zd.step_integral((u**2).sum(axis=1) * inv_rate) / step_length
     elif p.objective == "cost_of_transport":
         rates = terms.dq_dtheta * (zd.direction * np.sqrt(w_pos))[:, None]
         power = np.abs(u * (rates @ biped.input_matrix)).sum(axis=1)
-        cost = zd._integral(power * inv_rate) / (force_scale * step_length)
+        cost = zd.step_integral(power * inv_rate) / (force_scale * step_length)
     else:  # electrical: the motors' power with winding losses, nothing regenerated
         rates = terms.dq_dtheta * (zd.direction * np.sqrt(w_pos))[:, None]
         electrical = tau * (rates @ d.joint_rate_matrix.T) + d.copper_loss * tau**2
         power = np.maximum(electrical, 0.0).sum(axis=1)
-        cost = zd._integral(power * inv_rate) / (force_scale * step_length)
+        cost = zd.step_integral(power * inv_rate) / (force_scale * step_length)
     ratio = np.abs(ft) / np.maximum(fn, 1e-12)
     summary = [
         ConstraintValue("|slope| of the restricted Poincare map", abs(lam), p.max_slope, "<=", "-"),

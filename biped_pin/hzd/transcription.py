@@ -128,8 +128,8 @@ class ReducedOrderNLP:
         a, b = terms["a"], terms["b"]  # (1, S)
         # Closed-form step map on the Chebyshev grid (ZeroDynamics._integrate_step), with each
         # "samples -> antiderivative series -> values" chain folded into one matrix.
-        cumulative = np.asarray(grid._cumulative)  # (N, N + 1)
-        at_fixed = np.hstack([grid._node_basis[: N + 1], cheb.chebvander(2.0 * ENDS - 1.0, N).T])
+        cumulative = np.asarray(grid.cumulative_matrix)  # (N, N + 1)
+        at_fixed = np.hstack([grid.node_basis[: N + 1], cheb.chebvander(2.0 * ENDS - 1.0, N).T])
         L = ca.horzcat(
             ca.DM(cumulative @ at_fixed), ca.DM(cumulative) @ _chebyshev_basis(sigma, N)
         )  # samples at the nodes -> int_0^s at every phase, (N, S)

@@ -274,6 +274,15 @@ class ZeroDynamics:
             far off that is).
         nodes: Chebyshev nodes of the step quadratures.
 
+    Attributes:
+        grid: the Chebyshev grid of the step.
+        node_terms: the surface terms (:meth:`surface_terms`) at the grid's nodes.
+        q_minus: the touchdown posture [rad].
+        touchdown_tangent: ``dq/dtheta`` at touchdown [-].
+        unit_impact: the impact of the touchdown state ``[q_minus, touchdown_tangent]`` (the
+            impact is linear in the velocity: scale it by dtheta-).
+        impact_gain: ``dtheta+ / dtheta-`` through the impact [-].
+
     Raises:
         GaitError: when the gait's coordinates or outputs are not the robot's.
     """
@@ -291,18 +300,19 @@ class ZeroDynamics:
         # Walking forward, the phase variable moves from theta+ to theta-: dtheta has this sign.
         self.direction = 1.0 if gait.delta_theta > 0 else -1.0
         self.grid = ChebyshevGrid(nodes)
-        self._node_terms = self.surface_terms(self.grid.nodes)
-        den = self._node_terms.denominator
+        self.node_terms = self.surface_terms(self.grid.nodes)
+        den = self.node_terms.denominator
         self._singular = bool(np.any(den * den[0] <= 0) or not np.isfinite(den).all())
         # Impact of the unit surface velocity at touchdown: dtheta+ = k dtheta- (linear).
         n = biped.nq
         hq, dh, _ = _outputs_at(gait.alpha, _TOUCHDOWN)
-        self._q_minus = self._Hinv @ np.r_[gait.theta_minus - gait.outputs.phase_offset, hq[:, 0]]
-        self._tangent = self._Hinv @ np.r_[1.0, dh[:, 0] / gait.delta_theta]  # dq/dtheta at s = 1
-        self._unit_impact = biped.impact_map(np.r_[self._q_minus, self._tangent])
-        self.impact_gain = float(gait.outputs.c @ self._unit_impact.x_plus[n:])
+        self.q_minus = self._Hinv @ np.r_[gait.theta_minus - gait.outputs.phase_offset, hq[:, 0]]
+        # dq/dtheta at s = 1
+        self.touchdown_tangent = self._Hinv @ np.r_[1.0, dh[:, 0] / gait.delta_theta]
+        self.unit_impact = biped.impact_map(np.r_[self.q_minus, self.touchdown_tangent])
+        self.impact_gain = float(gait.outputs.c @ self.unit_impact.x_plus[n:])
         with np.errstate(all="ignore"):  # a singular gait gives inf/nan, reported by `singular`
-            self._step_map = self._integrate_step(self._node_terms)
+            self._step_map = self._integrate_step(self.node_terms)
         if not all(np.isfinite(self._step_map[k]) for k in ("A", "c")):
             self._singular = True
 
@@ -377,7 +387,7 @@ class ZeroDynamics:
         round-off; the configuration and its derivative come from the gait exactly.
         """
         s = np.atleast_1d(np.asarray(s, dtype=float))
-        nt = self._node_terms
+        nt = self.node_terms
         # All the node terms in one (terms, nodes) stack: one fit and one evaluation.
         fields = ("a", "b", "u0", "u1", "f0", "f1", "denominator", "swing_foot")
         columns = [np.asarray(getattr(nt, f)).reshape(nt.s.size, -1) for f in fields]
@@ -410,14 +420,14 @@ class ZeroDynamics:
     def swing_positions(self, s: np.ndarray) -> np.ndarray:
         """Swing-foot ``[x, z]`` [m] from the stance foot at phases ``s``, shape (len(s), 2),
         interpolated from the nodes (accurate to round-off)."""
-        coefficients = self.grid.coefficients(self._node_terms.swing_foot.T)
+        coefficients = self.grid.coefficients(self.node_terms.swing_foot.T)
         s = np.atleast_1d(np.asarray(s, dtype=float))
         return np.asarray(self.grid.at(coefficients, s)).T
 
     def swing_heights(self, s: np.ndarray) -> np.ndarray:
         """Swing-foot heights [m] at phases ``s``, interpolated from the nodes (accurate to
         round-off: the height is smooth in s)."""
-        coefficients = self.grid.coefficients(self._node_terms.swing_foot[:, 1])
+        coefficients = self.grid.coefficients(self.node_terms.swing_foot[:, 1])
         return np.asarray(self.grid.at(coefficients, np.atleast_1d(np.asarray(s, dtype=float))))
 
     def _point(self, theta: float, dtheta: float) -> tuple[SurfaceTerms, float]:
@@ -552,7 +562,7 @@ class ZeroDynamics:
         inv_rate = abs(delta) / np.sqrt(w_nodes)
         t_series = self.grid.cumulative_integral(inv_rate)
         period = float(self.grid.at(t_series, 1.0))
-        nt = self._node_terms
+        nt = self.node_terms
         u_nodes = nt.u0 + nt.u1 * w_nodes[:, None]
         qb_rate = nt.dq_dtheta * (self.direction * np.sqrt(w_nodes))[:, None]  # dq on the orbit
         power = np.abs(u_nodes * (self.biped.input_matrix.T @ qb_rate.T).T).sum(axis=1)
@@ -560,9 +570,9 @@ class ZeroDynamics:
             self.grid.at(self.grid.cumulative_integral((u_nodes**2).sum(1) * inv_rate), 1.0)
         )
         work = float(self.grid.at(self.grid.cumulative_integral(power * inv_rate), 1.0))
-        step_length = float(self.biped.swing_foot_position(self._q_minus)[0])
+        step_length = float(self.biped.swing_foot_position(self.q_minus)[0])
         # The impact is linear in the pre-impact velocity: the unit impact scaled by dtheta-.
-        impulse = dtheta_minus * self._unit_impact.impulse
+        impulse = dtheta_minus * self.unit_impact.impulse
         normal = impulse[1]
         impact_ratio = abs(impulse[0]) / normal if normal > 0 else math.inf
         # Samples along the orbit.
@@ -596,7 +606,7 @@ class ZeroDynamics:
             max_friction_ratio=float(ratio.max()),
             impact_impulse=impulse,
             impact_friction_ratio=float(impact_ratio),
-            liftoff_velocity=float(dtheta_minus * self._unit_impact.swing_foot_velocity[1]),
+            liftoff_velocity=float(dtheta_minus * self.unit_impact.swing_foot_velocity[1]),
             s=st.s.copy(),
             t=t,
             q=st.q.copy(),
@@ -607,7 +617,7 @@ class ZeroDynamics:
             swing_x=st.swing_foot[:, 0].copy(),
         )
 
-    def _integral(self, values: np.ndarray) -> float:
+    def step_integral(self, values: np.ndarray) -> float:
         """``int_0^1 f ds`` of samples at the Chebyshev nodes."""
         return float(self.grid.at(self.grid.cumulative_integral(values), 1.0))
 

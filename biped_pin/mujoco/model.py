@@ -503,6 +503,11 @@ class MujocoBiped:
                 f"{self.check.summary()} (tolerance {bound:g})"
             )
 
+    @property
+    def mujoco(self):
+        """The ``mujoco`` module this model was compiled with (imported on demand)."""
+        return self._mj
+
     def _index(self) -> None:
         """Where each generic coordinate and Pinocchio velocity sits in MuJoCo's state."""
         m, mujoco = self.model, self._mj

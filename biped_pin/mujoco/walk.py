@@ -410,7 +410,7 @@ class _Walker:
     ) -> None:
         self.biped, self.controller, self.mjb, self.o = biped, controller, mjb, o
         self.control = self._control_function(backend)
-        self.mj = mjb._mj
+        self.mj = mjb.mujoco
         n = biped.nq
         self.n = n
         omap = controller.gait.outputs

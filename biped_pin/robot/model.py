@@ -519,6 +519,45 @@ class PlanarBiped:
         n = self.nq
         return np.concatenate([self._R @ xv[:n] + self._r, self._R @ xv[n:]])
 
+    @property
+    def motor_matrix(self) -> np.ndarray:
+        """K (motors x nu): the actuated joints' torques ``K u`` [N m] of the inputs u."""
+        return self._K.copy()
+
+    @property
+    def motor_rows(self) -> np.ndarray:
+        """The generic coordinates of the actuated joints (``description.actuated`` order)."""
+        return self._motor_rows.copy()
+
+    @property
+    def chart_matrix(self) -> np.ndarray:
+        """Q (nq x nq): the generic (URDF) coordinates ``g = Q (q - p)`` of ``q``."""
+        return self._Q.copy()
+
+    @property
+    def chart_offset(self) -> np.ndarray:
+        """p [rad]: the model's coordinates at which the generic ones are zero."""
+        return self._p.copy()
+
+    @property
+    def torso_chain(self) -> np.ndarray:
+        """The generic coordinates of the joints between the root and the torso link."""
+        return self._torso_chain.copy()
+
+    def frame_index(self, frame: str) -> int:
+        """Pinocchio's frame index of a point (``"stance_foot"``, ``"swing_foot"``, ``"hip"``,
+        ...) or of a URDF link or joint.
+
+        Raises:
+            ModelError: for a name that is none of those.
+        """
+        return self._frame_id(frame)
+
+    def pinocchio_configuration(self, g: object) -> np.ndarray:
+        """Pinocchio's configuration vector (planar base at the origin) of generic coordinates
+        ``g`` [rad]."""
+        return self._config(as_vector(g, self.nq, "g"))
+
     def motor_torques(self, u: object) -> np.ndarray:
         """Torques of the actuated joints [N m] (in ``description.actuated`` order) for inputs u."""
         return self._K @ as_vector(u, self.nu, "u")

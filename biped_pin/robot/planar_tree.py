@@ -126,7 +126,8 @@ def _build(biped: PlanarBiped) -> PlanarTree:
     model = pin.Model(biped.model)  # a copy: its data are ours
     data = model.createData()
     n = biped.nq
-    q0 = biped._config(np.zeros(n))  # generic coordinates zero: every body at its neutral pose
+    # Generic coordinates zero: every body at its neutral pose.
+    q0 = biped.pinocchio_configuration(np.zeros(n))
     pin.framesForwardKinematics(model, data, q0)
     bodies = list(range(1, model.njoints))  # joint 1 is the root (x, z, pitch)
     index = {j: k for k, j in enumerate(bodies)}
@@ -147,7 +148,7 @@ def _build(biped: PlanarBiped) -> PlanarTree:
             row[g] += biped.joint_axis_signs[g]
             chain = model.parents[chain]
     # In the model's coordinates: g = Q (q - p).
-    Q, p = biped._Q, biped._p
+    Q, p = biped.chart_matrix, biped.chart_offset
     A = angle_g @ Q
     a0 = -(angle_g @ (Q @ p))
     origin = {j: _xz(data.oMi[j].translation) for j in bodies}
@@ -167,7 +168,7 @@ def _build(biped: PlanarBiped) -> PlanarTree:
         frame = model.frames[fid]
         return vectors(frame.parentJoint, _xz(data.oMf[fid].translation))
 
-    stance = frame_vectors(biped._fid["stance_foot"])
+    stance = frame_vectors(biped.frame_index("stance_foot"))
     mass = np.array([model.inertias[j].mass for j in bodies], dtype=float)
     inertia = np.empty(nbod)
     com = np.empty((nbod, nbod, 2))
@@ -179,8 +180,8 @@ def _build(biped: PlanarBiped) -> PlanarTree:
         inertia[k] = world_inertia[1, 1]
         centre = data.oMi[j].act(body.lever)
         com[k] = vectors(j, _xz(centre)) - stance
-    swing = frame_vectors(biped._fid["swing_foot"]) - stance
-    hip = frame_vectors(biped._fid["hip"]) - stance
+    swing = frame_vectors(biped.frame_index("swing_foot")) - stance
+    hip = frame_vectors(biped.frame_index("hip")) - stance
     # Each motor's rotor as one more body: no mass, its reflected inertia N^2 I_rotor turning
     # with its joint's angle (the kinetic energy N^2 I_rotor dq_j^2 / 2 of the armature).
     rotors = biped.motors or ()
@@ -200,7 +201,8 @@ def _build(biped: PlanarBiped) -> PlanarTree:
     # Torso lean: pitch plus the joints between the root and the torso (PlanarBiped._torso_lean).
     lean_g = np.zeros(n)
     lean_g[0] = biped.joint_axis_signs[0]
-    lean_g[biped._torso_chain] = biped.joint_axis_signs[biped._torso_chain]
+    chain = biped.torso_chain
+    lean_g[chain] = biped.joint_axis_signs[chain]
     lean = lean_g @ Q
     return PlanarTree(
         angle_matrix=np.ascontiguousarray(A),

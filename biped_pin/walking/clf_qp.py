@@ -187,8 +187,8 @@ class ClfQp(Controller):
         scale = np.r_[np.full(m, 1.0 / settings.epsilon), np.ones(m)]
         self._P = P1 * np.outer(scale, scale)  # V = eta^T P eta in eta = [y, dy]
         self.rate = float(1.0 / (settings.epsilon * np.linalg.eigvalsh(P1).max()))  # c [1/s]
-        self._K = biped._K
-        self._B = biped._B
+        self._K = biped.motor_matrix
+        self._B = biped.input_matrix
 
     def with_gait(self, gait: BezierGait) -> ClfQp:
         """The same settings on another gait."""

@@ -155,7 +155,7 @@ class Controller(abc.ABC):
         out = self.control(x)
         n = self.biped.nq
         D, h, _, _ = self.biped.stance_arrays(x[:n], x[n:])
-        ddq = np.linalg.solve(D, self.biped._B @ out.u - h)
+        ddq = np.linalg.solve(D, self.biped.input_matrix @ out.u - h)
         return np.concatenate([x[n:], ddq]), out.u, out.saturated
 
 

@@ -64,10 +64,10 @@ class JointPD(Controller):
         self.u_max = u_max
         # Actuated joint angles phi = S Q (q - p): the model's coordinates mapped to the
         # URDF's joints (generic coordinates), the motors' rows of them.
-        rows = biped._motor_rows
-        self._S = biped._Q[rows]
-        self._p = biped._p
-        self._Kinv = np.linalg.inv(biped._K)
+        rows = biped.motor_rows
+        self._S = biped.chart_matrix[rows]
+        self._p = biped.chart_offset
+        self._Kinv = np.linalg.inv(biped.motor_matrix)
         omap = gait.outputs
         self._c, self._c0 = np.array(omap.c), omap.phase_offset
         if not np.isfinite(self._Kinv).all():  # pragma: no cover - the model checks K
