@@ -27,6 +27,7 @@ else:  # pragma: no cover - Python 3.10
 
 from .._io import atomic_write_text
 from .._validation import as_path, instance, is_real
+from ..codec import dumps, to_json
 from ..exceptions import GaitError
 from ..robot.parameters import BipedParameters
 from .gait import MAX_BEZIER_ORDER, MIN_BEZIER_ORDER, BezierGait, OutputMap
@@ -165,27 +166,16 @@ def gait_document(gait: BezierGait, biped: PlanarBiped) -> dict:
         "alpha": gait.alpha.tolist(),
         "model": robot_record(biped),
         "orbit": _orbit_figures(biped, gait),
-        "metadata": json.loads(json.dumps(metadata, default=_jsonable)),
+        "metadata": _metadata_json(metadata),
     }
 
 
-def _strict(value: Any) -> Any:
-    """A copy of a JSON-ready value with non-finite floats replaced by None (null)."""
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: _strict(v) for k, v in value.items()}
-    if isinstance(value, list):
-        return [_strict(v) for v in value]
-    return value
-
-
-def _jsonable(value: Any) -> Any:
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    raise TypeError(f"metadata value {value!r} is not JSON serialisable")
+def _metadata_json(metadata: dict) -> dict:
+    """The gait's metadata as JSON (:func:`~biped_pin.codec.to_json`), a clear error if not."""
+    try:
+        return to_json(metadata)
+    except TypeError as exc:
+        raise TypeError(f"metadata: {exc}") from exc
 
 
 def design_robot(gait: BezierGait) -> PlanarBiped | None:
@@ -249,7 +239,7 @@ def save_gait(path: str | os.PathLike, gait: BezierGait, biped: PlanarBiped | No
         biped = _design_model(gait)
     try:
         # Strict JSON: the NaN figures of a gait without an orbit are written as null.
-        text = json.dumps(_strict(gait_document(gait, biped)), indent=2, allow_nan=False) + "\n"
+        text = dumps(gait_document(gait, biped), indent=2) + "\n"
     except TypeError as exc:
         raise GaitError(f"cannot save gait: {exc}") from exc
     return atomic_write_text(dest, text, GaitError, "gait")

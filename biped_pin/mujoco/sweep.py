@@ -230,7 +230,7 @@ def plot_crosscheck(check: CrossCheck, path: str | os.PathLike) -> Path:
     """
     from matplotlib.figure import Figure
 
-    from ..views.plots import _save
+    from ..views.plots import save_figure
 
     o = check.prediction
     fig = Figure(figsize=_FIGURE_SIZE)
@@ -266,7 +266,7 @@ def plot_crosscheck(check: CrossCheck, path: str | os.PathLike) -> Path:
         ax.set_xticks(T, [f"{t:g}" for t in T])
         ax.minorticks_off()
     fig.tight_layout()
-    return _save(fig, Path(path))
+    return save_figure(fig, Path(path))
 
 
 def export_crosscheck_html(

@@ -456,7 +456,7 @@ def save_library_figure(out_dir: str | os.PathLike, library: GaitLibrary) -> Pat
     out = Path(out_dir)
     if not out.is_dir():
         raise PlotError(f"output folder {out} does not exist")
-    return _save(plot_library(library), out / "library.png")
+    return save_figure(plot_library(library), out / "library.png")
 
 
 def plot_studies(
@@ -508,7 +508,7 @@ def save_studies_figure(out_dir: str | os.PathLike, *args, **kwargs) -> Path:
     out = Path(out_dir)
     if not out.is_dir():
         raise PlotError(f"output folder {out} does not exist")
-    return _save(plot_studies(*args, **kwargs), out / "studies.png")
+    return save_figure(plot_studies(*args, **kwargs), out / "studies.png")
 
 
 def plot_speed_change(ax: Axes, walk: SpeedChangeWalk) -> Axes:
@@ -540,7 +540,19 @@ FIGURES = {
 }
 
 
-def _save(fig: Figure, path: Path) -> Path:
+def save_figure(fig: Figure, path: Path) -> Path:
+    """Write a figure as a PNG file, atomically (internal API of the figure writers).
+
+    Args:
+        fig: the figure.
+        path: the PNG file to write.
+
+    Returns:
+        ``path``.
+
+    Raises:
+        PlotError: when the file cannot be written.
+    """
     # PNG by name: matplotlib picks the format from the temporary file's suffix.
     return atomic_write(
         path,
@@ -585,7 +597,7 @@ def save_walk_figures(
         axes = fig.subplots(1, ncols)
         draw(axes)
         fig.tight_layout()
-        files[name] = _save(fig, out / f"{name}.png")
+        files[name] = save_figure(fig, out / f"{name}.png")
 
     def angles(axes):
         plot_joint_angles(axes[0], walk)
@@ -630,10 +642,10 @@ def save_analysis_figures(
     plot_poincare_convergence(axes[0], poincare)
     plot_eigenvalues(axes[1], poincare, zd_slope)
     fig.tight_layout()
-    files["poincare"] = _save(fig, out / "poincare.png")
+    files["poincare"] = save_figure(fig, out / "poincare.png")
     if basin is not None:
         fig = Figure(figsize=(6.5, 5.0))
         plot_basin(fig.subplots(), basin)
         fig.tight_layout()
-        files["basin"] = _save(fig, out / "basin.png")
+        files["basin"] = save_figure(fig, out / "basin.png")
     return files

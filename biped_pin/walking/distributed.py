@@ -34,6 +34,7 @@ import pickle
 import signal
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -45,6 +46,7 @@ __all__ = [
     "DEFAULT_CONNECT_TIMEOUT",
     "JOURNAL_FORMAT",
     "MAX_WORKERS",
+    "RunOptions",
     "check_scheduler",
     "distribute",
     "job_digest",
@@ -275,6 +277,105 @@ def _check_timeout(value: object) -> float:
     return float(value)
 
 
+# ---------------------------------------------------------------------------- run options
+@dataclass(frozen=True)
+class RunOptions:
+    """Where and how a study's many walks run: one validated object for every study.
+
+    Every study (:func:`~biped_pin.kick_study`, :func:`~biped_pin.mismatch_study`,
+    :func:`~biped_pin.basin_of_attraction`, :func:`~biped_pin.terrain_study`,
+    :func:`~biped_pin.largest_ledge`, :func:`~biped_pin.torque_limit_study`,
+    :func:`~biped_pin.build_library`, :func:`~biped_pin.analyze`) and :func:`distribute` take it
+    as ``run=``. Their keyword arguments ``workers``, ``progress``, ``scheduler`` and ``journal``
+    stay as a convenience: they are mapped onto a ``RunOptions`` (:meth:`resolve`), so they are
+    validated here, once.
+
+    Attributes:
+        workers: processes (``None``: every core); for ``scheduler="local"`` the embedded
+            cluster's workers; ignored for a scheduler address (its cluster has its own).
+        scheduler: ``None`` (local processes), ``"local"`` (an embedded Dask ``LocalCluster``)
+            or ``"tcp://HOST:PORT"`` (a running Dask scheduler).
+        journal: a JSON-lines file that keeps every finished walk; a rerun with the same file
+            computes only the others (an interrupted study resumes). Its folder must exist.
+        progress: called as ``progress(done, total)`` as results come.
+
+    Raises:
+        ParameterError: for a worker count outside 1 to :data:`MAX_WORKERS`, a bad scheduler,
+            a journal that is not a file path (or is a folder, or has no folder), or a progress
+            that is not callable.
+    """
+
+    workers: int | None = None
+    scheduler: str | None = None
+    journal: str | os.PathLike | None = None
+    progress: Callable[[int, int], None] | None = field(default=None, compare=False)
+
+    def __post_init__(self) -> None:
+        _check_workers(self.workers)
+        check_scheduler(self.scheduler)
+        if self.journal is not None:
+            if not isinstance(self.journal, (str, os.PathLike)):
+                raise ParameterError(
+                    f"journal must be None or a file path, got {type(self.journal).__name__}"
+                )
+            path = Path(self.journal)
+            if path.is_dir():
+                raise ParameterError(f"journal {path} is a folder; give the journal file's name")
+            if not path.parent.is_dir():
+                raise ParameterError(f"cannot write journal {path}: no folder {path.parent}")
+        if self.progress is not None and not callable(self.progress):
+            raise ParameterError(
+                f"progress must be None or a function progress(done, total), got {self.progress!r}"
+            )
+
+    @classmethod
+    def resolve(
+        cls,
+        run: object = None,
+        *,
+        workers: object = None,
+        scheduler: object = None,
+        journal: object = None,
+        progress: object = None,
+    ) -> RunOptions:
+        """The one ``RunOptions`` of a call that takes ``run=`` and the keyword arguments.
+
+        Args:
+            run: a ``RunOptions``, or ``None``.
+            workers: as the attribute (the convenience keyword argument).
+            scheduler: likewise.
+            journal: likewise.
+            progress: likewise.
+
+        Returns:
+            ``run`` when given, else a ``RunOptions`` of the keyword arguments.
+
+        Raises:
+            ParameterError: for a ``run`` that is not a ``RunOptions``, both ``run`` and a
+                keyword argument, or bad values.
+        """
+        given = {
+            k: v
+            for k, v in (
+                ("workers", workers),
+                ("scheduler", scheduler),
+                ("journal", journal),
+                ("progress", progress),
+            )
+            if v is not None
+        }
+        if run is None:
+            return cls(**given)  # type: ignore[arg-type]
+        if not isinstance(run, cls):
+            raise ParameterError(f"run must be None or a RunOptions, got {type(run).__name__}")
+        if given:
+            raise ParameterError(
+                f"give either run= or {', '.join(sorted(given))}, not both "
+                "(put them in the RunOptions)"
+            )
+        return run
+
+
 # --------------------------------------------------------------------------------- runners
 def _worker_signals() -> None:
     """Worker initializer: Ctrl+C goes to the parent, which shuts the workers down; SIGTERM
@@ -386,6 +487,7 @@ def distribute(
     encode: Callable[[Any], Any] | None = None,
     decode: Callable[[Any], Any] | None = None,
     connect_timeout: float = DEFAULT_CONNECT_TIMEOUT,
+    run: RunOptions | None = None,
 ) -> list[Any]:
     """``[function(*job) for job in jobs]``, in parallel, results in job order.
 
@@ -404,6 +506,8 @@ def distribute(
             arrays) for the journal; ``None``: the result itself.
         decode: the inverse of ``encode``; ``None``: identity.
         connect_timeout: seconds to wait for a Dask scheduler [s].
+        run: ``scheduler``, ``workers``, ``progress`` and ``journal`` as one
+            :class:`RunOptions` (give either it or those keyword arguments).
 
     Returns:
         The results, ``results[i] = function(*jobs[i])``.
@@ -417,11 +521,12 @@ def distribute(
         raise ParameterError(f"function must be callable, got {type(function).__name__}")
     if not isinstance(jobs, (list, tuple)) or not all(isinstance(j, tuple) for j in jobs):
         raise ParameterError("jobs must be a list of tuples of positional arguments")
-    scheduler = check_scheduler(scheduler)
-    count = _check_workers(workers) or (os.cpu_count() or 1)
+    opts = RunOptions.resolve(
+        run, workers=workers, scheduler=scheduler, journal=journal, progress=progress
+    )
+    scheduler, journal, progress = opts.scheduler, opts.journal, opts.progress
+    count = opts.workers or (os.cpu_count() or 1)
     timeout = _check_timeout(connect_timeout)
-    if progress is not None and not callable(progress):
-        raise ParameterError(f"progress must be None or a function (done, total), got {progress!r}")
     for name, fn in (("encode", encode), ("decode", decode)):
         if fn is not None and not callable(fn):
             raise ParameterError(f"{name} must be None or a function, got {fn!r}")
@@ -433,8 +538,6 @@ def distribute(
     book = None
     have: set[int] = set()
     if journal is not None:
-        if not isinstance(journal, (str, os.PathLike)):
-            raise ParameterError(f"journal must be a file path, got {type(journal).__name__}")
         book = _Journal(Path(journal), function, n)
         journaled = book.read()
         for i in range(n):

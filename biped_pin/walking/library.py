@@ -36,16 +36,17 @@ import numpy as np
 from .._io import atomic_write_text
 from .._validation import as_path, is_real
 from .._version import __version__
+from ..codec import to_json
 from ..exceptions import BipedError, GaitError, ParameterError
 from ..hzd.gait import BezierGait, impact_invariance_residual
-from ..hzd.gait_io import _strict, gait_document, gait_from_document, robot_record, urdf_digest
+from ..hzd.gait_io import gait_document, gait_from_document, robot_record, urdf_digest
 from ..hzd.optimization import GaitDesign, GaitOptimizationResult, GaitProblem, solve_gait
 from ..hzd.zero_dynamics import ZeroDynamics
 from ..robot.model import PlanarBiped
 from .controller import FeedbackLinearization
-from .distributed import check_scheduler, distribute
+from .distributed import RunOptions, distribute
 from .poincare import poincare_analysis
-from .robustness import _build_robot, _robot_spec, _RobotSpec
+from .robustness import RobotSpec, build_robot, robot_spec
 from .simulation import (
     MAX_FULL_RECORD_STEPS,
     MAX_STEPS,
@@ -244,7 +245,7 @@ class GaitLibrary:
 
     def to_document(self) -> dict:
         """The library as a JSON-ready document (what :func:`save_library` writes)."""
-        return _strict(
+        return to_json(
             {
                 "format": LIBRARY_FORMAT,
                 "format_version": LIBRARY_VERSION,
@@ -263,7 +264,7 @@ class GaitLibrary:
 class _Check:
     """What a verification worker needs (picklable, canonical for the journal's digest)."""
 
-    robot: _RobotSpec
+    robot: RobotSpec
     alpha: tuple
     outputs: object
     theta_plus: float
@@ -291,7 +292,7 @@ def _swing_heights(biped: PlanarBiped, gait: BezierGait, step: Step, band) -> fl
 
 def _verify(check: _Check) -> dict:
     """Walk the gait from its orbit and analyse it; the figures and the verdict as a dict."""
-    biped = _build_robot(check.robot)
+    biped = build_robot(check.robot)
     gait = BezierGait(
         np.array(check.alpha), check.theta_plus, check.theta_minus, outputs=check.outputs
     )
@@ -461,6 +462,7 @@ def build_library(
     workers: int | None = None,
     progress: Callable[[int, int], None] | None = None,
     journal: str | os.PathLike | None = None,
+    run: RunOptions | None = None,
 ) -> GaitLibrary:
     """Design and verify one optimal gait per target speed, by continuation in speed.
 
@@ -478,6 +480,8 @@ def build_library(
         progress: called as ``progress(done, total)``: the optimizations, then the
             verifications (``total`` is twice the number of speeds).
         journal: a JSON-lines file keeping every finished verification (a rerun skips them).
+        run: ``scheduler``, ``workers``, ``progress`` and ``journal`` as one
+            :class:`~biped_pin.RunOptions` (give either it or those arguments).
 
     Returns:
         A :class:`GaitLibrary`; a speed that could not be optimized or verified is an entry with
@@ -500,9 +504,10 @@ def build_library(
             f"steps must be at most {MAX_FULL_RECORD_STEPS} (the verification records every "
             f"sample), got {steps}"
         )
-    check_scheduler(scheduler)
-    if progress is not None and not callable(progress):
-        raise ParameterError(f"progress must be None or a function (done, total), got {progress!r}")
+    runs = RunOptions.resolve(
+        run, workers=workers, progress=progress, scheduler=scheduler, journal=journal
+    )
+    progress = runs.progress
     design = GaitDesign(biped, base)  # the problem's limits, resolved for this robot
     total = 2 * len(targets)
     count = [0]
@@ -513,7 +518,7 @@ def build_library(
             progress(count[0], total)
 
     results = _continuation(biped, targets, base, report)
-    spec = _robot_spec(biped)
+    spec = robot_spec(biped)
     jobs, where = [], []
     for i, (v, r) in enumerate(zip(targets, results, strict=True)):
         if not _ok(r):
@@ -543,14 +548,7 @@ def build_library(
         if progress is not None:
             progress(offset + done, total)
 
-    checks = distribute(
-        _verify,
-        jobs,
-        scheduler=scheduler,
-        workers=workers,
-        progress=verified,
-        journal=journal,
-    )
+    checks = distribute(_verify, jobs, run=dataclasses.replace(runs, progress=verified))
     by_index = dict(zip(where, checks, strict=True))
     entries = []
     for i, (v, r) in enumerate(zip(targets, results, strict=True)):
@@ -583,7 +581,7 @@ def _entry(biped: PlanarBiped, speed: float, result: Any, check: dict | None) ->
     }
     if not result.dense_holds:
         return LibraryEntry(speed, False, False, f"not optimized: {result.message}", **common)
-    document = _strict(gait_document(result.gait, biped))
+    document = to_json(gait_document(result.gait, biped))
     gait = gait_from_document(document, "library gait")
     check = check or {}
     message = str(check.get("message", "not verified"))
@@ -638,7 +636,7 @@ def _entry_document(e: LibraryEntry) -> dict:
         "active": list(e.active),
         "solver_status": e.solver_status,
         "x": list(e.x),
-        "checks": json.loads(json.dumps(_strict(e.checks))),
+        "checks": to_json(e.checks),
         "gait": e.document,
     }
 

@@ -30,7 +30,7 @@ from ..robot.writers import RabbitParameters, rabbit_description, rabbit_urdf, t
 from .backends import BACKENDS
 from .batch import simulate_batch
 from .controller import Controller, FeedbackLinearization
-from .distributed import MAX_WORKERS, check_scheduler, distribute
+from .distributed import RunOptions, distribute
 from .simulation import MAX_STEPS, SimulationOptions, simulate
 
 __all__ = [
@@ -204,21 +204,28 @@ class BasinResult:
 
 # ------------------------------------------------------------------------------ the workers
 @dataclass(frozen=True)
-class _RobotSpec:
-    """A robot a worker can rebuild (picklable, hashable)."""
+class RobotSpec:
+    """A robot a worker process can rebuild (picklable, hashable): internal API of the studies.
+
+    Attributes:
+        urdf: the robot's URDF text.
+        description: its :class:`~biped_pin.RobotDescription`.
+        gravity: gravitational acceleration [m/s^2].
+        three_link: rebuilt as a :class:`~biped_pin.ThreeLinkBiped` (with its ``params``).
+    """
 
     urdf: str
     description: object
     gravity: float
-    three_link: bool = False  # rebuilt as a ThreeLinkBiped (with its params)
+    three_link: bool = False
 
 
 @dataclass(frozen=True)
 class _WalkSpec:
     """A walk: the simulated robot, the controller's design model, gait, gains and options."""
 
-    robot: _RobotSpec
-    design: _RobotSpec
+    robot: RobotSpec
+    design: RobotSpec
     alpha: tuple
     outputs: object
     theta_plus: float
@@ -228,19 +235,43 @@ class _WalkSpec:
     backend: str = "pinocchio"
 
 
-def _robot_spec(biped: PlanarBiped) -> _RobotSpec:
-    return _RobotSpec(
+def robot_spec(biped: PlanarBiped) -> RobotSpec:
+    """The picklable :class:`RobotSpec` of ``biped`` (internal API of the studies).
+
+    Args:
+        biped: the robot.
+
+    Returns:
+        What :func:`build_robot` rebuilds ``biped`` from.
+    """
+    return RobotSpec(
         biped.urdf_xml, biped.description, biped.gravity, isinstance(biped, ThreeLinkBiped)
     )
 
 
-def _walk_spec(
-    robot: _RobotSpec, design: PlanarBiped, controller, options, backend: str = "pinocchio"
+def walk_spec(
+    robot: RobotSpec,
+    design: PlanarBiped,
+    controller: Controller,
+    options: SimulationOptions,
+    backend: str = "pinocchio",
 ) -> _WalkSpec:
+    """The picklable description of one study walk (internal API of the studies).
+
+    Args:
+        robot: the simulated robot.
+        design: the controller's design model.
+        controller: the controller (rebuilt in the worker from its recipe) and its gait.
+        options: the simulator's options.
+        backend: the simulator (``"pinocchio"`` or ``"numba"``).
+
+    Returns:
+        A job's first entry for :func:`run_walks`.
+    """
     g = controller.gait
     return _WalkSpec(
         robot=robot,
-        design=_robot_spec(design),
+        design=robot_spec(design),
         alpha=tuple(map(tuple, g.alpha.tolist())),
         outputs=g.outputs,
         theta_plus=g.theta_plus,
@@ -252,7 +283,15 @@ def _walk_spec(
 
 
 @functools.lru_cache(maxsize=16)
-def _build_robot(spec: _RobotSpec) -> PlanarBiped:
+def build_robot(spec: RobotSpec) -> PlanarBiped:
+    """The robot of a :class:`RobotSpec` (cached per process; internal API of the studies).
+
+    Args:
+        spec: what :func:`robot_spec` gave.
+
+    Returns:
+        The rebuilt robot (a :class:`~biped_pin.ThreeLinkBiped` when ``spec.three_link``).
+    """
     info = parse_urdf(spec.urdf, "<robustness worker>")
     if spec.three_link:
         biped = ThreeLinkBiped.__new__(ThreeLinkBiped)
@@ -266,8 +305,8 @@ def _build(spec: _WalkSpec) -> tuple[PlanarBiped, Controller]:
     """The simulated robot, and the controller built on the design model."""
     gait = BezierGait(np.array(spec.alpha), spec.theta_plus, spec.theta_minus, outputs=spec.outputs)
     kind, kwargs = spec.recipe
-    controller = kind(_build_robot(spec.design), gait, **dict(kwargs))
-    return _build_robot(spec.robot), controller
+    controller = kind(build_robot(spec.design), gait, **dict(kwargs))
+    return build_robot(spec.robot), controller
 
 
 def _walk(spec: _WalkSpec, x0: tuple, steps: int, reference: float, label: object) -> Trial:
@@ -325,29 +364,42 @@ def _batched(biped, controller, starts, steps, opts, reference, labels, threads,
     return trials
 
 
-def _run(
-    jobs: list[tuple],
-    workers: int | None,
-    progress: Callable[[int, int], None] | None,
-    scheduler: str | None = None,
-    journal: str | os.PathLike | None = None,
-) -> list[Trial]:
-    """Run ``_walk(*job)`` for every job, in parallel, results in job order (on local processes
-    or a Dask cluster; see :func:`~biped_pin.walking.distributed.distribute`)."""
-    return distribute(
-        _walk,
-        jobs,
-        scheduler=scheduler,
-        workers=workers,
-        progress=progress,
-        journal=journal,
-        encode=Trial.to_dict,
-        decode=Trial.from_dict,
-    )
+def run_walks(jobs: list[tuple], run: RunOptions) -> list[Trial]:
+    """Walk every job, in parallel, trials in job order (internal API of the studies).
+
+    Args:
+        jobs: ``(walk spec, start state, steps, reference touchdown rate, label)`` tuples, the
+            spec from :func:`walk_spec`.
+        run: where they run, and their progress and journal
+            (:func:`~biped_pin.walking.distributed.distribute`).
+
+    Returns:
+        One :class:`Trial` per job.
+    """
+    return distribute(_walk, jobs, run=run, encode=Trial.to_dict, decode=Trial.from_dict)
 
 
-def _reference(biped, controller, x0, options) -> tuple[np.ndarray, float]:
-    """The nominal post-impact start and touchdown rate (from the zero dynamics' orbit)."""
+def study_reference(
+    biped: PlanarBiped,
+    controller: Controller,
+    x0: object | None,
+    options: SimulationOptions,
+) -> tuple[np.ndarray, float]:
+    """A study's start and reference touchdown rate (internal API of the studies).
+
+    Args:
+        biped: the robot.
+        controller: the controller and its gait.
+        x0: the post-impact start; ``None`` for the gait's periodic orbit.
+        options: the simulator's options (a walk of 30 steps from ``x0`` when given).
+
+    Returns:
+        The post-impact start state [rad, rad/s] and its touchdown rate [rad/s]: the orbit's,
+        else the last step's of the walk from ``x0`` (NaN when it fell).
+
+    Raises:
+        ParameterError: for a gait without a periodic orbit (``x0`` None) or a bad ``x0``.
+    """
     from ..hzd.zero_dynamics import ZeroDynamics
 
     gait = controller.gait
@@ -368,35 +420,31 @@ def _reference(biped, controller, x0, options) -> tuple[np.ndarray, float]:
 MAX_STUDY_WALKS = 100_000
 
 
-def _check_study(
-    workers: object,
-    progress: object,
-    options: object,
-    scheduler: object = None,
-    journal: object = None,
-) -> None:
-    """Clear errors for the arguments every study shares."""
-    check_scheduler(scheduler)
-    if journal is not None and not isinstance(journal, (str, os.PathLike)):
-        raise ParameterError(f"journal must be None or a file path, got {type(journal).__name__}")
-    if workers is not None and (
-        not isinstance(workers, int) or isinstance(workers, bool) or not 1 <= workers <= MAX_WORKERS
-    ):
-        raise ParameterError(
-            f"workers must be None or an integer from 1 to {MAX_WORKERS}, got {workers!r}"
-        )
-    if progress is not None and not callable(progress):
-        raise ParameterError(
-            f"progress must be None or a function progress(done, total), got {progress!r}"
-        )
+def check_options(options: object) -> None:
+    """A clear error for simulator options of the wrong type (internal API of the studies).
+
+    Args:
+        options: ``None`` or a :class:`~biped_pin.SimulationOptions`.
+
+    Raises:
+        ParameterError: for anything else.
+    """
     if options is not None and not isinstance(options, SimulationOptions):
         raise ParameterError(
             f"options must be None or a SimulationOptions, got {type(options).__name__}"
         )
 
 
-def _check_pair(biped: object, controller: object) -> None:
-    """Clear errors for a robot or controller of the wrong type."""
+def check_pair(biped: object, controller: object) -> None:
+    """Clear errors for a robot or controller of the wrong type (internal API of the studies).
+
+    Args:
+        biped: should be a :class:`~biped_pin.PlanarBiped`.
+        controller: should be a :class:`~biped_pin.Controller` the workers can rebuild.
+
+    Raises:
+        ParameterError: naming the argument that is wrong.
+    """
     if not isinstance(biped, PlanarBiped):
         raise ParameterError(f"biped must be a PlanarBiped, got {type(biped).__name__}")
     if not isinstance(controller, Controller):
@@ -404,7 +452,17 @@ def _check_pair(biped: object, controller: object) -> None:
     controller.recipe()  # a controller the workers can rebuild, or a clear error now
 
 
-def _check_backend(backend: object, controller: object = None) -> None:
+def check_backend(backend: object, controller: object = None) -> None:
+    """A clear error for an unknown simulator, or one the controller cannot run on (internal
+    API of the studies).
+
+    Args:
+        backend: one of :data:`~biped_pin.BACKENDS`.
+        controller: the controller (the numba backend runs feedback linearization only).
+
+    Raises:
+        ParameterError: naming the backend.
+    """
     if backend not in BACKENDS:
         raise ParameterError(f"backend must be one of {BACKENDS}, got {backend!r}")
     if (
@@ -418,7 +476,18 @@ def _check_backend(backend: object, controller: object = None) -> None:
         )
 
 
-def _steps(steps: int) -> int:
+def check_steps(steps: object) -> int:
+    """``steps`` per walk validated (internal API of the studies).
+
+    Args:
+        steps: an integer from 2 to :data:`~biped_pin.walking.simulation.MAX_STEPS`.
+
+    Returns:
+        ``steps``.
+
+    Raises:
+        ParameterError: for anything else.
+    """
     if not isinstance(steps, int) or isinstance(steps, bool) or not 2 <= steps <= MAX_STEPS:
         raise ParameterError(f"steps must be an integer from 2 to {MAX_STEPS}, got {steps!r}")
     return steps
@@ -438,6 +507,7 @@ def kick_study(
     scheduler: str | None = None,
     journal: str | os.PathLike | None = None,
     backend: str = "pinocchio",
+    run: RunOptions | None = None,
 ) -> PerturbationStudy:
     """Steps-to-failure and convergence after state perturbations / velocity kicks at impact.
 
@@ -457,10 +527,18 @@ def kick_study(
             walks only the others (an interrupted study resumes).
         backend: the simulator (:func:`~biped_pin.simulate`); ``"numba"`` without a scheduler
             or journal walks the kicks as compiled batches in ``workers`` threads.
+        run: ``workers``, ``progress``, ``scheduler`` and ``journal`` as one
+            :class:`~biped_pin.RunOptions` (give either it or those arguments).
+
+    Raises:
+        ParameterError: for bad kicks, steps, options, backend or run options.
     """
-    _check_pair(biped, controller)
-    _check_study(workers, progress, options, scheduler, journal)
-    _check_backend(backend, controller)
+    check_pair(biped, controller)
+    runs = RunOptions.resolve(
+        run, workers=workers, progress=progress, scheduler=scheduler, journal=journal
+    )
+    check_options(options)
+    check_backend(backend, controller)
     try:
         k = np.atleast_2d(np.asarray(kicks, dtype=float))
     except (TypeError, ValueError) as exc:
@@ -476,17 +554,17 @@ def kick_study(
             f"{len(k)} kicks: a study runs at most {MAX_STUDY_WALKS} walks; split it into batches"
         )
     opts = options or SimulationOptions()
-    start, reference = _reference(biped, controller, x0, opts)
-    n = _steps(steps)
-    if backend == "numba" and scheduler is None and journal is None:
+    start, reference = study_reference(biped, controller, x0, opts)
+    n = check_steps(steps)
+    if backend == "numba" and runs.scheduler is None and runs.journal is None:
         labels = [tuple(kick) for kick in k]
         trials = _batched(
-            biped, controller, start + k, n, opts, reference, labels, workers, progress
+            biped, controller, start + k, n, opts, reference, labels, runs.workers, runs.progress
         )
         return PerturbationStudy(k, trials, reference, n)
-    spec = _walk_spec(_robot_spec(biped), biped, controller, opts, backend)
+    spec = walk_spec(robot_spec(biped), biped, controller, opts, backend)
     jobs = [(spec, tuple(start + kick), n, reference, tuple(kick)) for kick in k]
-    return PerturbationStudy(k, _run(jobs, workers, progress, scheduler, journal), reference, n)
+    return PerturbationStudy(k, run_walks(jobs, runs), reference, n)
 
 
 def mismatch_study(
@@ -501,17 +579,25 @@ def mismatch_study(
     scheduler: str | None = None,
     journal: str | os.PathLike | None = None,
     backend: str = "pinocchio",
+    run: RunOptions | None = None,
 ) -> MismatchStudy:
     """Walk robots whose masses or lengths differ from the design model ``design``.
 
     The controller (model-based feedback linearization) and the gait stay those of the design
     model; each variant robot starts from the design orbit's post-impact state. ``workers``,
     ``progress``, ``scheduler``, ``journal`` and ``backend`` as in :func:`kick_study` (each
-    variant is a robot of its own: one walk per variant, in parallel processes).
+    variant is a robot of its own: one walk per variant, in parallel processes); ``run`` as
+    there too.
+
+    Raises:
+        ParameterError: for bad variants, steps, options, backend or run options.
     """
-    _check_pair(design, controller)
-    _check_study(workers, progress, options, scheduler, journal)
-    _check_backend(backend, controller)
+    check_pair(design, controller)
+    runs = RunOptions.resolve(
+        run, workers=workers, progress=progress, scheduler=scheduler, journal=journal
+    )
+    check_options(options)
+    check_backend(backend, controller)
     if isinstance(variants, dict):
         labels, params = list(variants), list(variants.values())
     elif isinstance(variants, (list, tuple)):
@@ -530,17 +616,17 @@ def mismatch_study(
                 f"{type(p).__name__}"
             )
     opts = options or SimulationOptions()
-    start, _ = _reference(design, controller, None, opts)
-    n = _steps(steps)
+    start, _ = study_reference(design, controller, None, opts)
+    n = check_steps(steps)
     jobs = []
     for label, p in zip(labels, params, strict=True):
         if isinstance(p, BipedParameters):
-            robot = _RobotSpec(three_link_urdf(p), design.description, p.gravity, True)
+            robot = RobotSpec(three_link_urdf(p), design.description, p.gravity, True)
         else:
-            robot = _RobotSpec(rabbit_urdf(p), rabbit_description(p), p.gravity)
-        spec = _walk_spec(robot, design, controller, opts, backend)
+            robot = RobotSpec(rabbit_urdf(p), rabbit_description(p), p.gravity)
+        spec = walk_spec(robot, design, controller, opts, backend)
         jobs.append((spec, tuple(start), n, math.nan, label))
-    return MismatchStudy(labels, params, _run(jobs, workers, progress, scheduler, journal), n)
+    return MismatchStudy(labels, params, run_walks(jobs, runs), n)
 
 
 def basin_of_attraction(
@@ -558,6 +644,7 @@ def basin_of_attraction(
     scheduler: str | None = None,
     journal: str | os.PathLike | None = None,
     backend: str = "pinocchio",
+    run: RunOptions | None = None,
 ) -> BasinResult:
     """Estimate the basin of attraction on a 2-D grid of offsets of the post-impact start.
 
@@ -568,6 +655,9 @@ def basin_of_attraction(
         points: grid points per axis.
         steps: steps per walk (>= 2).
         Other arguments as in :func:`kick_study`.
+
+    Raises:
+        ParameterError: for bad axes, ranges, points, or what :func:`kick_study` refuses.
     """
     names = state_names(biped)
     if axes is None:
@@ -579,7 +669,10 @@ def basin_of_attraction(
             raise ParameterError(f"axes must be names from {names}, got {a!r}")
     if axes[0] == axes[1]:
         raise ParameterError("the two axes must differ")
-    _check_study(workers, progress, options, scheduler, journal)
+    runs = RunOptions.resolve(
+        run, workers=workers, progress=progress, scheduler=scheduler, journal=journal
+    )
+    check_options(options)
     if (
         not isinstance(points, (tuple, list))
         or len(points) != 2
@@ -619,11 +712,8 @@ def basin_of_attraction(
         steps,
         x0,
         options,
-        workers,
-        progress,
-        scheduler=scheduler,
-        journal=journal,
         backend=backend,
+        run=runs,
     )
     shape = (points[1], points[0])
     trials = study.trials

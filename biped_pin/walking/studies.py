@@ -24,18 +24,19 @@ from ..exceptions import ParameterError
 from ..robot.model import PlanarBiped
 from ..robot.terrain import Ledge, Terrain
 from .controller import Controller
+from .distributed import RunOptions
 from .results import SimulationOptions
 from .robustness import (
     MAX_STUDY_WALKS,
     Trial,
-    _check_backend,
-    _check_pair,
-    _check_study,
-    _reference,
-    _robot_spec,
-    _run,
-    _steps,
-    _walk_spec,
+    check_backend,
+    check_options,
+    check_pair,
+    check_steps,
+    robot_spec,
+    run_walks,
+    study_reference,
+    walk_spec,
 )
 
 __all__ = [
@@ -120,27 +121,29 @@ def _walks(
     options: Sequence[SimulationOptions],
     labels: Sequence[object],
     steps: int,
-    workers: int | None,
-    progress: Callable[[int, int], None] | None,
-    scheduler: str | None,
-    journal: str | os.PathLike | None,
+    run: RunOptions,
 ) -> list[Trial]:
     """One walk per (controller, options), from the orbit, in parallel."""
     if len(labels) > MAX_STUDY_WALKS:
         raise ParameterError(f"a study runs at most {MAX_STUDY_WALKS} walks, got {len(labels)}")
-    start, _ = _reference(biped, controllers[0], None, options[0])
-    robot = _robot_spec(biped)
+    start, _ = study_reference(biped, controllers[0], None, options[0])
+    robot = robot_spec(biped)
     jobs = [
-        (_walk_spec(robot, biped, c, o), tuple(start), steps, math.nan, label)
+        (walk_spec(robot, biped, c, o), tuple(start), steps, math.nan, label)
         for c, o, label in zip(controllers, options, labels, strict=True)
     ]
-    return _run(jobs, workers, progress, scheduler, journal)
+    return run_walks(jobs, run)
 
 
-def _prepare(biped, controller, options, workers, progress, scheduler, journal) -> None:
-    _check_pair(biped, controller)
-    _check_study(workers, progress, options, scheduler, journal)
-    _check_backend("pinocchio", controller)
+def _prepare(biped, controller, options, run, workers, progress, scheduler, journal) -> RunOptions:
+    """The checks every study here shares; the one :class:`RunOptions` of the call."""
+    check_pair(biped, controller)
+    runs = RunOptions.resolve(
+        run, workers=workers, progress=progress, scheduler=scheduler, journal=journal
+    )
+    check_options(options)
+    check_backend("pinocchio", controller)
+    return runs
 
 
 def terrain_study(
@@ -154,24 +157,36 @@ def terrain_study(
     *,
     scheduler: str | None = None,
     journal: str | os.PathLike | None = None,
+    run: RunOptions | None = None,
 ) -> TerrainStudy:
     """Walk ``steps`` steps on each terrain (see the module).
+
+    Args:
+        biped: the robot.
+        controller: the controller and its gait.
+        terrains: the grounds to walk.
+        steps: steps of each walk (>= 2).
+        options: simulator options (their terrain is replaced by each terrain).
+        workers: processes, as in :func:`~biped_pin.kick_study`.
+        progress: called as ``progress(done, total)``.
+        scheduler: as in :func:`~biped_pin.kick_study`.
+        journal: as in :func:`~biped_pin.kick_study`.
+        run: ``workers``, ``progress``, ``scheduler`` and ``journal`` as one
+            :class:`~biped_pin.RunOptions` (give either it or those arguments).
 
     Raises:
         ParameterError: for a terrain that is not a :class:`~biped_pin.Terrain`, or the bad
             arguments :func:`~biped_pin.kick_study` refuses.
     """
-    _prepare(biped, controller, options, workers, progress, scheduler, journal)
+    runs = _prepare(biped, controller, options, run, workers, progress, scheduler, journal)
     terrains = tuple(terrains) if isinstance(terrains, (list, tuple)) else None
     if not terrains or not all(isinstance(t, Terrain) for t in terrains):
         raise ParameterError("terrains must be a non-empty list of Terrain objects")
     base = options or SimulationOptions()
     opts = [replace(base, terrain=t) for t in terrains]
-    n = _steps(steps)
+    n = check_steps(steps)
     labels = [t.describe() for t in terrains]
-    trials = _walks(
-        biped, [controller] * len(opts), opts, labels, n, workers, progress, scheduler, journal
-    )
+    trials = _walks(biped, [controller] * len(opts), opts, labels, n, runs)
     return TerrainStudy(terrains, tuple(trials), n)
 
 
@@ -187,6 +202,7 @@ def largest_ledge(
     *,
     scheduler: str | None = None,
     journal: str | os.PathLike | None = None,
+    run: RunOptions | None = None,
 ) -> LedgeResult:
     """The largest step down (or up) on the grid ``heights`` [m] that the controller walks.
 
@@ -194,6 +210,7 @@ def largest_ledge(
         direction: ``"down"`` or ``"up"``.
         heights: ledge heights to try [m] (positive, increasing; default 1 mm to 3 cm in mm).
         steps: steps of each walk (the ledge is crossed in step 2).
+        Other arguments as in :func:`terrain_study`.
 
     Raises:
         ParameterError: for a bad direction or grid, or what :func:`terrain_study` refuses.
@@ -213,17 +230,10 @@ def largest_ledge(
     at = LEDGE_STEPS_AHEAD * orbit.step_length
     sign = -1.0 if direction == "down" else 1.0
     terrains = [Ledge(at, sign * h) for h in grid]
-    study = terrain_study(
-        biped,
-        controller,
-        terrains,
-        steps,
-        options,
-        workers,
-        progress,
-        scheduler=scheduler,
-        journal=journal,
+    runs = RunOptions.resolve(
+        run, workers=workers, progress=progress, scheduler=scheduler, journal=journal
     )
+    study = terrain_study(biped, controller, terrains, steps, options, run=runs)
     ok = study.survived
     failed = np.flatnonzero(~ok)
     first = int(failed[0]) if failed.size else None
@@ -263,22 +273,27 @@ def torque_limit_study(
     *,
     scheduler: str | None = None,
     journal: str | os.PathLike | None = None,
+    run: RunOptions | None = None,
 ) -> TorqueLimitStudy:
     """Walk under each torque limit [N m] (the controller's ``u_max``; see the module).
+
+    Args:
+        limits: the torque limits to try [N m].
+        Other arguments as in :func:`terrain_study`.
 
     Raises:
         ParameterError: for limits that are not positive numbers, or a controller without a
             torque limit in its recipe.
     """
-    _prepare(biped, controller, options, workers, progress, scheduler, journal)
+    runs = _prepare(biped, controller, options, run, workers, progress, scheduler, journal)
     grid = np.sort(np.asarray(limits, dtype=float))[::-1]
     if grid.ndim != 1 or grid.size == 0 or not np.all(np.isfinite(grid)) or np.any(grid <= 0):
         raise ParameterError("limits must be a non-empty list of positive torques [N m]")
     controllers = [_with_limit(controller, float(u)) for u in grid]
     opts = [options or SimulationOptions()] * grid.size
-    n = _steps(steps)
+    n = check_steps(steps)
     labels = [f"u_max = {u:.4g} N m" for u in grid]
-    trials = _walks(biped, controllers, opts, labels, n, workers, progress, scheduler, journal)
+    trials = _walks(biped, controllers, opts, labels, n, runs)
     ok = np.array([t.survived for t in trials])
     failed = np.flatnonzero(~ok)
     first = int(failed[0]) if failed.size else grid.size
