@@ -66,12 +66,13 @@ from .robot.writers import (
     write_robot,
     write_three_link_urdf,
 )
+from .walking.analysis import Analysis, analyze
 from .walking.backends import BACKENDS
 from .walking.batch import BatchResult, simulate_batch
 from .walking.clf_qp import ClfQp, ClfQpSettings, QpSolution
 from .walking.controller import REPORT_GAINS, Controller, ControlOutput, FeedbackLinearization
 from .walking.design import WalkCheck, optimize_gait, verify_walk
-from .walking.distributed import distribute
+from .walking.distributed import RunOptions, distribute
 from .walking.library import (
     GaitLibrary,
     LibraryEntry,
@@ -125,6 +126,7 @@ __all__ = [
     "ROBOTS",
     "STANDARD_GRAVITY",
     "STRAIGHT_LEG_SCUFF_BAND",
+    "Analysis",
     "BasinResult",
     "BatchResult",
     "BezierGait",
@@ -175,6 +177,7 @@ __all__ = [
     "RabbitParameters",
     "ReportWalk",
     "RobotDescription",
+    "RunOptions",
     "SeedGaitAnalysis",
     "SimulationOptions",
     "Slope",
@@ -193,6 +196,7 @@ __all__ = [
     "WalkStatus",
     "ZeroDynamics",
     "__version__",
+    "analyze",
     "analyze_seed_gait",
     "basin_of_attraction",
     "bezier",

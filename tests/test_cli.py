@@ -23,7 +23,8 @@ import numpy as np
 import pytest
 
 import biped_pin
-from biped_pin.cli import _sample_states, main
+from biped_pin.cli import main
+from biped_pin.cli.info import sample_states
 from biped_pin.views.plots import FIGURES
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
@@ -470,7 +471,7 @@ def test_info_json_is_consistent_with_the_model(capsys, biped):
 
 def test_info_samples_are_the_documented_three_link_states(biped):
     """The generic sample states give the 3-link's familiar ones (the report's posture)."""
-    q, _, x_minus = _sample_states(biped)
+    q, _, x_minus = sample_states(biped)
     np.testing.assert_allclose(q, [0.1, -0.2, math.pi - 0.1], atol=1e-15)
     np.testing.assert_allclose(
         x_minus, [-0.25, 0.5, math.pi + 0.25, -1.2, 1.5, 1.2], rtol=0, atol=1e-15

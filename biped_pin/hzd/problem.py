@@ -344,13 +344,19 @@ class GaitProblem:
         except TypeError as exc:  # a value of a type the checks above do not expect
             raise ParameterError(f"{source}: bad gait problem: {exc}") from exc
 
-    @classmethod
-    def from_toml(cls, path: str | os.PathLike) -> GaitProblem:
-        """A problem from a TOML file of its fields, optionally under ``[problem]``.
+    @staticmethod
+    def toml_table(path: str | os.PathLike) -> dict:
+        """The table of GaitProblem fields of a TOML file (its ``[problem]``, else the whole
+        file), not yet checked: give it, with any fields on top, to :meth:`from_mapping`.
+
+        Args:
+            path: the TOML file.
+
+        Returns:
+            The table, as the TOML parser gives it.
 
         Raises:
-            ParameterError: for a missing or unreadable file, bad TOML, unknown fields or bad
-                values.
+            ParameterError: for a missing or unreadable file, or bad TOML.
         """
         file = Path(path)
         if not file.is_file():
@@ -359,7 +365,17 @@ class GaitProblem:
             data = tomllib.loads(file.read_text(encoding="utf-8"))
         except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
             raise ParameterError(f"problem file {file} is not valid TOML: {exc}") from exc
-        return cls.from_mapping(data.get("problem", data), str(file))
+        return data.get("problem", data)
+
+    @classmethod
+    def from_toml(cls, path: str | os.PathLike) -> GaitProblem:
+        """A problem from a TOML file of its fields, optionally under ``[problem]``.
+
+        Raises:
+            ParameterError: for a missing or unreadable file, bad TOML, unknown fields or bad
+                values.
+        """
+        return cls.from_mapping(cls.toml_table(path), str(Path(path)))
 
     def n_variables(self, n_outputs: int) -> int:
         """Number of decision variables for a robot with ``n_outputs`` outputs:

@@ -9,6 +9,7 @@ walks side by side as browser replays.
 
 from __future__ import annotations
 
+import dataclasses
 import html
 import math
 import os
@@ -19,6 +20,7 @@ import numpy as np
 
 from .._io import atomic_write_text
 from .._validation import is_real
+from ..codec import to_json
 from ..exceptions import ParameterError
 from ..hzd.zero_dynamics import PeriodicOrbit, ZeroDynamics
 from ..robot.model import PlanarBiped
@@ -94,6 +96,62 @@ class CrossCheck:
     def completed(self) -> bool:
         """True when every MuJoCo walk took all its steps."""
         return all(p.walk.completed for p in self.points)
+
+    def to_dict(self) -> dict:
+        """The cross-check as strict JSON (NaN as null), what ``biped-pin crosscheck --json``
+        prints beside its ``files``: ``robot``; ``prediction`` (``period`` [s], ``speed``
+        [m/s], ``dtheta_minus`` [rad/s], ``impact_ratio``); ``model_check`` (the MuJoCo
+        model's check); ``sweep`` (per time constant its settled figures and steps); and
+        ``rigid_walk`` (``status``, ``periods`` [s])."""
+        o = self.prediction
+        return to_json(
+            {
+                "robot": self.robot,
+                "prediction": {
+                    "period": o.period,
+                    "speed": o.speed,
+                    "dtheta_minus": o.dtheta_minus,
+                    "impact_ratio": o.impact_gain,
+                },
+                "model_check": dataclasses.asdict(self.points[0].walk.check),
+                "sweep": [
+                    {
+                        "contact_timeconst": p.contact_timeconst,
+                        "status": p.walk.status.value,
+                        "message": p.walk.message,
+                        "period": p.period,
+                        "period_error": p.period_error,
+                        "speed": p.speed,
+                        "speed_error": p.speed_error,
+                        "dtheta_minus": p.dtheta_minus,
+                        "impact_ratio": p.impact_ratio,
+                        "slip": p.slip,
+                        "drift": p.drift,
+                        "wall_time": p.walk.wall_time,
+                        "steps": [
+                            {
+                                "index": s.index,
+                                "period": s.period,
+                                "speed": s.speed,
+                                "dtheta_minus": s.dtheta_minus,
+                                "dtheta_plus": s.dtheta_plus,
+                                "impulse": s.impulse,
+                                "stance_slip": s.stance_slip,
+                                "max_friction_ratio": s.max_friction_ratio,
+                                "min_normal_force": s.min_normal_force,
+                                "scuffs": s.scuffs,
+                            }
+                            for s in p.walk.steps
+                        ],
+                    }
+                    for p in self.points
+                ],
+                "rigid_walk": {
+                    "status": self.rigid.status.value,
+                    "periods": [s.period for s in self.rigid.steps],
+                },
+            }
+        )
 
     def table(self) -> str:
         """The sweep as a text table: prediction first, then one row per time constant."""

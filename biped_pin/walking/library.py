@@ -243,6 +243,19 @@ class GaitLibrary:
             f"({self.steps}-step walks)\n" + self.table()
         )
 
+    def to_dict(self) -> dict:
+        """The library's figures as strict JSON (NaN as null), what ``biped-pin library --json``
+        prints beside its ``files``: ``robot`` (its name), ``build_time`` [s],
+        ``verified_speeds`` [m/s] and ``entries`` (as in :meth:`to_document`)."""
+        return to_json(
+            {
+                "robot": self.name,
+                "build_time": self.build_time,
+                "verified_speeds": self.verified_speeds,
+                "entries": [_entry_document(e) for e in self.entries],
+            }
+        )
+
     def to_document(self) -> dict:
         """The library as a JSON-ready document (what :func:`save_library` writes)."""
         return to_json(

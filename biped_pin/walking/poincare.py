@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .._validation import as_vector, instance
+from ..codec import to_json
 from ..exceptions import ParameterError
 from ..hzd.gait import BezierGait
 from ..robot.model import PlanarBiped
@@ -108,6 +109,22 @@ class PoincareResult:
     def spectral_radius(self) -> float:
         """max |lambda| [-]."""
         return float(np.abs(self.eigenvalues).max()) if self.eigenvalues.size else math.nan
+
+    def to_dict(self) -> dict:
+        """The figures as strict JSON (:func:`~biped_pin.codec.to_json`): ``converged``,
+        ``message``, ``fixed_point`` [rad, rad/s], ``eigenvalues`` as ``[real, imag]`` pairs,
+        ``spectral_radius``, ``stable`` and the Newton ``history`` [rad, rad/s]; NaN as null."""
+        return to_json(
+            {
+                "converged": self.converged,
+                "message": self.message,
+                "fixed_point": self.fixed_point,
+                "eigenvalues": [[e.real, e.imag] for e in self.eigenvalues],
+                "spectral_radius": self.spectral_radius,
+                "stable": self.stable,
+                "history": self.history,
+            }
+        )
 
 
 class _Section:

@@ -9,10 +9,12 @@ next to the report's claimed ``dq1- = f2``.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 
+from ..codec import to_json
 from ..hzd.gait import (
     REPORT_SEED_VECTOR,
     BezierGait,
@@ -65,6 +67,21 @@ class SeedGaitAnalysis:
     def violated(self) -> list[ConstraintValue]:
         """The default gait constraints this gait violates."""
         return [c for c in self.constraints if not c.satisfied()]
+
+    def to_dict(self) -> dict:
+        """The figures as strict JSON (NaN as null): ``invariance_residual`` (its fields),
+        ``min_swing_height`` [m], ``claimed_dq1_minus`` and ``map_of_claimed`` [rad/s],
+        ``restricted_orbit`` (the orbit's figures) and ``violated_constraints`` (names)."""
+        return to_json(
+            {
+                "invariance_residual": dataclasses.asdict(self.residual),
+                "min_swing_height": self.min_swing_height,
+                "claimed_dq1_minus": self.claimed_dq1_minus,
+                "map_of_claimed": self.map_of_claimed,
+                "restricted_orbit": self.orbit.figures(),
+                "violated_constraints": [c.name for c in self.violated()],
+            }
+        )
 
     def summary(self) -> str:
         """A few lines for printing."""
@@ -169,6 +186,31 @@ class ReportWalk:
     x_plus: np.ndarray
     walk: WalkResult
     physical_walk: WalkResult
+
+    def to_dict(self) -> dict:
+        """The walks as strict JSON (NaN as null): ``walk`` (its ``status`` and per step
+        ``dtheta_minus`` [rad/s], ``period`` [s], ``peak_torque`` [N m] and
+        ``min_normal_force`` [N]) and ``physical_walk`` (``status``, ``message``)."""
+        return to_json(
+            {
+                "walk": {
+                    "status": self.walk.status.value,
+                    "steps": [
+                        {
+                            "dtheta_minus": s.dtheta_minus,
+                            "period": s.period,
+                            "peak_torque": s.peak_torque,
+                            "min_normal_force": float(s.grf[:, 1].min()),
+                        }
+                        for s in self.walk.steps
+                    ],
+                },
+                "physical_walk": {
+                    "status": self.physical_walk.status.value,
+                    "message": self.physical_walk.message,
+                },
+            }
+        )
 
     def summary(self) -> str:
         """Per-step figures and what the closed loop converges to."""

@@ -1,0 +1,62 @@
+"""``biped-pin analyze``: what :func:`~biped_pin.analyze` gives, printed, and its figures."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from ..walking.analysis import analyze
+from .common import (
+    EXIT_FAILED,
+    EXIT_OK,
+    UsageError,
+    emit,
+    make_controller,
+    parse_terrain,
+    robot_and_gait,
+    run_options,
+)
+
+
+def analyze_cmd(args: argparse.Namespace) -> int:
+    """``biped-pin analyze``: :func:`~biped_pin.analyze`, its figures, its summary or JSON."""
+    from ..views.plots import save_analysis_figures
+    from ..walking.robustness import MAX_STUDY_WALKS
+
+    if args.basin_points**2 > MAX_STUDY_WALKS:  # before any walk
+        raise UsageError(
+            f"--basin-points {args.basin_points} makes {args.basin_points**2} walks; at most "
+            f"{MAX_STUDY_WALKS} (--basin-points {int(MAX_STUDY_WALKS**0.5)})"
+        )
+    run = run_options(args)
+    if not parse_terrain(args.terrain).flat:  # a periodic orbit needs the same ground every step
+        raise UsageError(
+            f"analyze --terrain {args.terrain}: the Poincare analysis and the studies here run on "
+            "flat ground (walk --terrain walks other ground; the API has terrain_study)"
+        )
+    biped, gait = robot_and_gait(args)
+    controller = make_controller(args, biped, gait)
+    result = analyze(
+        biped,
+        controller,
+        steps=args.steps,
+        basin_points=args.basin_points,
+        guard=args.guard,
+        backend=args.backend,
+        run=run,
+    )
+    out = Path(args.out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UsageError(f"cannot create the output folder {out}: {exc}") from exc
+    slope = result.orbit.slope if result.orbit.exists else None
+    figures = save_analysis_figures(out, result.newton, slope, result.basin)
+    files = {k: str(v) for k, v in figures.items()}
+    if args.json:
+        emit({**result.to_dict(), "files": files})
+    else:
+        print(result.summary())
+        for name, path in files.items():
+            print(f"wrote {name}: {path}")
+    return EXIT_OK if result.stable else EXIT_FAILED

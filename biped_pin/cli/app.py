@@ -1,0 +1,34 @@
+"""``main``: parse the command line, run the subcommand, turn errors into exit codes."""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Sequence
+
+from ..exceptions import BipedError
+from .common import EXIT_INTERRUPTED, EXIT_OK, report_error
+from .parser import build_parser
+
+__all__ = ["main"]
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``biped-pin``; returns the exit code."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser(json_errors="--json" in argv)
+    args, extra = parser.parse_known_args(argv)
+    if extra:  # report unknown arguments against the subcommand's own help
+        commands = getattr(parser, "commands", {})
+        (commands.get(args.command) or parser).error(f"unrecognized arguments: {' '.join(extra)}")
+    if args.command is None:
+        parser.print_help()
+        return EXIT_OK
+    try:
+        return int(args.func(args))
+    except BipedError as exc:
+        return report_error(str(exc), bool(getattr(args, "json", False)))
+    except KeyboardInterrupt:
+        journal = getattr(args, "journal", None)
+        kept = f"; the finished walks are in {journal}, rerun with it to resume" if journal else ""
+        print(f"biped-pin: interrupted{kept}", file=sys.stderr)
+        return EXIT_INTERRUPTED

@@ -1,0 +1,332 @@
+"""What every subcommand of the command line shares: exit codes, errors, the robot, the gait,
+the controller, the walk, the terrain, the run options and the gait problem of the options.
+
+Internal API of :mod:`biped_pin.cli`: each function documents what it does with the
+``argparse`` namespace; bad input raises :class:`UsageError` (exit code 2, one line).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import warnings
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..codec import dumps
+from ..exceptions import BipedError, BipedWarning, ParameterError
+from ..hzd.gait import BezierGait
+from ..hzd.gait_io import design_robot, load_gait, robot_mismatch, shipped_gait
+from ..hzd.optimization import GaitProblem
+from ..hzd.zero_dynamics import ZeroDynamics
+from ..robot.model import PlanarBiped, load_robot
+from ..robot.robots import ThreeLinkBiped, shipped_robot
+from ..robot.terrain import Flat, Ledge, Profile, Slope, Terrain
+from ..walking.clf_qp import ClfQp, ClfQpSettings
+from ..walking.controller import Controller, FeedbackLinearization
+from ..walking.distributed import RunOptions
+from ..walking.pd import JointPD
+from ..walking.simulation import WalkResult, simulate
+
+#: The CLI's --controller choices.
+CONTROLLERS = ("fl", "clf-qp", "pd")
+
+EXIT_OK = 0
+EXIT_FAILED = 1
+EXIT_BAD_INPUT = 2
+EXIT_INTERRUPTED = 130  # 128 + SIGINT, what a shell reports for Ctrl+C
+
+DEFAULT_OUT = "biped-pin-walk"  # folder of `walk`'s figures and replay
+DEFAULT_ANALYZE_OUT = "biped-pin-analyze"  # folder of `analyze`'s figures
+DEFAULT_CROSSCHECK_OUT = "biped-pin-crosscheck"  # folder of `crosscheck`'s figure and replays
+#: walk's figures of an on-orbit walk start this much faster than the orbit [-].
+FIGURE_SPEEDUP = 0.1
+#: Width of optimize's progress bar [characters].
+PROGRESS_WIDTH = 30
+#: A constraint whose margin is smaller than this (in its unit) is shown as active.
+ACTIVE_MARGIN = 1e-9
+#: GaitProblem fields that optimize and library take as options (over --config).
+PROBLEM_OPTIONS = (
+    "order",
+    "objective",
+    "solver",
+    "max_slope",
+    "mu",
+    "max_torque",
+    "target_speed",
+    "max_iterations",
+)
+DEFAULT_LIBRARY_OUT = "gait-library.json"  # library's file
+#: ``library``'s default speed grids ``low:high:step`` [m/s] for the shipped robots: the 3-link
+#: biped's free optimum walks about 0.50 m/s and the range below verifies entirely (0.35 and
+#: slower are infeasible: stall or slope limits); RABBIT's shipped gait walks 0.27 m/s.
+DEFAULT_LIBRARY_SPEEDS = {"three_link": "0.3:1.2:0.05", "rabbit": "0.2:1.3:0.05"}
+
+
+class UsageError(BipedError):
+    """A command-line option is malformed."""
+
+
+def report_error(message: str, json_output: bool) -> int:
+    """One line on stderr, and with ``--json`` the same as a JSON object on stdout."""
+    print(f"biped-pin: error: {message}", file=sys.stderr)
+    if json_output:
+        print(dumps({"error": message, "exit_code": EXIT_BAD_INPUT}, indent=None))
+    return EXIT_BAD_INPUT
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse with a one-line error (and exit code 2) instead of usage plus message."""
+
+    def __init__(self, *args, json_errors: bool = False, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self.json_errors = json_errors
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        sys.exit(report_error(f"{message} (see {self.prog} --help)", self.json_errors))
+
+
+def fmt(a: np.ndarray) -> str:
+    """An array as text, 5 digits."""
+    return np.array2string(np.asarray(a), precision=5, suppress_small=True, max_line_width=100)
+
+
+def emit(data: dict) -> None:
+    """Print ``data`` as strict JSON (the package's codec, :func:`~biped_pin.codec.dumps`)."""
+    print(dumps(data, indent=2))
+
+
+def three_link_robot(args: argparse.Namespace) -> ThreeLinkBiped:
+    """``--urdf U`` (a URDF of the 3-link structure), else the shipped 3-link biped."""
+    return ThreeLinkBiped(args.urdf) if getattr(args, "urdf", None) else ThreeLinkBiped()
+
+
+def any_robot(args: argparse.Namespace) -> PlanarBiped:
+    """``--robot NAME``, or ``--urdf U --description D`` (a user's robot), or ``--urdf U`` alone
+    (a URDF of the 3-link structure)."""
+    urdf, description = getattr(args, "urdf", None), getattr(args, "description", None)
+    if description is not None and urdf is None:
+        raise UsageError("--description needs --urdf (the robot's URDF)")
+    if urdf is not None and args.robot is not None:
+        raise UsageError("give either --robot or --urdf, not both")
+    if description is None and urdf is not None and args.robot is None:
+        if getattr(args, "motors", False):
+            raise UsageError("--motors needs a robot with a [motors] table (--description)")
+        return ThreeLinkBiped(urdf)
+    motors = True if getattr(args, "motors", False) else None
+    if description is not None:
+        return load_robot(urdf, description, motors=motors)
+    return shipped_robot(args.robot or "three_link", motors=motors)
+
+
+def robot_and_gait(args: argparse.Namespace) -> tuple[PlanarBiped, BezierGait]:
+    """The robot and the gait to walk: the gait file's recorded robot unless one is named, and
+    the named robot's shipped gait unless a gait file is given; never silently another robot."""
+    named = any(getattr(args, k, None) is not None for k in ("robot", "urdf", "description"))
+    if getattr(args, "gait", None) is None:
+        biped = any_robot(args)
+        # A URDF alone is one of the 3-link structure: the 3-link gait fits it.
+        user_robot = getattr(args, "description", None) is not None
+        name = getattr(args, "robot", None) or (None if user_robot else "three_link")
+        if name is None:
+            raise UsageError(
+                "no gait is shipped for this robot: give --gait (design one with "
+                "biped-pin optimize --urdf ... --description ...)"
+            )
+        return biped, shipped_gait(name)
+    gait = load_gait(args.gait)
+    recorded = design_robot(gait)
+    if not named:
+        if recorded is None:
+            model = gait.metadata.get("model", {})
+            raise UsageError(
+                f"the gait was designed for robot '{model.get('name', '?')}', which is not a "
+                "shipped robot: give its --urdf and --description"
+            )
+        return recorded, gait
+    biped = any_robot(args)
+    mismatch = robot_mismatch(gait, biped)
+    if mismatch is not None:
+        raise UsageError(mismatch)
+    return biped, gait
+
+
+def make_controller(args: argparse.Namespace, biped: PlanarBiped, gait: BezierGait) -> Controller:
+    """The ``--controller`` (fl, clf-qp or pd) with its gains, on ``biped`` and ``gait``.
+
+    Raises:
+        UsageError: for a controller the ``--backend`` cannot run.
+    """
+    kind = getattr(args, "controller", "fl")
+    if kind != "fl" and getattr(args, "backend", "pinocchio") == "numba":
+        raise UsageError(f"--controller {kind} runs on --backend pinocchio only")
+    if kind == "pd":
+        return JointPD(biped, gait, args.pd_kp, args.pd_kd, args.u_max)
+    if kind == "clf-qp":
+        settings = ClfQpSettings(kp=args.kp, kd=args.kd, epsilon=args.epsilon, u_max=args.u_max)
+        return ClfQp(biped, gait, settings)
+    return FeedbackLinearization(biped, gait, args.kp, args.kd, args.epsilon, args.u_max)
+
+
+def vector(text: str, n: int, name: str) -> np.ndarray:
+    """``n`` comma-separated finite numbers of the option ``name``.
+
+    Raises:
+        UsageError: for anything else.
+    """
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError as exc:
+        raise UsageError(f"{name} must be {n} comma-separated numbers, got {text!r}") from exc
+    if len(values) != n or not all(math.isfinite(v) for v in values):
+        raise UsageError(f"{name} must be {n} comma-separated finite numbers, got {text!r}")
+    return np.array(values)
+
+
+def parse_kicks(specs: list[str] | None, steps: int, n: int = 3) -> dict[int, np.ndarray]:
+    """``--kick STEP:DQ1,...`` options as state offsets [rad, rad/s] by step index.
+
+    Raises:
+        UsageError: for a malformed kick, a step without a next one, or a step kicked twice.
+    """
+    kicks: dict[int, np.ndarray] = {}
+    for spec in specs or []:
+        step, sep, rest = spec.partition(":")
+        if not sep or not step.strip().isdecimal() or not step.strip().isascii():
+            raise UsageError(
+                f"--kick must look like STEP:dq1,...,dq{n} ({n} velocities), got {spec!r}"
+            )
+        k = int(step)
+        if k >= steps - 1:
+            raise UsageError(
+                f"--kick {spec!r}: step {k} has no next step to kick (the walk has {steps} steps, "
+                f"kicks apply after steps 0 to {steps - 2})"
+            )
+        if k in kicks:
+            raise UsageError(f"--kick: step {k} is kicked twice")
+        kicks[k] = np.r_[np.zeros(n), vector(rest, n, "--kick velocities")]
+    return kicks
+
+
+def walk_from_orbit(
+    args: argparse.Namespace,
+    biped: PlanarBiped,
+    gait: BezierGait,
+    controller: Controller,
+    kicks: dict[int, np.ndarray],
+    record: str = "full",
+) -> tuple[WalkResult, np.ndarray]:
+    """The walk of ``walk`` and ``view``: from the gait's orbit (plus ``--perturb``), with the
+    kicks, on the ``--terrain``; the walk and its start state.
+
+    Raises:
+        UsageError: for too many steps to record, a gait without an orbit, a bad perturbation.
+    """
+    from ..walking.simulation import MAX_FULL_RECORD_STEPS
+
+    if record == "full" and args.steps > MAX_FULL_RECORD_STEPS:
+        raise UsageError(
+            f"--steps {args.steps}: figures and the replay keep every sample, so at most "
+            f"{MAX_FULL_RECORD_STEPS} steps; with --no-figures --no-html a walk may be longer"
+        )
+    orbit = ZeroDynamics(biped, gait).periodic_orbit()
+    if not orbit.exists:
+        raise UsageError(f"the gait has no periodic orbit to start on: {orbit.message}")
+    x0 = gait.state(gait.theta_plus, orbit.dtheta_plus)
+    if args.perturb:
+        x0 = x0 + vector(args.perturb, 2 * biped.nq, "--perturb")
+
+    def perturbation(k: int, x: np.ndarray) -> np.ndarray:
+        return x + kicks[k] if k in kicks else x
+
+    walk = simulate(
+        biped,
+        controller,
+        x0,
+        steps=args.steps,
+        guard=args.guard,
+        perturbation=perturbation if kicks else None,
+        record=record,
+        backend=args.backend,
+        terrain=parse_terrain(getattr(args, "terrain", "flat")),
+    )
+    return walk, x0
+
+
+def parse_terrain(text: str) -> Terrain:
+    """``flat``, ``slope:DEG``, ``ledge:AT:HEIGHT`` [m] or ``profile:E1,E2,...:H0,H1,...`` [m]."""
+    kind, _, rest = text.partition(":")
+    fields = rest.split(":") if rest else []
+    try:
+        if kind == "flat" and not fields:
+            return Flat()
+        if kind == "slope" and len(fields) == 1:
+            return Slope(math.radians(float(fields[0])))
+        if kind == "ledge" and len(fields) == 2:
+            return Ledge(float(fields[0]), float(fields[1]))
+        if kind == "profile" and len(fields) == 2:
+            edges = tuple(float(v) for v in fields[0].split(","))
+            return Profile(edges, tuple(float(v) for v in fields[1].split(",")))
+    except ValueError as exc:  # float() of a non-number (ParameterError is one too: re-raise)
+        if isinstance(exc, BipedError):
+            raise UsageError(f"--terrain {text}: {exc}") from exc
+        raise UsageError(f"--terrain {text}: not a number ({exc})") from exc
+    except BipedError as exc:
+        raise UsageError(f"--terrain {text}: {exc}") from exc
+    raise UsageError(
+        f"--terrain {text!r}: use flat, slope:DEG, ledge:AT:HEIGHT or profile:EDGES:HEIGHTS"
+    )
+
+
+def run_options(args: argparse.Namespace, progress=None) -> RunOptions:
+    """``--workers``, ``--scheduler`` and ``--journal`` as the one validated
+    :class:`~biped_pin.RunOptions`, checked before any work.
+
+    Raises:
+        UsageError: naming the bad option.
+    """
+    try:
+        return RunOptions(
+            workers=args.workers, scheduler=args.scheduler, journal=args.journal, progress=progress
+        )
+    except ParameterError as exc:
+        raise UsageError(f"{exc} (--workers, --scheduler, --journal)") from exc
+
+
+def load_problem(args: argparse.Namespace) -> GaitProblem:
+    """``--config problem.toml`` (GaitProblem fields, optionally under ``[problem]``) with the
+    command line's options on top, built by :meth:`~biped_pin.GaitProblem.from_mapping`.
+
+    Raises:
+        UsageError: for a missing config file.
+        ParameterError: for a bad field (from the file or an option).
+    """
+    fields: dict[str, Any] = {}
+    if args.config:
+        if not Path(args.config).is_file():
+            raise UsageError(f"config file not found: {args.config}")
+        table = GaitProblem.toml_table(args.config)
+        if not isinstance(table, dict):
+            raise UsageError(f"{args.config}: [problem] must be a table of GaitProblem fields")
+        fields.update(table)
+    for key in PROBLEM_OPTIONS:
+        value = getattr(args, key, None)
+        if value is not None:
+            fields[key] = value
+    return GaitProblem.from_mapping(fields, args.config or "the command line")
+
+
+def robot_warnings(biped: PlanarBiped, problem: GaitProblem) -> None:
+    """The design's warnings about the robot (leg joints without limits), one line each."""
+    from ..hzd.problem import GaitDesign
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", BipedWarning)
+        GaitDesign(biped, problem)
+    for w in caught:
+        if issubclass(w.category, BipedWarning):
+            print(f"warning: {w.message}", file=sys.stderr)
+    warnings.filterwarnings("ignore", category=BipedWarning)  # said once, on one line each

@@ -1,0 +1,84 @@
+"""``biped-pin crosscheck``: the gait in MuJoCo (soft, frictional contact) against the rigid
+prediction."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+from pathlib import Path
+from typing import Any
+
+from ..mujoco.sweep import DEFAULT_TIME_CONSTANTS
+from .common import (
+    EXIT_FAILED,
+    EXIT_OK,
+    UsageError,
+    emit,
+    make_controller,
+    robot_and_gait,
+    vector,
+)
+
+
+def _band(text: str) -> tuple[float, float] | str | None:
+    """--retraction-band: ``auto``, ``none`` or ``LOW:HIGH`` (phases; MujocoOptions checks them)."""
+    if text in ("auto", "none"):
+        return None if text == "none" else "auto"
+    low, sep, high = text.partition(":")
+    try:
+        if sep:
+            return (float(low), float(high))
+    except ValueError:
+        pass
+    raise UsageError(f"--retraction-band must be auto, none or LOW:HIGH (phases), got {text!r}")
+
+
+def _impedance(text: str) -> tuple[float, float, float]:
+    """--impedance: ``DMIN,DMAX,WIDTH`` (MuJoCo's solimp)."""
+    return tuple(vector(text, 3, "--impedance"))  # type: ignore[return-value]
+
+
+def crosscheck_cmd(args: argparse.Namespace) -> int:
+    """``biped-pin crosscheck``: walk the gait in MuJoCo beside the rigid prediction."""
+    from ..mujoco import MujocoOptions, crosscheck, export_crosscheck_html, plot_crosscheck
+
+    out = Path(args.out)
+    biped, gait = robot_and_gait(args)  # inputs first: a bad one leaves nothing behind
+    controller = make_controller(args, biped, gait)
+    fields: dict[str, Any] = {
+        "timestep": args.timestep,
+        "mu": args.mu,
+        "retraction_band": _band(args.retraction_band),
+    }
+    if args.impedance is not None:
+        fields["contact_impedance"] = _impedance(args.impedance)
+    if args.dampratio is not None:
+        fields["contact_dampratio"] = args.dampratio
+    times = tuple(args.contact_timeconst or DEFAULT_TIME_CONSTANTS)
+    options = MujocoOptions(contact_timeconst=max(times), **fields)  # validates the fields
+    for t in times:
+        dataclasses.replace(options, contact_timeconst=t)  # every value, before any walk
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"--out {out} is a file, not a folder")
+    check = crosscheck(biped, controller, times, args.steps, options, backend=args.backend)
+    files: dict[str, str] = {}
+    if not (args.no_figures and args.no_html):
+        try:
+            out.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise UsageError(f"cannot create the output folder {out}: {exc}") from exc
+    if not args.no_figures:
+        files["figure"] = str(plot_crosscheck(check, out / "crosscheck.png"))
+    if not args.no_html:
+        pages = export_crosscheck_html(biped, controller, check, out)
+        files.update({k: str(v) for k, v in pages.items()})
+    if args.json:
+        emit({**check.to_dict(), "files": files})
+    else:
+        print(check.points[0].walk.check.summary())
+        print(check.table())
+        print()
+        print(check.steps_table())
+        for name, path in files.items():
+            print(f"wrote {name}: {path}")
+    return EXIT_OK if check.completed else EXIT_FAILED

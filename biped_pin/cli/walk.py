@@ -1,0 +1,121 @@
+"""``biped-pin walk`` (simulate, figures, HTML replay) and ``biped-pin view`` (meshcat)."""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+from pathlib import Path
+
+from ..hzd.zero_dynamics import ZeroDynamics
+from ..walking.reports import walk_to_dict
+from ..walking.simulation import simulate
+from .common import (
+    EXIT_FAILED,
+    EXIT_OK,
+    FIGURE_SPEEDUP,
+    UsageError,
+    emit,
+    make_controller,
+    parse_kicks,
+    robot_and_gait,
+    walk_from_orbit,
+)
+
+
+def walk_cmd(args: argparse.Namespace) -> int:
+    """``biped-pin walk``: simulate, write the figures and the HTML replay."""
+    from ..views.plots import save_walk_figures
+    from ..views.visualization import export_walk_html
+    from ..walking.poincare import poincare_analysis
+
+    out = Path(args.out)
+    biped, gait = robot_and_gait(args)  # inputs first: a bad one leaves nothing behind
+    controller = make_controller(args, biped, gait)
+    kicks = parse_kicks(args.kick, args.steps, biped.nq)
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"--out {out} is a file, not a folder")
+    writes = not (args.no_figures and args.no_html)
+    # Nothing to keep but the table: only the touchdowns are recorded (any number of steps).
+    walk, x0 = walk_from_orbit(
+        args, biped, gait, controller, kicks, "full" if writes else "touchdowns"
+    )
+    if writes:
+        try:  # only now: a walk that cannot start leaves no folder behind
+            out.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise UsageError(f"cannot create the output folder {out}: {exc}") from exc
+    files: dict[str, str] = {}
+    if not args.no_figures:
+        orbit = ZeroDynamics(biped, gait).periodic_orbit()
+        # On the orbit every step looks the same: the figures then show a start FIGURE_SPEEDUP
+        # faster converging to it, and Newton's method from a guess as far off.
+        shown = walk
+        if not args.perturb and not kicks:
+            fast = x0.copy()
+            fast[biped.nq :] *= 1.0 + FIGURE_SPEEDUP
+            shown = simulate(
+                biped, controller, fast, steps=args.steps, guard=args.guard, backend=args.backend
+            )
+        guess = gait.pre_impact_state((1.0 + FIGURE_SPEEDUP) * orbit.dtheta_minus)
+        poincare = (
+            poincare_analysis(
+                biped, controller, x_minus=guess, guard=args.guard, backend=args.backend
+            )
+            if walk.completed
+            else None
+        )
+        figs = save_walk_figures(out, biped, shown, gait, poincare, orbit.slope, controller.u_max)
+        files.update({k: str(v) for k, v in figs.items()})
+    if not args.no_html:
+        files["replay"] = str(export_walk_html(biped, walk, out / "walk.html", fps=args.fps))
+    if args.json:
+        emit({**walk_to_dict(walk), "files": files})
+    else:
+        print(walk.summary())
+        if not args.no_figures and not args.perturb and not kicks:
+            print(
+                f"figures: a start {FIGURE_SPEEDUP:.0%} faster than the orbit converging to it, "
+                f"and Newton's method from a touchdown rate {FIGURE_SPEEDUP:.0%} off"
+            )
+        for name, path in files.items():
+            print(f"wrote {name}: {path}")
+    return EXIT_OK if walk.completed else EXIT_FAILED
+
+
+def view_cmd(args: argparse.Namespace) -> int:
+    """``biped-pin view``: play the walk in the live meshcat viewer."""
+    import time
+
+    from ..views.visualization import close_visualizer, view_walk
+
+    biped, gait = robot_and_gait(args)
+    controller = make_controller(args, biped, gait)
+    walk, _ = walk_from_orbit(
+        args, biped, gait, controller, parse_kicks(args.kick, args.steps, biped.nq)
+    )
+
+    def stop(signum, frame):  # SIGTERM, SIGHUP: end like Ctrl+C, so the server is stopped
+        raise KeyboardInterrupt
+
+    for sig in (signal.SIGTERM, signal.SIGHUP):
+        signal.signal(sig, stop)
+    viz = view_walk(biped, walk, fps=args.fps, open_browser=not args.no_browser)
+    url = viz.viewer.url()
+    if args.json:
+        emit({"url": url, "status": walk.status.value, "message": walk.message})
+    else:
+        print(walk.summary())
+        print(f"meshcat viewer: {url} (the time slider is under 'Animations'; Ctrl+C to quit)")
+    sys.stdout.flush()  # the URL now, also through a pipe: the command then waits
+    try:
+        if args.hold is None:
+            while True:
+                time.sleep(1.0)
+        else:
+            time.sleep(args.hold)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        close_visualizer(viz)  # the meshcat server dies with the command
+    return EXIT_OK if walk.completed else EXIT_FAILED
