@@ -217,3 +217,97 @@ def test_top_level_init_reexports_with_all():
     assert biped_pin.__all__ == sorted(biped_pin.__all__, key=lambda s: (not s.isupper(), s))
     for name in biped_pin.__all__:
         assert hasattr(biped_pin, name), name
+
+
+# ------------------------------------------------------------------------- private names
+#: Modules still allowed to reach into another module's private names, until their owner's
+#: rework (issue 23's backend interface, in progress on another branch) lands: the simulator
+#: and its compiled backend, the controllers, the MuJoCo walk, three modules of the zero
+#: dynamics and the gait optimizer, and the planar tree. Every other module is checked; remove
+#: a module from here once it is clean (the test below fails for a listed module that is).
+PRIVATE_CROSSINGS_ALLOWED = {
+    "walking.simulation",
+    "walking.batch",
+    "walking.backends.compiled",
+    "walking.controller",
+    "walking.clf_qp",
+    "walking.pd",
+    "mujoco.walk",
+    "hzd.zero_dynamics",
+    "hzd.constraints",
+    "hzd.transcription",
+    "robot.planar_tree",
+}
+#: Private attributes of other packages that a module uses on purpose: numba's cache internals
+#: (biped_pin/_jit.py relocates its cache) and ``os._exit`` (the meshcat server's child ends
+#: without running the parent's exit handlers).
+FOREIGN_PRIVATES = {
+    ("_jit", "caching.CompileResultCacheImpl._locator_classes"),
+    ("_jit", "dispatcher._cache"),
+    ("_jit", "callback._cache"),
+    ("views._meshcat_server", "os._exit"),
+}
+
+
+def _private(name: str) -> bool:
+    return name.startswith("_") and not name.startswith("__")
+
+
+def _private_crossings(name: str, path: Path) -> list[str]:
+    """Where module ``name`` imports another module's private name, or uses a private
+    attribute of anything but ``self``/``cls`` (another module's function, class or object)."""
+    parts = name.split(".") if name else []
+    package = parts if path.name == "__init__.py" else parts[:-1]
+    found = []
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package[: len(package) - (node.level - 1)]
+                base = [*base, *(node.module.split(".") if node.module else [])]
+            else:
+                base = _absolute(node.module or "")
+                if base is None:
+                    continue
+            for alias in node.names:
+                if _private(alias.name):
+                    found.append(f"{name} imports {alias.name} from {'.'.join(base)}")
+        elif isinstance(node, ast.Attribute) and _private(node.attr):
+            owner = ast.unparse(node.value)
+            if owner not in ("self", "cls") and (name, f"{owner}.{node.attr}") not in (
+                FOREIGN_PRIVATES
+            ):
+                found.append(f"{name}:{node.lineno} uses {owner}.{node.attr}")
+    return found
+
+
+@pytest.mark.parametrize(
+    "name", [n for n in ORDER if n not in PRIVATE_CROSSINGS_ALLOWED], ids=lambda n: n or "biped_pin"
+)
+def test_no_module_reaches_into_another_modules_private_names(name):
+    assert _private_crossings(name, _modules()[name]) == []
+
+
+def test_the_private_name_check_sees_imports_and_attributes(tmp_path):
+    source = tmp_path / "studies.py"
+    source.write_text(
+        "from .robustness import _run, Trial\n"
+        "from ..hzd.gait_io import _strict\n"
+        "from biped_pin.views.plots import _save\n"
+        "def f(biped):\n"
+        "    biped._init_info(1)\n"
+        "    self._mine = 1\n",
+        encoding="utf-8",
+    )
+    assert _private_crossings("walking.studies", source) == [
+        "walking.studies imports _run from walking.robustness",
+        "walking.studies imports _strict from hzd.gait_io",
+        "walking.studies imports _save from views.plots",
+        "walking.studies:5 uses biped._init_info",
+    ]
+
+
+@pytest.mark.parametrize("name", sorted(PRIVATE_CROSSINGS_ALLOWED))
+def test_an_allowed_module_still_needs_its_allowance(name):
+    """The allow-list only shrinks: a listed module that no longer crosses must leave it."""
+    assert name in ORDER
+    assert _private_crossings(name, _modules()[name]) != []

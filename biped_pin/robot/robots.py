@@ -63,6 +63,27 @@ class ThreeLinkBiped(PlanarBiped):
         return cls(path, gravity)
 
     @classmethod
+    def from_urdf_text(
+        cls, text: str, gravity: float = STANDARD_GRAVITY, source: str = "<URDF text>"
+    ) -> ThreeLinkBiped:
+        """Build the biped from URDF text of the shipped structure (a worker process rebuilds
+        a study's robot this way).
+
+        Args:
+            text: the URDF XML.
+            gravity: gravitational acceleration [m/s^2].
+            source: what error messages call the text.
+
+        Raises:
+            ModelError: for text that is not a URDF of the 3-link structure.
+        """
+        if not isinstance(text, str):
+            raise ModelError(f"text must be URDF XML text, got {type(text).__name__}")
+        self = cls.__new__(cls)
+        self._init_info(parse_urdf(text, source), gravity)
+        return self
+
+    @classmethod
     def from_parameters(cls, params: BipedParameters) -> ThreeLinkBiped:
         """Build the biped for ``params`` (the URDF is generated in memory)."""
         if not isinstance(params, BipedParameters):

@@ -292,12 +292,9 @@ def build_robot(spec: RobotSpec) -> PlanarBiped:
     Returns:
         The rebuilt robot (a :class:`~biped_pin.ThreeLinkBiped` when ``spec.three_link``).
     """
-    info = parse_urdf(spec.urdf, "<robustness worker>")
     if spec.three_link:
-        biped = ThreeLinkBiped.__new__(ThreeLinkBiped)
-        biped._init_info(info, spec.gravity)
-        return biped
-    return PlanarBiped(info, spec.description, spec.gravity)
+        return ThreeLinkBiped.from_urdf_text(spec.urdf, spec.gravity, "<robustness worker>")
+    return PlanarBiped(parse_urdf(spec.urdf, "<robustness worker>"), spec.description, spec.gravity)
 
 
 @functools.lru_cache(maxsize=16)
