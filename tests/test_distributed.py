@@ -277,3 +277,54 @@ def test_workers_stop_even_when_the_parent_handles_sigterm(biped, controller, tm
     finally:
         signal.signal(signal.SIGTERM, previous)
     assert not set(_live_workers()) - before
+
+
+# ------------------------------------------------------------------------------ RunOptions
+def test_run_options_are_validated_once_and_frozen(tmp_path):
+    import dataclasses
+
+    from biped_pin import RunOptions
+
+    run = RunOptions(workers=2, scheduler="local", journal=tmp_path / "j.jsonl")
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        run.workers = 3  # type: ignore[misc]
+    assert RunOptions.resolve(run) is run
+    assert RunOptions.resolve(None, workers=2) == RunOptions(workers=2)
+    assert RunOptions.resolve() == RunOptions()
+    for kwargs, match in [
+        ({"workers": 0}, "workers"),
+        ({"workers": True}, "workers"),
+        ({"workers": 2.0}, "workers"),
+        ({"scheduler": "udp://h:1"}, "scheduler"),
+        ({"journal": 3}, "journal"),
+        ({"journal": tmp_path}, "is a folder"),
+        ({"journal": tmp_path / "no" / "j.jsonl"}, "no folder"),
+        ({"progress": "loud"}, "progress"),
+    ]:
+        with pytest.raises(biped_pin.ParameterError, match=match):
+            RunOptions(**kwargs)
+        with pytest.raises(biped_pin.ParameterError, match=match):
+            RunOptions.resolve(None, **kwargs)
+    with pytest.raises(biped_pin.ParameterError, match="not both"):
+        RunOptions.resolve(run, workers=1)
+    with pytest.raises(biped_pin.ParameterError, match="RunOptions"):
+        RunOptions.resolve({"workers": 1})
+
+
+def test_every_study_takes_run_options(biped, controller, local_study):
+    """run= is the same as the keyword arguments (here one worker and a progress)."""
+    from biped_pin import RunOptions
+
+    seen = []
+    run = RunOptions(workers=1, progress=lambda d, n: seen.append((d, n)))
+    study = biped_pin.kick_study(biped, controller, _kicks(), steps=STEPS, run=run)
+    assert [t.to_dict() for t in study.trials] == [t.to_dict() for t in local_study.trials]
+    assert seen[-1] == (len(_kicks()), len(_kicks()))
+    fl = controller
+    terrains = [biped_pin.Flat()]
+    assert biped_pin.terrain_study(biped, fl, terrains, steps=3, run=run).survived.all()
+    with pytest.raises(biped_pin.ParameterError, match="not both"):
+        biped_pin.torque_limit_study(biped, fl, [5.0], run=run, workers=1)
+    with pytest.raises(biped_pin.ParameterError, match="not both"):
+        biped_pin.build_library(biped, [0.5], run=run, journal="x.jsonl")
+    assert distribute(abs, [(-1,), (2,)], run=RunOptions(workers=1)) == [1, 2]

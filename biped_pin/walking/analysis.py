@@ -3,8 +3,9 @@
 What ``biped-pin analyze`` prints is this module's :class:`Analysis`: the restricted Poincare
 map of the hybrid zero dynamics (its periodic orbit and slope), the full-order Poincare map
 (fixed point and eigenvalues, by Newton's method), velocity kicks at impact and a basin of
-attraction. The command line only adds the figures (:func:`~biped_pin.views.plots.
-save_analysis_figures`) and prints :meth:`Analysis.summary` or :meth:`Analysis.to_dict`.
+attraction. The command line only adds the figures
+(:func:`~biped_pin.views.plots.save_analysis_figures`) and prints :meth:`Analysis.summary` or
+:meth:`Analysis.to_dict`.
 """
 
 from __future__ import annotations
