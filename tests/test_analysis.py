@@ -89,7 +89,7 @@ def test_a_gait_without_an_orbit_gives_the_maps_only(biped, gait):
     assert math.isnan(result.restricted_slope)
     data = result.to_dict()
     assert json.loads(json.dumps(data, allow_nan=False)) == data
-    assert data["restricted"]["slope"] is None and data["kicks"] is None
+    assert data["restricted"]["exists"] is False and data["kicks"] is None
     assert "no orbit" in result.summary()
 
 

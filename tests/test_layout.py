@@ -255,11 +255,14 @@ def _private(name: str) -> bool:
 
 def _private_crossings(name: str, path: Path) -> list[str]:
     """Where module ``name`` imports another module's private name, or uses a private
-    attribute of anything but ``self``/``cls`` (another module's function, class or object)."""
+    attribute of anything but ``self``, ``cls`` and its own classes (another module's function,
+    class or object)."""
     parts = name.split(".") if name else []
     package = parts if path.name == "__init__.py" else parts[:-1]
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    own = {"self", "cls"} | {n.name for n in tree.body if isinstance(n, ast.ClassDef)}
     found = []
-    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+    for node in ast.walk(tree):
         if isinstance(node, ast.ImportFrom):
             if node.level:
                 base = package[: len(package) - (node.level - 1)]
@@ -273,9 +276,7 @@ def _private_crossings(name: str, path: Path) -> list[str]:
                     found.append(f"{name} imports {alias.name} from {'.'.join(base)}")
         elif isinstance(node, ast.Attribute) and _private(node.attr):
             owner = ast.unparse(node.value)
-            if owner not in ("self", "cls") and (name, f"{owner}.{node.attr}") not in (
-                FOREIGN_PRIVATES
-            ):
+            if owner not in own and (name, f"{owner}.{node.attr}") not in (FOREIGN_PRIVATES):
                 found.append(f"{name}:{node.lineno} uses {owner}.{node.attr}")
     return found
 
@@ -293,16 +294,18 @@ def test_the_private_name_check_sees_imports_and_attributes(tmp_path):
         "from .robustness import _run, Trial\n"
         "from ..hzd.gait_io import _strict\n"
         "from biped_pin.views.plots import _save\n"
+        "class Mine:\n"
+        "    pass\n"
         "def f(biped):\n"
         "    biped._init_info(1)\n"
-        "    self._mine = 1\n",
+        "    self._mine = Mine._own = 1\n",
         encoding="utf-8",
     )
     assert _private_crossings("walking.studies", source) == [
         "walking.studies imports _run from walking.robustness",
         "walking.studies imports _strict from hzd.gait_io",
         "walking.studies imports _save from views.plots",
-        "walking.studies:5 uses biped._init_info",
+        "walking.studies:7 uses biped._init_info",
     ]
 
 
@@ -311,3 +314,55 @@ def test_an_allowed_module_still_needs_its_allowance(name):
     """The allow-list only shrinks: a listed module that no longer crosses must leave it."""
     assert name in ORDER
     assert _private_crossings(name, _modules()[name]) != []
+
+
+# ----------------------------------------------------------------------- robots, one way
+#: The robot classes: only biped_pin/robot/ may tell them apart (every robot is built one way,
+#: biped_pin.robot.robots.robot_from_urdf_text; nothing else needs to know which one it holds).
+ROBOT_CLASSES = {"ThreeLinkBiped"}
+
+
+def _robot_class_checks(name: str, path: Path) -> list[str]:
+    """Where module ``name`` asks whether a robot is of a particular robot class (isinstance,
+    issubclass or ``type(x) is``), or builds one bypassing its constructor (``__new__``)."""
+    found = []
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Call) and ast.unparse(node.func) in ("isinstance", "issubclass"):
+            if len(node.args) == 2 and set(ast.unparse(node.args[1]).strip("()").split(", ")) & (
+                ROBOT_CLASSES
+            ):
+                found.append((node.lineno, f"{name}:{node.lineno} {ast.unparse(node)}"))
+        elif isinstance(node, ast.Attribute) and node.attr == "__new__":
+            if ast.unparse(node.value) in ROBOT_CLASSES:
+                found.append((node.lineno, f"{name}:{node.lineno} {ast.unparse(node)}"))
+        elif isinstance(node, ast.Compare) and any(
+            ast.unparse(c) in ROBOT_CLASSES for c in node.comparators
+        ):
+            found.append((node.lineno, f"{name}:{node.lineno} {ast.unparse(node)}"))
+    return [text for _, text in sorted(found)]
+
+
+@pytest.mark.parametrize(
+    "name", [n for n in ORDER if not n.startswith("robot")], ids=lambda n: n or "biped_pin"
+)
+def test_only_the_robot_package_tells_robot_classes_apart(name):
+    assert _robot_class_checks(name, _modules()[name]) == []
+
+
+def test_the_robot_class_check_sees_isinstance_and_new(tmp_path):
+    source = tmp_path / "robustness.py"
+    source.write_text(
+        "def f(biped, p):\n"
+        "    isinstance(biped, ThreeLinkBiped)\n"
+        "    isinstance(biped, (PlanarBiped, ThreeLinkBiped))\n"
+        "    isinstance(p, BipedParameters)\n"
+        "    ThreeLinkBiped.__new__(ThreeLinkBiped)\n"
+        "    type(biped) is ThreeLinkBiped\n",
+        encoding="utf-8",
+    )
+    assert _robot_class_checks("walking.robustness", source) == [
+        "walking.robustness:2 isinstance(biped, ThreeLinkBiped)",
+        "walking.robustness:3 isinstance(biped, (PlanarBiped, ThreeLinkBiped))",
+        "walking.robustness:5 ThreeLinkBiped.__new__",
+        "walking.robustness:6 type(biped) is ThreeLinkBiped",
+    ]

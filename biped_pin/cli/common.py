@@ -23,8 +23,9 @@ from ..hzd.gait_io import design_robot, load_gait, robot_mismatch, shipped_gait
 from ..hzd.optimization import GaitProblem
 from ..hzd.zero_dynamics import ZeroDynamics
 from ..robot.model import PlanarBiped, load_robot
-from ..robot.robots import ThreeLinkBiped, shipped_robot
+from ..robot.robots import robot_from_urdf_file, shipped_robot
 from ..robot.terrain import Flat, Ledge, Profile, Slope, Terrain
+from ..robot.writers import three_link_description
 from ..walking.clf_qp import ClfQp, ClfQpSettings
 from ..walking.controller import Controller, FeedbackLinearization
 from ..walking.distributed import RunOptions
@@ -99,9 +100,12 @@ def emit(data: dict) -> None:
     print(dumps(data, indent=2))
 
 
-def three_link_robot(args: argparse.Namespace) -> ThreeLinkBiped:
+def three_link_robot(args: argparse.Namespace) -> PlanarBiped:
     """``--urdf U`` (a URDF of the 3-link structure), else the shipped 3-link biped."""
-    return ThreeLinkBiped(args.urdf) if getattr(args, "urdf", None) else ThreeLinkBiped()
+    urdf = getattr(args, "urdf", None)
+    if urdf is None:
+        return shipped_robot("three_link")
+    return robot_from_urdf_file(urdf, three_link_description())
 
 
 def any_robot(args: argparse.Namespace) -> PlanarBiped:
@@ -115,7 +119,7 @@ def any_robot(args: argparse.Namespace) -> PlanarBiped:
     if description is None and urdf is not None and args.robot is None:
         if getattr(args, "motors", False):
             raise UsageError("--motors needs a robot with a [motors] table (--description)")
-        return ThreeLinkBiped(urdf)
+        return three_link_robot(args)
     motors = True if getattr(args, "motors", False) else None
     if description is not None:
         return load_robot(urdf, description, motors=motors)

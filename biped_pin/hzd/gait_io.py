@@ -181,11 +181,12 @@ def _metadata_json(metadata: dict) -> dict:
 def design_robot(gait: BezierGait) -> PlanarBiped | None:
     """The robot a gait records (its ``metadata["model"]``), when the package can rebuild it.
 
-    A 3-link gait with parameters gives that :class:`~biped_pin.ThreeLinkBiped`; a gait whose
+    A gait with a shipped robot's parameters gives that robot
+    (:func:`~biped_pin.robot.robots.robot_from_parameters`); a gait whose
     record names a shipped robot with the same URDF digest gives that robot. None otherwise
     (a user's robot: load it with :func:`~biped_pin.load_robot`).
     """
-    from ..robot.robots import ROBOTS, ThreeLinkBiped, shipped_robot
+    from ..robot.robots import ROBOTS, robot_from_parameters, shipped_robot
 
     instance(gait, BezierGait, "gait")
     model = gait.metadata.get("model")
@@ -193,7 +194,7 @@ def design_robot(gait: BezierGait) -> PlanarBiped | None:
         return None
     params = model.get("parameters")
     if isinstance(params, BipedParameters):
-        return ThreeLinkBiped.from_parameters(params)
+        return robot_from_parameters(params)
     digest = model.get("urdf_sha256")
     motors = True if model.get("motors") else None
     for name in ROBOTS:
@@ -211,7 +212,7 @@ def _design_model(gait: BezierGait) -> PlanarBiped:
     Raises:
         GaitError: for another robot's gait that the package cannot rebuild.
     """
-    from ..robot.robots import ThreeLinkBiped
+    from ..robot.robots import shipped_robot
 
     robot = design_robot(gait)
     if robot is not None:
@@ -220,7 +221,7 @@ def _design_model(gait: BezierGait) -> PlanarBiped:
         raise GaitError(
             "the gait's robot is not one the package ships: pass it, save_gait(path, gait, biped)"
         )
-    return ThreeLinkBiped()
+    return shipped_robot("three_link")
 
 
 def save_gait(path: str | os.PathLike, gait: BezierGait, biped: PlanarBiped | None = None) -> Path:

@@ -1,8 +1,14 @@
-"""The robots the package ships: the report's 3-link biped and RABBIT.
+"""The robots the package ships: the report's 3-link biped and RABBIT, and the one way every
+robot is built.
 
-Both load through the same path as a user's robot (:func:`~biped_pin.load_robot`): a URDF and
-its description. :class:`ThreeLinkBiped` adds the report's :class:`BipedParameters`, read back
-from its URDF.
+Every robot is a :class:`~biped_pin.PlanarBiped` built from a URDF and its description, the
+shipped ones included: :func:`robot_from_urdf_text` (and :func:`robot_from_urdf_file`) is that
+one way, and each robot's parameter dataclass (:class:`BipedParameters` for the 3-link biped,
+:class:`~biped_pin.RabbitParameters` for RABBIT) gives its URDF and description through
+:func:`robot_files` (:func:`robot_from_parameters` builds it). :class:`ThreeLinkBiped` is the
+3-link biped built this way with its :class:`BipedParameters` read back from the URDF
+(``.params``): the description of the 3-link biped gives one. Nothing outside this package
+needs to know which robot class it holds.
 """
 
 from __future__ import annotations
@@ -26,7 +32,16 @@ from .writers import (
     three_link_urdf,
 )
 
-__all__ = ["ROBOTS", "ThreeLinkBiped", "rabbit", "shipped_robot"]
+__all__ = [
+    "ROBOTS",
+    "ThreeLinkBiped",
+    "rabbit",
+    "robot_files",
+    "robot_from_parameters",
+    "robot_from_urdf_file",
+    "robot_from_urdf_text",
+    "shipped_robot",
+]
 
 #: Names of the shipped robots (for :func:`shipped_robot` and the CLI's ``--robot``).
 ROBOTS = ("three_link", "rabbit")
@@ -79,8 +94,12 @@ class ThreeLinkBiped(PlanarBiped):
         """
         if not isinstance(text, str):
             raise ModelError(f"text must be URDF XML text, got {type(text).__name__}")
+        return cls._from_info(parse_urdf(text, source), gravity)
+
+    @classmethod
+    def _from_info(cls, info: URDFInfo, gravity: float) -> ThreeLinkBiped:
         self = cls.__new__(cls)
-        self._init_info(parse_urdf(text, source), gravity)
+        self._init_info(info, gravity)
         return self
 
     @classmethod
@@ -88,9 +107,9 @@ class ThreeLinkBiped(PlanarBiped):
         """Build the biped for ``params`` (the URDF is generated in memory)."""
         if not isinstance(params, BipedParameters):
             raise ModelError(f"params must be a BipedParameters, got {type(params).__name__}")
-        self = cls.__new__(cls)
-        self._init_info(parse_urdf(three_link_urdf(params), "<BipedParameters>"), params.gravity)
-        return self
+        return cls._from_info(
+            parse_urdf(three_link_urdf(params), "<BipedParameters>"), params.gravity
+        )
 
     def _read_parameters(self, info: URDFInfo) -> BipedParameters:
         """Physical parameters read back from the URDF (and checked against the model)."""
@@ -179,3 +198,81 @@ def shipped_robot(name: str, motors: bool | None = None) -> PlanarBiped:
     if name == "rabbit":
         return rabbit(motors=motors)
     raise ModelError(f"unknown robot {name!r}; the package ships {list(ROBOTS)}")
+
+
+def robot_from_urdf_text(
+    text: str,
+    description: RobotDescription,
+    gravity: float = STANDARD_GRAVITY,
+    motors: bool | None = None,
+    source: str = "<URDF text>",
+) -> PlanarBiped:
+    """A robot from its URDF text and its description: the one way the package builds robots.
+
+    The 3-link biped's description (:func:`~biped_pin.three_link_description`) without motors
+    gives a :class:`ThreeLinkBiped` (its ``params`` read back from the URDF); any other gives a
+    :class:`~biped_pin.PlanarBiped`.
+
+    Args:
+        text: the URDF XML.
+        description: the robot's description.
+        gravity: gravitational acceleration [m/s^2].
+        motors: use the description's motor model (None: its ``[motors]`` table's ``enabled``).
+        source: what error messages call the text (a file's path).
+
+    Raises:
+        ModelError: for text that is not URDF, or a URDF that does not fit the description.
+    """
+    if not isinstance(text, str):
+        raise ModelError(f"text must be URDF XML text, got {type(text).__name__}")
+    info = parse_urdf(text, source)
+    if not motors and description == three_link_description():
+        return ThreeLinkBiped._from_info(info, gravity)
+    return PlanarBiped(info, description, gravity, motors)
+
+
+def robot_from_urdf_file(
+    path: str | os.PathLike,
+    description: RobotDescription,
+    gravity: float = STANDARD_GRAVITY,
+    motors: bool | None = None,
+) -> PlanarBiped:
+    """:func:`robot_from_urdf_text` of a URDF file (its path is the robot's ``source``).
+
+    Raises:
+        ModelError: for a missing or unreadable file, or what :func:`robot_from_urdf_text`
+            refuses.
+    """
+    if not isinstance(path, (str, os.PathLike)):
+        raise ModelError(f"urdf must be a file path, got {type(path).__name__}")
+    return robot_from_urdf_text(read_urdf_text(path), description, gravity, motors, str(path))
+
+
+def robot_files(params: object) -> tuple[str, RobotDescription, float]:
+    """The URDF text, description and gravity [m/s^2] of a shipped robot's parameters.
+
+    Args:
+        params: a :class:`BipedParameters` (the 3-link biped) or a
+            :class:`~biped_pin.RabbitParameters` (RABBIT).
+
+    Raises:
+        ModelError: for anything else.
+    """
+    if isinstance(params, BipedParameters):
+        return three_link_urdf(params), three_link_description(), params.gravity
+    if isinstance(params, RabbitParameters):
+        return rabbit_urdf(params), rabbit_description(params), params.gravity
+    raise ModelError(
+        "robot parameters must be BipedParameters (3-link) or RabbitParameters (RABBIT), got "
+        f"{type(params).__name__}"
+    )
+
+
+def robot_from_parameters(params: object) -> PlanarBiped:
+    """The shipped robot of ``params`` (see :func:`robot_files`), built the one way.
+
+    Raises:
+        ModelError: for parameters of no shipped robot.
+    """
+    urdf, description, gravity = robot_files(params)
+    return robot_from_urdf_text(urdf, description, gravity, source=f"<{type(params).__name__}>")

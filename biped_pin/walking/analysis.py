@@ -76,8 +76,8 @@ class Analysis:
 
     @property
     def restricted_slope(self) -> float:
-        """Slope of the restricted Poincare map [-] (NaN without an orbit)."""
-        return float(self.orbit.slope)
+        """Slope of the restricted Poincare map at its fixed point [-] (NaN without an orbit)."""
+        return float(self.orbit.slope) if self.orbit.exists else math.nan
 
     @property
     def eigenvalues(self) -> np.ndarray:

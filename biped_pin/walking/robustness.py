@@ -20,13 +20,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._validation import as_vector
-from ..exceptions import ParameterError
+from ..exceptions import ModelError, ParameterError
 from ..hzd.gait import BezierGait
 from ..robot.model import PlanarBiped
 from ..robot.parameters import BipedParameters
-from ..robot.robots import ThreeLinkBiped
-from ..robot.urdf import parse_urdf
-from ..robot.writers import RabbitParameters, rabbit_description, rabbit_urdf, three_link_urdf
+from ..robot.robots import robot_files, robot_from_urdf_text
 from .backends import BACKENDS
 from .batch import simulate_batch
 from .controller import Controller, FeedbackLinearization
@@ -211,13 +209,11 @@ class RobotSpec:
         urdf: the robot's URDF text.
         description: its :class:`~biped_pin.RobotDescription`.
         gravity: gravitational acceleration [m/s^2].
-        three_link: rebuilt as a :class:`~biped_pin.ThreeLinkBiped` (with its ``params``).
     """
 
     urdf: str
     description: object
     gravity: float
-    three_link: bool = False
 
 
 @dataclass(frozen=True)
@@ -244,9 +240,7 @@ def robot_spec(biped: PlanarBiped) -> RobotSpec:
     Returns:
         What :func:`build_robot` rebuilds ``biped`` from.
     """
-    return RobotSpec(
-        biped.urdf_xml, biped.description, biped.gravity, isinstance(biped, ThreeLinkBiped)
-    )
+    return RobotSpec(biped.urdf_xml, biped.description, biped.gravity)
 
 
 def walk_spec(
@@ -290,11 +284,10 @@ def build_robot(spec: RobotSpec) -> PlanarBiped:
         spec: what :func:`robot_spec` gave.
 
     Returns:
-        The rebuilt robot (a :class:`~biped_pin.ThreeLinkBiped` when ``spec.three_link``).
+        The rebuilt robot, built the one way (:func:`~biped_pin.robot.robots.robot_from_urdf_text`:
+        the 3-link biped's description gives back its ``params``).
     """
-    if spec.three_link:
-        return ThreeLinkBiped.from_urdf_text(spec.urdf, spec.gravity, "<robustness worker>")
-    return PlanarBiped(parse_urdf(spec.urdf, "<robustness worker>"), spec.description, spec.gravity)
+    return robot_from_urdf_text(spec.urdf, spec.description, spec.gravity, source="<study worker>")
 
 
 @functools.lru_cache(maxsize=16)
@@ -606,21 +599,17 @@ def mismatch_study(
         )
     if len(params) > MAX_STUDY_WALKS:
         raise ParameterError(f"a study runs at most {MAX_STUDY_WALKS} walks, got {len(params)}")
+    robots = []
     for p in params:
-        if not isinstance(p, (BipedParameters, RabbitParameters)):
-            raise ParameterError(
-                "variants must be BipedParameters (3-link) or RabbitParameters (RABBIT), got "
-                f"{type(p).__name__}"
-            )
+        try:
+            robots.append(RobotSpec(*robot_files(p)))
+        except ModelError as exc:
+            raise ParameterError(f"variants: {exc}") from exc
     opts = options or SimulationOptions()
     start, _ = study_reference(design, controller, None, opts)
     n = check_steps(steps)
     jobs = []
-    for label, p in zip(labels, params, strict=True):
-        if isinstance(p, BipedParameters):
-            robot = RobotSpec(three_link_urdf(p), design.description, p.gravity, True)
-        else:
-            robot = RobotSpec(rabbit_urdf(p), rabbit_description(p), p.gravity)
+    for label, robot in zip(labels, robots, strict=True):
         spec = walk_spec(robot, design, controller, opts, backend)
         jobs.append((spec, tuple(start), n, math.nan, label))
     return MismatchStudy(labels, params, run_walks(jobs, runs), n)

@@ -23,7 +23,8 @@ from ..hzd.gait import (
 )
 from ..hzd.optimization import ConstraintValue, GaitProblem, evaluate_gait_constraints
 from ..hzd.zero_dynamics import PeriodicOrbit, ZeroDynamics
-from ..robot.robots import ThreeLinkBiped
+from ..robot.model import PlanarBiped
+from ..robot.robots import shipped_robot
 from .controller import REPORT_GAINS, FeedbackLinearization
 from .simulation import WalkResult, simulate
 
@@ -119,10 +120,10 @@ class SeedGaitAnalysis:
 
 
 def analyze_seed_gait(
-    biped: ThreeLinkBiped | None = None, f: tuple[float, ...] = REPORT_SEED_VECTOR
+    biped: PlanarBiped | None = None, f: tuple[float, ...] = REPORT_SEED_VECTOR
 ) -> SeedGaitAnalysis:
     """Study the report's gait (or any seed vector f) on ``biped`` (default: the shipped robot)."""
-    robot = biped if biped is not None else ThreeLinkBiped()
+    robot = biped if biped is not None else shipped_robot("three_link")
     gait = BezierGait.from_seed_vector(f)
     zd = ZeroDynamics(robot, gait)
     s = np.linspace(0.0, 1.0, _PROFILE_SAMPLES)
@@ -238,11 +239,11 @@ class ReportWalk:
 
 
 def report_walk(
-    biped: ThreeLinkBiped | None = None, f: tuple[float, ...] = REPORT_SEED_VECTOR, steps: int = 10
+    biped: PlanarBiped | None = None, f: tuple[float, ...] = REPORT_SEED_VECTOR, steps: int = 10
 ) -> ReportWalk:
     """Reproduce the report's walk: its f, controller values and phase guard, from the impact
     of its pre-impact state (section V-B)."""
-    robot = biped if biped is not None else ThreeLinkBiped()
+    robot = biped if biped is not None else shipped_robot("three_link")
     x_minus = report_pre_impact_state(f)
     x_plus = robot.impact_map(x_minus).x_plus
     seed = BezierGait.from_seed_vector(f)
