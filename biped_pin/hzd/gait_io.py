@@ -27,6 +27,7 @@ else:  # pragma: no cover - Python 3.10
 
 from .._io import atomic_write_text
 from .._validation import as_path, instance, is_real
+from ..codec import dumps, to_json
 from ..exceptions import GaitError
 from ..robot.parameters import BipedParameters
 from .gait import MAX_BEZIER_ORDER, MIN_BEZIER_ORDER, BezierGait, OutputMap
@@ -165,37 +166,27 @@ def gait_document(gait: BezierGait, biped: PlanarBiped) -> dict:
         "alpha": gait.alpha.tolist(),
         "model": robot_record(biped),
         "orbit": _orbit_figures(biped, gait),
-        "metadata": json.loads(json.dumps(metadata, default=_jsonable)),
+        "metadata": _metadata_json(metadata),
     }
 
 
-def _strict(value: Any) -> Any:
-    """A copy of a JSON-ready value with non-finite floats replaced by None (null)."""
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: _strict(v) for k, v in value.items()}
-    if isinstance(value, list):
-        return [_strict(v) for v in value]
-    return value
-
-
-def _jsonable(value: Any) -> Any:
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    raise TypeError(f"metadata value {value!r} is not JSON serialisable")
+def _metadata_json(metadata: dict) -> dict:
+    """The gait's metadata as JSON (:func:`~biped_pin.codec.to_json`), a clear error if not."""
+    try:
+        return to_json(metadata)
+    except TypeError as exc:
+        raise TypeError(f"metadata: {exc}") from exc
 
 
 def design_robot(gait: BezierGait) -> PlanarBiped | None:
     """The robot a gait records (its ``metadata["model"]``), when the package can rebuild it.
 
-    A 3-link gait with parameters gives that :class:`~biped_pin.ThreeLinkBiped`; a gait whose
+    A gait with a shipped robot's parameters gives that robot
+    (:func:`~biped_pin.robot.robots.robot_from_parameters`); a gait whose
     record names a shipped robot with the same URDF digest gives that robot. None otherwise
     (a user's robot: load it with :func:`~biped_pin.load_robot`).
     """
-    from ..robot.robots import ROBOTS, ThreeLinkBiped, shipped_robot
+    from ..robot.robots import ROBOTS, robot_from_parameters, shipped_robot
 
     instance(gait, BezierGait, "gait")
     model = gait.metadata.get("model")
@@ -203,7 +194,7 @@ def design_robot(gait: BezierGait) -> PlanarBiped | None:
         return None
     params = model.get("parameters")
     if isinstance(params, BipedParameters):
-        return ThreeLinkBiped.from_parameters(params)
+        return robot_from_parameters(params)
     digest = model.get("urdf_sha256")
     motors = True if model.get("motors") else None
     for name in ROBOTS:
@@ -221,7 +212,7 @@ def _design_model(gait: BezierGait) -> PlanarBiped:
     Raises:
         GaitError: for another robot's gait that the package cannot rebuild.
     """
-    from ..robot.robots import ThreeLinkBiped
+    from ..robot.robots import shipped_robot
 
     robot = design_robot(gait)
     if robot is not None:
@@ -230,7 +221,7 @@ def _design_model(gait: BezierGait) -> PlanarBiped:
         raise GaitError(
             "the gait's robot is not one the package ships: pass it, save_gait(path, gait, biped)"
         )
-    return ThreeLinkBiped()
+    return shipped_robot("three_link")
 
 
 def save_gait(path: str | os.PathLike, gait: BezierGait, biped: PlanarBiped | None = None) -> Path:
@@ -249,7 +240,7 @@ def save_gait(path: str | os.PathLike, gait: BezierGait, biped: PlanarBiped | No
         biped = _design_model(gait)
     try:
         # Strict JSON: the NaN figures of a gait without an orbit are written as null.
-        text = json.dumps(_strict(gait_document(gait, biped)), indent=2, allow_nan=False) + "\n"
+        text = dumps(gait_document(gait, biped), indent=2) + "\n"
     except TypeError as exc:
         raise GaitError(f"cannot save gait: {exc}") from exc
     return atomic_write_text(dest, text, GaitError, "gait")

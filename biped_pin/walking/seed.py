@@ -9,10 +9,12 @@ next to the report's claimed ``dq1- = f2``.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 
+from ..codec import to_json
 from ..hzd.gait import (
     REPORT_SEED_VECTOR,
     BezierGait,
@@ -21,7 +23,8 @@ from ..hzd.gait import (
 )
 from ..hzd.optimization import ConstraintValue, GaitProblem, evaluate_gait_constraints
 from ..hzd.zero_dynamics import PeriodicOrbit, ZeroDynamics
-from ..robot.robots import ThreeLinkBiped
+from ..robot.model import PlanarBiped
+from ..robot.robots import shipped_robot
 from .controller import REPORT_GAINS, FeedbackLinearization
 from .simulation import WalkResult, simulate
 
@@ -66,6 +69,21 @@ class SeedGaitAnalysis:
         """The default gait constraints this gait violates."""
         return [c for c in self.constraints if not c.satisfied()]
 
+    def to_dict(self) -> dict:
+        """The figures as strict JSON (NaN as null): ``invariance_residual`` (its fields),
+        ``min_swing_height`` [m], ``claimed_dq1_minus`` and ``map_of_claimed`` [rad/s],
+        ``restricted_orbit`` (the orbit's figures) and ``violated_constraints`` (names)."""
+        return to_json(
+            {
+                "invariance_residual": dataclasses.asdict(self.residual),
+                "min_swing_height": self.min_swing_height,
+                "claimed_dq1_minus": self.claimed_dq1_minus,
+                "map_of_claimed": self.map_of_claimed,
+                "restricted_orbit": self.orbit.figures(),
+                "violated_constraints": [c.name for c in self.violated()],
+            }
+        )
+
     def summary(self) -> str:
         """A few lines for printing."""
         r = self.residual
@@ -102,10 +120,10 @@ class SeedGaitAnalysis:
 
 
 def analyze_seed_gait(
-    biped: ThreeLinkBiped | None = None, f: tuple[float, ...] = REPORT_SEED_VECTOR
+    biped: PlanarBiped | None = None, f: tuple[float, ...] = REPORT_SEED_VECTOR
 ) -> SeedGaitAnalysis:
     """Study the report's gait (or any seed vector f) on ``biped`` (default: the shipped robot)."""
-    robot = biped if biped is not None else ThreeLinkBiped()
+    robot = biped if biped is not None else shipped_robot("three_link")
     gait = BezierGait.from_seed_vector(f)
     zd = ZeroDynamics(robot, gait)
     s = np.linspace(0.0, 1.0, _PROFILE_SAMPLES)
@@ -170,6 +188,31 @@ class ReportWalk:
     walk: WalkResult
     physical_walk: WalkResult
 
+    def to_dict(self) -> dict:
+        """The walks as strict JSON (NaN as null): ``walk`` (its ``status`` and per step
+        ``dtheta_minus`` [rad/s], ``period`` [s], ``peak_torque`` [N m] and
+        ``min_normal_force`` [N]) and ``physical_walk`` (``status``, ``message``)."""
+        return to_json(
+            {
+                "walk": {
+                    "status": self.walk.status.value,
+                    "steps": [
+                        {
+                            "dtheta_minus": s.dtheta_minus,
+                            "period": s.period,
+                            "peak_torque": s.peak_torque,
+                            "min_normal_force": float(s.grf[:, 1].min()),
+                        }
+                        for s in self.walk.steps
+                    ],
+                },
+                "physical_walk": {
+                    "status": self.physical_walk.status.value,
+                    "message": self.physical_walk.message,
+                },
+            }
+        )
+
     def summary(self) -> str:
         """Per-step figures and what the closed loop converges to."""
         lines = ["The report's 10 steps (phase guard, kp = 700, kd = 25, eps = 0.5):"]
@@ -196,11 +239,11 @@ class ReportWalk:
 
 
 def report_walk(
-    biped: ThreeLinkBiped | None = None, f: tuple[float, ...] = REPORT_SEED_VECTOR, steps: int = 10
+    biped: PlanarBiped | None = None, f: tuple[float, ...] = REPORT_SEED_VECTOR, steps: int = 10
 ) -> ReportWalk:
     """Reproduce the report's walk: its f, controller values and phase guard, from the impact
     of its pre-impact state (section V-B)."""
-    robot = biped if biped is not None else ThreeLinkBiped()
+    robot = biped if biped is not None else shipped_robot("three_link")
     x_minus = report_pre_impact_state(f)
     x_plus = robot.impact_map(x_minus).x_plus
     seed = BezierGait.from_seed_vector(f)
