@@ -95,6 +95,7 @@ class _Counting:
     calls: list
     name: str = "counting"
     description: str = "the reference, counting its walks"
+    parallel: bool = False
 
     def check(self, biped, controller, options):
         PINOCCHIO.check(biped, controller, options)

@@ -816,3 +816,24 @@ def test_view_listens_on_loopback_only_and_its_server_dies_with_it(sig):
         if proc.poll() is None:
             proc.kill()
             proc.wait()
+
+
+def test_a_compile_is_said_on_stderr_before_it_starts(monkeypatch, capsys, tmp_path):
+    """The CLI prints the compile logger's lines on stderr (the compile itself is the fast
+    path's, faked here by a log line where it would start: a real cold compile is
+    test_jit.py's), and takes its handler away when the command ends."""
+    from biped_pin._jit import COMPILE_LOG
+    from biped_pin.walking.backends import reference
+
+    real = reference.compiled_closed_loop
+
+    def announced(*args):
+        COMPILE_LOG.info("compiling stage for this robot's shape (once; about 5 s)")
+        return real(*args)
+
+    monkeypatch.setattr(reference, "compiled_closed_loop", announced)
+    handlers = list(COMPILE_LOG.handlers)
+    assert main(["walk", "--steps", "1", "--out", str(tmp_path / "w")]) == 0
+    err = capsys.readouterr().err
+    assert "biped-pin: compiling stage for this robot's shape" in err
+    assert COMPILE_LOG.handlers == handlers

@@ -56,9 +56,11 @@ ORDER = [
     "walking.clf_qp",
     "walking.events",
     "walking.results",
+    "walking.backends.base",
     "walking.backends",
     "walking.backends.fast_path",
     "walking.backends.compiled",
+    "walking.backends.reference",
     "walking.simulation",
     "walking.design",
     "walking.reports",
@@ -220,24 +222,6 @@ def test_top_level_init_reexports_with_all():
 
 
 # ------------------------------------------------------------------------- private names
-#: Modules still allowed to reach into another module's private names, until their owner's
-#: rework (issue 23's backend interface, in progress on another branch) lands: the simulator
-#: and its compiled backend, the controllers, the MuJoCo walk, three modules of the zero
-#: dynamics and the gait optimizer, and the planar tree. Every other module is checked; remove
-#: a module from here once it is clean (the test below fails for a listed module that is).
-PRIVATE_CROSSINGS_ALLOWED = {
-    "walking.simulation",
-    "walking.batch",
-    "walking.backends.compiled",
-    "walking.controller",
-    "walking.clf_qp",
-    "walking.pd",
-    "mujoco.walk",
-    "hzd.zero_dynamics",
-    "hzd.constraints",
-    "hzd.transcription",
-    "robot.planar_tree",
-}
 #: Private attributes of other packages that a module uses on purpose: numba's cache internals
 #: (biped_pin/_jit.py relocates its cache) and ``os._exit`` (the meshcat server's child ends
 #: without running the parent's exit handlers).
@@ -245,6 +229,8 @@ FOREIGN_PRIVATES = {
     ("_jit", "caching.CompileResultCacheImpl._locator_classes"),
     ("_jit", "dispatcher._cache"),
     ("_jit", "callback._cache"),
+    ("_jit", "callback._sig"),  # the cache lookup that tells a hit from a compile
+    ("_jit", "callback._targetdescr"),
     ("views._meshcat_server", "os._exit"),
 }
 
@@ -281,9 +267,7 @@ def _private_crossings(name: str, path: Path) -> list[str]:
     return found
 
 
-@pytest.mark.parametrize(
-    "name", [n for n in ORDER if n not in PRIVATE_CROSSINGS_ALLOWED], ids=lambda n: n or "biped_pin"
-)
+@pytest.mark.parametrize("name", ORDER, ids=lambda n: n or "biped_pin")
 def test_no_module_reaches_into_another_modules_private_names(name):
     assert _private_crossings(name, _modules()[name]) == []
 
@@ -307,13 +291,6 @@ def test_the_private_name_check_sees_imports_and_attributes(tmp_path):
         "walking.studies imports _save from views.plots",
         "walking.studies:7 uses biped._init_info",
     ]
-
-
-@pytest.mark.parametrize("name", sorted(PRIVATE_CROSSINGS_ALLOWED))
-def test_an_allowed_module_still_needs_its_allowance(name):
-    """The allow-list only shrinks: a listed module that no longer crosses must leave it."""
-    assert name in ORDER
-    assert _private_crossings(name, _modules()[name]) != []
 
 
 # ----------------------------------------------------------------------- robots, one way

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import logging
 import sys
 from collections.abc import Sequence
 
+from .._jit import COMPILE_LOG
 from ..exceptions import BipedError
 from .common import EXIT_INTERRUPTED, EXIT_OK, report_error
 from .parser import build_parser
@@ -23,6 +25,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.command is None:
         parser.print_help()
         return EXIT_OK
+    # A compile is said on stderr, one line before it starts and one when done.
+    announce = logging.StreamHandler(sys.stderr)
+    announce.setFormatter(logging.Formatter("biped-pin: %(message)s"))
+    COMPILE_LOG.addHandler(announce)
+    level = COMPILE_LOG.level
+    COMPILE_LOG.setLevel(logging.INFO)
     try:
         return int(args.func(args))
     except BipedError as exc:
@@ -32,3 +40,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         kept = f"; the finished walks are in {journal}, rerun with it to resume" if journal else ""
         print(f"biped-pin: interrupted{kept}", file=sys.stderr)
         return EXIT_INTERRUPTED
+    finally:
+        COMPILE_LOG.removeHandler(announce)
+        COMPILE_LOG.setLevel(level)

@@ -17,7 +17,7 @@ from ..mujoco.model import (
 )
 from ..mujoco.sweep import DEFAULT_TIME_CONSTANTS
 from ..robot.robots import ROBOTS
-from ..walking.backends import BACKENDS
+from ..walking.backends import BACKENDS, DEFAULT_BACKEND
 from ..walking.controller import DEFAULT_EPSILON, DEFAULT_KD, DEFAULT_KP
 from ..walking.pd import DEFAULT_PD_KD, DEFAULT_PD_KP
 from ..walking.simulation import SimulationOptions
@@ -78,9 +78,11 @@ def add_common(
         p.add_argument(
             "--backend",
             choices=BACKENDS,
-            default="pinocchio",
-            help="simulator: pinocchio (the reference) or numba (compiled, ~25x faster once "
-            "compiled; the first use compiles it, about a minute, then it is cached)",
+            default=DEFAULT_BACKEND,
+            help="simulator: scipy (the default: SciPy's integrator, the dynamics compiled per "
+            "robot shape where they can be, a few seconds the first time), pinocchio (the "
+            "reference: Pinocchio in every sample) or numba (all compiled, ~170x the reference "
+            "once compiled; the first use compiles it for minutes, then it is cached)",
         )
         add_controller(p)
         add_gains(p)
@@ -326,8 +328,9 @@ def build_parser(json_errors: bool = False) -> argparse.ArgumentParser:
     cross.add_argument(
         "--backend",
         choices=BACKENDS,
-        default="pinocchio",
-        help="the controller at every tick and the rigid walk: pinocchio (the reference) or "
+        default=DEFAULT_BACKEND,
+        help="the controller at every tick and the rigid walk: scipy (the default) or pinocchio "
+        "(the controller's own law; the rigid walk on the default or the reference path) or "
         "numba (compiled: the same law, 1.3-1.7x faster walks; the first use compiles it)",
     )
     cross.add_argument(

@@ -25,9 +25,9 @@ from ..hzd.gait import BezierGait
 from ..robot.model import PlanarBiped
 from ..robot.parameters import BipedParameters
 from ..robot.robots import robot_files, robot_from_urdf_text
-from .backends import BACKENDS
+from .backends import backend_names, get_backend
 from .batch import simulate_batch
-from .controller import Controller, FeedbackLinearization
+from .controller import Controller
 from .distributed import RunOptions, distribute
 from .simulation import MAX_STEPS, SimulationOptions, simulate
 
@@ -447,23 +447,20 @@ def check_backend(backend: object, controller: object = None) -> None:
     API of the studies).
 
     Args:
-        backend: one of :data:`~biped_pin.BACKENDS`.
-        controller: the controller (the numba backend runs feedback linearization only).
+        backend: a name in :func:`~biped_pin.walking.backends.backend_names` (a name: the
+            workers resolve it again).
+        controller: the controller, checked by the backend's own ``check``.
 
     Raises:
         ParameterError: naming the backend.
     """
-    if backend not in BACKENDS:
-        raise ParameterError(f"backend must be one of {BACKENDS}, got {backend!r}")
-    if (
-        backend == "numba"
-        and controller is not None
-        and type(controller) is not (FeedbackLinearization)
-    ):
+    if not isinstance(backend, str):
         raise ParameterError(
-            f"the numba backend runs FeedbackLinearization only, not {type(controller).__name__}"
-            " (use backend='pinocchio')"
+            f"a study's backend must be a name in {backend_names()}, got {type(backend).__name__}"
         )
+    chosen = get_backend(backend)
+    if controller is not None:
+        chosen.check(controller.biped, controller, SimulationOptions())
 
 
 def check_steps(steps: object) -> int:
@@ -546,7 +543,7 @@ def kick_study(
     opts = options or SimulationOptions()
     start, reference = study_reference(biped, controller, x0, opts)
     n = check_steps(steps)
-    if backend == "numba" and runs.scheduler is None and runs.journal is None:
+    if get_backend(backend).parallel and runs.scheduler is None and runs.journal is None:
         labels = [tuple(kick) for kick in k]
         trials = _batched(
             biped, controller, start + k, n, opts, reference, labels, runs.workers, runs.progress

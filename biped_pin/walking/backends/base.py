@@ -39,10 +39,13 @@ class Backend(Protocol):
     Attributes:
         name: the name ``backend=`` takes.
         description: one line on what it is.
+        parallel: its ``walk_batch`` walks in parallel threads (studies hand it whole batches
+            instead of one walk per worker process).
     """
 
     name: str
     description: str
+    parallel: bool
 
     def check(self, biped: PlanarBiped, controller: Controller, options: SimulationOptions) -> None:
         """Raise :class:`~biped_pin.exceptions.ParameterError` naming what this backend does not

@@ -1266,10 +1266,12 @@ class NumbaBackend:
     Attributes:
         name: ``"numba"``.
         description: one line on what it is.
+        parallel: True (batches in parallel threads).
     """
 
     name: str = "numba"
     description: str = "the whole closed loop compiled (numba), batches in parallel threads"
+    parallel: bool = True
 
     def check(self, biped, controller, options) -> None:
         """Feedback linearization on flat ground only (ParameterError otherwise)."""

@@ -38,7 +38,6 @@ __all__ = [
     "N_LAYOUT",
     "CompiledClosedLoop",
     "call_fast_path",
-    "compiled_closed_loop",
     "fast_path_addresses",
     "plain_inputs",
 ]
@@ -511,21 +510,3 @@ class CompiledClosedLoop:
         self._x[:] = x
         self._sample()
         return tuple(self._row[1 + self._n2 :].tolist())
-
-
-def compiled_closed_loop(biped, controller, opts) -> CompiledClosedLoop:
-    """The fast path of a walk of ``biped`` under its own feedback linearization, compiled for
-    the robot's shape (a few seconds the first time, then from the disk cache).
-
-    Raises:
-        ParameterError: when the fast path does not apply (see
-            :func:`~biped_pin.walking.backends.reference.fast_path_applies`).
-    """
-    from ...exceptions import ParameterError
-    from .compiled import walk_kernel_inputs
-
-    inputs = walk_kernel_inputs(biped, controller, opts, addresses=False)
-    plain, parameters, layout = inputs[8], inputs[9], inputs[10]
-    if not plain:
-        raise ParameterError("the compiled fast path does not apply to this walk")
-    return CompiledClosedLoop(parameters, layout, biped.nq, biped.nu)

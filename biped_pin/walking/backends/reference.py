@@ -11,7 +11,7 @@ Two backends share this module:
 - :data:`PINOCCHIO` (``"pinocchio"``), the reference: Pinocchio's algorithms in every sample.
 - :data:`SCIPY` (``"scipy"``, the default): the same walk, with the right-hand side and the
   samples from the planar tree compiled for the robot's shape
-  (:class:`~biped_pin.walking.backends.fast_path.CompiledClosedLoop`) wherever that fast path
+  (:func:`compiled_closed_loop`) wherever that fast path
   applies (:func:`fast_path_applies`); elsewhere it is the reference. Its first use for a robot
   shape compiles two functions (cached on disk).
 """
@@ -25,7 +25,7 @@ import numpy as np
 from scipy.integrate import ode
 
 from ..._validation import as_vector
-from ...exceptions import BipedError
+from ...exceptions import BipedError, ParameterError
 from ...robot.model import PlanarBiped
 from ..controller import Controller, FeedbackLinearization
 from ..events import hermite_root, newton_update
@@ -46,7 +46,13 @@ from ..results import (
 )
 from .base import ControlLaw, Perturbation
 
-__all__ = ["PINOCCHIO", "SCIPY", "ReferenceBackend", "fast_path_applies"]
+__all__ = [
+    "PINOCCHIO",
+    "SCIPY",
+    "ReferenceBackend",
+    "compiled_closed_loop",
+    "fast_path_applies",
+]
 
 _MAX_INTEGRATOR_STEPS = 200_000  # per step; the time limit normally ends a stalled step first
 _NEWTON_ITERATIONS = 30  # event location; converges in 2-4 near a transversal crossing
@@ -76,6 +82,7 @@ class _StepRunner:
         self.m = biped.nu
         omap = self.gait.outputs
         self._c = np.array(omap.c)
+        self.phase_row = self._c  # c: theta = c q (+ the offset)
         self._c0 = omap.phase_offset
         self._H0 = omap.H0
         self.same_model = controller.biped is biped
@@ -354,6 +361,25 @@ def fast_path_applies(biped: PlanarBiped, controller: Controller, opts: Simulati
     )
 
 
+def compiled_closed_loop(biped, controller, opts):
+    """The fast path of a walk of ``biped`` under its own feedback linearization, compiled for
+    the robot's shape (a few seconds the first time, then from the disk cache): a
+    :class:`~biped_pin.walking.backends.fast_path.CompiledClosedLoop`.
+
+    Raises:
+        ParameterError: when the fast path does not apply (see :func:`fast_path_applies`).
+    """
+    # Imported here: the compiled backend's module imports numba and its kernels' definitions.
+    from .compiled import walk_kernel_inputs
+    from .fast_path import CompiledClosedLoop
+
+    inputs = walk_kernel_inputs(biped, controller, opts, addresses=False)
+    plain, parameters, layout = inputs[8], inputs[9], inputs[10]
+    if not plain:
+        raise ParameterError("the compiled fast path does not apply to this walk")
+    return CompiledClosedLoop(parameters, layout, biped.nq, biped.nu)
+
+
 @dataclass(frozen=True)
 class ReferenceBackend:
     """SciPy's DOP853 with the reference's events (see the module's description).
@@ -362,11 +388,13 @@ class ReferenceBackend:
         name: the backend's name.
         description: one line on what it is.
         compiled_dynamics: take the compiled fast path where it applies.
+        parallel: False (the batches are walked one after the other).
     """
 
     name: str
     description: str
     compiled_dynamics: bool
+    parallel: bool = False
 
     def check(self, biped: PlanarBiped, controller: Controller, options: SimulationOptions) -> None:
         """Every controller and terrain runs here."""
@@ -374,8 +402,6 @@ class ReferenceBackend:
     def _fast(self, biped, controller, opts):
         if not (self.compiled_dynamics and fast_path_applies(biped, controller, opts)):
             return None
-        from .fast_path import compiled_closed_loop
-
         return compiled_closed_loop(biped, controller, opts)
 
     def walk(
@@ -530,7 +556,7 @@ def _walk(biped, controller, x, steps, opts, perturbation, fast) -> WalkResult:
                 "impact": impact,
                 "step_length": info_minus[0],
                 "swing_height_at_touchdown": info_minus[1],
-                "dtheta_minus": float(runner._c @ x_minus[n:]),
+                "dtheta_minus": float(runner.phase_row @ x_minus[n:]),
             },
         )
         fn, ft = impact.normal_impulse, impact.tangential_impulse
