@@ -57,7 +57,13 @@ def test_an_unknown_backend_is_refused_naming_the_choices(bad):
         get_backend(bad)
 
 
-@pytest.mark.parametrize("name", backend_names())
+@pytest.mark.parametrize(
+    "name",
+    [
+        pytest.param(n, marks=[pytest.mark.compiled, pytest.mark.slow]) if n == "numba" else n
+        for n in backend_names()
+    ],
+)
 def test_each_backends_control_law_is_feedback_linearization(biped, gait, name):
     controller = FeedbackLinearization(biped, gait)
     options = SimulationOptions(scuff_band=biped_pin.hzd.gait.default_scuff_band(biped))

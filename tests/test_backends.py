@@ -25,6 +25,8 @@ from biped_pin.hzd.gait import default_scuff_band
 from biped_pin.walking.backends import backend_names
 from biped_pin.walking.batch import simulate_batch
 
+pytestmark = [pytest.mark.compiled]
+
 DATA = Path(__file__).parent / "data"
 STATE_TOL = 1e-9  # touchdown states [rad, rad/s]
 TIME_TOL = 1e-9  # step periods [s]
@@ -109,6 +111,7 @@ def robots(biped, gait, rabbit):
     }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["three_link", "rabbit", "frost_style"])
 def test_the_backends_walk_the_same_orbit(robots, name):
     biped, gait = robots[name]
@@ -193,6 +196,7 @@ def _identity_coordinates(P):
     return P, compiled._make_workspace(P)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", ["three_link", "heavy_legs", "rabbit_shape"])
 def test_the_closed_loops_fast_path_is_the_general_loop_bit_for_bit(robots, case):
     """The integrator's stages and samples take the fast path (compiled per robot shape) when
@@ -273,6 +277,7 @@ def test_walks_on_the_fast_path_are_the_general_kernels_walks_bit_for_bit(biped,
     assert 0 in statuses and len(statuses) > 1  # walks that completed and walks that failed
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["three_link", "rabbit"])
 def test_perturbed_starts_agree(robots, name):
     biped, gait = robots[name]
@@ -302,6 +307,7 @@ def _cases(biped, gait):
     }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "case",
     [
@@ -330,6 +336,7 @@ def test_every_ending_agrees_on_the_three_link_robot(biped, gait, case):
         assert ref.status.value == expected[case]
 
 
+@pytest.mark.slow
 def test_rabbit_endings_agree(robots):
     biped, gait = robots["rabbit"]
     for case in ("fell", "slipped", "stalled", "saturated"):
@@ -365,6 +372,7 @@ def test_a_bad_backend_is_refused(biped, controller, orbit, gait):
         simulate(biped, controller, x0, 1, backend="fortran")
 
 
+@pytest.mark.slow
 def test_a_batch_is_the_walks_one_by_one(robots):
     biped, gait = robots["three_link"]
     controller = FeedbackLinearization(biped, gait)

@@ -19,6 +19,8 @@ import biped_pin
 from biped_pin.robot.writers import COLORS
 from biped_pin.views.visualization import export_walk_html
 
+pytestmark = [pytest.mark.browser]
+
 CHROMIUM_ARGS = [
     "--headless=new",
     "--no-sandbox",  # CI runs as root

@@ -283,6 +283,7 @@ def test_optimize_json(capsys, tmp_path, optimal):
     assert path.is_file()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("table", ["[problem]\n", ""], ids=["problem-table", "top-level"])
 def test_optimize_honours_a_toml_config(capsys, tmp_path, biped, table):
     config = tmp_path / "problem.toml"
@@ -315,6 +316,7 @@ def test_optimize_options_override_the_config(capsys, tmp_path, biped):
     assert abs(orbit.speed - 0.45) <= 0.01 + 1e-9
 
 
+@pytest.mark.slow
 def test_infeasible_optimization_exits_1_and_writes_nothing(capsys, tmp_path):
     path = tmp_path / "g.json"
     code, out, err = run(
@@ -337,6 +339,7 @@ def test_infeasible_optimization_exits_1_and_writes_nothing(capsys, tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.slow
 def test_infeasible_optimization_says_so_in_text(capsys, tmp_path):
     path = tmp_path / "g.json"
     code, out, _ = run(
@@ -398,6 +401,7 @@ def test_bad_fps_is_rejected_before_any_work(capsys, tmp_path):
 
 
 # ----------------------------------------------------------------------------------- analyze
+@pytest.mark.slow
 def test_analyze_json_is_stable_with_the_zero_dynamics_eigenvalue(capsys, biped, gait, tmp_path):
     code, out, err = run(
         capsys, "analyze", "--basin-points", "3", "--steps", "6", "--workers", "2", "--json",
@@ -712,6 +716,7 @@ def test_info_html_writes_the_pose_page(capsys, tmp_path):
 
 
 # ------------------------------------------------------------------------------ any robot
+@pytest.mark.slow
 def test_walk_analyze_and_view_take_the_robot(capsys, tmp_path, new_meshcat_servers):
     code, out, _ = run(
         capsys, "walk", "--robot", "rabbit", "--steps", "2", "--no-html", "--no-figures",
@@ -780,6 +785,7 @@ def _listening(pid: int) -> list[tuple[str, int]]:
     return found
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP], ids=["SIGTERM", "SIGHUP"])
 def test_view_listens_on_loopback_only_and_its_server_dies_with_it(sig):
     if not Path("/proc/net/tcp").exists():
@@ -818,6 +824,7 @@ def test_view_listens_on_loopback_only_and_its_server_dies_with_it(sig):
             proc.wait()
 
 
+@pytest.mark.slow
 def test_a_compile_is_said_on_stderr_before_it_starts(monkeypatch, capsys, tmp_path):
     """The CLI prints the compile logger's lines on stderr (the compile itself is the fast
     path's, faked here by a log line where it would start: a real cold compile is

@@ -16,6 +16,8 @@ from test_cli import run
 import biped_pin
 from biped_pin.cli import main
 
+pytestmark = [pytest.mark.mujoco, pytest.mark.slow]
+
 pytest.importorskip("mujoco")
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"

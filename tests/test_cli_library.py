@@ -9,6 +9,8 @@ import pytest
 import biped_pin
 from biped_pin.cli import main
 
+pytestmark = [pytest.mark.slow]
+
 
 def run(capsys, *argv: str) -> tuple[int, str, str]:
     """``main(argv)`` -> (exit code, stdout, stderr); argparse's SystemExit counts as a code."""

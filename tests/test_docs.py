@@ -6,9 +6,12 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 SCRIPT = Path(__file__).resolve().parent.parent / "scripts" / "build_docs.py"
 
 
+@pytest.mark.slow
 def test_api_reference_builds(tmp_path):
     out = tmp_path / "site"
     proc = subprocess.run(

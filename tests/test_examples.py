@@ -10,6 +10,8 @@ import pytest
 
 from conftest import REPO_ROOT
 
+pytestmark = [pytest.mark.slow]
+
 EXAMPLES = sorted((REPO_ROOT / "examples").glob("*.py"))
 
 

@@ -8,7 +8,11 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from biped_pin._jit import CACHE_DIR_VARIABLE, cache_directory
+
+pytestmark = [pytest.mark.compiled, pytest.mark.slow]
 
 PACKAGE = Path(__file__).resolve().parent.parent / "biped_pin"
 

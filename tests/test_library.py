@@ -106,6 +106,7 @@ def mixed(biped):
     return biped_pin.build_library(biped, [0.5, 5.0], problem, steps=3, workers=1)
 
 
+@pytest.mark.slow
 def test_an_infeasible_speed_is_an_entry_not_an_error(mixed):
     lib = mixed
     slow, fast = lib.entries

@@ -189,6 +189,7 @@ def _electrical_cot(robot, gait, loss, samples=4001):
     return energy / (robot.total_mass * robot.gravity * o.step_length)
 
 
+@pytest.mark.slow
 def test_electrical_cost_of_transport_is_optimal_for_itself():
     urdf, _ = biped_pin.shipped_robot_files("rabbit")
     d = _description(

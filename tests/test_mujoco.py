@@ -30,6 +30,8 @@ from biped_pin.mujoco import model as mujoco_model
 
 from conftest import REPO_ROOT
 
+pytestmark = [pytest.mark.mujoco]
+
 mujoco = pytest.importorskip("mujoco")
 
 #: The issue's acceptance bound on the period at a contact time constant of 0.002 s [-].
@@ -221,6 +223,7 @@ def test_without_mujoco_the_package_imports_and_says_what_to_install():
 
 
 # --------------------------------------------------------------------------------- walking
+@pytest.mark.slow
 def test_shipped_gait_walks_10_steps_within_3_percent_of_the_prediction(
     three_link_walk, orbit, biped
 ):
@@ -352,6 +355,7 @@ def test_bad_steps_are_refused(biped, controller, steps):
         mujoco_walk(biped, controller, steps=steps)
 
 
+@pytest.mark.compiled
 def test_compiled_controller_is_the_controller(walker_robot):
     """The numba backend's controller gives the package's controller's torques, and a walk on it
     takes the same steps."""

@@ -95,6 +95,7 @@ def test_slsqp_stays_an_option_and_reaches_the_same_optimum(biped, result):
     assert old.cost == pytest.approx(result.cost, rel=1e-8)
 
 
+@pytest.mark.slow
 def test_infeasible_problem_names_the_binding_constraint(biped, result):
     """2 N m cannot walk the 3-link; the solver's last iterate violates other constraints more
     (clearance, slope), so the limit is named by solving again without it (``result``, the same
@@ -126,6 +127,7 @@ def test_each_objective_is_optimal_for_itself(biped, result):
     assert cot.cost == pytest.approx(cot.orbit.cost_of_transport, rel=1e-6)
 
 
+@pytest.mark.slow
 def test_order_five(biped, result):
     res = optimize_gait(biped, GaitProblem(order=5))
     assert res.success, res.message

@@ -79,6 +79,7 @@ def test_the_simulator_refuses_what_is_not_a_controller():
         simulate(biped, object(), np.r_[orbit.q[0], orbit.dq[0]], 1)
 
 
+@pytest.mark.slow
 def test_the_studies_rebuild_the_controller_in_their_workers():
     """A kick study with the PD controller in two worker processes: each trial equals the same
     walk run here (the workers rebuild the controller from its recipe)."""

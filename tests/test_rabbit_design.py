@@ -15,6 +15,8 @@ import biped_pin
 from biped_pin import GaitProblem, UnlimitedJointWarning, optimize_gait
 from biped_pin.hzd.problem import shipped_problem
 
+pytestmark = [pytest.mark.slow]
+
 #: The independent order-5 design the issue compares with: torque squared per metre at 0.7 m/s.
 INDEPENDENT_COST = 603.0
 KNEES = (("q2_right", 0.05, 2.5), ("q2_left", 0.05, 2.5))

@@ -156,6 +156,7 @@ def _cli(*args, cwd):
     )
 
 
+@pytest.mark.slow
 def test_frost_style_robot_is_optimized_and_walks_from_the_cli(tmp_path):
     """A user's FROST-style URDF (torso root, continuous joints, no foot frames) with its TOML:
     optimize, then walk 10 steps, from the command line."""

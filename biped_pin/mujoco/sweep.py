@@ -24,6 +24,7 @@ from ..codec import to_json
 from ..exceptions import ParameterError
 from ..hzd.zero_dynamics import PeriodicOrbit, ZeroDynamics
 from ..robot.model import PlanarBiped
+from ..walking.backends import DEFAULT_BACKEND
 from ..walking.controller import Controller
 from ..walking.results import WalkResult
 from ..walking.simulation import simulate
@@ -219,7 +220,7 @@ def crosscheck(
     steps: int = 10,
     options: MujocoOptions | None = None,
     x0: object | None = None,
-    backend: str = "pinocchio",
+    backend: str = DEFAULT_BACKEND,
 ) -> CrossCheck:
     """Walk the controller's gait in MuJoCo at each contact time constant, beside the rigid
     prediction.

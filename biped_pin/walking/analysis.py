@@ -21,6 +21,7 @@ from ..codec import to_json
 from ..exceptions import ParameterError
 from ..hzd.zero_dynamics import PeriodicOrbit, ZeroDynamics
 from ..robot.model import PlanarBiped
+from .backends import DEFAULT_BACKEND
 from .controller import Controller
 from .distributed import RunOptions
 from .poincare import PoincareResult, poincare_analysis
@@ -165,7 +166,7 @@ def analyze(
     steps: int = 15,
     basin_points: int = 7,
     guard: str = "foot",
-    backend: str = "pinocchio",
+    backend: str = DEFAULT_BACKEND,
     run: RunOptions | None = None,
     workers: int | None = None,
     progress: Callable[[int, int], None] | None = None,

@@ -25,7 +25,7 @@ from ..hzd.gait import BezierGait
 from ..robot.model import PlanarBiped
 from ..robot.parameters import BipedParameters
 from ..robot.robots import robot_files, robot_from_urdf_text
-from .backends import backend_names, get_backend
+from .backends import DEFAULT_BACKEND, backend_names, get_backend
 from .batch import simulate_batch
 from .controller import Controller
 from .distributed import RunOptions, distribute
@@ -228,7 +228,7 @@ class _WalkSpec:
     theta_minus: float
     recipe: tuple  # (controller class, keyword arguments): see Controller.recipe
     options: SimulationOptions
-    backend: str = "pinocchio"
+    backend: str = DEFAULT_BACKEND
 
 
 def robot_spec(biped: PlanarBiped) -> RobotSpec:
@@ -248,7 +248,7 @@ def walk_spec(
     design: PlanarBiped,
     controller: Controller,
     options: SimulationOptions,
-    backend: str = "pinocchio",
+    backend: str = DEFAULT_BACKEND,
 ) -> _WalkSpec:
     """The picklable description of one study walk (internal API of the studies).
 
@@ -493,7 +493,7 @@ def kick_study(
     *,
     scheduler: str | None = None,
     journal: str | os.PathLike | None = None,
-    backend: str = "pinocchio",
+    backend: str = DEFAULT_BACKEND,
     run: RunOptions | None = None,
 ) -> PerturbationStudy:
     """Steps-to-failure and convergence after state perturbations / velocity kicks at impact.
@@ -565,7 +565,7 @@ def mismatch_study(
     *,
     scheduler: str | None = None,
     journal: str | os.PathLike | None = None,
-    backend: str = "pinocchio",
+    backend: str = DEFAULT_BACKEND,
     run: RunOptions | None = None,
 ) -> MismatchStudy:
     """Walk robots whose masses or lengths differ from the design model ``design``.
@@ -626,7 +626,7 @@ def basin_of_attraction(
     *,
     scheduler: str | None = None,
     journal: str | os.PathLike | None = None,
-    backend: str = "pinocchio",
+    backend: str = DEFAULT_BACKEND,
     run: RunOptions | None = None,
 ) -> BasinResult:
     """Estimate the basin of attraction on a 2-D grid of offsets of the post-impact start.
