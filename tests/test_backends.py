@@ -25,7 +25,7 @@ from biped_pin.hzd.gait import default_scuff_band
 from biped_pin.walking.backends import backend_names
 from biped_pin.walking.batch import simulate_batch
 
-pytestmark = [pytest.mark.compiled]
+pytestmark = [pytest.mark.compiled, pytest.mark.slow]  # the kernels: minutes to compile cold
 
 DATA = Path(__file__).parent / "data"
 STATE_TOL = 1e-9  # touchdown states [rad, rad/s]

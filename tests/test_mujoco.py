@@ -356,6 +356,7 @@ def test_bad_steps_are_refused(biped, controller, steps):
 
 
 @pytest.mark.compiled
+@pytest.mark.slow
 def test_compiled_controller_is_the_controller(walker_robot):
     """The numba backend's controller gives the package's controller's torques, and a walk on it
     takes the same steps."""
