@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import logging
 import os
+import threading
 import time
 from collections.abc import Callable
 from functools import cache
@@ -23,12 +24,55 @@ from pathlib import Path
 from typing import Any, ClassVar
 
 import numba as nb
+from numba.core import event as _numba_event
 
 __all__ = ["CACHE_DIR_VARIABLE", "COMPILE_LOG", "c_callback", "cache_directory", "kernel"]
 
 #: The logger that announces a compile before it starts and says when it ended (INFO); the
 #: CLI prints it on stderr. A cache hit says nothing.
 COMPILE_LOG = logging.getLogger("biped_pin.compile")
+
+#: Seconds the kernels named here take to compile cold on a 2-core machine (measured; said in
+#: the announcement): the compiled backend's walk kernels.
+KERNEL_COMPILE_ESTIMATES_S = {"walk_kernel": 200, "_walk_many": 200}
+
+
+class _CompileAnnouncer(_numba_event.Listener):
+    """Says on :data:`COMPILE_LOG` when numba starts compiling one of the package's kernels (a
+    cache miss: numba sends no event for a cache hit) and when that outermost compile ends; the
+    kernels it compiles on the way are part of it."""
+
+    def __init__(self) -> None:
+        self._local = threading.local()
+
+    def on_start(self, event: Any) -> None:
+        depth = getattr(self._local, "depth", 0)
+        self._local.depth = depth + 1
+        if depth:
+            return
+        func = getattr(event.data.get("dispatcher"), "py_func", None)
+        module = getattr(func, "__module__", "") or ""
+        self._local.name = func.__name__ if module.startswith("biped_pin") else None
+        if self._local.name is None:
+            return
+        self._local.start = time.perf_counter()
+        estimate = KERNEL_COMPILE_ESTIMATES_S.get(self._local.name)
+        COMPILE_LOG.info(
+            "compiling the kernel %s (once; %s, then cached in %s)",
+            self._local.name,
+            f"about {estimate} s" if estimate else "seconds",
+            cache_directory(),
+        )
+
+    def on_end(self, event: Any) -> None:
+        self._local.depth = max(getattr(self._local, "depth", 1) - 1, 0)
+        if self._local.depth == 0 and getattr(self._local, "name", None):
+            elapsed = time.perf_counter() - self._local.start
+            COMPILE_LOG.info("compiled %s in %.1f s", self._local.name, elapsed)
+            self._local.name = None
+
+
+_numba_event.register("numba:compile", _CompileAnnouncer())
 
 #: What a C callback's compile takes on a 2-core machine [s] (measured: 2.3 and 6.9 s for the
 #: fast path's two; announced).

@@ -163,3 +163,26 @@ def test_a_compile_is_announced_before_it_starts_and_a_cache_hit_is_silent(tmp_p
         start = first.index(f"compiling {name} for this robot's shape")
         assert first.index(f"compiled {name} in ", start) > start
     assert "compil" not in run()
+
+
+def test_a_kernel_compile_is_announced_and_a_cache_hit_is_silent(tmp_path):
+    """numba's compile event, for the package's kernels: "compiling the kernel _clenshaw" and
+    how long it took in the first process; nothing in the second, which loads it."""
+    probe = "import logging; logging.basicConfig(level=logging.INFO)\n" + _PROBE
+    env = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_CACHE")}
+    env.update({CACHE_DIR_VARIABLE: str(tmp_path / "cache")}, PYTHONPATH=str(PACKAGE.parent))
+
+    def run() -> str:
+        return subprocess.run(
+            [sys.executable, "-c", probe],
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=120,
+            check=True,
+        ).stderr
+
+    first = run()
+    start = first.index("compiling the kernel _clenshaw")
+    assert first.index("compiled _clenshaw in ", start) > start
+    assert "compil" not in run()
