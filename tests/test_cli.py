@@ -567,6 +567,10 @@ def _not_a_gait(tmp_path: Path) -> Path:
         (["view", "--no-browser", "--hold", "0", "--gait", "{garbage}"], ["not valid JSON"]),
         (["walk", "--gait", "{list}"], ["list.json", "JSON object"]),
         (["walk", "--kick", "1:0.1,0"], ["--kick"]),
+        (
+            ["walk", "--controller", "pd", "--backend", "numba"],
+            ["--controller pd with --backend numba", "FeedbackLinearization only"],
+        ),
         (["walk", "--kick", "one:0.1,0,0"], ["--kick", "STEP:dq1,...,dq3"]),
         (["walk", "--kick", "0.1,0,0"], ["--kick"]),
         (["walk", "--kick", "1:a,b,c"], ["--kick"]),
@@ -826,8 +830,8 @@ def test_view_listens_on_loopback_only_and_its_server_dies_with_it(sig):
 
 @pytest.mark.slow
 def test_a_compile_is_said_on_stderr_before_it_starts(monkeypatch, capsys, tmp_path):
-    """The CLI prints the compile logger's lines on stderr (the compile itself is the fast
-    path's, faked here by a log line where it would start: a real cold compile is
+    """On a terminal the CLI prints the compile logger's lines on stderr (the compile itself is
+    the fast path's, faked here by a log line where it would start: a real cold compile is
     test_jit.py's), and takes its handler away when the command ends."""
     from biped_pin._jit import COMPILE_LOG
     from biped_pin.walking.backends import reference
@@ -839,6 +843,7 @@ def test_a_compile_is_said_on_stderr_before_it_starts(monkeypatch, capsys, tmp_p
         return real(*args)
 
     monkeypatch.setattr(reference, "compiled_closed_loop", announced)
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)  # a terminal's stderr
     handlers = list(COMPILE_LOG.handlers)
     assert main(["walk", "--steps", "1", "--out", str(tmp_path / "w")]) == 0
     err = capsys.readouterr().err

@@ -25,12 +25,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.command is None:
         parser.print_help()
         return EXIT_OK
-    # A compile is said on stderr, one line before it starts and one when done.
+    # A compile is said on a terminal's stderr, one line before it starts and one when done
+    # (piped or captured, stderr keeps to the one-line errors scripts read).
     announce = logging.StreamHandler(sys.stderr)
     announce.setFormatter(logging.Formatter("biped-pin: %(message)s"))
-    COMPILE_LOG.addHandler(announce)
     level = COMPILE_LOG.level
-    COMPILE_LOG.setLevel(logging.INFO)
+    if sys.stderr.isatty():
+        COMPILE_LOG.addHandler(announce)
+        COMPILE_LOG.setLevel(logging.INFO)
     try:
         return int(args.func(args))
     except BipedError as exc:

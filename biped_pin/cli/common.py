@@ -26,10 +26,12 @@ from ..robot.model import PlanarBiped, load_robot
 from ..robot.robots import robot_from_urdf_file, shipped_robot
 from ..robot.terrain import Flat, Ledge, Profile, Slope, Terrain
 from ..robot.writers import three_link_description
+from ..walking.backends import get_backend
 from ..walking.clf_qp import ClfQp, ClfQpSettings
 from ..walking.controller import Controller, FeedbackLinearization
 from ..walking.distributed import RunOptions
 from ..walking.pd import JointPD
+from ..walking.results import SimulationOptions
 from ..walking.simulation import WalkResult, simulate
 
 #: The CLI's --controller choices.
@@ -165,14 +167,20 @@ def make_controller(args: argparse.Namespace, biped: PlanarBiped, gait: BezierGa
         UsageError: for a controller the ``--backend`` cannot run.
     """
     kind = getattr(args, "controller", "fl")
-    if kind != "fl" and getattr(args, "backend", "pinocchio") == "numba":
-        raise UsageError(f"--controller {kind} runs on --backend pinocchio only")
     if kind == "pd":
-        return JointPD(biped, gait, args.pd_kp, args.pd_kd, args.u_max)
-    if kind == "clf-qp":
+        controller = JointPD(biped, gait, args.pd_kp, args.pd_kd, args.u_max)
+    elif kind == "clf-qp":
         settings = ClfQpSettings(kp=args.kp, kd=args.kd, epsilon=args.epsilon, u_max=args.u_max)
-        return ClfQp(biped, gait, settings)
-    return FeedbackLinearization(biped, gait, args.kp, args.kd, args.epsilon, args.u_max)
+        controller = ClfQp(biped, gait, settings)
+    else:
+        controller = FeedbackLinearization(biped, gait, args.kp, args.kd, args.epsilon, args.u_max)
+    backend = getattr(args, "backend", None)
+    if backend is not None:  # the backend's own rule, before any work
+        try:
+            get_backend(backend).check(biped, controller, SimulationOptions())
+        except ParameterError as exc:
+            raise UsageError(f"--controller {kind} with --backend {backend}: {exc}") from exc
+    return controller
 
 
 def vector(text: str, n: int, name: str) -> np.ndarray:
