@@ -32,9 +32,18 @@ __all__ = ["CACHE_DIR_VARIABLE", "COMPILE_LOG", "c_callback", "cache_directory",
 #: CLI prints it on stderr. A cache hit says nothing.
 COMPILE_LOG = logging.getLogger("biped_pin.compile")
 
-#: Seconds the kernels named here take to compile cold on a 2-core machine (measured; said in
-#: the announcement): the compiled backend's walk kernels.
-KERNEL_COMPILE_ESTIMATES_S = {"walk_kernel": 200, "_walk_many": 200}
+#: Seconds the kernels named here take to compile cold on a 2-core machine, idle (measured; said
+#: in the announcement): the planar tree's and the zero dynamics' (a first walk's), and the
+#: compiled backend's walk kernels (under load).
+KERNEL_COMPILE_ESTIMATES_S = {
+    "stance_terms": 2,
+    "swing_state": 1,
+    "impact": 11,
+    "surface_kernel": 4,
+    "_surface_algebra": 1,
+    "walk_kernel": 200,
+    "_walk_many": 200,
+}
 
 
 class _CompileAnnouncer(_numba_event.Listener):
