@@ -232,6 +232,7 @@ FOREIGN_PRIVATES = {
     ("_jit", "callback._sig"),  # the cache lookup that tells a hit from a compile
     ("_jit", "callback._targetdescr"),
     ("views._meshcat_server", "os._exit"),
+    ("cli.app", "command._actions"),  # argparse's list of a parser's options (no public form)
 }
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import logging
 import sys
 from collections.abc import Sequence
@@ -12,6 +13,16 @@ from .common import EXIT_INTERRUPTED, EXIT_OK, report_error
 from .parser import build_parser
 
 __all__ = ["main"]
+
+
+def given_empty(command: argparse.ArgumentParser, args: argparse.Namespace) -> str | None:
+    """The first option of ``command`` given an empty (or blank) text, or None."""
+    for action in command._actions:  # argparse's documented attribute has no public form
+        value = getattr(args, action.dest, None)
+        values = value if isinstance(value, list) else [value]
+        if action.option_strings and any(isinstance(v, str) and not v.strip() for v in values):
+            return "/".join(action.option_strings)
+    return None
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -25,6 +36,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.command is None:
         parser.print_help()
         return EXIT_OK
+    command = getattr(parser, "commands", {}).get(args.command)
+    empty = given_empty(command, args) if command is not None else None
+    if empty is not None:  # an option given is an option used or refused
+        command.error(f"{empty} is empty: give it a value or leave the option out")
     # A compile is said on a terminal's stderr, one line before it starts and one when done
     # (piped or captured, stderr keeps to the one-line errors scripts read).
     announce = logging.StreamHandler(sys.stderr)
