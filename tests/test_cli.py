@@ -867,7 +867,7 @@ def test_a_compile_is_said_on_stderr_before_it_starts(monkeypatch, capsys, tmp_p
 def test_an_option_given_empty_is_refused_not_ignored(capsys, argv):
     """The class: an option given a blank text (a script's unset variable) is named and
     refused before any work, never taken as if it were not given."""
-    code, out, err = run(capsys, *argv)
+    code, _out, err = run(capsys, *argv)
     assert code == 2
     line = one_line_error(err)
     assert f"{argv[-2]} is empty" in line
