@@ -106,3 +106,38 @@ def test_bad_input_raises(biped, setup, call):
     _, controller, _ = setup
     with pytest.raises(biped_pin.ParameterError):
         call(biped, controller)
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda b, c: biped_pin.kick_study(b, c, np.zeros((1000, 6)), steps=10_000),
+        lambda b, c: biped_pin.terrain_study(b, c, [biped_pin.Flat()] * 100, steps=100_000),
+        lambda b, c: biped_pin.torque_limit_study(b, c, np.linspace(1, 50, 60), steps=100_000),
+        lambda b, c: biped_pin.analyze(b, c, steps=1_000, basin_points=100),
+    ],
+    ids=["kicks", "terrains", "torque limits", "analyze"],
+)
+def test_work_is_bounded_as_a_product_before_any_walk(biped, setup, call, monkeypatch):
+    """The class: walks and steps each within their bound, their product not: refused before
+    the first walk (a walk would fail this test)."""
+    from biped_pin.walking import robustness
+
+    _, controller, _ = setup
+
+    def no_walk(*args, **kwargs):
+        raise AssertionError("a walk started")
+
+    monkeypatch.setattr(robustness, "simulate", no_walk)
+    monkeypatch.setattr(biped_pin, "simulate", no_walk)
+    with pytest.raises(biped_pin.ParameterError, match="walk-steps"):
+        call(biped, controller)
+
+
+def test_a_batch_is_bounded_as_a_product(biped, setup):
+    from biped_pin.walking.batch import MAX_BATCH_WALK_STEPS, simulate_batch
+
+    _, controller, orbit = setup
+    starts = np.zeros((MAX_BATCH_WALK_STEPS // 1000 + 1, 6))
+    with pytest.raises(biped_pin.ParameterError, match="walk-steps"):
+        simulate_batch(biped, controller, starts, 1000, backend="scipy")

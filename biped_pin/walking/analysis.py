@@ -205,7 +205,7 @@ def analyze(
         run, workers=workers, progress=progress, scheduler=scheduler, journal=journal
     )
     points = _basin_points(basin_points)
-    n = check_steps(steps)
+    n = check_steps(steps, max(points**2, 1))  # the basin's walks: the work, before any
     check_backend(backend, controller)
     if guard not in ("foot", "phase"):
         raise ParameterError(f"guard must be 'foot' or 'phase', got {guard!r}")

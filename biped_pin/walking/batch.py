@@ -19,10 +19,13 @@ from .backends import Backend
 from .results import MAX_STEPS, BatchResult, SimulationOptions
 from .simulation import walk_backend, walk_options
 
-__all__ = ["MAX_BATCH_WALKS", "BatchResult", "simulate_batch"]
+__all__ = ["MAX_BATCH_WALKS", "MAX_BATCH_WALK_STEPS", "BatchResult", "simulate_batch"]
 
-#: Most walks one batch may hold (its tables grow with walks x steps).
+#: Most walks one batch may hold.
 MAX_BATCH_WALKS = 1_000_000
+#: Most walk-steps (walks x steps) one batch may ask for: its tables grow with the product (at
+#: this bound RABBIT's compiled step table is about 350 MB; each factor alone allowed TiB).
+MAX_BATCH_WALK_STEPS = 1_000_000
 
 
 def simulate_batch(
@@ -62,6 +65,11 @@ def simulate_batch(
         raise ParameterError(f"steps must be a positive integer, got {steps!r}")
     if steps > MAX_STEPS:
         raise ParameterError(f"steps must be at most {MAX_STEPS}, got {steps}")
+    if X0.shape[0] * int(steps) > MAX_BATCH_WALK_STEPS:
+        raise ParameterError(
+            f"{X0.shape[0]} walks x {steps} steps = {X0.shape[0] * int(steps)} walk-steps: a batch "
+            f"holds at most {MAX_BATCH_WALK_STEPS} (its tables grow with the product); split it"
+        )
     if threads is not None and (
         not isinstance(threads, int) or isinstance(threads, bool) or threads < 1
     ):

@@ -408,6 +408,9 @@ def study_reference(
 
 #: Most walks one study may ask for (each is a whole walk; a bigger study is a batch of these).
 MAX_STUDY_WALKS = 100_000
+#: Most walk-steps (walks x steps) one study may ask for: its results grow with the product
+#: (each bound alone allowed 1e10 steps of work before the first walk).
+MAX_STUDY_WALK_STEPS = 5_000_000
 
 
 def check_options(options: object) -> None:
@@ -463,20 +466,26 @@ def check_backend(backend: object, controller: object = None) -> None:
         chosen.check(controller.biped, controller, SimulationOptions())
 
 
-def check_steps(steps: object) -> int:
-    """``steps`` per walk validated (internal API of the studies).
+def check_steps(steps: object, walks: int = 1) -> int:
+    """``steps`` per walk validated, and the study's work (internal API of the studies).
 
     Args:
         steps: an integer from 2 to :data:`~biped_pin.walking.simulation.MAX_STEPS`.
+        walks: how many walks of that many steps the study asks for.
 
     Returns:
         ``steps``.
 
     Raises:
-        ParameterError: for anything else.
+        ParameterError: for anything else, or more than :data:`MAX_STUDY_WALK_STEPS` in all.
     """
     if not isinstance(steps, int) or isinstance(steps, bool) or not 2 <= steps <= MAX_STEPS:
         raise ParameterError(f"steps must be an integer from 2 to {MAX_STEPS}, got {steps!r}")
+    if walks * steps > MAX_STUDY_WALK_STEPS:
+        raise ParameterError(
+            f"{walks} walks x {steps} steps = {walks * steps} walk-steps: a study asks for at most "
+            f"{MAX_STUDY_WALK_STEPS}; split it or take fewer steps"
+        )
     return steps
 
 
@@ -541,8 +550,8 @@ def kick_study(
             f"{len(k)} kicks: a study runs at most {MAX_STUDY_WALKS} walks; split it into batches"
         )
     opts = options or SimulationOptions()
+    n = check_steps(steps, len(k))
     start, reference = study_reference(biped, controller, x0, opts)
-    n = check_steps(steps)
     if get_backend(backend).parallel and runs.scheduler is None and runs.journal is None:
         labels = [tuple(kick) for kick in k]
         trials = _batched(
@@ -596,6 +605,7 @@ def mismatch_study(
         )
     if len(params) > MAX_STUDY_WALKS:
         raise ParameterError(f"a study runs at most {MAX_STUDY_WALKS} walks, got {len(params)}")
+    n = check_steps(steps, len(params))
     robots = []
     for p in params:
         try:
@@ -604,7 +614,6 @@ def mismatch_study(
             raise ParameterError(f"variants: {exc}") from exc
     opts = options or SimulationOptions()
     start, _ = study_reference(design, controller, None, opts)
-    n = check_steps(steps)
     jobs = []
     for label, robot in zip(labels, robots, strict=True):
         spec = walk_spec(robot, design, controller, opts, backend)

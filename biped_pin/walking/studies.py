@@ -184,7 +184,7 @@ def terrain_study(
         raise ParameterError("terrains must be a non-empty list of Terrain objects")
     base = options or SimulationOptions()
     opts = [replace(base, terrain=t) for t in terrains]
-    n = check_steps(steps)
+    n = check_steps(steps, len(opts))
     labels = [t.describe() for t in terrains]
     trials = _walks(biped, [controller] * len(opts), opts, labels, n, runs)
     return TerrainStudy(terrains, tuple(trials), n)
@@ -291,7 +291,7 @@ def torque_limit_study(
         raise ParameterError("limits must be a non-empty list of positive torques [N m]")
     controllers = [_with_limit(controller, float(u)) for u in grid]
     opts = [options or SimulationOptions()] * grid.size
-    n = check_steps(steps)
+    n = check_steps(steps, grid.size)
     labels = [f"u_max = {u:.4g} N m" for u in grid]
     trials = _walks(biped, controllers, opts, labels, n, runs)
     ok = np.array([t.survived for t in trials])
