@@ -137,7 +137,7 @@ def test_work_is_bounded_as_a_product_before_any_walk(biped, setup, call, monkey
 def test_a_batch_is_bounded_as_a_product(biped, setup):
     from biped_pin.walking.batch import MAX_BATCH_WALK_STEPS, simulate_batch
 
-    _, controller, orbit = setup
+    _, controller, _ = setup
     starts = np.zeros((MAX_BATCH_WALK_STEPS // 1000 + 1, 6))
     with pytest.raises(biped_pin.ParameterError, match="walk-steps"):
         simulate_batch(biped, controller, starts, 1000, backend="scipy")
