@@ -328,3 +328,44 @@ def test_every_study_takes_run_options(biped, controller, local_study):
     with pytest.raises(biped_pin.ParameterError, match="not both"):
         biped_pin.build_library(biped, [0.5], run=run, journal="x.jsonl")
     assert distribute(abs, [(-1,), (2,)], run=RunOptions(workers=1)) == [1, 2]
+
+
+def _http_seen_from_a_worker(_: int) -> tuple[int | None, list[int]]:
+    """From inside a Dask worker: what 127.0.0.1:8787 answers (None: refused), and the HTTP
+    status of the scheduler's and this worker's HTTP ports for the usual routes."""
+    import socket
+    import urllib.error
+    import urllib.request
+
+    from distributed import get_worker
+
+    probe = socket.socket()
+    try:
+        code = probe.connect_ex(("127.0.0.1", 8787))
+    finally:
+        probe.close()
+    worker = get_worker()
+    ports = [worker.http_server.port if hasattr(worker.http_server, "port") else None]
+    statuses = []
+    link = worker.client.dashboard_link if hasattr(worker, "client") else None
+    urls = [link] if link else []
+    for port in ports:
+        if port:
+            urls.append(f"http://127.0.0.1:{port}/health")
+    for url in urls:
+        for path in ("/status", "/health", "/metrics", "/"):
+            target = url.rsplit("/", 1)[0] + path
+            try:
+                statuses.append(urllib.request.urlopen(target, timeout=2).status)
+            except urllib.error.HTTPError as exc:
+                statuses.append(exc.code)
+    return (None if code != 0 else code), statuses
+
+
+def test_an_embedded_cluster_serves_no_http_route_and_nothing_on_8787():
+    """The class: no HTTP server nobody asked for. Dask's scheduler always listens for HTTP;
+    here it is a free loopback port that answers 404 to every route (dashboard, health,
+    metrics), and 8787 stays closed."""
+    ((refused, statuses),) = distribute(_http_seen_from_a_worker, [(0,)], scheduler="local")
+    assert refused is None, "something listens on 127.0.0.1:8787"
+    assert statuses and all(code == 404 for code in statuses), statuses

@@ -6,7 +6,8 @@ tuple of positional arguments) and returns the results in job order, wherever th
 * ``scheduler=None``: local processes (``concurrent.futures``, ``workers`` of them; one runs
   the jobs in this process);
 * ``scheduler="local"``: an embedded ``dask.distributed.LocalCluster`` (worker processes with
-  one thread each, listening on 127.0.0.1 only, no dashboard), started and closed by the call;
+  one thread each, listening on 127.0.0.1 only; no dashboard: Dask's HTTP ports, which it
+  always opens, take a free loopback port and serve no route), started and closed by the call;
 * ``scheduler="tcp://HOST:PORT"``: a running Dask cluster (the package must be importable on its
   workers); the call fails with a :class:`~biped_pin.ParameterError` when the scheduler cannot
   be reached within ``connect_timeout``.
@@ -438,19 +439,27 @@ def _dask():
     return config, Client, LocalCluster, as_completed
 
 
+#: Dask's HTTP routes (dashboard, health, metrics, ...): none, in the embedded cluster.
+_NO_HTTP = {"distributed.scheduler.http.routes": [], "distributed.worker.http.routes": []}
+
+
 def _run_dask(function, todo, scheduler, count, timeout, on_result) -> None:
     config, Client, LocalCluster, as_completed = _dask()
     cluster = client = None
     futures: dict = {}
     try:
-        with config.set({"distributed.comm.timeouts.connect": f"{timeout}s"}):
+        with config.set({"distributed.comm.timeouts.connect": f"{timeout}s", **_NO_HTTP}):
             if scheduler == "local":
+                # Dask's scheduler and workers always open an HTTP port (dashboard_address=None
+                # still meant 8787): on loopback, on a free port, serving no route at all.
                 cluster = LocalCluster(
                     n_workers=count,
                     threads_per_worker=1,
                     processes=True,
                     host=_LOCAL_HOST,
-                    dashboard_address=None,
+                    dashboard_address=f"{_LOCAL_HOST}:0",
+                    worker_dashboard_address=f"{_LOCAL_HOST}:0",
+                    scheduler_kwargs={"dashboard": False},
                     silence_logs=logging.ERROR,
                 )
                 client = Client(cluster, timeout=timeout, set_as_default=False)
