@@ -8,9 +8,11 @@ temporary file is removed on any failure. The result gets the permissions of an 
 
 from __future__ import annotations
 
+import contextlib
 import os
+import shutil
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 from .exceptions import BipedError
@@ -70,3 +72,39 @@ def atomic_write_text(
             fh.write(text)
 
     return atomic_write(path, write, error, what)
+
+
+@contextlib.contextmanager
+def all_or_nothing(folder: str | os.PathLike, error: type[BipedError]) -> Iterator[Path]:
+    """A staging folder whose files appear in ``folder`` together when the block ends, or none
+    of them when it raises (and ``folder`` itself is removed again if the block made it).
+
+    Args:
+        folder: the destination folder (made, with its parents, if it does not exist).
+        error: the package exception to raise when the folder cannot be made.
+
+    Yields:
+        The staging folder (inside ``folder``: the final moves are renames).
+    """
+    dest = Path(folder)
+    made = []
+    for part in reversed([dest, *dest.parents]):
+        if not part.exists():
+            made.append(part)
+    try:
+        dest.mkdir(parents=True, exist_ok=True)
+        stage = Path(tempfile.mkdtemp(prefix=".staging-", dir=dest))
+    except OSError as exc:
+        raise error(f"cannot create the output folder {dest}: {exc}") from exc
+    done = False
+    try:
+        yield stage
+        for item in sorted(stage.iterdir()):
+            os.replace(item, dest / item.name)
+        done = True
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
+        if not done:  # leave nothing: the folders this call made, emptied again
+            for part in reversed(made):
+                with contextlib.suppress(OSError):
+                    part.rmdir()

@@ -11,6 +11,7 @@ from scipy.integrate import solve_ivp
 
 import biped_pin
 from biped_pin import BipedError
+from biped_pin.cli import main
 from biped_pin.hzd import bezier
 
 
@@ -368,3 +369,82 @@ def test_the_cli_refuses_a_gait_designed_for_another_description(tmp_path):
         "walk", "--urdf", str(urdf), "--description", str(moved), "--gait", str(rabbit_gait_path())
     )
     assert proc.returncode == 2 and "another description" in proc.stderr
+
+
+# ------------------------------------------------------- outputs checked before any work
+@pytest.mark.parametrize(
+    ("argv", "needle"),
+    [
+        (["optimize", "--out", "{file}/gait.json"], "does not exist"),
+        (["optimize", "--out", "{tmp}"], "is a folder"),
+        (["library", "--speeds", "0.4:0.5:0.1", "--out", "{file}/lib.json"], "does not exist"),
+        (
+            ["library", "--speeds", "0.4:0.5:0.1", "--figures", "{file}/figs"],
+            "is a file, not a folder",
+        ),
+        (["walk", "--out", "{file}"], "is a file, not a folder"),
+        (["walk", "--out", "{file}/sub"], "is a file, not a folder"),
+        (["analyze", "--out", "{file}/sub"], "is a file, not a folder"),
+    ],
+)
+def test_an_output_that_cannot_be_written_is_refused_before_any_work(
+    capsys, tmp_path, monkeypatch, argv, needle
+):
+    """The class: --out/--figures that cannot be written are found before the optimizer, the
+    library or a walk starts (each would fail this test if it ran)."""
+    import biped_pin.cli.analyze
+    import biped_pin.cli.design
+    import biped_pin.cli.walk
+
+    def no_work(*args, **kwargs):
+        raise AssertionError("work started before the output was checked")
+
+    for module, name in [
+        (biped_pin.cli.design, "optimize_gait"),
+        (biped_pin.cli.walk, "walk_from_orbit"),
+        (biped_pin.cli.analyze, "analyze"),
+    ]:
+        monkeypatch.setattr(module, name, no_work)
+    monkeypatch.setattr(biped_pin.walking.library, "build_library", no_work)
+    blocker = tmp_path / "a-file"
+    blocker.write_text("x", encoding="utf-8")
+    args = [a.replace("{file}", str(blocker)).replace("{tmp}", str(tmp_path)) for a in argv]
+    code = main(args)
+    err = capsys.readouterr().err
+    assert code == 2
+    assert needle in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_out_through_dot_dot_makes_no_folder_on_the_way(capsys, tmp_path):
+    out = tmp_path / "a" / ".." / "b"
+    assert main(["walk", "--steps", "1", "--no-figures", "--out", str(out)]) == 0
+    assert (tmp_path / "b" / "walk.html").is_file()
+    assert not (tmp_path / "a").exists()
+
+
+@pytest.mark.parametrize(("command", "fail_at"), [("walk", 3), ("analyze", 2)])
+def test_a_failing_figure_leaves_no_file_and_no_folder(
+    capsys, tmp_path, monkeypatch, command, fail_at
+):
+    """The class: the figures and the replay appear together or not at all; the first figures
+    written before the failing one are gone, and so is the folder the command made."""
+    from biped_pin.views import plots
+    from biped_pin.views.plots import PlotError
+
+    calls = []
+
+    def fails_on_third(fig, path):
+        calls.append(path)
+        if len(calls) == fail_at:
+            raise PlotError(f"cannot write figure to {path}: disk full")
+        return real(fig, path)
+
+    real = plots.save_figure
+    monkeypatch.setattr(plots, "save_figure", fails_on_third)
+    out = tmp_path / "new" / "figs"
+    extra = ["--steps", "2"] if command == "walk" else ["--steps", "3", "--basin-points", "3"]
+    code = main([command, *extra, "--out", str(out)])
+    assert code == 2
+    assert len(calls) == fail_at  # figures were written before the failure
+    assert not (tmp_path / "new").exists()
+    assert "disk full" in capsys.readouterr().err

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from .._io import all_or_nothing
 from ..walking.analysis import analyze
 from .common import (
     EXIT_FAILED,
@@ -12,6 +13,7 @@ from .common import (
     UsageError,
     emit,
     make_controller,
+    output_folder,
     parse_terrain,
     robot_and_gait,
     run_options,
@@ -28,6 +30,7 @@ def analyze_cmd(args: argparse.Namespace) -> int:
             f"--basin-points {args.basin_points} makes {args.basin_points**2} walks; at most "
             f"{MAX_STUDY_WALKS} (--basin-points {int(MAX_STUDY_WALKS**0.5)})"
         )
+    out = output_folder(args.out)  # before any work; made only when the figures are written
     run = run_options(args)
     if not parse_terrain(args.terrain).flat:  # a periodic orbit needs the same ground every step
         raise UsageError(
@@ -45,14 +48,10 @@ def analyze_cmd(args: argparse.Namespace) -> int:
         backend=args.backend,
         run=run,
     )
-    out = Path(args.out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise UsageError(f"cannot create the output folder {out}: {exc}") from exc
     slope = result.orbit.slope if result.orbit.exists else None
-    figures = save_analysis_figures(out, result.newton, slope, result.basin)
-    files = {k: str(v) for k, v in figures.items()}
+    with all_or_nothing(out, UsageError) as stage:  # every figure or none
+        figures = save_analysis_figures(stage, result.newton, slope, result.basin)
+        files = {k: str(out / Path(v).relative_to(stage)) for k, v in figures.items()}
     if args.json:
         emit({**result.to_dict(), "files": files})
     else:

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 import warnings
 from pathlib import Path
@@ -71,6 +72,46 @@ DEFAULT_LIBRARY_SPEEDS = {"three_link": "0.3:1.2:0.05", "rabbit": "0.2:1.3:0.05"
 
 class UsageError(BipedError):
     """A command-line option is malformed."""
+
+
+def output_file(text: str, option: str = "--out") -> Path:
+    """The file an option names, checked before any work: its folder exists and is writable,
+    it is not a folder, and ``a/../b`` is ``b`` (nothing is made on the way).
+
+    Raises:
+        UsageError: naming what is wrong.
+    """
+    path = Path(os.path.normpath(text))
+    if path.is_dir():
+        raise UsageError(f"{option} {text} is a folder; give a file's name")
+    if not path.parent.is_dir():
+        raise UsageError(f"cannot write {text}: folder {path.parent} does not exist")
+    if not os.access(path.parent, os.W_OK | os.X_OK) or (
+        path.exists() and not os.access(path, os.W_OK)
+    ):
+        raise UsageError(f"cannot write {text}: permission denied")
+    return path
+
+
+def output_folder(text: str, option: str = "--out") -> Path:
+    """The folder an option names, checked before any work: not a file, and it or the nearest
+    folder above it that exists is writable (it is made only when something is written into
+    it; ``a/../b`` is ``b``).
+
+    Raises:
+        UsageError: naming what is wrong.
+    """
+    path = Path(os.path.normpath(text))
+    if path.exists() and not path.is_dir():
+        raise UsageError(f"{option} {text} is a file, not a folder")
+    anchor = path
+    while not anchor.exists() and anchor != anchor.parent:
+        anchor = anchor.parent
+    if not anchor.is_dir():
+        raise UsageError(f"cannot write into {text}: {anchor} is a file, not a folder")
+    if not os.access(anchor, os.W_OK | os.X_OK):
+        raise UsageError(f"cannot write into {text}: {anchor} is not writable")
+    return path
 
 
 def report_error(message: str, json_output: bool) -> int:

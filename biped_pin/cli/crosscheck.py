@@ -8,6 +8,7 @@ import dataclasses
 from pathlib import Path
 from typing import Any
 
+from .._io import all_or_nothing
 from ..mujoco.sweep import DEFAULT_TIME_CONSTANTS
 from .common import (
     EXIT_FAILED,
@@ -15,6 +16,7 @@ from .common import (
     UsageError,
     emit,
     make_controller,
+    output_folder,
     robot_and_gait,
     vector,
 )
@@ -42,7 +44,7 @@ def crosscheck_cmd(args: argparse.Namespace) -> int:
     """``biped-pin crosscheck``: walk the gait in MuJoCo beside the rigid prediction."""
     from ..mujoco import MujocoOptions, crosscheck, export_crosscheck_html, plot_crosscheck
 
-    out = Path(args.out)
+    out = output_folder(args.out)  # before any work; made only when something is written
     biped, gait = robot_and_gait(args)  # inputs first: a bad one leaves nothing behind
     controller = make_controller(args, biped, gait)
     fields: dict[str, Any] = {
@@ -58,20 +60,16 @@ def crosscheck_cmd(args: argparse.Namespace) -> int:
     options = MujocoOptions(contact_timeconst=max(times), **fields)  # validates the fields
     for t in times:
         dataclasses.replace(options, contact_timeconst=t)  # every value, before any walk
-    if out.exists() and not out.is_dir():
-        raise UsageError(f"--out {out} is a file, not a folder")
     check = crosscheck(biped, controller, times, args.steps, options, backend=args.backend)
     files: dict[str, str] = {}
     if not (args.no_figures and args.no_html):
-        try:
-            out.mkdir(parents=True, exist_ok=True)
-        except OSError as exc:
-            raise UsageError(f"cannot create the output folder {out}: {exc}") from exc
-    if not args.no_figures:
-        files["figure"] = str(plot_crosscheck(check, out / "crosscheck.png"))
-    if not args.no_html:
-        pages = export_crosscheck_html(biped, controller, check, out)
-        files.update({k: str(v) for k, v in pages.items()})
+        with all_or_nothing(out, UsageError) as stage:  # every file or none
+            if not args.no_figures:
+                files["figure"] = str(plot_crosscheck(check, stage / "crosscheck.png"))
+            if not args.no_html:
+                pages = export_crosscheck_html(biped, controller, check, stage)
+                files.update({k: str(v) for k, v in pages.items()})
+            files = {k: str(out / Path(v).relative_to(stage)) for k, v in files.items()}
     if args.json:
         emit({**check.to_dict(), "files": files})
     else:

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
 import sys
 from pathlib import Path
 
 import numpy as np
 
+from .._io import all_or_nothing
 from ..hzd.gait_io import save_gait
 from ..hzd.optimization import IterationReport
 from ..walking.design import optimize_gait
@@ -24,6 +24,8 @@ from .common import (
     any_robot,
     emit,
     load_problem,
+    output_file,
+    output_folder,
     robot_warnings,
     run_options,
 )
@@ -34,13 +36,7 @@ def optimize_cmd(args: argparse.Namespace) -> int:
     biped = any_robot(args)
     problem = load_problem(args)
     robot_warnings(biped, problem)
-    out = Path(args.out)
-    if not out.parent.is_dir():
-        raise UsageError(f"cannot write {out}: folder {out.parent} does not exist")
-    if out.is_dir():
-        raise UsageError(f"--out {out} is a folder; give the gait file's name")
-    if not os.access(out.parent, os.W_OK) or (out.exists() and not os.access(out, os.W_OK)):
-        raise UsageError(f"cannot write {out}: permission denied")
+    out = output_file(args.out)  # before any work
     interactive = sys.stderr.isatty()
 
     def show(done: float, text: str) -> None:
@@ -132,14 +128,8 @@ def library_cmd(args: argparse.Namespace) -> int:
     """``biped-pin library``: design and verify a gait per speed, write the library file."""
     from ..walking.library import build_library, save_library
 
-    out = Path(args.out)
-    if out.is_dir():
-        raise UsageError(f"--out {out} is a folder; give the library file's name")
-    if not out.parent.is_dir():
-        raise UsageError(f"cannot write {out}: folder {out.parent} does not exist")
-    figures = Path(args.figures) if args.figures is not None else None
-    if figures is not None and figures.exists() and not figures.is_dir():
-        raise UsageError(f"--figures {figures} is a file, not a folder")
+    out = output_file(args.out)  # before any work
+    figures = output_folder(args.figures, "--figures") if args.figures is not None else None
     run_options(args)  # checked before any work; the progress is added below
     if args.speeds is None:
         name = args.robot or (None if args.description is not None else "three_link")
@@ -170,16 +160,16 @@ def library_cmd(args: argparse.Namespace) -> int:
     library = build_library(biped, speeds, problem, steps=args.steps, run=run)
     if interactive and not args.json:
         print(file=sys.stderr)
-    save_library(library, out)
     files = {"library": str(out)}
-    if figures is not None:
+    if figures is None:
+        save_library(library, out)
+    else:  # the figure first, staged: a failure of either leaves neither behind
         from ..views.plots import save_library_figure
 
-        try:
-            figures.mkdir(parents=True, exist_ok=True)
-        except OSError as exc:
-            raise UsageError(f"cannot create the figures folder {figures}: {exc}") from exc
-        files["figure"] = str(save_library_figure(figures, library))
+        with all_or_nothing(figures, UsageError) as stage:
+            figure = save_library_figure(stage, library)
+            save_library(library, out)
+            files["figure"] = str(figures / Path(figure).relative_to(stage))
     ok = all(e.success for e in library.entries)
     if args.json:
         emit({**library.to_dict(), "files": files})

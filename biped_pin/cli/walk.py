@@ -7,6 +7,7 @@ import signal
 import sys
 from pathlib import Path
 
+from .._io import all_or_nothing
 from ..hzd.zero_dynamics import ZeroDynamics
 from ..walking.reports import walk_to_dict
 from ..walking.simulation import simulate
@@ -17,6 +18,7 @@ from .common import (
     UsageError,
     emit,
     make_controller,
+    output_folder,
     parse_kicks,
     robot_and_gait,
     walk_from_orbit,
@@ -25,27 +27,40 @@ from .common import (
 
 def walk_cmd(args: argparse.Namespace) -> int:
     """``biped-pin walk``: simulate, write the figures and the HTML replay."""
-    from ..views.plots import save_walk_figures
-    from ..views.visualization import export_walk_html
-    from ..walking.poincare import poincare_analysis
-
-    out = Path(args.out)
+    out = output_folder(args.out)  # before any work; nothing is made until written
     biped, gait = robot_and_gait(args)  # inputs first: a bad one leaves nothing behind
     controller = make_controller(args, biped, gait)
     kicks = parse_kicks(args.kick, args.steps, biped.nq)
-    if out.exists() and not out.is_dir():
-        raise UsageError(f"--out {out} is a file, not a folder")
     writes = not (args.no_figures and args.no_html)
     # Nothing to keep but the table: only the touchdowns are recorded (any number of steps).
     walk, x0 = walk_from_orbit(
         args, biped, gait, controller, kicks, "full" if writes else "touchdowns"
     )
-    if writes:
-        try:  # only now: a walk that cannot start leaves no folder behind
-            out.mkdir(parents=True, exist_ok=True)
-        except OSError as exc:
-            raise UsageError(f"cannot create the output folder {out}: {exc}") from exc
     files: dict[str, str] = {}
+    if writes:  # every file together or none, and no folder: a failing figure leaves nothing
+        with all_or_nothing(out, UsageError) as stage:
+            _write(args, biped, gait, controller, walk, x0, kicks, stage, files)
+            files = {k: str(out / Path(v).relative_to(stage)) for k, v in files.items()}
+    if args.json:
+        emit({**walk_to_dict(walk), "files": files})
+    else:
+        print(walk.summary())
+        if not args.no_figures and not args.perturb and not kicks:
+            print(
+                f"figures: a start {FIGURE_SPEEDUP:.0%} faster than the orbit converging to it, "
+                f"and Newton's method from a touchdown rate {FIGURE_SPEEDUP:.0%} off"
+            )
+        for name, path in files.items():
+            print(f"wrote {name}: {path}")
+    return EXIT_OK if walk.completed else EXIT_FAILED
+
+
+def _write(args, biped, gait, controller, walk, x0, kicks, stage: Path, files: dict) -> None:
+    """The walk's figures and its replay into the folder ``stage``; their paths into ``files``."""
+    from ..views.plots import save_walk_figures
+    from ..views.visualization import export_walk_html
+    from ..walking.poincare import poincare_analysis
+
     if not args.no_figures:
         orbit = ZeroDynamics(biped, gait).periodic_orbit()
         # On the orbit every step looks the same: the figures then show a start FIGURE_SPEEDUP
@@ -65,22 +80,10 @@ def walk_cmd(args: argparse.Namespace) -> int:
             if walk.completed
             else None
         )
-        figs = save_walk_figures(out, biped, shown, gait, poincare, orbit.slope, controller.u_max)
+        figs = save_walk_figures(stage, biped, shown, gait, poincare, orbit.slope, controller.u_max)
         files.update({k: str(v) for k, v in figs.items()})
     if not args.no_html:
-        files["replay"] = str(export_walk_html(biped, walk, out / "walk.html", fps=args.fps))
-    if args.json:
-        emit({**walk_to_dict(walk), "files": files})
-    else:
-        print(walk.summary())
-        if not args.no_figures and not args.perturb and not kicks:
-            print(
-                f"figures: a start {FIGURE_SPEEDUP:.0%} faster than the orbit converging to it, "
-                f"and Newton's method from a touchdown rate {FIGURE_SPEEDUP:.0%} off"
-            )
-        for name, path in files.items():
-            print(f"wrote {name}: {path}")
-    return EXIT_OK if walk.completed else EXIT_FAILED
+        files["replay"] = str(export_walk_html(biped, walk, stage / "walk.html", fps=args.fps))
 
 
 def view_cmd(args: argparse.Namespace) -> int:
