@@ -27,6 +27,8 @@ from biped_pin.cli import main
 from biped_pin.cli.info import sample_states
 from biped_pin.views.plots import FIGURES
 
+from conftest import REPO_ROOT
+
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 ROW = re.compile(r"^\s*(\d+)\s+-?\d+\.\d+\s")  # a row of the per-step table
 
@@ -871,3 +873,39 @@ def test_an_option_given_empty_is_refused_not_ignored(capsys, argv):
     assert code == 2
     line = one_line_error(err)
     assert f"{argv[-2]} is empty" in line
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP], ids=["SIGTERM", "SIGHUP"])
+def test_a_terminated_command_takes_its_worker_processes_with_it(tmp_path, sig):
+    """The class: a command ended by SIGTERM or SIGHUP (a scheduler, a closed terminal) ends
+    as on Ctrl+C: no worker process of it outlives it."""
+    psutil = pytest.importorskip("psutil")
+    env = {**os.environ, "PYTHONPATH": str(REPO_ROOT)}
+    argv = [sys.executable, "-m", "biped_pin", "analyze", "--workers", "2", "--steps", "40"]
+    argv += ["--basin-points", "25", "--out", str(tmp_path / "out")]
+    proc = subprocess.Popen(argv, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+
+    def walking(children) -> bool:  # two workers with a second of CPU each: mid-study
+        try:
+            return len(children) >= 2 and all(c.cpu_times().user > 1.0 for c in children)
+        except psutil.Error:
+            return False
+
+    try:
+        parent = psutil.Process(proc.pid)
+        deadline = time.monotonic() + 240.0
+        workers: list = []
+        while time.monotonic() < deadline and not walking(workers) and proc.poll() is None:
+            time.sleep(0.2)
+            workers = parent.children(recursive=True)
+        assert walking(workers), "the command's workers are walking"
+        proc.send_signal(sig)
+        proc.wait(timeout=60)
+        _, still = psutil.wait_procs(workers, timeout=10)
+        assert not still, f"workers outlived the command: {still}"
+        assert not (tmp_path / "out").exists()  # an interrupted analysis writes nothing
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()

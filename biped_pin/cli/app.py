@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import signal
 import sys
 from collections.abc import Sequence
 
@@ -13,6 +14,14 @@ from .common import EXIT_INTERRUPTED, EXIT_OK, report_error
 from .parser import build_parser
 
 __all__ = ["main"]
+
+
+#: The signals a command ends on like on Ctrl+C.
+_ENDING_SIGNALS = (signal.SIGTERM, signal.SIGHUP)
+
+
+def _interrupt(signum, frame) -> None:
+    raise KeyboardInterrupt
 
 
 def given_empty(command: argparse.ArgumentParser, args: argparse.Namespace) -> str | None:
@@ -45,6 +54,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     announce = logging.StreamHandler(sys.stderr)
     announce.setFormatter(logging.Formatter("biped-pin: %(message)s"))
     level = COMPILE_LOG.level
+    # SIGTERM and SIGHUP end a command as Ctrl+C does: its worker processes, servers and
+    # temporary files are cleaned up on the way out (the default handler would leave workers
+    # running, re-parented, after the command is gone).
+    previous = {sig: signal.getsignal(sig) for sig in _ENDING_SIGNALS}
+    for sig in _ENDING_SIGNALS:
+        signal.signal(sig, _interrupt)
     if sys.stderr.isatty():
         COMPILE_LOG.addHandler(announce)
         COMPILE_LOG.setLevel(logging.INFO)
@@ -60,3 +75,5 @@ def main(argv: Sequence[str] | None = None) -> int:
     finally:
         COMPILE_LOG.removeHandler(announce)
         COMPILE_LOG.setLevel(level)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
