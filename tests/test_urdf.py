@@ -27,6 +27,7 @@ from biped_pin import (
     three_link_urdf,
     write_three_link_urdf,
 )
+from biped_pin.robot.urdf import MAX_URDF_LINKS, parse_urdf
 
 REPO_URDF = Path(__file__).resolve().parent.parent / "urdf" / "three_link_biped.urdf"
 
@@ -523,3 +524,47 @@ def test_every_package_exception_derives_from_biped_error():
                     continue
                 assert issubclass(obj, BipedError), obj
     assert {ModelError, ParameterError, StateError, biped_pin.GaitError} <= set(found)
+
+
+def _with_fixed_chain(count: int) -> str:
+    """The shipped 3-link URDF with a chain of ``count`` massless fixed links on its torso."""
+    xml = biped_pin.shipped_robot_files("three_link")[0].read_text(encoding="utf-8")
+    root = ET.fromstring(xml)
+    torso = next(
+        link.get("name") for link in root.iter("link") if "torso" in link.get("name", "")
+    )
+    parent = torso
+    for i in range(count):
+        ET.SubElement(root, "link", name=f"extra_{i}")
+        joint = ET.SubElement(root, "joint", name=f"extra_joint_{i}", type="fixed")
+        ET.SubElement(joint, "parent", link=parent)
+        ET.SubElement(joint, "child", link=f"extra_{i}")
+        parent = f"extra_{i}"
+    return ET.tostring(root, encoding="unicode")
+
+
+@pytest.mark.parametrize("count", [MAX_URDF_LINKS, 5_000])
+def test_a_urdf_with_more_links_than_a_biped_holds_is_refused_before_pinocchio(
+    tmp_path, count, monkeypatch
+):
+    """The class: a URDF's size is bounded before any parser builds a model (5,000 fixed links
+    ended the process inside Pinocchio's URDF parser, and loading grew quadratically)."""
+    from biped_pin.robot import urdf as urdf_module
+
+    path = tmp_path / "long.urdf"
+    path.write_text(_with_fixed_chain(count), encoding="utf-8")
+
+    def no_parse(*args, **kwargs):
+        raise AssertionError("a URDF parser ran")
+
+    monkeypatch.setattr(urdf_module.yourdfpy.URDF, "load", no_parse)
+    monkeypatch.setattr(pin, "buildModelFromXML", no_parse)
+    description = biped_pin.shipped_robot_files("three_link")[1]
+    with pytest.raises(ModelError, match=f"at most {MAX_URDF_LINKS}"):
+        biped_pin.load_robot(path, description)
+
+
+def test_a_few_fixed_links_still_load():
+    xml = _with_fixed_chain(10)
+    info = parse_urdf(xml)
+    assert len(info.links) >= 13

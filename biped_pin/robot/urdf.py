@@ -30,13 +30,25 @@ from .._quiet import quiet
 from ..exceptions import ModelError
 from .description import RobotDescription
 
-__all__ = ["LinkInertial", "URDFInfo", "URDFJoint", "check_urdf", "parse_urdf", "read_urdf_text"]
+__all__ = [
+    "MAX_URDF_LINKS",
+    "LinkInertial",
+    "URDFInfo",
+    "URDFJoint",
+    "check_urdf",
+    "parse_urdf",
+    "read_urdf_text",
+]
 
 #: Joint types that become degrees of freedom.
 MOVABLE_TYPES = ("revolute", "continuous")
 _AXIS_TOLERANCE = 1e-9  # how far from exactly +-y a joint's world axis may be (unit vector)
 _MAX_LENGTH = 100.0  # m: no origin of a biped's URDF is farther than this from its parent's
 _SYMMETRY_TOLERANCE = 1e-9  # relative: an inertia matrix must be symmetric to this
+#: Most links (and joints) a planar biped's URDF may hold: checked before any parser builds a
+#: model (a chain of thousands of fixed links ended the process inside Pinocchio's parser).
+MAX_URDF_LINKS = 100
+
 #: Names Pinocchio or the package give their own joints and frames.
 RESERVED_NAMES = ("universe",)
 #: Prefix of the package's own joint and frames in the Pinocchio model.
@@ -272,6 +284,13 @@ def parse_urdf(xml: str, source: str = "<string>") -> URDFInfo:
             f"{source} is not a valid URDF XML document (XMLSyntaxError: {exc}); the root "
             "element must be <robot name=...> with <link> and <joint> children"
         ) from exc
+    for kind in ("link", "joint"):
+        count = sum(1 for child in tree if child.tag == kind)
+        if count > MAX_URDF_LINKS:
+            raise ModelError(
+                f"{source}: {count} <{kind}> elements; a planar biped's URDF holds at most "
+                f"{MAX_URDF_LINKS} (merge fixed links into their parents)"
+            )
     try:
         with quiet():
             urdf = yourdfpy.URDF.load(
