@@ -9,6 +9,7 @@ temporary file is removed on any failure. The result gets the permissions of an 
 from __future__ import annotations
 
 import contextlib
+import json
 import os
 import shutil
 import tempfile
@@ -16,6 +17,11 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 
 from .exceptions import BipedError
+
+try:  # Python 3.11+
+    import tomllib
+except ModuleNotFoundError:  # pragma: no cover - Python 3.10
+    import tomli as tomllib
 
 
 def _umask() -> int:
@@ -108,3 +114,25 @@ def all_or_nothing(folder: str | os.PathLike, error: type[BipedError]) -> Iterat
             for part in reversed(made):
                 with contextlib.suppress(OSError):
                     part.rmdir()
+
+
+def parse_toml(text: str, what: str, error: type[BipedError]) -> dict:
+    """TOML text as a dict, or ``error`` naming ``what`` (bad TOML, or nested deeper than the
+    parser recurses: Python's ``RecursionError`` never escapes)."""
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise error(f"{what} is not valid TOML: {exc}") from exc
+    except RecursionError as exc:
+        raise error(f"{what} is nested too deeply to be read") from exc
+
+
+def parse_json(text: str, what: str, error: type[BipedError]) -> object:
+    """JSON text as Python values, or ``error`` naming ``what`` (bad JSON, or nested deeper
+    than the parser recurses)."""
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise error(f"{what} is not valid JSON: {exc}") from exc
+    except RecursionError as exc:
+        raise error(f"{what} is nested too deeply to be read") from exc

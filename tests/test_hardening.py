@@ -448,3 +448,58 @@ def test_a_failing_figure_leaves_no_file_and_no_folder(
     assert len(calls) == fail_at  # figures were written before the failure
     assert not (tmp_path / "new").exists()
     assert "disk full" in capsys.readouterr().err
+
+
+# ------------------------------------------------------------ inputs nested too deeply
+DEEP = 100_000  # Python's parsers recurse: this deep a nesting was a RecursionError
+
+
+def _deep_toml() -> str:
+    return "x = " + "[" * DEEP + "]" * DEEP + "\n"
+
+
+def _deep_json() -> str:
+    return "[" * DEEP + "]" * DEEP
+
+
+def test_deeply_nested_files_are_one_error_of_the_package_each(tmp_path):
+    """The class: every file the package reads (descriptions, problem files and --config,
+    gait files, libraries, journals), nested deeper than a parser recurses, is refused with
+    the package's own error naming the file."""
+    from biped_pin.walking.distributed import distribute
+
+    description = tmp_path / "robot.toml"
+    description.write_text(_deep_toml(), encoding="utf-8")
+    with pytest.raises(biped_pin.ModelError, match="nested too deeply"):
+        biped_pin.RobotDescription.from_toml(description)
+    problem = tmp_path / "problem.toml"
+    problem.write_text(_deep_toml(), encoding="utf-8")
+    with pytest.raises(biped_pin.ParameterError, match="nested too deeply"):
+        biped_pin.GaitProblem.from_toml(problem)
+    for name, load in [("gait.json", biped_pin.load_gait), ("lib.json", biped_pin.load_library)]:
+        path = tmp_path / name
+        path.write_text(_deep_json(), encoding="utf-8")
+        with pytest.raises(biped_pin.GaitError, match="nested too deeply"):
+            load(path)
+    journal = tmp_path / "j.jsonl"
+    distribute(abs, [(1.0,)], journal=journal, workers=1)
+    with open(journal, "a", encoding="utf-8") as fh:
+        fh.write(_deep_json() + "\n{}\n")  # a malformed line, not the last one
+    with pytest.raises(biped_pin.ParameterError, match="line 3 is malformed"):
+        distribute(abs, [(1.0,), (2.0,)], journal=journal, workers=1)
+    header = tmp_path / "h.jsonl"
+    header.write_text(_deep_json() + "\n", encoding="utf-8")
+    with pytest.raises(biped_pin.ParameterError, match="not a biped-pin journal"):
+        distribute(abs, [(1.0,)], journal=header, workers=1)
+
+
+@pytest.mark.parametrize("option", ["--config", "--description"])
+def test_a_deeply_nested_toml_on_the_command_line_is_exit_2(capsys, tmp_path, option):
+    path = tmp_path / "deep.toml"
+    path.write_text(_deep_toml(), encoding="utf-8")
+    argv = ["optimize", option, str(path), "--out", str(tmp_path / "g.json")]
+    if option == "--description":
+        argv += ["--urdf", str(biped_pin.shipped_robot_files("three_link")[0])]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "nested too deeply" in err and len(err.strip().splitlines()) == 1, err

@@ -16,7 +16,6 @@ import dataclasses
 import functools
 import math
 import os
-import sys
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,16 +23,12 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .._io import parse_toml
 from .._validation import is_real, phase_band
 from ..exceptions import GaitError, ParameterError, UnlimitedJointWarning
 from ..robot.terrain import MAX_SLOPE
 from .gait import MAX_BEZIER_ORDER, BezierGait, OutputMap, default_scuff_band
 from .zero_dynamics import DEFAULT_NODES, MAX_NODES
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover - Python 3.10
-    import tomli as tomllib
 
 if TYPE_CHECKING:
     from ..robot.model import PlanarBiped
@@ -362,9 +357,10 @@ class GaitProblem:
         if not file.is_file():
             raise ParameterError(f"problem file not found: {file}")
         try:
-            data = tomllib.loads(file.read_text(encoding="utf-8"))
-        except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+            text = file.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
             raise ParameterError(f"problem file {file} is not valid TOML: {exc}") from exc
+        data = parse_toml(text, f"problem file {file}", ParameterError)
         return data.get("problem", data)
 
     @classmethod

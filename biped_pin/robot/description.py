@@ -47,7 +47,6 @@ import math
 import numbers
 import os
 import re
-import sys
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -55,13 +54,9 @@ from typing import Any
 
 import numpy as np
 
+from .._io import parse_toml
 from ..exceptions import ModelError
 from .motors import Drive
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover - Python 3.10
-    import tomli as tomllib
 
 __all__ = [
     "Chart",
@@ -743,12 +738,10 @@ class RobotDescription:
         if not p.is_file():
             raise ModelError(f"robot description file not found: {p}")
         try:
-            data = tomllib.loads(p.read_text(encoding="utf-8"))
+            text = p.read_text(encoding="utf-8")
         except (OSError, UnicodeDecodeError) as exc:
             raise ModelError(f"cannot read robot description {p}: {exc}") from exc
-        except tomllib.TOMLDecodeError as exc:
-            raise ModelError(f"{p} is not valid TOML: {exc}") from exc
-        return cls.from_dict(data, str(p))
+        return cls.from_dict(parse_toml(text, str(p), ModelError), str(p))
 
     def to_toml(self) -> str:
         """The description as TOML text (:meth:`from_toml` reads it back to an equal object).

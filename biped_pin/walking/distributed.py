@@ -170,7 +170,7 @@ class _Journal:
             return {}
         try:
             header = json.loads(lines[0])
-        except json.JSONDecodeError as exc:
+        except (json.JSONDecodeError, RecursionError) as exc:
             raise ParameterError(
                 f"journal {self.path} is not a biped-pin journal (its first line is not JSON)"
             ) from exc
@@ -188,7 +188,7 @@ class _Journal:
             try:
                 record = json.loads(line)
                 index, digest, result = record["index"], record["digest"], record["result"]
-            except (json.JSONDecodeError, KeyError, TypeError) as exc:
+            except (json.JSONDecodeError, RecursionError, KeyError, TypeError) as exc:
                 if number == len(lines):  # a last line cut short by a kill: recomputed
                     continue
                 raise ParameterError(f"journal {self.path}: line {number} is malformed") from exc

@@ -33,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from .._io import atomic_write_text
+from .._io import atomic_write_text, parse_json
 from .._validation import as_path, is_real
 from .._version import __version__
 from ..codec import to_json
@@ -815,13 +815,10 @@ def load_library(path: str | os.PathLike, biped: PlanarBiped | None = None) -> G
     if not p.is_file():
         raise GaitError(f"gait library not found: {p}")
     try:
-        doc = json.loads(p.read_text(encoding="utf-8"))
+        text = p.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise GaitError(f"cannot read gait library {p}: {exc}") from exc
-    except json.JSONDecodeError as exc:
-        raise GaitError(f"gait library {p} is not valid JSON: {exc}") from exc
-    except RecursionError as exc:
-        raise GaitError(f"gait library {p} is nested too deeply to be a gait library") from exc
+    doc = parse_json(text, f"gait library {p}", GaitError)
     library = library_from_document(doc, f"gait library {p}")
     if biped is not None:
         why = library_mismatch(library, biped)
