@@ -10,6 +10,33 @@ import numpy as np
 
 from .exceptions import ParameterError, StateError
 
+#: The largest joint angle [rad] and joint rate [rad/s] a state of a walking robot may hold:
+#: beyond them a state is a typo or an overflow, and the integrator would fail deep inside.
+MAX_STATE_ANGLE = 100.0
+MAX_STATE_RATE = 1000.0
+
+
+def as_state(value: object, n: int, name: str) -> np.ndarray:
+    """``value`` as a state ``[q, dq]`` of ``n`` coordinates: finite, ``|q| <=``
+    :data:`MAX_STATE_ANGLE` and ``|dq| <=`` :data:`MAX_STATE_RATE`.
+
+    Raises:
+        StateError: naming the entry out of range.
+    """
+    x = as_vector(value, 2 * n, name)
+    for part, bound, unit, offset in (
+        (x[:n], MAX_STATE_ANGLE, "rad", 0),
+        (x[n:], MAX_STATE_RATE, "rad/s", n),
+    ):
+        big = np.flatnonzero(np.abs(part) > bound)
+        if big.size:
+            i = int(big[0]) + offset
+            raise StateError(
+                f"{name}[{i}] = {x[i]:.3g} {unit} is out of range: a state holds angles within "
+                f"+-{MAX_STATE_ANGLE:g} rad and rates within +-{MAX_STATE_RATE:g} rad/s"
+            )
+    return x
+
 
 def as_vector(value: object, size: int, name: str) -> np.ndarray:
     """Return ``value`` as a new finite float vector of length ``size``.

@@ -503,3 +503,46 @@ def test_a_deeply_nested_toml_on_the_command_line_is_exit_2(capsys, tmp_path, op
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert "nested too deeply" in err and len(err.strip().splitlines()) == 1, err
+
+
+# ------------------------------------------------------------------------ extreme values
+@pytest.mark.parametrize(
+    ("argv", "needle"),
+    [
+        (["walk", "--kick", "0:1e308,0,0", "--steps", "2"], "--kick"),
+        (["walk", "--perturb", "0,0,0,1e300,0,0", "--steps", "2"], "out of range"),
+        (["walk", "--perturb", "1e300,0,0,0,0,0", "--steps", "2"], "out of range"),
+        (["library", "--speeds", "1e-300:1:1e-300"], "1e+300 speeds"),
+        (["library", "--speeds", "0.3:1e308:0.1"], "(0, 10] m/s"),
+        (["library", "--speeds", "0.3:0.5:1e-12"], "speeds; a library holds at most"),
+    ],
+)
+def test_extreme_values_are_one_line_errors_before_any_work(capsys, tmp_path, argv, needle):
+    """The class: numbers far out of any robot's range (1e300 rad/s, a speed grid whose count
+    overflows) are refused by the package, not by an OverflowError or the integrator."""
+    if argv[0] == "walk":
+        argv = [*argv, "--no-figures", "--no-html", "--out", str(tmp_path / "o")]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert needle in err and len(err.strip().splitlines()) == 1, err
+    assert "Traceback" not in err
+
+
+def test_states_out_of_range_are_state_errors_in_the_api(biped, controller, orbit, gait):
+    from biped_pin.walking.batch import simulate_batch
+
+    x0 = gait.state(gait.theta_plus, orbit.dtheta_plus)
+    for i, value in [(3, 1e300), (0, -1e10)]:
+        x = x0.copy()
+        x[i] = value
+        with pytest.raises(biped_pin.StateError, match=rf"x0\[{i}\]"):
+            biped_pin.simulate(biped, controller, x, 1)
+        with pytest.raises(biped_pin.StateError, match=rf"starts\[1\]\[{i}\]"):
+            simulate_batch(biped, controller, np.vstack([x0, x]), 1, backend="scipy")
+
+    def kick(k, x):
+        x[4] = 1e308
+        return x
+
+    with pytest.raises(biped_pin.StateError, match="perturbed state"):
+        biped_pin.simulate(biped, controller, x0, 2, perturbation=kick)

@@ -530,9 +530,7 @@ def _with_fixed_chain(count: int) -> str:
     """The shipped 3-link URDF with a chain of ``count`` massless fixed links on its torso."""
     xml = biped_pin.shipped_robot_files("three_link")[0].read_text(encoding="utf-8")
     root = ET.fromstring(xml)
-    torso = next(
-        link.get("name") for link in root.iter("link") if "torso" in link.get("name", "")
-    )
+    torso = next(link.get("name") for link in root.iter("link") if "torso" in link.get("name", ""))
     parent = torso
     for i in range(count):
         ET.SubElement(root, "link", name=f"extra_{i}")

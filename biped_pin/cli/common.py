@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from .._validation import MAX_STATE_RATE
 from ..codec import dumps
 from ..exceptions import BipedError, BipedWarning, ParameterError
 from ..hzd.gait import BezierGait
@@ -260,7 +261,13 @@ def parse_kicks(specs: list[str] | None, steps: int, n: int = 3) -> dict[int, np
             )
         if k in kicks:
             raise UsageError(f"--kick: step {k} is kicked twice")
-        kicks[k] = np.r_[np.zeros(n), vector(rest, n, "--kick velocities")]
+        dq = vector(rest, n, "--kick velocities")
+        if np.abs(dq).max() > MAX_STATE_RATE:  # before the walk, not after its first step
+            raise UsageError(
+                f"--kick {spec!r}: a kick of {np.abs(dq).max():.3g} rad/s; a state's rates "
+                f"stay within +-{MAX_STATE_RATE:g} rad/s"
+            )
+        kicks[k] = np.r_[np.zeros(n), dq]
     return kicks
 
 

@@ -12,7 +12,9 @@ from __future__ import annotations
 import numbers
 from dataclasses import replace
 
-from .._validation import finite_array
+import numpy as np
+
+from .._validation import MAX_STATE_ANGLE, MAX_STATE_RATE, as_state, finite_array
 from ..exceptions import ParameterError
 from ..robot.model import PlanarBiped
 from .backends import Backend
@@ -59,6 +61,12 @@ def simulate_batch(
         X0 = X0[None, :]
     if X0.ndim != 2 or X0.shape[1] != n2 or X0.shape[0] < 1:
         raise ParameterError(f"starts must have shape (N, {n2}), got {X0.shape}")
+    bad = np.flatnonzero(
+        (np.abs(X0[:, : biped.nq]) > MAX_STATE_ANGLE).any(axis=1)
+        | (np.abs(X0[:, biped.nq :]) > MAX_STATE_RATE).any(axis=1)
+    )
+    if bad.size:  # the first one, named as a single start would be
+        as_state(X0[bad[0]], biped.nq, f"starts[{int(bad[0])}]")
     if X0.shape[0] > MAX_BATCH_WALKS:
         raise ParameterError(f"a batch holds at most {MAX_BATCH_WALKS} walks, got {X0.shape[0]}")
     if not isinstance(steps, numbers.Integral) or isinstance(steps, bool) or steps < 1:

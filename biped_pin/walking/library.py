@@ -378,6 +378,11 @@ def _verify(check: _Check) -> dict:
 
 
 # -------------------------------------------------------------------------------- building
+#: The fastest speed (and the largest step) a speed grid may name [m/s]: walking robots walk
+#: well below it.
+MAX_GRID_SPEED = 10.0
+
+
 def speed_grid(low: float, high: float, step: float) -> np.ndarray:
     """Speeds from ``low`` to ``high`` (included when on the grid) every ``step`` [m/s].
 
@@ -386,16 +391,20 @@ def speed_grid(low: float, high: float, step: float) -> np.ndarray:
             :data:`MAX_LIBRARY_SPEEDS` speeds.
     """
     for name, value in (("low", low), ("high", high), ("step", step)):
-        if not (is_real(value) and math.isfinite(value) and value > 0):
-            raise ParameterError(f"the speed grid's {name} must be a number > 0 m/s, got {value!r}")
+        if not (is_real(value) and math.isfinite(value) and 0 < value <= MAX_GRID_SPEED):
+            raise ParameterError(
+                f"the speed grid's {name} must be a number in (0, {MAX_GRID_SPEED:g}] m/s, got "
+                f"{value!r}"
+            )
     if high < low:
         raise ParameterError(f"the speed grid's high {high:g} m/s is below its low {low:g} m/s")
-    count = math.floor((high - low) / step + 1e-9) + 1
-    if count > MAX_LIBRARY_SPEEDS:
+    span = (high - low) / step  # a float: a tiny step must not overflow an integer
+    if not span + 1 <= MAX_LIBRARY_SPEEDS:
         raise ParameterError(
-            f"{low:g} to {high:g} m/s every {step:g} m/s makes {count} speeds; a library holds at "
-            f"most {MAX_LIBRARY_SPEEDS}"
+            f"{low:g} to {high:g} m/s every {step:g} m/s makes {span + 1:.3g} speeds; a library "
+            f"holds at most {MAX_LIBRARY_SPEEDS}"
         )
+    count = math.floor(span + 1e-9) + 1
     return np.round(low + step * np.arange(count), 12)
 
 

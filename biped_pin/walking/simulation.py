@@ -13,7 +13,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from .._validation import as_vector
+from .._validation import as_state
 from ..exceptions import ParameterError
 from ..hzd.gait import default_scuff_band
 from ..robot.model import PlanarBiped
@@ -131,7 +131,7 @@ def simulate(
         raise ParameterError(f"biped must be a PlanarBiped, got {type(biped).__name__}")
     opts = walk_options(biped, options, **option_overrides)
     chosen = walk_backend(biped, controller, opts, backend)
-    x = as_vector(x0, 2 * biped.nq, "x0")
+    x = as_state(x0, biped.nq, "x0")
     if opts.record == "full" and steps > MAX_FULL_RECORD_STEPS:
         raise ParameterError(
             f"{steps} steps with record='full' would keep every sample of every step (about "

@@ -37,7 +37,7 @@ from scipy.integrate import _dop as _dop_module
 from scipy.integrate._ivp import dop853_coefficients as _dop
 
 from ..._jit import kernel
-from ..._validation import as_vector
+from ..._validation import as_state
 from ...exceptions import ParameterError
 from ...robot.impact import ImpactResult
 from ...robot.planar_tree import (
@@ -1141,7 +1141,7 @@ def simulate_compiled(biped, controller, x0, steps, opts, perturbation) -> WalkR
         foot_x = last.stance_foot_x + last.step_length
         x = last.x_plus
         if perturbation is not None and k < steps:
-            x = as_vector(perturbation(k - 1, x.copy()), n2, "perturbed state")
+            x = as_state(perturbation(k - 1, x.copy()), n, "perturbed state")
     return WalkResult(
         status=WalkStatus.COMPLETED,
         message=f"walked {steps} step{'s' if steps != 1 else ''}",

@@ -24,7 +24,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy.integrate import ode
 
-from ..._validation import as_vector
+from ..._validation import as_state
 from ...exceptions import BipedError, ParameterError
 from ...robot.model import PlanarBiped
 from ..controller import Controller, FeedbackLinearization
@@ -576,7 +576,7 @@ def _walk(biped, controller, x, steps, opts, perturbation, fast) -> WalkResult:
         t0 = t_event
         x = impact.x_plus
         if perturbation is not None:
-            x = as_vector(perturbation(k, x.copy()), 2 * biped.nq, "perturbed state")
+            x = as_state(perturbation(k, x.copy()), biped.nq, "perturbed state")
     return WalkResult(
         status=WalkStatus.COMPLETED,
         message=f"walked {steps} step{'s' if steps != 1 else ''}",
