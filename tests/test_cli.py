@@ -909,3 +909,54 @@ def test_a_terminated_command_takes_its_worker_processes_with_it(tmp_path, sig):
         if proc.poll() is None:
             proc.kill()
             proc.wait()
+
+
+def _numeric_options():
+    """Every numeric option of every subcommand with its Ranged type (the class)."""
+    from biped_pin.cli import build_parser
+    from biped_pin.cli.parser import Ranged
+
+    parser = build_parser()
+    for name, command in parser.commands.items():
+        for action in command._actions:
+            if isinstance(action.type, Ranged):
+                yield name, action.option_strings[-1], action.type
+
+
+NUMERIC = sorted({(c, o): r for c, o, r in _numeric_options()}.items())
+
+
+def test_every_numeric_option_has_a_documented_range():
+    from biped_pin.cli import build_parser
+
+    parser = build_parser()
+    typed = {
+        (name, a.option_strings[-1])
+        for name, command in parser.commands.items()
+        for a in command._actions
+        if a.type in (int, float)
+    }
+    assert not typed, f"numeric options without a range: {sorted(typed)}"
+    assert len(NUMERIC) >= 20
+    for (command, option), ranged in NUMERIC:
+        help_text = next(
+            a.help for a in parser.commands[command]._actions if option in a.option_strings
+        )
+        assert f"range {ranged.describe()}" in help_text
+
+
+@pytest.mark.parametrize(("key", "ranged"), NUMERIC, ids=[f"{c} {o}" for (c, o), _ in NUMERIC])
+def test_a_number_beyond_its_range_is_refused_before_any_work(capsys, key, ranged):
+    command, option = key
+    above = ranged.high * 10 + 1
+    below = ranged.low if ranged.open_low else ranged.low - 1
+    for value in (above, below, "nan", "inf"):
+        argv = [
+            command,
+            option,
+            str(int(value) if ranged.integer and isinstance(value, float) else value),
+        ]
+        code, _, err = run(capsys, *argv)
+        assert code == 2, (argv, err)
+        line = one_line_error(err)
+        assert option in line and ranged.describe() in line

@@ -233,6 +233,7 @@ FOREIGN_PRIVATES = {
     ("_jit", "callback._targetdescr"),
     ("views._meshcat_server", "os._exit"),
     ("cli.app", "command._actions"),  # argparse's list of a parser's options (no public form)
+    ("cli.parser", "command._actions"),
 }
 
 

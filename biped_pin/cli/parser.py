@@ -7,7 +7,9 @@ import functools
 import math
 
 from .._version import __version__
+from ..hzd.gait import MAX_BEZIER_ORDER
 from ..hzd.optimization import OBJECTIVES
+from ..hzd.problem import MAX_ITERATIONS
 from ..hzd.solvers import SOLVERS
 from ..mujoco.model import (
     DEFAULT_DAMPRATIO,
@@ -20,6 +22,7 @@ from ..robot.robots import ROBOTS
 from ..walking.backends import BACKENDS, DEFAULT_BACKEND
 from ..walking.controller import DEFAULT_EPSILON, DEFAULT_KD, DEFAULT_KP
 from ..walking.pd import DEFAULT_PD_KD, DEFAULT_PD_KP
+from ..walking.results import MAX_STEPS
 from ..walking.simulation import SimulationOptions
 from .analyze import analyze_cmd
 from .common import (
@@ -44,13 +47,23 @@ def add_problem_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--config", help="TOML file with GaitProblem fields (optionally under [problem])"
     )
-    p.add_argument("--order", type=int, help="Bezier order M (default 4)")
+    p.add_argument(
+        "--order", type=Ranged(1, MAX_BEZIER_ORDER, integer=True), help="Bezier order M (default 4)"
+    )
     p.add_argument("--objective", choices=OBJECTIVES, help="cost (default torque_squared)")
     p.add_argument("--solver", choices=tuple(SOLVERS), help="solver (default ipopt)")
-    p.add_argument("--max-slope", type=float, help="stability margin on |slope| (default 0.8)")
-    p.add_argument("--mu", type=float, help="friction coefficient (default 0.6)")
-    p.add_argument("--max-torque", type=float, help="torque limit [N m] (default: the URDF's)")
-    p.add_argument("--max-iterations", type=int, help="solver iteration limit (default 500)")
+    p.add_argument(
+        "--max-slope",
+        type=Ranged(0.0, 10.0, open_low=True),
+        help="stability margin on |slope| (default 0.8)",
+    )
+    p.add_argument("--mu", type=FRICTION, help="friction coefficient (default 0.6)")
+    p.add_argument("--max-torque", type=TORQUE, help="torque limit [N m] (default: the URDF's)")
+    p.add_argument(
+        "--max-iterations",
+        type=Ranged(1, MAX_ITERATIONS, integer=True),
+        help="solver iteration limit (default 500)",
+    )
 
 
 def add_common(
@@ -117,13 +130,13 @@ def add_pd_gains(p: argparse.ArgumentParser) -> None:
     """--pd-kp and --pd-kd: the joint PD controller's gains."""
     p.add_argument(
         "--pd-kp",
-        type=float,
+        type=GAIN,
         default=DEFAULT_PD_KP,
         help=f"--controller pd: stiffness [N m/rad] (default {DEFAULT_PD_KP:g})",
     )
     p.add_argument(
         "--pd-kd",
-        type=float,
+        type=GAIN,
         default=DEFAULT_PD_KD,
         help=f"--controller pd: damping [N m s/rad] (default {DEFAULT_PD_KD:g})",
     )
@@ -132,23 +145,78 @@ def add_pd_gains(p: argparse.ArgumentParser) -> None:
 def add_gains(p: argparse.ArgumentParser) -> None:
     """--kp, --kd, --epsilon and --u-max: the controller's gains and torque limit."""
     p.add_argument(
-        "--kp", type=float, default=DEFAULT_KP, help=f"proportional gain (default {DEFAULT_KP})"
+        "--kp", type=GAIN, default=DEFAULT_KP, help=f"proportional gain (default {DEFAULT_KP})"
     )
     p.add_argument(
-        "--kd", type=float, default=DEFAULT_KD, help=f"derivative gain (default {DEFAULT_KD})"
+        "--kd", type=GAIN, default=DEFAULT_KD, help=f"derivative gain (default {DEFAULT_KD})"
     )
     p.add_argument(
         "--epsilon",
-        type=float,
+        type=Ranged(0.0, 10.0, "s", open_low=True),
         default=DEFAULT_EPSILON,
         help=f"time scale eps [s] (default {DEFAULT_EPSILON})",
     )
     p.add_argument(
         "--u-max",
-        type=float,
+        type=TORQUE,
         default=None,
         help="torque limit [N m] (default: none; the CLF-QP takes the URDF's)",
     )
+
+
+class Ranged:
+    """An argparse type: a number in a documented range, checked before any work.
+
+    Args:
+        low: the smallest value allowed.
+        high: the largest value allowed.
+        unit: the unit, for the message and the help.
+        integer: an integer (else a finite float).
+        open_low: ``low`` itself is not allowed (a positive quantity).
+    """
+
+    def __init__(
+        self, low: float, high: float, unit: str = "", integer: bool = False, open_low=False
+    ) -> None:
+        self.low, self.high, self.unit, self.integer, self.open_low = (
+            low,
+            high,
+            unit,
+            integer,
+            open_low,
+        )
+        self.__name__ = "integer" if integer else "number"  # argparse names the type by it
+
+    def describe(self) -> str:
+        """The range in words (the help appends it)."""
+        unit = f" {self.unit}" if self.unit else ""
+        return f"{'(' if self.open_low else '['}{self.low:g}, {self.high:g}]{unit}"
+
+    def __call__(self, text: str) -> float:
+        try:
+            value = int(text) if self.integer else float(text)
+        except ValueError:
+            value = math.nan
+        above = value > self.low if self.open_low else value >= self.low
+        if not (math.isfinite(value) and above and value <= self.high):
+            kind = "an integer" if self.integer else "a number"
+            raise argparse.ArgumentTypeError(f"must be {kind} in {self.describe()}, got {text!r}")
+        return value
+
+
+#: The ranges of the numeric options (documented in each option's help).
+GAIN = Ranged(0.0, 1e6)  # kp [1/s^2], kd [1/s]; PD gains [N m/rad], [N m s/rad]
+TORQUE = Ranged(0.0, 1e5, "N m", open_low=True)
+FRICTION = Ranged(0.0, 10.0, open_low=True)
+SPEED = Ranged(0.0, 10.0, "m/s", open_low=True)
+WALK_STEPS = Ranged(1, MAX_STEPS, integer=True)
+STUDY_STEPS = Ranged(2, MAX_STEPS, integer=True)
+MUJOCO_STEPS = Ranged(1, 1000, integer=True)  # a MuJoCo walk ticks every time step
+FPS = Ranged(1, 240, integer=True)
+WORKERS = Ranged(1, 1024, integer=True)
+MUJOCO_TIMESTEP = Ranged(1e-5, 1e-2, "s")
+TIME_CONSTANT = Ranged(1e-4, 1.0, "s")
+DAMPING_RATIO = Ranged(0.0, 100.0, open_low=True)
 
 
 def int_at_least(minimum: int):
@@ -192,7 +260,7 @@ nonnegative_int = int_at_least(0)
 def add_walk_options(p: argparse.ArgumentParser, steps: int = 10) -> None:
     """The walk of ``walk`` and ``view``: steps, perturbation, kicks, frames per second."""
     p.add_argument(
-        "--steps", type=positive_int, default=steps, help=f"steps to walk (default {steps})"
+        "--steps", type=WALK_STEPS, default=steps, help=f"steps to walk (default {steps})"
     )
     p.add_argument(
         "--perturb",
@@ -206,13 +274,13 @@ def add_walk_options(p: argparse.ArgumentParser, steps: int = 10) -> None:
         help="velocity kick after step STEP's impact (repeatable)",
     )
     p.add_argument(
-        "--fps", type=positive_int, default=30, help="frames per second of the replay (default 30)"
+        "--fps", type=FPS, default=30, help="frames per second of the replay (default 30)"
     )
 
 
 def add_spread(p: argparse.ArgumentParser) -> None:
     """--workers, --scheduler and --journal: where the many walks run, and their journal."""
-    p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
+    p.add_argument("--workers", type=WORKERS, default=None, help="processes (default: all cores)")
     p.add_argument(
         "--scheduler",
         metavar="local|tcp://HOST:PORT",
@@ -255,13 +323,15 @@ def build_parser(json_errors: bool = False) -> argparse.ArgumentParser:
     opt = sub.add_parser("optimize", help="design an energy-optimal, impact-invariant gait")
     add_common(opt, gait=False, control=False, any_robot=True)
     add_problem_options(opt)
-    opt.add_argument("--target-speed", type=float, help="walking speed [m/s]")
+    opt.add_argument("--target-speed", type=SPEED, help="walking speed [m/s]")
     opt.add_argument("--out", default="gait.json", help="gait file to write (default gait.json)")
     opt.set_defaults(func=optimize_cmd)
 
     ana = sub.add_parser("analyze", help="restricted and full-order Poincare analysis, robustness")
     add_common(ana, any_robot=True)
-    ana.add_argument("--steps", type=int, default=15, help="steps per robustness walk (default 15)")
+    ana.add_argument(
+        "--steps", type=STUDY_STEPS, default=15, help="steps per robustness walk (default 15)"
+    )
     ana.add_argument(
         "--basin-points",
         type=nonnegative_int,
@@ -287,7 +357,10 @@ def build_parser(json_errors: bool = False) -> argparse.ArgumentParser:
         "verifies at)",
     )
     lib.add_argument(
-        "--steps", type=int, default=20, help="steps of each verification walk (default 20)"
+        "--steps",
+        type=WALK_STEPS,
+        default=20,
+        help="steps of each verification walk (default 20)",
     )
     add_spread(lib)
     lib.add_argument(
@@ -314,7 +387,9 @@ def build_parser(json_errors: bool = False) -> argparse.ArgumentParser:
         "seed", help="the report's gait and its 10 steps, and what is wrong with them"
     )
     add_common(seed, gait=False, control=False)
-    seed.add_argument("--steps", type=int, default=10, help="steps to reproduce (default 10)")
+    seed.add_argument(
+        "--steps", type=WALK_STEPS, default=10, help="steps to reproduce (default 10)"
+    )
     seed.set_defaults(func=seed_cmd)
 
     cross = sub.add_parser(
@@ -335,30 +410,30 @@ def build_parser(json_errors: bool = False) -> argparse.ArgumentParser:
     )
     cross.add_argument(
         "--contact-timeconst",
-        type=float,
+        type=TIME_CONSTANT,
         nargs="+",
         metavar="T",
         help="contact time constants [s] of the sweep (default "
         f"{' '.join(f'{t:g}' for t in DEFAULT_TIME_CONSTANTS)})",
     )
     cross.add_argument(
-        "--steps", type=positive_int, default=10, help="steps of each walk (default 10)"
+        "--steps", type=MUJOCO_STEPS, default=10, help="steps of each walk (default 10)"
     )
     cross.add_argument(
         "--timestep",
-        type=float,
+        type=MUJOCO_TIMESTEP,
         default=DEFAULT_TIMESTEP,
         help=f"MuJoCo time step [s] (default {DEFAULT_TIMESTEP:g})",
     )
     cross.add_argument(
         "--mu",
-        type=float,
+        type=FRICTION,
         default=SimulationOptions.mu,
         help=f"friction coefficient (default {SimulationOptions.mu:g})",
     )
     cross.add_argument(
         "--dampratio",
-        type=float,
+        type=DAMPING_RATIO,
         default=None,
         help=f"contact damping ratio (default {DEFAULT_DAMPRATIO:g})",
     )
@@ -391,6 +466,10 @@ def build_parser(json_errors: bool = False) -> argparse.ArgumentParser:
         "--html", metavar="FILE", help="also write the robot in its sample posture as a web page"
     )
     info.set_defaults(func=info_cmd)
+    for command in (walk, opt, ana, lib, view, seed, cross, info):
+        for action in command._actions:  # argparse's list of options (no public form)
+            if isinstance(action.type, Ranged) and action.help:
+                action.help += f"; range {action.type.describe()}"
     parser.commands = {  # type: ignore[attr-defined]
         "walk": walk,
         "optimize": opt,
