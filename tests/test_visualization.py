@@ -192,3 +192,65 @@ def test_the_leg_masses_are_not_drawn_like_joints(biped):
         close_visualizer(viz)
     masses = {name: kind for name, kind in kinds.items() if name.endswith("_1") and "leg" in name}
     assert masses and set(masses.values()) == {"Box"}, kinds
+
+
+# ---------------------------------------------------- pages embed only the URDF's own meshes
+#: A valid one-triangle mesh: it stands for any file elsewhere on the machine (a page that read
+#: it would carry its bytes).
+SECRET = (
+    b"solid secret\nfacet normal 0 0 1\n outer loop\n  vertex 0 0 0\n  vertex 0.01 0 0\n"
+    b"  vertex 0 0.01 0\n endloop\nendfacet\nendsolid secret\n"
+)
+
+
+def _robot_with_mesh(tmp_path, filename: str):
+    """The shipped 3-link robot, copied into its own folder, its torso drawn by a mesh."""
+    import xml.etree.ElementTree as ET
+
+    urdf, toml = biped_pin.shipped_robot_files("three_link")
+    folder = tmp_path / "robot"
+    folder.mkdir()
+    root = ET.fromstring(urdf.read_text(encoding="utf-8"))
+    link = next(link for link in root.iter("link") if link.find("visual") is not None)
+    geometry = link.find("visual").find("geometry")
+    for child in list(geometry):
+        geometry.remove(child)
+    ET.SubElement(geometry, "mesh", filename=filename)
+    path = folder / "robot.urdf"
+    path.write_text(ET.tostring(root, encoding="unicode"), encoding="utf-8")
+    return biped_pin.load_robot(path, toml)
+
+
+@pytest.mark.parametrize(
+    "name",
+    ["{outside}", "file://{outside}", "../outside/secret.stl", "package://pkg/secret.stl"],
+    ids=["absolute", "file-url", "dot-dot", "package"],
+)
+def test_a_mesh_outside_the_urdfs_folder_is_refused_and_never_embedded(tmp_path, name):
+    """The class: a replay page (info --html, walk.html) of a URDF whose mesh lies outside the
+    URDF's folder is refused; the file's bytes appear in no page."""
+    from biped_pin.views.visualization import VisualizationError, export_pose_html
+
+    outside = tmp_path / "outside" / "secret.stl"
+    outside.parent.mkdir()
+    outside.write_bytes(SECRET)
+    biped = _robot_with_mesh(tmp_path, name.replace("{outside}", str(outside)))
+    page = tmp_path / "pose.html"
+    with pytest.raises(VisualizationError, match="mesh"):
+        export_pose_html(biped, biped.standing_configuration(0.2), page)
+    assert not page.exists()
+    gait = biped_pin.shipped_gait("three_link")
+    controller = biped_pin.FeedbackLinearization(biped, gait)
+    orbit = biped_pin.ZeroDynamics(biped, gait).periodic_orbit()
+    walk = biped_pin.simulate(biped, controller, gait.state(gait.theta_plus, orbit.dtheta_plus), 1)
+    with pytest.raises(VisualizationError, match="mesh"):
+        export_walk_html(biped, walk, tmp_path / "walk.html")
+    assert not (tmp_path / "walk.html").exists()
+
+
+def test_a_mesh_inside_the_urdfs_folder_is_taken(tmp_path):
+    from biped_pin.robot.urdf import mesh_files
+
+    biped = _robot_with_mesh(tmp_path, "meshes/torso.stl")
+    folder = tmp_path / "robot"
+    assert mesh_files(biped.urdf_xml, folder) == [(folder / "meshes" / "torso.stl").resolve()]

@@ -36,6 +36,7 @@ __all__ = [
     "URDFInfo",
     "URDFJoint",
     "check_urdf",
+    "mesh_files",
     "parse_urdf",
     "read_urdf_text",
 ]
@@ -506,3 +507,46 @@ def check_urdf(info: URDFInfo, description: RobotDescription) -> dict[str, float
                 f"sagittal axis ({moment:.6g} kg m^2)"
             )
     return signs
+
+
+def mesh_files(xml: str, folder: str | os.PathLike | None, source: str = "<string>") -> list[Path]:
+    """The mesh files a URDF's geometry names, each resolved inside ``folder`` (the URDF's).
+
+    A mesh given by a relative path is taken relative to ``folder``; an absolute path or a
+    ``file://`` URL must lie inside it too. Anything else is refused: a page that replays a
+    stranger's URDF embeds every mesh it names, and a path outside the URDF's folder would
+    carry a file from elsewhere on the machine into the page.
+
+    Raises:
+        ModelError: for a mesh outside ``folder``, a ``package://`` or other URL, or a mesh
+            of a URDF given as text (no folder).
+    """
+    parser = etree.XMLParser(huge_tree=True, resolve_entities=False, no_network=True)
+    try:
+        tree = etree.fromstring(xml.encode("utf-8"), parser)
+    except etree.XMLSyntaxError as exc:
+        raise ModelError(f"{source} is not a valid URDF XML document: {exc}") from exc
+    names = [m.get("filename", "") for m in tree.iter("mesh")]
+    if not names:
+        return []
+    if folder is None:
+        raise ModelError(
+            f"{source}: the URDF names meshes ({names[0]!r}) but has no folder to find them in"
+        )
+    root = Path(folder).resolve()
+    out = []
+    for name in names:
+        text = name[len("file://") :] if name.startswith("file://") else name
+        if "://" in text:
+            raise ModelError(
+                f"{source}: mesh {name!r}: only paths inside the URDF's folder {root} are read "
+                "(give the mesh relative to the URDF)"
+            )
+        path = (root / text).resolve()  # an absolute text stays absolute
+        if root != path and root not in path.parents:
+            raise ModelError(
+                f"{source}: mesh {name!r} lies outside the URDF's folder {root}; meshes are "
+                "read from inside it only (a replay page embeds every mesh it names)"
+            )
+        out.append(path)
+    return out

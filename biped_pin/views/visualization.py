@@ -30,8 +30,9 @@ import pinocchio as pin
 
 from .._io import atomic_write, atomic_write_text
 from .._quiet import quiet
-from ..exceptions import BipedError, ParameterError
+from ..exceptions import BipedError, ModelError, ParameterError
 from ..robot.terrain import Flat, Ledge, Profile, Slope, Terrain
+from ..robot.urdf import mesh_files
 from ..robot.writers import COLORS
 
 if TYPE_CHECKING:
@@ -225,6 +226,11 @@ def create_visualizer(
     import meshcat
     from pinocchio.visualize import MeshcatVisualizer
 
+    folder = Path(biped.source).parent if Path(str(biped.source)).is_file() else None
+    try:  # every mesh inside the URDF's folder, before Pinocchio reads (and meshcat embeds) it
+        mesh_files(biped.urdf_xml, folder, str(biped.source))
+    except ModelError as exc:
+        raise VisualizationError(str(exc)) from exc
     try:
         with quiet():  # urdfdom's warnings go to the process's stderr
             visual_model = pin.buildGeomFromUrdfString(
