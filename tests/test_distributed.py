@@ -369,3 +369,82 @@ def test_an_embedded_cluster_serves_no_http_route_and_nothing_on_8787():
     ((refused, statuses),) = distribute(_http_seen_from_a_worker, [(0,)], scheduler="local")
     assert refused is None, "something listens on 127.0.0.1:8787"
     assert statuses and all(code == 404 for code in statuses), statuses
+
+
+# ------------------------------------------------------------------ scheduler addresses
+@pytest.fixture
+def silent_server():
+    """A TCP server on loopback that accepts connections and never says a word."""
+    import socket
+    import threading
+
+    server = socket.socket()
+    server.bind(("127.0.0.1", 0))
+    server.listen()
+    accepted = []
+    stop = threading.Event()
+
+    def serve():
+        server.settimeout(0.2)
+        while not stop.is_set():
+            try:
+                accepted.append(server.accept()[0])
+            except OSError:
+                continue
+
+    thread = threading.Thread(target=serve, daemon=True)
+    thread.start()
+    yield f"tcp://127.0.0.1:{server.getsockname()[1]}"
+    stop.set()
+    thread.join(timeout=5)
+    for conn in accepted:
+        conn.close()
+    server.close()
+
+
+def test_a_scheduler_that_accepts_and_never_answers_is_an_error_within_the_timeout(
+    silent_server,
+):
+    t0 = time.perf_counter()
+    with pytest.raises(biped_pin.ParameterError, match="does not answer"):
+        distribute(abs, [(1.0,)], scheduler=silent_server, connect_timeout=1.0)
+    assert time.perf_counter() - t0 < 10.0
+
+
+def test_the_cli_probes_the_scheduler_before_any_work(capsys, silent_server, monkeypatch):
+    from biped_pin.cli import analyze as cli_analyze
+    from biped_pin.cli import main
+    from biped_pin.walking import distributed
+
+    monkeypatch.setattr(distributed, "DEFAULT_CONNECT_TIMEOUT", 1.0)
+    monkeypatch.setattr("biped_pin.cli.common.DEFAULT_CONNECT_TIMEOUT", 1.0)
+
+    def no_work(*args, **kwargs):
+        raise AssertionError("the analysis started")
+
+    monkeypatch.setattr(cli_analyze, "analyze", no_work)
+    assert main(["analyze", "--scheduler", silent_server]) == 2
+    assert "does not answer" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "address",
+    [
+        "tcp://999.1.1.1:8786",
+        "tcp://-bad-.example:8786",
+        "tcp://a..b:8786",
+        "tcp://[::zz]:8786",
+        "tcp://host_name:8786",
+        "tcp://" + "a" * 64 + ":8786",
+    ],
+)
+def test_a_malformed_scheduler_address_is_refused_at_once(address):
+    with pytest.raises(biped_pin.ParameterError, match="tcp://HOST:PORT"):
+        check_scheduler(address)
+
+
+@pytest.mark.parametrize(
+    "address", ["tcp://127.0.0.1:8786", "tcp://[::1]:8786", "tcp://node-3.cluster.local:8786"]
+)
+def test_well_formed_scheduler_addresses_pass(address):
+    assert check_scheduler(address) == address

@@ -31,7 +31,7 @@ from ..robot.writers import three_link_description
 from ..walking.backends import get_backend
 from ..walking.clf_qp import ClfQp, ClfQpSettings
 from ..walking.controller import Controller, FeedbackLinearization
-from ..walking.distributed import RunOptions
+from ..walking.distributed import DEFAULT_CONNECT_TIMEOUT, RunOptions, probe_scheduler
 from ..walking.pd import JointPD
 from ..walking.results import SimulationOptions
 from ..walking.simulation import WalkResult, simulate
@@ -349,11 +349,14 @@ def run_options(args: argparse.Namespace, progress=None) -> RunOptions:
         UsageError: naming the bad option.
     """
     try:
-        return RunOptions(
+        run = RunOptions(
             workers=args.workers, scheduler=args.scheduler, journal=args.journal, progress=progress
         )
+        if run.scheduler not in (None, "local"):  # a scheduler that answers, before any work
+            probe_scheduler(run.scheduler, DEFAULT_CONNECT_TIMEOUT)
     except ParameterError as exc:
         raise UsageError(f"{exc} (--workers, --scheduler, --journal)") from exc
+    return run
 
 
 def load_problem(args: argparse.Namespace) -> GaitProblem:

@@ -26,13 +26,16 @@ import contextlib
 import dataclasses
 import enum
 import hashlib
+import ipaddress
 import json
 import logging
 import math
 import multiprocessing
 import os
 import pickle
+import re
 import signal
+import socket
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
@@ -51,6 +54,7 @@ __all__ = [
     "check_scheduler",
     "distribute",
     "job_digest",
+    "probe_scheduler",
 ]
 
 #: Seconds to wait for a Dask scheduler (or an embedded cluster) to answer before giving up.
@@ -264,10 +268,58 @@ def check_scheduler(scheduler: object) -> str | None:
         or not port.isdecimal()
         or not port.isascii()
         or not 1 <= int(port) <= 65535
-        or any(c.isspace() for c in host)
+        or not _valid_host(host)
     ):
         raise ParameterError(f"{hint}, got {scheduler!r}")
     return scheduler
+
+
+_LABEL = re.compile(r"^(?!-)[A-Za-z0-9-]{1,63}(?<!-)$")
+
+
+def _valid_host(host: str) -> bool:
+    """An IPv4 or bracketed IPv6 address, or a host name of RFC 1123 labels."""
+    if host.startswith("[") and host.endswith("]"):
+        try:
+            ipaddress.IPv6Address(host[1:-1])
+        except ValueError:
+            return False
+        return True
+    if host.replace(".", "").isdecimal():  # all digits: an IPv4 address or nothing
+        try:
+            ipaddress.IPv4Address(host)
+        except ValueError:
+            return False
+        return True
+    return len(host) <= 253 and all(_LABEL.match(label) for label in host.split("."))
+
+
+def probe_scheduler(address: str, timeout: float) -> None:
+    """A Dask scheduler sends its handshake as soon as it accepts a connection: an address
+    that accepts and then says nothing within ``timeout`` is not one (Dask's own connect
+    timeout does not cover that wait, which then lasted forever).
+
+    Raises:
+        ParameterError: naming the address and what it did.
+    """
+    host, _, port = address.partition("://")[2].rpartition(":")
+    host = host.strip("[]")
+    try:
+        with socket.create_connection((host, int(port)), timeout=timeout) as sock:
+            sock.settimeout(timeout)
+            if not sock.recv(1):
+                raise ParameterError(
+                    f"the Dask scheduler at {address} closed the connection without a word"
+                )
+    except TimeoutError as exc:
+        raise ParameterError(
+            f"cannot reach a Dask scheduler at {address} within {timeout:g} s: it does not "
+            "answer (is it a Dask scheduler?)"
+        ) from exc
+    except OSError as exc:
+        raise ParameterError(
+            f"cannot connect to the Dask scheduler at {address} within {timeout:g} s: {exc}"
+        ) from exc
 
 
 def _check_timeout(value: object) -> float:
@@ -464,6 +516,7 @@ def _run_dask(function, todo, scheduler, count, timeout, on_result) -> None:
                 )
                 client = Client(cluster, timeout=timeout, set_as_default=False)
             else:
+                probe_scheduler(scheduler, timeout)
                 try:
                     client = Client(scheduler, timeout=timeout, set_as_default=False)
                 except (OSError, TimeoutError) as exc:
