@@ -489,3 +489,84 @@ def test_robot_mismatch_names_what_differs(biped, rabbit):
     for gait, other in ((rabbit_gait, biped), (three_link_gait, rabbit)):
         reason = biped_pin.robot_mismatch(gait, other)
         assert reason is not None and "another URDF" in reason and "sha256" in reason
+
+
+# ------------------------------------------------------------- files that cannot lie
+SHIPPED_FILE = Path(biped_pin.__file__).parent / "data" / "default_gait.json"
+
+
+def _edited(tmp_path, edit) -> Path:
+    doc = json.loads(SHIPPED_FILE.read_text(encoding="utf-8"))
+    edit(doc)
+    path = tmp_path / "edited.json"
+    path.write_text(json.dumps(doc), encoding="utf-8")
+    return path
+
+
+def test_an_edited_coefficient_is_found_by_recomputing_the_recorded_orbit(biped, tmp_path):
+    """The class: what a gait file records (its orbit's rate, period, length, speed, slope)
+    is recomputed on load against the robot; an edit anywhere that changes the gait is named."""
+
+    def nudge(doc):
+        doc["alpha"][0][2] += 0.01  # rad
+
+    gait = biped_pin.load_gait(_edited(tmp_path, nudge))
+    why = gait_io.robot_mismatch(gait, biped)
+    assert why is not None and "recorded orbit" in why and "speed" in why
+    assert gait_io.robot_mismatch(biped_pin.load_gait(SHIPPED_FILE), biped) is None
+
+
+def test_a_forged_urdf_digest_does_not_let_a_gait_walk_on_another_robot(biped, tmp_path):
+    """A 3-link gait whose digest was replaced by a heavier robot's: the digest and the
+    description agree, the recomputed orbit does not."""
+    heavy_urdf = tmp_path / "heavy.urdf"
+    biped_pin.write_three_link_urdf(heavy_urdf, BipedParameters(leg_mass=6.0))
+    toml = biped_pin.shipped_robot_files("three_link")[1]
+    heavy = biped_pin.load_robot(heavy_urdf, toml)
+
+    def forge(doc):
+        doc["model"]["urdf_sha256"] = gait_io.urdf_digest(heavy)
+        doc["model"]["parameters"] = None
+
+    gait = biped_pin.load_gait(_edited(tmp_path, forge))
+    why = gait_io.robot_mismatch(gait, heavy)
+    assert why is not None and "recorded orbit" in why
+
+
+def test_edited_model_parameters_are_found(biped, tmp_path):
+    def heavier(doc):
+        if doc["model"].get("parameters"):
+            doc["model"]["parameters"]["leg_mass"] = 6.0
+
+    path = _edited(tmp_path, heavier)
+    gait = biped_pin.load_gait(path)
+    robot = gait_io.design_robot(gait)  # the robot the file's parameters rebuild
+    if robot is None:
+        pytest.skip("the shipped file records no parameters")
+    why = gait_io.robot_mismatch(gait, robot)
+    # The rebuilt robot's URDF is not the one the file's digest names (or, were the digest
+    # edited too, its orbit is not the recorded one).
+    assert why is not None and ("another URDF" in why or "recorded orbit" in why)
+
+
+@pytest.mark.parametrize(
+    "garbage", [{"legs": "no"}, {"name": 3}, {}], ids=["legs", "name", "empty"]
+)
+def test_a_garbage_model_description_does_not_load(tmp_path, garbage):
+    def spoil(doc):
+        doc["model"]["description"] = garbage
+
+    with pytest.raises(GaitError, match="model field 'description' is not a description"):
+        biped_pin.load_gait(_edited(tmp_path, spoil))
+
+
+def test_the_cli_refuses_an_edited_gait_file(capsys, tmp_path):
+    from biped_pin.cli import main
+
+    def nudge(doc):
+        doc["alpha"][1][3] -= 0.02
+
+    path = _edited(tmp_path, nudge)
+    code = main(["walk", "--gait", str(path), "--no-figures", "--no-html", "--out", str(tmp_path)])
+    err = capsys.readouterr().err
+    assert code == 2 and "recorded orbit" in err and len(err.strip().splitlines()) == 1, err

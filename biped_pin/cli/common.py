@@ -194,6 +194,9 @@ def robot_and_gait(args: argparse.Namespace) -> tuple[PlanarBiped, BezierGait]:
                 f"the gait was designed for robot '{model.get('name', '?')}', which is not a "
                 "shipped robot: give its --urdf and --description"
             )
+        mismatch = robot_mismatch(gait, recorded)  # what the file records, recomputed
+        if mismatch is not None:
+            raise UsageError(mismatch)
         return recorded, gait
     biped = any_robot(args)
     mismatch = robot_mismatch(gait, biped)

@@ -28,7 +28,7 @@ else:  # pragma: no cover - Python 3.10
 from .._io import atomic_write_text
 from .._validation import as_path, instance, is_real
 from ..codec import dumps, to_json
-from ..exceptions import GaitError
+from ..exceptions import GaitError, ModelError
 from ..robot.parameters import BipedParameters
 from .gait import MAX_BEZIER_ORDER, MIN_BEZIER_ORDER, BezierGait, OutputMap
 
@@ -82,6 +82,47 @@ def urdf_digest(biped: PlanarBiped) -> str:
     return hashlib.sha256(biped.urdf_xml.encode("utf-8")).hexdigest()
 
 
+#: The orbit figures a gait file records that its load recomputes on the robot, and how far
+#: they may differ [relative] (the file's figures were computed by the same code: round-off).
+CHECKED_ORBIT_FIGURES = ("dtheta_minus", "period", "step_length", "speed", "slope")
+ORBIT_FIGURE_TOLERANCE = 1e-6
+
+
+def recorded_orbit_mismatch(gait: BezierGait, biped: PlanarBiped) -> str | None:
+    """Why the orbit ``gait``'s file records is not the orbit of ``gait`` on ``biped`` (an
+    edited coefficient, edited model parameters, a forged URDF digest: the file then says one
+    gait and walks another), naming the figures that differ; None when they agree or the gait
+    records no orbit (a gait made in memory)."""
+    recorded = gait.metadata.get("orbit")
+    if not isinstance(recorded, dict):
+        return None
+    from .zero_dynamics import ZeroDynamics  # the recomputation is analysis of this gait
+
+    with np.errstate(all="ignore"):
+        orbit = ZeroDynamics(biped, gait).periodic_orbit()
+    if bool(recorded.get("exists", True)) != orbit.exists:
+        return (
+            f"the file records {'an' if recorded.get('exists', True) else 'no'} orbit, but on "
+            f"this robot the gait has {'one' if orbit.exists else 'none'} ({orbit.message})"
+        )
+    if not orbit.exists:
+        return None
+    bad = []
+    for key in CHECKED_ORBIT_FIGURES:
+        mine, theirs = float(getattr(orbit, key)), recorded.get(key)
+        if theirs is None:
+            continue
+        scale = max(abs(mine), abs(float(theirs)), 1e-12)
+        if abs(mine - float(theirs)) > ORBIT_FIGURE_TOLERANCE * scale:
+            bad.append(f"{key} {float(theirs):.6g} recorded, {mine:.6g} recomputed")
+    if bad:
+        return (
+            "the gait file's recorded orbit is not this gait's on this robot (edited "
+            "coefficients or model?): " + "; ".join(bad)
+        )
+    return None
+
+
 def robot_mismatch(gait: BezierGait, biped: PlanarBiped) -> str | None:
     """Why ``gait``'s recorded robot is not ``biped`` (another URDF, description or 3-link
     parameters), or None when it is (or the gait records nothing to compare)."""
@@ -120,7 +161,7 @@ def robot_mismatch(gait: BezierGait, biped: PlanarBiped) -> str | None:
     params = model.get("parameters")
     if digest is None and params is not None and getattr(biped, "params", None) != params:
         return f"the gait was designed for 3-link parameters {params}, not those of {biped.source}"
-    return None
+    return recorded_orbit_mismatch(gait, biped)
 
 
 def robot_record(biped: PlanarBiped) -> dict:
@@ -378,6 +419,14 @@ def gait_from_document(doc: Any, where: str = "gait document") -> BezierGait:
     if version == 2:
         digest = _require(model, "urdf_sha256", str, f"{where}: model")
         description = _require(model, "description", dict, f"{where}: model")
+        from ..robot.description import RobotDescription
+
+        try:  # a description the file records must be one
+            RobotDescription.from_dict(description, f"{where}: model description")
+        except ModelError as exc:
+            raise GaitError(
+                f"{where}: model field 'description' is not a description: {exc}"
+            ) from exc
         record.update(urdf_sha256=digest, description=description)
         motors = model.get("motors")  # the motors in use (absent before 0.3: none)
         if motors is not None and (
