@@ -8,6 +8,8 @@ import signal
 import sys
 from collections.abc import Sequence
 
+import numpy as np
+
 from .._jit import COMPILE_LOG
 from ..exceptions import BipedError
 from .common import EXIT_INTERRUPTED, EXIT_OK, report_error
@@ -64,7 +66,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         COMPILE_LOG.addHandler(announce)
         COMPILE_LOG.setLevel(logging.INFO)
     try:
-        return int(args.func(args))
+        # numpy's floating-point warnings of a near-degenerate gait stay out of stderr: what
+        # went wrong is the command's own one-line error (or its table).
+        with np.errstate(all="ignore"):
+            return int(args.func(args))
     except BipedError as exc:
         return report_error(str(exc), bool(getattr(args, "json", False)))
     except KeyboardInterrupt:

@@ -18,7 +18,9 @@ Two backends share this module:
 
 from __future__ import annotations
 
+import contextlib
 import math
+import warnings
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -56,6 +58,15 @@ __all__ = [
 
 _MAX_INTEGRATOR_STEPS = 200_000  # per step; the time limit normally ends a stalled step first
 _NEWTON_ITERATIONS = 30  # event location; converges in 2-4 near a transversal crossing
+
+
+@contextlib.contextmanager
+def _quiet_dop853():
+    """SciPy's DOP853 warns ("larger nsteps is needed", ...) when it gives up; the walk reports
+    that as its status (INTEGRATION_FAILED), so the warning stays out of the user's stderr."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="dop853", category=UserWarning)
+        yield
 
 
 class _IntegrationFailedError(BipedError):
@@ -122,7 +133,8 @@ class _StepRunner:
             "dop853", rtol=self.opts.rtol, atol=self.opts.atol, nsteps=_MAX_INTEGRATOR_STEPS
         )
         r.set_initial_value(x0, t0)
-        x = r.integrate(t1)
+        with _quiet_dop853():
+            x = r.integrate(t1)
         if not r.successful():
             raise _IntegrationFailedError(t1)
         return np.array(x, dtype=float)
@@ -275,7 +287,8 @@ class _StepRunner:
             )
             r.set_solout(solout)
             r.set_initial_value(x_start, t_start)
-            r.integrate(t_limit)
+            with _quiet_dop853():
+                r.integrate(t_limit)
             if not outcome:
                 if not r.successful():
                     failed = ending_of(Failure.INTEGRATOR, 0.0, float(r.t), self.opts)
