@@ -79,7 +79,7 @@ def test_a_walk_that_falls_exits_1(capsys, tmp_path):
     ("argv", "match"),
     [
         (["--contact-timeconst", "0.0001"], "twice the time step"),
-        (["--contact-timeconst", "-1"], "contact_timeconst"),
+        (["--contact-timeconst", "-1"], "--contact-timeconst"),
         (["--retraction-band", "sometimes"], "--retraction-band"),
         (["--retraction-band", "0.7:0.2"], "retraction_band"),
         (["--impedance", "0.9,0.95"], "--impedance"),
