@@ -546,3 +546,24 @@ def test_states_out_of_range_are_state_errors_in_the_api(biped, controller, orbi
 
     with pytest.raises(biped_pin.StateError, match="perturbed state"):
         biped_pin.simulate(biped, controller, x0, 2, perturbation=kick)
+
+
+def test_numpys_warnings_of_a_failing_command_stay_out_of_stderr(capsys, monkeypatch, tmp_path):
+    """The class: a command that meets a near-degenerate input (numpy divides by zero on the
+    way, as the zero dynamics of a singular gait do) says its one-line error and nothing else:
+    no numpy RuntimeWarning beside it. The degenerate computation is stood in for here."""
+    import warnings
+
+    import biped_pin.cli.walk as cli_walk
+
+    def degenerate(*args, **kwargs):
+        np.log(np.zeros(1))  # numpy: "divide by zero encountered in log"
+        raise biped_pin.GaitError("the gait has no periodic orbit to start on")
+
+    monkeypatch.setattr(cli_walk, "walk_from_orbit", degenerate)
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        code = main(["walk", "--no-figures", "--no-html", "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err
+    assert code == 2 and len(err.strip().splitlines()) == 1, err
+    assert not [w for w in seen if issubclass(w.category, RuntimeWarning)]
