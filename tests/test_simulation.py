@@ -667,3 +667,11 @@ def test_summary_of_a_failed_walk(biped, ctrl, x0):
     assert len(lines) == 3  # header, the unfinished step, the status; nothing walked
     assert lines[1].split()[0] == "0" and "nan" in lines[1]
     assert lines[2] == f"status: stalled: {result.message}"
+
+
+def test_a_walks_repr_is_one_short_line(biped, ctrl, x0):
+    """Not every sample array (it was 36 kB for two steps): the status, steps and message."""
+    walk = simulate(biped, ctrl, x0, 2)
+    text = repr(walk)
+    assert "\n" not in text and len(text) < 200
+    assert "status='completed'" in text and "steps=2" in text

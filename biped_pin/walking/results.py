@@ -262,6 +262,13 @@ class WalkResult(WalkOutcome):
     phase_coefficients: tuple[float, ...] = ()
     phase_offset: float = 0.0
 
+    def __repr__(self) -> str:
+        # One line: the steps hold every sample (tens of kB); they are in ``steps``.
+        return (
+            f"WalkResult(status={self.status.value!r}, steps={len(self.steps)}, "
+            f"failed_step={self.failed_step}, message={self.message!r})"
+        )
+
     @property
     def distance(self) -> float:
         """Distance walked: sum of the finished steps' lengths [m]."""
