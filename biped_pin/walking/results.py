@@ -4,7 +4,7 @@ Shared by every simulation backend (:mod:`biped_pin.walking.backends`), so that 
 walks in the same records with the same words. Besides the public records, the module holds the
 backends' internal API (documented, not re-exported by the package): :class:`Failure` codes,
 :class:`Ending`, :func:`ending_of`, :func:`impact_ending`, :func:`make_step`,
-:func:`walk_labels` and :func:`ended_walk`.
+:func:`walk_labels`, :func:`ended_walk` and :func:`batch_tables`.
 """
 
 from __future__ import annotations
@@ -514,3 +514,17 @@ class BatchResult:
 
     def __len__(self) -> int:
         return len(self.statuses)
+
+
+def batch_tables(walks: int, steps: int, n2: int) -> dict[str, np.ndarray]:
+    """The touchdown tables of a :class:`BatchResult`, NaN until a backend fills them:
+    ``x_minus`` and ``x_plus`` (walks, steps, n2), ``dtheta_minus``, ``period`` and
+    ``step_length`` (walks, steps) (the backends' internal API)."""
+    shape = (walks, steps)
+    return {
+        "x_minus": np.full((*shape, n2), np.nan),
+        "x_plus": np.full((*shape, n2), np.nan),
+        "dtheta_minus": np.full(shape, np.nan),
+        "period": np.full(shape, np.nan),
+        "step_length": np.full(shape, np.nan),
+    }

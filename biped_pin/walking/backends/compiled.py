@@ -55,6 +55,7 @@ from ..results import (
     Failure,
     WalkResult,
     WalkStatus,
+    batch_tables,
     ended_walk,
     ending_of,
     impact_ending,
@@ -1195,14 +1196,7 @@ def _batch_result(biped, opts, steps: int, raw: tuple, name: str) -> BatchResult
     n = biped.nq
     n2 = 2 * n
     N = tables.shape[0]
-    shape = (N, steps)
-    out = {
-        "x_minus": np.full((*shape, n2), np.nan),
-        "x_plus": np.full((*shape, n2), np.nan),
-        "dtheta_minus": np.full(shape, np.nan),
-        "period": np.full(shape, np.nan),
-        "step_length": np.full(shape, np.nan),
-    }
+    out = batch_tables(N, steps, n2)
     completed = np.zeros(N, dtype=int)
     end_time = np.full(N, np.nan)
     statuses: list[WalkStatus] = []

@@ -40,6 +40,7 @@ from ..results import (
     Step,
     WalkResult,
     WalkStatus,
+    batch_tables,
     ended_walk,
     ending_of,
     impact_ending,
@@ -450,14 +451,7 @@ class ReferenceBackend:
         fast = self._fast(biped, controller, options)
         n2 = 2 * biped.nq
         N = starts.shape[0]
-        shape = (N, steps)
-        out = {
-            "x_minus": np.full((*shape, n2), np.nan),
-            "x_plus": np.full((*shape, n2), np.nan),
-            "dtheta_minus": np.full(shape, np.nan),
-            "period": np.full(shape, np.nan),
-            "step_length": np.full(shape, np.nan),
-        }
+        out = batch_tables(N, steps, n2)
         completed = np.zeros(N, dtype=int)
         end_time = np.full(N, np.nan)
         statuses: list[WalkStatus] = []
