@@ -141,16 +141,16 @@ def test_an_edit_anywhere_in_the_package_invalidates_the_cached_kernels(tmp_path
     assert _probe(site, env)[1] == 1
 
 
-def test_a_compile_is_announced_before_it_starts_and_a_cache_hit_is_silent(tmp_path):
-    """The fast path's callbacks: the first process logs "compiling ..." for each before the
-    compile and how long it took after; the second, loading them from the cache, logs none."""
-    probe = "import logging; logging.basicConfig(level=logging.INFO)\n" + _CALLBACK_PROBE
+def _logged_runs(probe: str, tmp_path: Path):
+    """A function that runs ``probe`` in a fresh process on one new cache, with the package's
+    INFO logging on, and returns its stderr."""
+    code = "import logging; logging.basicConfig(level=logging.INFO)\n" + probe
     env = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_CACHE")}
     env.update({CACHE_DIR_VARIABLE: str(tmp_path / "cache")}, PYTHONPATH=str(PACKAGE.parent))
 
     def run() -> str:
         return subprocess.run(
-            [sys.executable, "-c", probe],
+            [sys.executable, "-c", code],
             env=env,
             capture_output=True,
             text=True,
@@ -158,6 +158,13 @@ def test_a_compile_is_announced_before_it_starts_and_a_cache_hit_is_silent(tmp_p
             check=True,
         ).stderr
 
+    return run
+
+
+def test_a_compile_is_announced_before_it_starts_and_a_cache_hit_is_silent(tmp_path):
+    """The fast path's callbacks: the first process logs "compiling ..." for each before the
+    compile and how long it took after; the second, loading them from the cache, logs none."""
+    run = _logged_runs(_CALLBACK_PROBE, tmp_path)
     first = run()
     for name in ("stage", "sample"):
         start = first.index(f"compiling {name} for this robot's shape")
@@ -168,20 +175,7 @@ def test_a_compile_is_announced_before_it_starts_and_a_cache_hit_is_silent(tmp_p
 def test_a_kernel_compile_is_announced_and_a_cache_hit_is_silent(tmp_path):
     """numba's compile event, for the package's kernels: "compiling the kernel _clenshaw" and
     how long it took in the first process; nothing in the second, which loads it."""
-    probe = "import logging; logging.basicConfig(level=logging.INFO)\n" + _PROBE
-    env = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_CACHE")}
-    env.update({CACHE_DIR_VARIABLE: str(tmp_path / "cache")}, PYTHONPATH=str(PACKAGE.parent))
-
-    def run() -> str:
-        return subprocess.run(
-            [sys.executable, "-c", probe],
-            env=env,
-            capture_output=True,
-            text=True,
-            timeout=120,
-            check=True,
-        ).stderr
-
+    run = _logged_runs(_PROBE, tmp_path)
     first = run()
     start = first.index("compiling the kernel _clenshaw")
     assert first.index("compiled _clenshaw in ", start) > start
