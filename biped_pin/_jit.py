@@ -14,7 +14,6 @@ other modules, and one stale after an edit elsewhere must be compiled again, not
 
 from __future__ import annotations
 
-import logging
 import os
 import threading
 import time
@@ -26,11 +25,10 @@ from typing import Any, ClassVar
 import numba as nb
 from numba.core import event as _numba_event
 
+from ._log import COMPILE_LOG
+
 __all__ = ["CACHE_DIR_VARIABLE", "COMPILE_LOG", "c_callback", "cache_directory", "kernel"]
 
-#: The logger that announces a compile before it starts and says when it ended (INFO); the
-#: CLI prints it on stderr. A cache hit says nothing.
-COMPILE_LOG = logging.getLogger("biped_pin.compile")
 
 #: Seconds the kernels named here take to compile cold on a 2-core machine, idle (measured; said
 #: in the announcement): the planar tree's and the zero dynamics' (a first walk's), and the
@@ -44,6 +42,20 @@ KERNEL_COMPILE_ESTIMATES_S = {
     "walk_kernel": 200,
     "_walk_many": 200,
 }
+
+
+#: A compile still running says so this often [s] (a cold compiled backend takes minutes).
+COMPILE_HEARTBEAT_S = 20.0
+
+
+def compile_heartbeat(
+    name: str, start: float, estimate: float | None, done: threading.Event
+) -> None:
+    """Say every :data:`COMPILE_HEARTBEAT_S` that ``name`` is still compiling, until ``done``."""
+    while not done.wait(COMPILE_HEARTBEAT_S):
+        elapsed = time.perf_counter() - start
+        of = f" of about {estimate} s" if estimate else ""
+        COMPILE_LOG.info("still compiling %s: %.0f s%s so far", name, elapsed, of)
 
 
 class _CompileAnnouncer(_numba_event.Listener):
@@ -72,10 +84,18 @@ class _CompileAnnouncer(_numba_event.Listener):
             f"about {estimate} s" if estimate else "seconds",
             cache_directory(),
         )
+        self._local.done = threading.Event()
+        threading.Thread(
+            target=compile_heartbeat,
+            args=(self._local.name, self._local.start, estimate, self._local.done),
+            name="biped-pin-compile-heartbeat",
+            daemon=True,  # never keeps the interpreter alive
+        ).start()
 
     def on_end(self, event: Any) -> None:
         self._local.depth = max(getattr(self._local, "depth", 1) - 1, 0)
         if self._local.depth == 0 and getattr(self._local, "name", None):
+            self._local.done.set()
             elapsed = time.perf_counter() - self._local.start
             COMPILE_LOG.info("compiled %s in %.1f s", self._local.name, elapsed)
             self._local.name = None

@@ -19,6 +19,8 @@ PACKAGE = Path(__file__).resolve().parent.parent / "biped_pin"
 ORDER = [
     "_version",
     "exceptions",
+    "_lazy",
+    "_log",
     "_validation",
     "_io",
     "_jit",
@@ -82,6 +84,7 @@ ORDER = [
     "mujoco.walk",
     "mujoco.sweep",
     "mujoco",
+    "cli.base",
     "cli.common",
     "cli.info",
     "cli.walk",
@@ -233,7 +236,7 @@ FOREIGN_PRIVATES = {
     ("_jit", "callback._targetdescr"),
     ("views._meshcat_server", "os._exit"),
     ("cli.app", "command._actions"),  # argparse's list of a parser's options (no public form)
-    ("cli.parser", "command._actions"),
+    ("cli.parser", "p._actions"),
 }
 
 

@@ -7,17 +7,8 @@ from pathlib import Path
 
 from .._io import all_or_nothing
 from ..walking.analysis import analyze
-from .common import (
-    EXIT_FAILED,
-    EXIT_OK,
-    UsageError,
-    emit,
-    make_controller,
-    output_folder,
-    parse_terrain,
-    robot_and_gait,
-    run_options,
-)
+from .base import EXIT_FAILED, EXIT_OK, UsageError, output_folder
+from .common import emit, make_controller, parse_terrain, robot_and_gait, run_options
 
 
 def analyze_cmd(args: argparse.Namespace) -> int:

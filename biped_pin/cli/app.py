@@ -10,10 +10,10 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .._jit import COMPILE_LOG
+from .._log import COMPILE_LOG, PROGRESS_LOG
 from ..exceptions import BipedError
-from .common import EXIT_INTERRUPTED, EXIT_OK, report_error
-from .parser import build_parser
+from .base import EXIT_INTERRUPTED, EXIT_OK, report_error
+from .parser import build_parser, command_of
 
 __all__ = ["main"]
 
@@ -39,7 +39,7 @@ def given_empty(command: argparse.ArgumentParser, args: argparse.Namespace) -> s
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``biped-pin``; returns the exit code."""
     argv = list(sys.argv[1:] if argv is None else argv)
-    parser = build_parser(json_errors="--json" in argv)
+    parser = build_parser(json_errors="--json" in argv, command=command_of(argv))
     args, extra = parser.parse_known_args(argv)
     if extra:  # report unknown arguments against the subcommand's own help
         commands = getattr(parser, "commands", {})
@@ -51,20 +51,22 @@ def main(argv: Sequence[str] | None = None) -> int:
     empty = given_empty(command, args) if command is not None else None
     if empty is not None:  # an option given is an option used or refused
         command.error(f"{empty} is empty: give it a value or leave the option out")
-    # A compile is said on a terminal's stderr, one line before it starts and one when done
-    # (piped or captured, stderr keeps to the one-line errors scripts read).
+    # Compiles and the stages of long runs are said on a terminal's stderr (piped or captured,
+    # stderr keeps to the one-line errors scripts read); --quiet keeps a terminal quiet too.
     announce = logging.StreamHandler(sys.stderr)
     announce.setFormatter(logging.Formatter("biped-pin: %(message)s"))
-    level = COMPILE_LOG.level
+    loggers = (COMPILE_LOG, PROGRESS_LOG)
+    levels = [log.level for log in loggers]
     # SIGTERM and SIGHUP end a command as Ctrl+C does: its worker processes, servers and
     # temporary files are cleaned up on the way out (the default handler would leave workers
     # running, re-parented, after the command is gone).
     previous = {sig: signal.getsignal(sig) for sig in _ENDING_SIGNALS}
     for sig in _ENDING_SIGNALS:
         signal.signal(sig, _interrupt)
-    if sys.stderr.isatty():
-        COMPILE_LOG.addHandler(announce)
-        COMPILE_LOG.setLevel(logging.INFO)
+    if sys.stderr.isatty() and not getattr(args, "quiet", False):
+        for log in loggers:
+            log.addHandler(announce)
+            log.setLevel(logging.INFO)
     try:
         # numpy's floating-point warnings of a near-degenerate gait stay out of stderr: what
         # went wrong is the command's own one-line error (or its table).
@@ -78,7 +80,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"biped-pin: interrupted{kept}", file=sys.stderr)
         return EXIT_INTERRUPTED
     finally:
-        COMPILE_LOG.removeHandler(announce)
-        COMPILE_LOG.setLevel(level)
+        for log, level in zip(loggers, levels, strict=True):
+            log.removeHandler(announce)
+            log.setLevel(level)
         for sig, handler in previous.items():
             signal.signal(sig, handler)

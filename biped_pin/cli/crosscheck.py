@@ -10,16 +10,8 @@ from typing import Any
 
 from .._io import all_or_nothing
 from ..mujoco.sweep import DEFAULT_TIME_CONSTANTS
-from .common import (
-    EXIT_FAILED,
-    EXIT_OK,
-    UsageError,
-    emit,
-    make_controller,
-    output_folder,
-    robot_and_gait,
-    vector,
-)
+from .base import EXIT_FAILED, EXIT_OK, UsageError, output_folder
+from .common import emit, make_controller, robot_and_gait, vector
 
 
 def _band(text: str) -> tuple[float, float] | str | None:

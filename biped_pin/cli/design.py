@@ -14,18 +14,20 @@ from ..hzd.gait_io import save_gait
 from ..hzd.optimization import IterationReport
 from ..walking.design import optimize_gait
 from ..walking.reports import optimization_to_dict
-from .common import (
-    ACTIVE_MARGIN,
+from .base import (
     DEFAULT_LIBRARY_SPEEDS,
     EXIT_FAILED,
     EXIT_OK,
-    PROGRESS_WIDTH,
     UsageError,
+    output_file,
+    output_folder,
+)
+from .common import (
+    ACTIVE_MARGIN,
+    PROGRESS_WIDTH,
     any_robot,
     emit,
     load_problem,
-    output_file,
-    output_folder,
     robot_warnings,
     run_options,
 )

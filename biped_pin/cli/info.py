@@ -8,7 +8,8 @@ import numpy as np
 
 from ..robot.model import PlanarBiped
 from ..walking.reports import robot_to_dict
-from .common import EXIT_OK, any_robot, emit, fmt, three_link_robot
+from .base import EXIT_OK
+from .common import any_robot, emit, fmt, three_link_robot
 
 #: ``biped-pin info``'s sample state: the robot's standing posture (every robot has one, see
 #: PlanarBiped.standing_configuration) with the swing leg forward by INFO_STRIDE [rad], and a

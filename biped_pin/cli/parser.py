@@ -4,28 +4,14 @@ from __future__ import annotations
 
 import argparse
 import functools
+import importlib
 import math
 
 from .._version import __version__
 from ..hzd.gait import MAX_BEZIER_ORDER
-from ..hzd.optimization import OBJECTIVES
-from ..hzd.problem import MAX_ITERATIONS
-from ..hzd.solvers import SOLVERS
-from ..mujoco.model import (
-    DEFAULT_DAMPRATIO,
-    DEFAULT_IMPEDANCE,
-    DEFAULT_TIMESTEP,
-    MUJOCO_IMPEDANCE,
-)
-from ..mujoco.sweep import DEFAULT_TIME_CONSTANTS
-from ..robot.robots import ROBOTS
 from ..walking.backends import BACKENDS, DEFAULT_BACKEND
-from ..walking.controller import DEFAULT_EPSILON, DEFAULT_KD, DEFAULT_KP
-from ..walking.pd import DEFAULT_PD_KD, DEFAULT_PD_KP
-from ..walking.results import MAX_STEPS
-from ..walking.simulation import SimulationOptions
-from .analyze import analyze_cmd
-from .common import (
+from ..walking.results import MAX_STEPS, SimulationOptions
+from .base import (
     CONTROLLERS,
     DEFAULT_ANALYZE_OUT,
     DEFAULT_CROSSCHECK_OUT,
@@ -34,16 +20,18 @@ from .common import (
     DEFAULT_OUT,
     Parser,
 )
-from .crosscheck import crosscheck_cmd
-from .design import library_cmd, optimize_cmd
-from .info import info_cmd, seed_cmd
-from .walk import view_cmd, walk_cmd
 
-__all__ = ["build_parser"]
+# The parser is built from light modules only: ``biped-pin --help`` must not load Pinocchio,
+# numba, CasADi or MuJoCo. The defaults that live beside the dynamics are imported inside the
+# builder of the options that show them, and a command's module only when it runs.
+
+__all__ = ["ALL", "COMMANDS", "build_parser", "command_of"]
 
 
 def add_problem_options(p: argparse.ArgumentParser) -> None:
     """The gait problem's options of optimize and library (over ``--config``)."""
+    from ..hzd.problem import MAX_ITERATIONS, OBJECTIVES, SOLVERS
+
     p.add_argument(
         "--config", help="TOML file with GaitProblem fields (optionally under [problem])"
     )
@@ -51,7 +39,7 @@ def add_problem_options(p: argparse.ArgumentParser) -> None:
         "--order", type=Ranged(1, MAX_BEZIER_ORDER, integer=True), help="Bezier order M (default 4)"
     )
     p.add_argument("--objective", choices=OBJECTIVES, help="cost (default torque_squared)")
-    p.add_argument("--solver", choices=tuple(SOLVERS), help="solver (default ipopt)")
+    p.add_argument("--solver", choices=SOLVERS, help="solver (default ipopt)")
     p.add_argument(
         "--max-slope",
         type=Ranged(0.0, 10.0, open_low=True),
@@ -70,6 +58,8 @@ def add_common(
     p: argparse.ArgumentParser, gait: bool = True, control: bool = True, any_robot: bool = False
 ) -> None:
     """The options most subcommands share: the robot, ``--json``, the gait, the controller."""
+    from ..robot.robots import ROBOTS
+
     if any_robot:
         p.add_argument(
             "--robot", choices=ROBOTS, default=None, help="a shipped robot (default three_link)"
@@ -128,6 +118,8 @@ def add_controller(p: argparse.ArgumentParser) -> None:
 
 def add_pd_gains(p: argparse.ArgumentParser) -> None:
     """--pd-kp and --pd-kd: the joint PD controller's gains."""
+    from ..walking.pd import DEFAULT_PD_KD, DEFAULT_PD_KP
+
     p.add_argument(
         "--pd-kp",
         type=GAIN,
@@ -144,6 +136,8 @@ def add_pd_gains(p: argparse.ArgumentParser) -> None:
 
 def add_gains(p: argparse.ArgumentParser) -> None:
     """--kp, --kd, --epsilon and --u-max: the controller's gains and torque limit."""
+    from ..walking.controller import DEFAULT_EPSILON, DEFAULT_KD, DEFAULT_KP
+
     p.add_argument(
         "--kp", type=GAIN, default=DEFAULT_KP, help=f"proportional gain (default {DEFAULT_KP})"
     )
@@ -296,8 +290,242 @@ def add_spread(p: argparse.ArgumentParser) -> None:
     )
 
 
-def build_parser(json_errors: bool = False) -> argparse.ArgumentParser:
-    """The argument parser of ``biped-pin`` (``json_errors``: usage errors also as JSON)."""
+def _walk(p: argparse.ArgumentParser) -> None:
+    """The options of ``walk``."""
+    add_common(p, any_robot=True)
+    add_walk_options(p)
+    p.add_argument("--out", default=DEFAULT_OUT, help=f"output folder (default {DEFAULT_OUT})")
+    p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.add_argument("--no-html", action="store_true", help="skip the HTML replay")
+
+
+def _optimize(p: argparse.ArgumentParser) -> None:
+    """The options of ``optimize``."""
+    add_common(p, gait=False, control=False, any_robot=True)
+    add_problem_options(p)
+    p.add_argument("--target-speed", type=SPEED, help="walking speed [m/s]")
+    p.add_argument("--out", default="gait.json", help="gait file to write (default gait.json)")
+
+
+def _analyze(p: argparse.ArgumentParser) -> None:
+    """The options of ``analyze``."""
+    add_common(p, any_robot=True)
+    p.add_argument(
+        "--steps", type=STUDY_STEPS, default=15, help="steps per robustness walk (default 15)"
+    )
+    p.add_argument(
+        "--basin-points",
+        type=nonnegative_int,
+        default=7,
+        help="grid points per basin axis (0: skip)",
+    )
+    add_spread(p)
+    p.add_argument(
+        "--out", default=DEFAULT_ANALYZE_OUT, help=f"figures folder (default {DEFAULT_ANALYZE_OUT})"
+    )
+
+
+def _library(p: argparse.ArgumentParser) -> None:
+    """The options of ``library``."""
+    add_common(p, gait=False, control=False, any_robot=True)
+    add_problem_options(p)
+    defaults = ", ".join(f"{k} {v}" for k, v in DEFAULT_LIBRARY_SPEEDS.items())
+    p.add_argument(
+        "--speeds",
+        metavar="LOW:HIGH:STEP",
+        help=f"target speeds [m/s], at most 200 (default: {defaults}: every speed each robot "
+        "verifies at)",
+    )
+    p.add_argument(
+        "--steps",
+        type=WALK_STEPS,
+        default=20,
+        help="steps of each verification walk (default 20)",
+    )
+    add_spread(p)
+    p.add_argument(
+        "--out",
+        default=DEFAULT_LIBRARY_OUT,
+        help=f"library file to write (default {DEFAULT_LIBRARY_OUT})",
+    )
+    p.add_argument("--figures", metavar="DIR", help="also write library.png into this folder")
+
+
+def _view(p: argparse.ArgumentParser) -> None:
+    """The options of ``view``."""
+    add_common(p, any_robot=True)
+    add_walk_options(p)
+    p.add_argument("--no-browser", action="store_true", help="print the viewer URL only")
+    p.add_argument(
+        "--hold",
+        type=nonnegative_seconds,
+        default=None,
+        help="seconds to keep the viewer (default: until Ctrl+C)",
+    )
+
+
+def _seed(p: argparse.ArgumentParser) -> None:
+    """The options of ``seed``."""
+    add_common(p, gait=False, control=False)
+    p.add_argument("--steps", type=WALK_STEPS, default=10, help="steps to reproduce (default 10)")
+
+
+def _crosscheck(p: argparse.ArgumentParser) -> None:
+    """The options of ``crosscheck``."""
+    from ..mujoco.model import (
+        DEFAULT_DAMPRATIO,
+        DEFAULT_IMPEDANCE,
+        DEFAULT_TIMESTEP,
+        MUJOCO_IMPEDANCE,
+    )
+    from ..mujoco.sweep import DEFAULT_TIME_CONSTANTS
+
+    add_common(p, control=False, any_robot=True)
+    add_controller(p)
+    add_gains(p)
+    add_pd_gains(p)
+    p.add_argument(
+        "--backend",
+        choices=BACKENDS,
+        default=DEFAULT_BACKEND,
+        help="the controller at every tick and the rigid walk: scipy (the default) or pinocchio "
+        "(the controller's own law; the rigid walk on the default or the reference path) or "
+        "numba (compiled: the same law, 1.3-1.7x faster walks; the first use compiles it)",
+    )
+    p.add_argument(
+        "--contact-timeconst",
+        type=TIME_CONSTANT,
+        nargs="+",
+        metavar="T",
+        help="contact time constants [s] of the sweep (default "
+        f"{' '.join(f'{t:g}' for t in DEFAULT_TIME_CONSTANTS)})",
+    )
+    p.add_argument("--steps", type=MUJOCO_STEPS, default=10, help="steps of each walk (default 10)")
+    p.add_argument(
+        "--timestep",
+        type=MUJOCO_TIMESTEP,
+        default=DEFAULT_TIMESTEP,
+        help=f"MuJoCo time step [s] (default {DEFAULT_TIMESTEP:g})",
+    )
+    p.add_argument(
+        "--mu",
+        type=FRICTION,
+        default=SimulationOptions.mu,
+        help=f"friction coefficient (default {SimulationOptions.mu:g})",
+    )
+    p.add_argument(
+        "--dampratio",
+        type=DAMPING_RATIO,
+        default=None,
+        help=f"contact damping ratio (default {DEFAULT_DAMPRATIO:g})",
+    )
+    p.add_argument(
+        "--impedance",
+        metavar="DMIN,DMAX,WIDTH",
+        help="contact impedance (MuJoCo's solimp; default "
+        f"{','.join(f'{v:g}' for v in DEFAULT_IMPEDANCE)}; MuJoCo's own is "
+        f"{','.join(f'{v:g}' for v in MUJOCO_IMPEDANCE)})",
+    )
+    p.add_argument(
+        "--retraction-band",
+        default="auto",
+        metavar="auto|none|LOW:HIGH",
+        help="phases where the swing foot does not collide (default auto: 0.4:0.6 for straight "
+        "legs, none for legs with knees)",
+    )
+    p.add_argument(
+        "--out",
+        default=DEFAULT_CROSSCHECK_OUT,
+        help=f"output folder (default {DEFAULT_CROSSCHECK_OUT})",
+    )
+    p.add_argument("--no-figures", action="store_true", help="skip the PNG figure")
+    p.add_argument("--no-html", action="store_true", help="skip the HTML replays")
+
+
+def _info(p: argparse.ArgumentParser) -> None:
+    """The options of ``info``."""
+    add_common(p, gait=False, control=False, any_robot=True)
+    p.add_argument(
+        "--html", metavar="FILE", help="also write the robot in its sample posture as a web page"
+    )
+
+
+#: Every subcommand: its one-line help, the builder of its options, and the module and function
+#: (under :mod:`biped_pin.cli`) that run it.
+COMMANDS: dict[str, tuple[str, object, str, str]] = {
+    "walk": (
+        "simulate a gait, write figures and an HTML replay (the main job)",
+        _walk,
+        "walk",
+        "walk_cmd",
+    ),
+    "optimize": (
+        "design an energy-optimal, impact-invariant gait",
+        _optimize,
+        "design",
+        "optimize_cmd",
+    ),
+    "analyze": (
+        "restricted and full-order Poincare analysis, robustness",
+        _analyze,
+        "analyze",
+        "analyze_cmd",
+    ),
+    "library": (
+        "a family of verified optimal gaits over a speed range (gait library)",
+        _library,
+        "design",
+        "library_cmd",
+    ),
+    "view": (
+        "play the walk in the live meshcat viewer",
+        _view,
+        "walk",
+        "view_cmd",
+    ),
+    "seed": (
+        "the report's gait and its 10 steps, and what is wrong with them",
+        _seed,
+        "info",
+        "seed_cmd",
+    ),
+    "crosscheck": (
+        "walk the gait in MuJoCo (soft, frictional contact) beside the rigid prediction",
+        _crosscheck,
+        "crosscheck",
+        "crosscheck_cmd",
+    ),
+    "info": (
+        "print the model, its mass matrix and a sample impact",
+        _info,
+        "info",
+        "info_cmd",
+    ),
+}
+
+#: ``build_parser(command=ALL)`` builds every subcommand's options.
+ALL = "*"
+
+
+def _runner(module: str, function: str):
+    """The command's function, imported when the command runs (not when the parser is built)."""
+
+    def run(args: argparse.Namespace) -> int:
+        return getattr(importlib.import_module(f"biped_pin.cli.{module}"), function)(args)
+
+    run.__name__ = function
+    return run
+
+
+def build_parser(json_errors: bool = False, command: str = ALL) -> argparse.ArgumentParser:
+    """The argument parser of ``biped-pin``.
+
+    Args:
+        json_errors: usage errors also as JSON on stdout.
+        command: the subcommand whose options to build (:data:`ALL`: every one); the others
+            get only their name and help, which is all ``biped-pin --help`` shows, so that it
+            imports none of the dynamics.
+    """
     parser = Parser(
         prog="biped-pin",
         description="HZD walking for planar bipeds on Pinocchio.",
@@ -309,175 +537,30 @@ def build_parser(json_errors: bool = False) -> argparse.ArgumentParser:
         metavar="COMMAND",
         parser_class=functools.partial(Parser, json_errors=json_errors),
     )
-
-    walk = sub.add_parser(
-        "walk", help="simulate a gait, write figures and an HTML replay (the main job)"
-    )
-    add_common(walk, any_robot=True)
-    add_walk_options(walk)
-    walk.add_argument("--out", default=DEFAULT_OUT, help=f"output folder (default {DEFAULT_OUT})")
-    walk.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
-    walk.add_argument("--no-html", action="store_true", help="skip the HTML replay")
-    walk.set_defaults(func=walk_cmd)
-
-    opt = sub.add_parser("optimize", help="design an energy-optimal, impact-invariant gait")
-    add_common(opt, gait=False, control=False, any_robot=True)
-    add_problem_options(opt)
-    opt.add_argument("--target-speed", type=SPEED, help="walking speed [m/s]")
-    opt.add_argument("--out", default="gait.json", help="gait file to write (default gait.json)")
-    opt.set_defaults(func=optimize_cmd)
-
-    ana = sub.add_parser("analyze", help="restricted and full-order Poincare analysis, robustness")
-    add_common(ana, any_robot=True)
-    ana.add_argument(
-        "--steps", type=STUDY_STEPS, default=15, help="steps per robustness walk (default 15)"
-    )
-    ana.add_argument(
-        "--basin-points",
-        type=nonnegative_int,
-        default=7,
-        help="grid points per basin axis (0: skip)",
-    )
-    add_spread(ana)
-    ana.add_argument(
-        "--out", default=DEFAULT_ANALYZE_OUT, help=f"figures folder (default {DEFAULT_ANALYZE_OUT})"
-    )
-    ana.set_defaults(func=analyze_cmd)
-
-    lib = sub.add_parser(
-        "library", help="a family of verified optimal gaits over a speed range (gait library)"
-    )
-    add_common(lib, gait=False, control=False, any_robot=True)
-    add_problem_options(lib)
-    defaults = ", ".join(f"{k} {v}" for k, v in DEFAULT_LIBRARY_SPEEDS.items())
-    lib.add_argument(
-        "--speeds",
-        metavar="LOW:HIGH:STEP",
-        help=f"target speeds [m/s], at most 200 (default: {defaults}: every speed each robot "
-        "verifies at)",
-    )
-    lib.add_argument(
-        "--steps",
-        type=WALK_STEPS,
-        default=20,
-        help="steps of each verification walk (default 20)",
-    )
-    add_spread(lib)
-    lib.add_argument(
-        "--out",
-        default=DEFAULT_LIBRARY_OUT,
-        help=f"library file to write (default {DEFAULT_LIBRARY_OUT})",
-    )
-    lib.add_argument("--figures", metavar="DIR", help="also write library.png into this folder")
-    lib.set_defaults(func=library_cmd)
-
-    view = sub.add_parser("view", help="play the walk in the live meshcat viewer")
-    add_common(view, any_robot=True)
-    add_walk_options(view)
-    view.add_argument("--no-browser", action="store_true", help="print the viewer URL only")
-    view.add_argument(
-        "--hold",
-        type=nonnegative_seconds,
-        default=None,
-        help="seconds to keep the viewer (default: until Ctrl+C)",
-    )
-    view.set_defaults(func=view_cmd)
-
-    seed = sub.add_parser(
-        "seed", help="the report's gait and its 10 steps, and what is wrong with them"
-    )
-    add_common(seed, gait=False, control=False)
-    seed.add_argument(
-        "--steps", type=WALK_STEPS, default=10, help="steps to reproduce (default 10)"
-    )
-    seed.set_defaults(func=seed_cmd)
-
-    cross = sub.add_parser(
-        "crosscheck",
-        help="walk the gait in MuJoCo (soft, frictional contact) beside the rigid prediction",
-    )
-    add_common(cross, control=False, any_robot=True)
-    add_controller(cross)
-    add_gains(cross)
-    add_pd_gains(cross)
-    cross.add_argument(
-        "--backend",
-        choices=BACKENDS,
-        default=DEFAULT_BACKEND,
-        help="the controller at every tick and the rigid walk: scipy (the default) or pinocchio "
-        "(the controller's own law; the rigid walk on the default or the reference path) or "
-        "numba (compiled: the same law, 1.3-1.7x faster walks; the first use compiles it)",
-    )
-    cross.add_argument(
-        "--contact-timeconst",
-        type=TIME_CONSTANT,
-        nargs="+",
-        metavar="T",
-        help="contact time constants [s] of the sweep (default "
-        f"{' '.join(f'{t:g}' for t in DEFAULT_TIME_CONSTANTS)})",
-    )
-    cross.add_argument(
-        "--steps", type=MUJOCO_STEPS, default=10, help="steps of each walk (default 10)"
-    )
-    cross.add_argument(
-        "--timestep",
-        type=MUJOCO_TIMESTEP,
-        default=DEFAULT_TIMESTEP,
-        help=f"MuJoCo time step [s] (default {DEFAULT_TIMESTEP:g})",
-    )
-    cross.add_argument(
-        "--mu",
-        type=FRICTION,
-        default=SimulationOptions.mu,
-        help=f"friction coefficient (default {SimulationOptions.mu:g})",
-    )
-    cross.add_argument(
-        "--dampratio",
-        type=DAMPING_RATIO,
-        default=None,
-        help=f"contact damping ratio (default {DEFAULT_DAMPRATIO:g})",
-    )
-    cross.add_argument(
-        "--impedance",
-        metavar="DMIN,DMAX,WIDTH",
-        help="contact impedance (MuJoCo's solimp; default "
-        f"{','.join(f'{v:g}' for v in DEFAULT_IMPEDANCE)}; MuJoCo's own is "
-        f"{','.join(f'{v:g}' for v in MUJOCO_IMPEDANCE)})",
-    )
-    cross.add_argument(
-        "--retraction-band",
-        default="auto",
-        metavar="auto|none|LOW:HIGH",
-        help="phases where the swing foot does not collide (default auto: 0.4:0.6 for straight "
-        "legs, none for legs with knees)",
-    )
-    cross.add_argument(
-        "--out",
-        default=DEFAULT_CROSSCHECK_OUT,
-        help=f"output folder (default {DEFAULT_CROSSCHECK_OUT})",
-    )
-    cross.add_argument("--no-figures", action="store_true", help="skip the PNG figure")
-    cross.add_argument("--no-html", action="store_true", help="skip the HTML replays")
-    cross.set_defaults(func=crosscheck_cmd)
-
-    info = sub.add_parser("info", help="print the model, its mass matrix and a sample impact")
-    add_common(info, gait=False, control=False, any_robot=True)
-    info.add_argument(
-        "--html", metavar="FILE", help="also write the robot in its sample posture as a web page"
-    )
-    info.set_defaults(func=info_cmd)
-    for command in (walk, opt, ana, lib, view, seed, cross, info):
-        for action in command._actions:  # argparse's list of options (no public form)
-            if isinstance(action.type, Ranged) and action.help:
-                action.help += f"; range {action.type.describe()}"
-    parser.commands = {  # type: ignore[attr-defined]
-        "walk": walk,
-        "optimize": opt,
-        "analyze": ana,
-        "library": lib,
-        "view": view,
-        "seed": seed,
-        "crosscheck": cross,
-        "info": info,
-    }
+    commands = {}
+    for name, (help_text, options, module, function) in COMMANDS.items():
+        p = sub.add_parser(name, help=help_text)
+        if command in (ALL, name):
+            options(p)
+            p.add_argument(
+                "--quiet",
+                action="store_true",
+                help="no progress lines (compiles, stages) on a terminal's stderr",
+            )
+            p.set_defaults(func=_runner(module, function))
+            for action in p._actions:  # argparse's list of options (no public form)
+                if isinstance(action.type, Ranged) and action.help:
+                    action.help += f"; range {action.type.describe()}"
+        commands[name] = p
+    parser.commands = commands  # type: ignore[attr-defined]
     return parser
+
+
+def command_of(argv: list[str]) -> str:
+    """The subcommand an argument list runs (its first word that is not an option), or ``""``
+    when it names none (only top-level options, or a word argparse then reports as unknown):
+    no subcommand's options are needed then."""
+    for word in argv:
+        if not word.startswith("-"):
+            return word if word in COMMANDS else ""
+    return ""

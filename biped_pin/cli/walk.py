@@ -11,14 +11,11 @@ from .._io import all_or_nothing
 from ..hzd.zero_dynamics import ZeroDynamics
 from ..walking.reports import walk_to_dict
 from ..walking.simulation import simulate
+from .base import EXIT_FAILED, EXIT_OK, UsageError, output_folder
 from .common import (
-    EXIT_FAILED,
-    EXIT_OK,
     FIGURE_SPEEDUP,
-    UsageError,
     emit,
     make_controller,
-    output_folder,
     parse_kicks,
     robot_and_gait,
     walk_from_orbit,

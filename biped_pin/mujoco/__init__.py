@@ -9,47 +9,41 @@ using this layer without MuJoCo raises :class:`~biped_pin.DependencyError`.
   contacts, the leg swap; a :class:`MujocoWalk` of :class:`MujocoStep` records.
 - :func:`crosscheck`: MuJoCo against the rigid-impact prediction, step by step and over a sweep
   of contact time constants.
+
+The names are imported from their modules on first use (:mod:`biped_pin._lazy`).
 """
 
-from .model import (
-    DEFAULT_CONTACT_TIMECONST,
-    DEFAULT_IMPEDANCE,
-    INTEGRATORS,
-    MUJOCO_IMPEDANCE,
-    ModelCheck,
-    MujocoBiped,
-    MujocoOptions,
-    mjcf,
-    require_mujoco,
-)
-from .sweep import (
-    DEFAULT_TIME_CONSTANTS,
-    CrossCheck,
-    SweepPoint,
-    crosscheck,
-    export_crosscheck_html,
-    plot_crosscheck,
-)
-from .walk import IMPACT_END_FRACTION, MujocoStep, MujocoWalk, mujoco_walk
+from __future__ import annotations
 
-__all__ = [
-    "DEFAULT_CONTACT_TIMECONST",
-    "DEFAULT_IMPEDANCE",
-    "DEFAULT_TIME_CONSTANTS",
-    "IMPACT_END_FRACTION",
-    "INTEGRATORS",
-    "MUJOCO_IMPEDANCE",
-    "CrossCheck",
-    "ModelCheck",
-    "MujocoBiped",
-    "MujocoOptions",
-    "MujocoStep",
-    "MujocoWalk",
-    "SweepPoint",
-    "crosscheck",
-    "export_crosscheck_html",
-    "mjcf",
-    "mujoco_walk",
-    "plot_crosscheck",
-    "require_mujoco",
-]
+from .._lazy import lazy_exports
+
+__all__, __getattr__ = lazy_exports(
+    __name__,
+    {
+        ".model": (
+            "DEFAULT_CONTACT_TIMECONST",
+            "DEFAULT_IMPEDANCE",
+            "INTEGRATORS",
+            "MUJOCO_IMPEDANCE",
+            "ModelCheck",
+            "MujocoBiped",
+            "MujocoOptions",
+            "mjcf",
+            "require_mujoco",
+        ),
+        ".sweep": (
+            "DEFAULT_TIME_CONSTANTS",
+            "CrossCheck",
+            "SweepPoint",
+            "crosscheck",
+            "export_crosscheck_html",
+            "plot_crosscheck",
+        ),
+        ".walk": (
+            "IMPACT_END_FRACTION",
+            "MujocoStep",
+            "MujocoWalk",
+            "mujoco_walk",
+        ),
+    },
+)

@@ -23,12 +23,15 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import yourdfpy
 from lxml import etree
 
+from .._lazy import lazy_module
 from .._quiet import quiet
 from ..exceptions import ModelError
 from .description import RobotDescription
+
+# yourdfpy (with trimesh and networkx, about 0.8 s) loads when a URDF is first parsed.
+yourdfpy = lazy_module("yourdfpy")
 
 __all__ = [
     "MAX_URDF_LINKS",

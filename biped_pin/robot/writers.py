@@ -25,15 +25,18 @@ from importlib import resources
 from pathlib import Path
 
 import numpy as np
-import yourdfpy
 from lxml import etree
 
 from .._io import atomic_write_text
+from .._lazy import lazy_module
 from .._validation import positive
 from ..exceptions import ModelError
 from .description import Chart, FootPoint, JointLimit, Leg, PhaseVariable, RobotDescription
 from .motors import Drive, MotorSpec
 from .parameters import STANDARD_GRAVITY, BipedParameters
+
+# yourdfpy (with trimesh and networkx, about 0.8 s) loads when a URDF is first written.
+yourdfpy = lazy_module("yourdfpy")
 
 __all__ = [
     "COLORS",

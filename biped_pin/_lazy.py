@@ -1,0 +1,81 @@
+"""Lazy re-exports for the package's ``__init__`` modules (PEP 562).
+
+``import biped_pin`` and ``biped-pin --help`` should not pay for Pinocchio, numba, CasADi, SciPy
+and the URDF parser: a name re-exported by a package is imported from its module the first time
+it is used, then kept on the package like an eager import would.
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+import sys
+from collections.abc import Callable, Mapping
+from types import ModuleType
+
+__all__ = ["lazy_exports", "lazy_module"]
+
+
+def lazy_exports(
+    package: str, exports: Mapping[str, tuple[str, ...]]
+) -> tuple[list[str], Callable[[str], object]]:
+    """The lazily re-exported names of a package and its module ``__getattr__``.
+
+    Args:
+        package: the package's ``__name__``.
+        exports: module path relative to the package (``".hzd.gait"``) to the names it re-exports;
+            an empty name re-exports the module itself under its last name (``{".hzd.bezier":
+            ("",)}`` is ``package.bezier``).
+
+    Returns:
+        ``(names, __getattr__)``: the re-exported names, constants first (for ``__all__``) and the
+        function that imports one on first use.
+    """
+    origin: dict[str, tuple[str, str]] = {}
+    for module, names in exports.items():
+        for name in names:
+            public = name or module.rsplit(".", 1)[-1]
+            if public in origin:
+                raise ValueError(f"{package}: {public!r} is re-exported twice")
+            origin[public] = (module, name)
+    # Constants first, then the rest: the order the package's ``__all__`` lists have.
+    everything = sorted(origin, key=lambda s: (not s.isupper(), s))
+
+    def get_attribute(name: str) -> object:
+        try:
+            module, attribute = origin[name]
+        except KeyError:
+            raise AttributeError(f"module {package!r} has no attribute {name!r}") from None
+        value = importlib.import_module(module, package)
+        if attribute:
+            value = getattr(value, attribute)
+        # Kept on the package: the next use is an ordinary attribute read.
+        setattr(importlib.import_module(package), name, value)
+        return value
+
+    return everything, get_attribute
+
+
+def lazy_module(name: str) -> ModuleType:
+    """A third-party module that is imported when one of its attributes is first read.
+
+    The standard library's recipe (:class:`importlib.util.LazyLoader`); for modules that cost a
+    noticeable part of a second and are used only by some functions of a module.
+
+    Args:
+        name: the module's absolute name (``"yourdfpy"``).
+
+    Returns:
+        The module (already imported, or loading on first attribute access).
+    """
+    if name in sys.modules:
+        return sys.modules[name]
+    spec = importlib.util.find_spec(name)
+    if spec is None or spec.loader is None:
+        raise ModuleNotFoundError(f"No module named {name!r}", name=name)
+    loader = importlib.util.LazyLoader(spec.loader)
+    spec.loader = loader
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    loader.exec_module(module)
+    return module
