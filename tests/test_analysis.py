@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import logging
 import math
+import sys
 
 import numpy as np
 import pytest
@@ -116,3 +118,31 @@ def test_bad_robot_or_controller(biped, controller):
         biped_pin.analyze("robot", controller)  # type: ignore[arg-type]
     with pytest.raises(biped_pin.ParameterError, match="controller"):
         biped_pin.analyze(biped, "fl")  # type: ignore[arg-type]
+
+
+def test_analyze_says_each_stage_and_counts_its_walks(biped, controller, caplog):
+    """Five stages (orbit, Poincare, kicks, basin, Newton), and the kicks' and the basin's
+    walks counted up to how many there are."""
+    with caplog.at_level(logging.INFO, logger="biped_pin.progress"):
+        biped_pin.analyze(biped, controller, steps=STEPS, basin_points=POINTS, workers=1)
+    lines = [r.getMessage() for r in caplog.records if r.name == "biped_pin.progress"]
+    stages = [line for line in lines if line.startswith("analyze ")]
+    assert [line.split(":")[0] for line in stages] == [f"analyze {k}/5" for k in range(1, 6)]
+    assert f"analyze: kicks: {len(KICK_FRACTIONS)}/{len(KICK_FRACTIONS)} walks done" in lines
+    assert f"analyze: basin: {POINTS**2}/{POINTS**2} walks done" in lines
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("quiet", [False, True])
+def test_the_cli_shows_the_stages_on_a_terminal_unless_quiet(monkeypatch, capsys, tmp_path, quiet):
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
+    argv = ["analyze", "--steps", str(STEPS), "--basin-points", "0", "--workers", "1"]
+    code = main([*argv, "--out", str(tmp_path), *(["--quiet"] if quiet else [])])
+    err = capsys.readouterr().err
+    assert code == 0
+    said = [line for line in err.splitlines() if line.startswith("biped-pin: analyze")]
+    if quiet:
+        assert said == []
+    else:
+        assert said[0].startswith("biped-pin: analyze 1/4: the restricted Poincare map")
+        assert "biped-pin: analyze: the figures" in said

@@ -9,6 +9,7 @@ from __future__ import annotations
 import contextlib
 import io
 import json
+import logging
 
 import pytest
 from test_cli import run
@@ -107,3 +108,16 @@ def test_the_package_reexports_the_layer():
 
     assert callable(layer.crosscheck) and callable(layer.mujoco_walk)
     assert issubclass(biped_pin.DependencyError, ImportError)
+
+
+def test_crosscheck_says_each_walk_of_its_sweep(biped, controller, caplog):
+    from biped_pin.mujoco import crosscheck
+
+    with caplog.at_level(logging.INFO, logger="biped_pin.progress"):
+        crosscheck(biped, controller, (0.002, 0.02), steps=1)
+    lines = [r.getMessage() for r in caplog.records if r.name == "biped_pin.progress"]
+    assert lines == [
+        "crosscheck: the rigid walk, 1 steps (scipy backend)",
+        "crosscheck: MuJoCo walk 1/2, contact time constant 0.002 s, 1 steps",
+        "crosscheck: MuJoCo walk 2/2, contact time constant 0.02 s, 1 steps",
+    ]

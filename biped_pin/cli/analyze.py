@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 
 from .._io import all_or_nothing
+from .._log import PROGRESS_LOG
 from ..walking.analysis import analyze
 from .base import EXIT_FAILED, EXIT_OK, UsageError, output_folder
 from .common import emit, make_controller, parse_terrain, robot_and_gait, run_options
@@ -40,6 +41,7 @@ def analyze_cmd(args: argparse.Namespace) -> int:
         run=run,
     )
     slope = result.orbit.slope if result.orbit.exists else None
+    PROGRESS_LOG.info("analyze: the figures")
     with all_or_nothing(out, UsageError) as stage:  # every figure or none
         figures = save_analysis_figures(stage, result.newton, slope, result.basin)
         files = {k: str(out / Path(v).relative_to(stage)) for k, v in figures.items()}

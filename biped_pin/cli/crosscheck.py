@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from .._io import all_or_nothing
+from .._log import PROGRESS_LOG
 from ..mujoco.sweep import DEFAULT_TIME_CONSTANTS
 from .base import EXIT_FAILED, EXIT_OK, UsageError, output_folder
 from .common import emit, make_controller, robot_and_gait, vector
@@ -57,8 +58,10 @@ def crosscheck_cmd(args: argparse.Namespace) -> int:
     if not (args.no_figures and args.no_html):
         with all_or_nothing(out, UsageError) as stage:  # every file or none
             if not args.no_figures:
+                PROGRESS_LOG.info("crosscheck: the figure")
                 files["figure"] = str(plot_crosscheck(check, stage / "crosscheck.png"))
             if not args.no_html:
+                PROGRESS_LOG.info("crosscheck: the replays (each walk's frames)")
                 pages = export_crosscheck_html(biped, controller, check, stage)
                 files.update({k: str(v) for k, v in pages.items()})
             files = {k: str(out / Path(v).relative_to(stage)) for k, v in files.items()}

@@ -59,8 +59,9 @@ def optimize_cmd(args: argparse.Namespace) -> int:
         show(done, f"{r.stage} iter {r.iteration:3d}  cost {r.cost:11.5g}  tightest: "
                    f"{r.worst_constraint} ({margin})")  # fmt: skip
 
-    result = optimize_gait(biped, problem, callback=None if args.json else progress)
-    if not args.json:  # the bar ends full, whatever the iteration count
+    shown = not (args.json or args.quiet)
+    result = optimize_gait(biped, problem, callback=progress if shown else None)
+    if shown:  # the bar ends full, whatever the iteration count
         show(1.0, f"done: {result.iterations} iterations, {result.wall_time:.2f} s")
         print(file=sys.stderr) if interactive else None
         if interactive:
@@ -158,9 +159,9 @@ def library_cmd(args: argparse.Namespace) -> int:
             flush=True,
         )
 
-    run = run_options(args, progress=None if args.json else progress)
+    run = run_options(args, progress=None if args.json or args.quiet else progress)
     library = build_library(biped, speeds, problem, steps=args.steps, run=run)
-    if interactive and not args.json:
+    if interactive and not (args.json or args.quiet):
         print(file=sys.stderr)
     files = {"library": str(out)}
     if figures is None:

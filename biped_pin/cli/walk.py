@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 from .._io import all_or_nothing
+from .._log import PROGRESS_LOG
 from ..hzd.zero_dynamics import ZeroDynamics
 from ..walking.reports import walk_to_dict
 from ..walking.simulation import simulate
@@ -29,6 +30,7 @@ def walk_cmd(args: argparse.Namespace) -> int:
     controller = make_controller(args, biped, gait)
     kicks = parse_kicks(args.kick, args.steps, biped.nq)
     writes = not (args.no_figures and args.no_html)
+    PROGRESS_LOG.info("walk: %d steps on the %s backend", args.steps, args.backend)
     # Nothing to keep but the table: only the touchdowns are recorded (any number of steps).
     walk, x0 = walk_from_orbit(
         args, biped, gait, controller, kicks, "full" if writes else "touchdowns"
@@ -59,6 +61,7 @@ def _write(args, biped, gait, controller, walk, x0, kicks, stage: Path, files: d
     from ..walking.poincare import poincare_analysis
 
     if not args.no_figures:
+        PROGRESS_LOG.info("walk: the figures (a walk from off the orbit, its Poincare analysis)")
         orbit = ZeroDynamics(biped, gait).periodic_orbit()
         # On the orbit every step looks the same: the figures then show a start FIGURE_SPEEDUP
         # faster converging to it, and Newton's method from a guess as far off.
@@ -80,6 +83,7 @@ def _write(args, biped, gait, controller, walk, x0, kicks, stage: Path, files: d
         figs = save_walk_figures(stage, biped, shown, gait, poincare, orbit.slope, controller.u_max)
         files.update({k: str(v) for k, v in figs.items()})
     if not args.no_html:
+        PROGRESS_LOG.info("walk: the HTML replay at %d frames per second", args.fps)
         files["replay"] = str(export_walk_html(biped, walk, stage / "walk.html", fps=args.fps))
 
 

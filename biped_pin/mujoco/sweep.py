@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from .._io import atomic_write_text
+from .._log import PROGRESS_LOG
 from .._validation import is_real
 from ..codec import to_json
 from ..exceptions import ParameterError
@@ -254,9 +255,17 @@ def crosscheck(
             raise ParameterError(f"the gait has no periodic orbit ({orbit.message}): give x0")
         x0 = gait.state(gait.theta_plus, orbit.dtheta_plus)
     sweep = [replace(base, contact_timeconst=v) for v in values]  # validates every value
+    PROGRESS_LOG.info("crosscheck: the rigid walk, %d steps (%s backend)", steps, backend)
     rigid = simulate(biped, controller, x0, steps=steps, backend=backend)
     points = []
-    for o in sweep:
+    for k, o in enumerate(sweep, start=1):
+        PROGRESS_LOG.info(
+            "crosscheck: MuJoCo walk %d/%d, contact time constant %g s, %d steps",
+            k,
+            len(sweep),
+            o.contact_timeconst,
+            steps,
+        )
         walk = mujoco_walk(biped, controller, x0, steps, o, MujocoBiped(biped, o), backend)
         settled = walk.settled()
         points.append(

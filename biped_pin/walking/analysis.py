@@ -13,10 +13,11 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
+from .._log import PROGRESS_LOG, count_progress
 from ..codec import to_json
 from ..exceptions import ParameterError
 from ..hzd.zero_dynamics import PeriodicOrbit, ZeroDynamics
@@ -210,20 +211,38 @@ def analyze(
     if guard not in ("foot", "phase"):
         raise ParameterError(f"guard must be 'foot' or 'phase', got {guard!r}")
     gait = controller.gait
+    say = PROGRESS_LOG.info
+    stages = 2 + (3 if points > 0 else 2)  # orbit, Poincare [, kicks, basin], Newton
+    say("analyze 1/%d: the restricted Poincare map (periodic orbit of the zero dynamics)", stages)
     orbit = ZeroDynamics(biped, gait).periodic_orbit()
+    say(
+        "analyze 2/%d: the full-order Poincare map (Newton on the fixed point, %s backend)",
+        stages,
+        backend,
+    )
     poincare = poincare_analysis(biped, controller, guard=guard, backend=backend)
     if not orbit.exists:
+        say("analyze: no periodic orbit (%s); no kicks or basin", orbit.message)
         return Analysis(orbit, poincare, poincare, KICK_FRACTIONS, None, None)
     direction = gait.velocity(gait.theta_plus, orbit.dtheta_plus)
     kicks = np.zeros((len(KICK_FRACTIONS), 2 * biped.nq))
     kicks[:, biped.nq :] = np.outer(KICK_FRACTIONS, direction)
-    study = kick_study(biped, controller, kicks, steps=n, backend=backend, run=runs)
-    basin = (
-        basin_of_attraction(
-            biped, controller, points=(points, points), steps=n, backend=backend, run=runs
+    say("analyze 3/%d: %d velocity kicks, %d steps each", stages, len(KICK_FRACTIONS), n)
+    counted = runs.progress is None  # a caller's own counter replaces these lines
+    kick_runs = replace(runs, progress=count_progress("analyze: kicks")) if counted else runs
+    study = kick_study(biped, controller, kicks, steps=n, backend=backend, run=kick_runs)
+    basin = None
+    if points > 0:
+        say("analyze 4/%d: basin of attraction, %d walks of %d steps", stages, points**2, n)
+        basin_runs = replace(runs, progress=count_progress("analyze: basin")) if counted else runs
+        basin = basin_of_attraction(
+            biped, controller, points=(points, points), steps=n, backend=backend, run=basin_runs
         )
-        if points > 0
-        else None
+    say(
+        "analyze %d/%d: Newton's method from %+.0f%% off the orbit (the figure's history)",
+        stages,
+        stages,
+        100 * NEWTON_OFFSET,
     )
     guess = gait.pre_impact_state((1.0 + NEWTON_OFFSET) * orbit.dtheta_minus)
     newton = poincare_analysis(biped, controller, x_minus=guess, guard=guard, backend=backend)
