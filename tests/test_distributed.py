@@ -448,3 +448,32 @@ def test_a_malformed_scheduler_address_is_refused_at_once(address):
 )
 def test_well_formed_scheduler_addresses_pass(address):
     assert check_scheduler(address) == address
+
+
+def _without_dask(monkeypatch):
+    """As on an install without the [cluster] extra: Dask's packages are not found."""
+    import importlib.util
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(
+        importlib.util,
+        "find_spec",
+        lambda name, *a, **k: None if name in ("dask", "distributed") else real(name, *a, **k),
+    )
+
+
+def test_a_scheduler_without_dask_names_the_extra(monkeypatch):
+    _without_dask(monkeypatch)
+    with pytest.raises(biped_pin.DependencyError, match=r"pip install 'biped-pin\[cluster\]'"):
+        biped_pin.RunOptions(scheduler="local")
+    assert biped_pin.RunOptions(workers=1).scheduler is None  # local processes need no Dask
+
+
+def test_the_cli_says_which_extra_a_scheduler_needs(monkeypatch, capsys, tmp_path):
+    from biped_pin.cli import main
+
+    _without_dask(monkeypatch)
+    code = main(["analyze", "--scheduler", "local", "--out", str(tmp_path / "a")])
+    err = capsys.readouterr().err
+    assert code == 2 and len(err.strip().splitlines()) == 1, err
+    assert "biped-pin[cluster]" in err

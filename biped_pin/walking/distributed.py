@@ -26,6 +26,7 @@ import contextlib
 import dataclasses
 import enum
 import hashlib
+import importlib.util
 import ipaddress
 import json
 import logging
@@ -44,9 +45,10 @@ from typing import Any
 
 import numpy as np
 
-from ..exceptions import BipedError, ParameterError
+from ..exceptions import BipedError, DependencyError, ParameterError
 
 __all__ = [
+    "CLUSTER_EXTRA",
     "DEFAULT_CONNECT_TIMEOUT",
     "JOURNAL_FORMAT",
     "MAX_WORKERS",
@@ -55,6 +57,7 @@ __all__ = [
     "distribute",
     "job_digest",
     "probe_scheduler",
+    "require_dask",
 ]
 
 #: Seconds to wait for a Dask scheduler (or an embedded cluster) to answer before giving up.
@@ -366,6 +369,8 @@ class RunOptions:
     def __post_init__(self) -> None:
         _check_workers(self.workers)
         check_scheduler(self.scheduler)
+        if self.scheduler is not None:
+            require_dask()  # before any work, naming the extra
         if self.journal is not None:
             if not isinstance(self.journal, (str, os.PathLike)):
                 raise ParameterError(
@@ -480,14 +485,30 @@ def _run_processes(function, todo, count, on_result) -> None:
                     p.join()
 
 
+#: What ``pip install`` adds for a Dask scheduler (the optional extra).
+CLUSTER_EXTRA = "biped-pin[cluster]"
+
+
+def require_dask() -> None:
+    """Check that Dask's distributed scheduler is installed (the ``[cluster]`` extra).
+
+    Raises:
+        DependencyError: naming the extra to install.
+    """
+    # Found, not imported: Dask takes about a second to import, and the walks may not need it yet.
+    missing = [name for name in ("dask", "distributed") if importlib.util.find_spec(name) is None]
+    if missing:
+        raise DependencyError(
+            f"a Dask scheduler (--scheduler / scheduler=) needs {' and '.join(missing)}: pip "
+            f"install '{CLUSTER_EXTRA}'; without a scheduler the walks run in local processes"
+        )
+
+
 def _dask():
-    try:
-        from dask import config
-        from distributed import Client, LocalCluster, as_completed
-    except ImportError as exc:  # pragma: no cover - dask[distributed] is a dependency
-        raise ParameterError(
-            f"a Dask scheduler needs dask[distributed] (pip install 'dask[distributed]'): {exc}"
-        ) from exc
+    require_dask()
+    from dask import config
+    from distributed import Client, LocalCluster, as_completed
+
     return config, Client, LocalCluster, as_completed
 
 
