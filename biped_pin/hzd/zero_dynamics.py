@@ -99,7 +99,7 @@ class PeriodicOrbit:
         speed: average walking speed ``step_length / period`` [m/s].
         cost: integral of ``|u|^2 dt`` over the step divided by the step length [N^2 m s].
         cost_of_transport: mechanical cost of transport ``int sum |u_i dq_i| dt / (m g L)`` [-].
-        peak_torque: max |u_i| over the step [N m].
+        peak_torque: max ``|u_i|`` over the step [N m].
         min_normal_force: min of the stance foot's normal force over the step [N].
         max_friction_ratio: max of ``|F_T| / F_N`` over the step [-].
         impact_impulse: ``[F_T, F_N]`` of the touchdown impulse [N s].

@@ -100,7 +100,7 @@ class MujocoStep:
             foot) left the ground [s] (a rigid impact lifts it at once).
         liftoff_drag: horizontal friction impulse on the swing foot until it left the ground
             [N s].
-        peak_torque: largest |motor torque| over the step [N m].
+        peak_torque: largest ``|motor torque|`` over the step [N m].
     """
 
     index: int
@@ -153,7 +153,7 @@ class MujocoWalk(WalkOutcome):
         check: the MuJoCo model's check against the package's model.
         ticks: physics steps taken [-].
         wall_time: wall-clock time of the walk [s].
-        peak_torque: largest |motor torque| commanded [N m].
+        peak_torque: largest ``|motor torque|`` commanded [N m].
     """
 
     status: WalkStatus

@@ -187,7 +187,7 @@ def plot_torques(ax: Axes, walk: WalkResult, u_max: float | None = None) -> Axes
 
 
 def plot_ground_reaction(ax: Axes, walk: WalkResult, mu: float | None = None) -> Axes:
-    """Stance-foot forces F_N, F_T and, on a twin axis, |F_T|/F_N against mu."""
+    """Stance-foot forces F_N, F_T and, on a twin axis, ``|F_T|/F_N`` against mu."""
     t, f = _concat(walk, "grf")
     _, ratio = _concat(walk, "friction_ratio")
     ax.plot(t, f[:, 1], color="tab:purple", lw=1.2, label="$F_N$")
@@ -220,7 +220,7 @@ def plot_ground_reaction(ax: Axes, walk: WalkResult, mu: float | None = None) ->
 
 
 def plot_constraint_errors(ax: Axes, walk: WalkResult) -> Axes:
-    """|y| of every virtual constraint against time, log scale."""
+    """``|y|`` of every virtual constraint against time, log scale."""
     t, y = _concat(walk, "y")
     floor = 1e-16  # rad: keeps exact zeros on a log axis
     for j, name in enumerate(_names(walk, "output_names", y.shape[1], "y")):
@@ -235,7 +235,7 @@ def plot_constraint_errors(ax: Axes, walk: WalkResult) -> Axes:
 
 
 def plot_poincare_convergence(ax: Axes, result: PoincareResult) -> Axes:
-    """|P(x) - x| at each Newton iterate."""
+    """``|P(x) - x|`` at each Newton iterate."""
     h = np.asarray(result.history, dtype=float)
     ax.semilogy(np.arange(1, h.size + 1), np.maximum(h, 1e-18), "o-", color="tab:blue")
     ax.set_xlabel("Newton iteration")

@@ -109,9 +109,9 @@ class LibraryEntry:
         measured_speed: average speed of the simulated walk [m/s].
         period: step duration of the orbit [s].
         step_length: step length of the orbit [m].
-        peak_torque: max |u| of each motor over the simulated walk [N m].
+        peak_torque: max ``|u|`` of each motor over the simulated walk [N m].
         slope: slope of the restricted Poincare map [-].
-        spectral_radius: largest |eigenvalue| of the full-order Poincare map [-].
+        spectral_radius: largest ``|eigenvalue|`` of the full-order Poincare map [-].
         iterations: optimizer iterations.
         cost_of_transport: the orbit's mechanical cost of transport [-].
         active: the constraints with no margin at the optimum (what decides it).

@@ -3,7 +3,7 @@
 The return map P takes a pre-impact state on the touchdown section to the next one (impact, leg
 swap, one closed-loop step). Its fixed point is found by Newton's method with the Jacobian of P
 by central differences restricted to the section; the eigenvalues of that Jacobian decide
-stability (all |lambda| < 1). The section is parametrized by all coordinates but one, the one
+stability (all ``|lambda| < 1``). The section is parametrized by all coordinates but one, the one
 that the guard depends on most; that coordinate is solved for on the guard.
 """
 
@@ -84,7 +84,7 @@ class PoincareResult:
         fixed_point: the pre-impact state on the section [rad, rad/s].
         jacobian: the return map's Jacobian in section coordinates, shape (2n - 1, 2n - 1).
         eigenvalues: its eigenvalues, largest modulus first.
-        stable: True when the fixed point converged and every |lambda| < 1.
+        stable: True when the fixed point converged and every ``|lambda| < 1``.
         section_coordinates: indices of the state kept as section coordinates.
         history: norm of ``P(x) - x`` at each Newton iterate [rad, rad/s].
         period: step duration at the fixed point [s].
@@ -108,7 +108,7 @@ class PoincareResult:
 
     @property
     def spectral_radius(self) -> float:
-        """max |lambda| [-]."""
+        """``max |lambda|`` [-]."""
         return float(np.abs(self.eigenvalues).max()) if self.eigenvalues.size else math.nan
 
     def to_dict(self) -> dict:

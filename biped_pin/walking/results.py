@@ -186,7 +186,7 @@ class Step:
         dtheta_minus: phase-variable rate at touchdown [rad/s] (NaN without touchdown).
         work: actuator work ``int sum |u_i dq_i| dt`` over the step [J], by the trapezoidal
             rule on every accepted integrator sample (also when only the ends are recorded).
-        peak_torque: max |u| over every sample of the step [N m] (likewise).
+        peak_torque: max ``|u|`` over every sample of the step [N m] (likewise).
         max_friction_ratio: max ``|F_T| / F_N`` over every sample of the step [-] (likewise).
     """
 

@@ -640,13 +640,14 @@ def basin_of_attraction(
 ) -> BasinResult:
     """Estimate the basin of attraction on a 2-D grid of offsets of the post-impact start.
 
+    Other arguments as in :func:`kick_study`.
+
     Args:
         axes: the two perturbed state components (names from :func:`state_names`); ``None``:
             the rate of the first coordinate and the last coordinate (3-link: dq1 and q3).
         ranges: offset range of each [rad or rad/s].
         points: grid points per axis.
         steps: steps per walk (>= 2).
-        Other arguments as in :func:`kick_study`.
 
     Raises:
         ParameterError: for bad axes, ranges, points, or what :func:`kick_study` refuses.

@@ -206,11 +206,12 @@ def largest_ledge(
 ) -> LedgeResult:
     """The largest step down (or up) on the grid ``heights`` [m] that the controller walks.
 
+    Other arguments as in :func:`terrain_study`.
+
     Args:
         direction: ``"down"`` or ``"up"``.
         heights: ledge heights to try [m] (positive, increasing; default 1 mm to 3 cm in mm).
         steps: steps of each walk (the ledge is crossed in step 2).
-        Other arguments as in :func:`terrain_study`.
 
     Raises:
         ParameterError: for a bad direction or grid, or what :func:`terrain_study` refuses.
@@ -277,9 +278,10 @@ def torque_limit_study(
 ) -> TorqueLimitStudy:
     """Walk under each torque limit [N m] (the controller's ``u_max``; see the module).
 
+    Other arguments as in :func:`terrain_study`.
+
     Args:
         limits: the torque limits to try [N m].
-        Other arguments as in :func:`terrain_study`.
 
     Raises:
         ParameterError: for limits that are not positive numbers, or a controller without a
