@@ -6,6 +6,7 @@ on stderr. The slow calls (walk with figures, optimize) run once per module.
 
 from __future__ import annotations
 
+import argparse
 import contextlib
 import io
 import json
@@ -25,6 +26,7 @@ import pytest
 import biped_pin
 from biped_pin.cli import main
 from biped_pin.cli.info import sample_states
+from biped_pin.cli.parser import build_parser
 from biped_pin.views.plots import FIGURES
 
 from conftest import REPO_ROOT
@@ -581,7 +583,10 @@ def _not_a_gait(tmp_path: Path) -> Path:
         (["walk", "--perturb", "0,0,0,0.1,0,0,0"], ["--perturb", "6"]),
         (["walk", "--perturb", "0,0,0,x,0,0"], ["--perturb"]),
         (["walk", "--steps", "0"], ["steps"]),
-        (["info", "--urdf", "{tmp}/nope.urdf"], ["URDF file not found", "nope.urdf"]),
+        (
+            ["info", "--urdf", "{tmp}/nope.urdf", "--description", "{three_toml}"],
+            ["URDF file not found", "nope.urdf"],
+        ),
         (["info", "--description", "{tmp}/d.toml"], ["--description needs --urdf"]),
         (["info", "--robot", "rabbit", "--urdf", "{tmp}/x.urdf"], ["either --robot or --urdf"]),
         (["info", "--robot", "atlas"], ["invalid choice", "atlas"]),
@@ -589,7 +594,10 @@ def _not_a_gait(tmp_path: Path) -> Path:
             ["info", "--urdf", "{tmp}/nope.urdf", "--description", "{tmp}/nope.toml"],
             ["robot description file not found"],
         ),
-        (["walk", "--urdf", "{tmp}/nope.urdf"], ["URDF file not found"]),
+        (
+            ["walk", "--urdf", "{tmp}/nope.urdf", "--description", "{three_toml}"],
+            ["URDF file not found"],
+        ),
         (["optimize", "--out", "{tmp}/no/such/folder/g.json"], ["does not exist"]),
         (["optimize", "--order", "2", "--out", "{tmp}/g.json"], ["order"]),
         (
@@ -603,6 +611,7 @@ def test_bad_input_exits_2_with_one_line(capsys, tmp_path, argv, needles):
         "{tmp}": str(tmp_path),
         "{garbage}": str(_garbage(tmp_path)),
         "{list}": str(_not_a_gait(tmp_path)),
+        "{three_toml}": str(biped_pin.shipped_robot_files("three_link")[1]),
     }
     args = []
     for a in argv:
@@ -673,6 +682,84 @@ def test_kick_with_a_non_decimal_digit_exits_2(capsys, tmp_path):
     assert code == 2
     assert out == ""
     assert "--kick" in one_line_error(err)
+
+
+# ------------------------------------------------------------------- --urdf, --description
+def _subcommands() -> dict[str, argparse.ArgumentParser]:
+    """Every subcommand of the parser, read from argparse's subparsers action (not from a list
+    kept by hand: a new command cannot escape the tests below)."""
+    parser = build_parser()
+    found: dict[str, argparse.ArgumentParser] = {}
+    for action in parser._actions:  # argparse keeps its subparsers here (no public form)
+        if isinstance(action, argparse._SubParsersAction):
+            found.update(action.choices)
+    return found
+
+
+def _options(command: argparse.ArgumentParser) -> set[str]:
+    return {o for action in command._actions for o in action.option_strings}
+
+
+SUBCOMMANDS = _subcommands()
+URDF_COMMANDS = sorted(name for name, cmd in SUBCOMMANDS.items() if "--urdf" in _options(cmd))
+
+
+def test_the_urdf_commands_are_found():
+    """The discovery works: every command that loads a robot takes --urdf (so the test below
+    covers them), and each of those takes --description beside it."""
+    assert {"walk", "optimize", "analyze", "library", "view", "seed", "crosscheck", "info"} <= set(
+        URDF_COMMANDS
+    )
+    for name in URDF_COMMANDS:
+        assert "--description" in _options(SUBCOMMANDS[name]), name
+
+
+@pytest.mark.parametrize("json_flag", [[], ["--json"]], ids=["text", "json"])
+@pytest.mark.parametrize("command", URDF_COMMANDS)
+def test_urdf_without_description_is_refused_before_any_work(
+    capsys, tmp_path, monkeypatch, command, json_flag
+):
+    """``--urdf`` alone is exit 2 with one line that says what is missing, before any work: no
+    robot is loaded (a shipped description never stands in for the user's), nothing written."""
+    from biped_pin.cli import common
+
+    def loaded(*args, **kwargs):
+        raise AssertionError("a robot was loaded")
+
+    monkeypatch.setattr(common, "load_robot", loaded)
+    monkeypatch.setattr(common, "shipped_robot", loaded)
+    monkeypatch.chdir(tmp_path)  # the commands' default outputs land here, if anywhere
+    urdf = str(biped_pin.shipped_robot_files("rabbit")[0])
+    code, out, err = run(capsys, command, "--urdf", urdf, *json_flag)
+    assert code == 2
+    line = one_line_error(err)
+    assert "--urdf needs --description" in line
+    assert "is not in the URDF" not in line
+    json_error_or_nothing(out, json_flag)
+    if json_flag:
+        assert "--urdf needs --description" in json.loads(out)["error"]
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("command", URDF_COMMANDS)
+def test_description_without_urdf_is_refused(capsys, command):
+    toml = str(biped_pin.shipped_robot_files("rabbit")[1])
+    code, _out, err = run(capsys, command, "--description", toml)
+    assert code == 2
+    assert "--description needs --urdf" in one_line_error(err)
+
+
+def test_seed_takes_a_three_link_urdf_with_its_description():
+    """seed's robot: a 3-link URDF with a description in the report's coordinates."""
+    from biped_pin.cli.common import UsageError, three_link_robot
+
+    urdf, toml = biped_pin.shipped_robot_files("three_link")
+    biped = three_link_robot(argparse.Namespace(urdf=str(urdf), description=str(toml)))
+    assert biped.coordinate_names == ("q1", "q2", "q3")
+    rabbit_urdf, rabbit_toml = biped_pin.shipped_robot_files("rabbit")
+    args = argparse.Namespace(urdf=str(rabbit_urdf), description=str(rabbit_toml))
+    with pytest.raises(UsageError, match="coordinates q1, q2, q3"):
+        three_link_robot(args)
 
 
 # -------------------------------------------------------------------------------------- help

@@ -14,6 +14,9 @@ from biped_pin import BipedError
 from biped_pin.cli import main
 from biped_pin.hzd import bezier
 
+#: The shipped 3-link biped's description (a URDF on the command line needs one).
+_THREE_LINK_TOML = biped_pin.shipped_robot_files("three_link")[1]
+
 
 @pytest.fixture(scope="module")
 def three(biped, gait, controller, orbit):
@@ -277,7 +280,7 @@ def test_a_urdf_with_a_12_mb_comment_loads_quietly(tmp_path, biped):
     )
     path = tmp_path / "big.urdf"
     path.write_text(big, encoding="utf-8")
-    proc = _cli("info", "--urdf", str(path), "--json")
+    proc = _cli("info", "--urdf", str(path), "--description", str(_THREE_LINK_TOML), "--json")
     assert proc.returncode == 0, proc.stderr
     assert proc.stderr == ""  # no parser noise
     np.testing.assert_allclose(
@@ -294,7 +297,7 @@ def test_parser_noise_stays_out_of_the_one_error_line(tmp_path):
     bad = text.replace('<mass value="5.0"/>', '<mass value="heavy"/>', 1)
     path = tmp_path / "bad.urdf"
     path.write_text(bad, encoding="utf-8")
-    proc = _cli("info", "--urdf", str(path))
+    proc = _cli("info", "--urdf", str(path), "--description", str(_THREE_LINK_TOML))
     assert proc.returncode == 2
     assert proc.stderr.count("\n") == 1 and proc.stderr.startswith("biped-pin: error:")
 

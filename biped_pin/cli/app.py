@@ -12,7 +12,7 @@ import numpy as np
 
 from .._jit import COMPILE_LOG
 from ..exceptions import BipedError
-from .common import EXIT_INTERRUPTED, EXIT_OK, report_error
+from .common import EXIT_INTERRUPTED, EXIT_OK, report_error, robot_option_error
 from .parser import build_parser
 
 __all__ = ["main"]
@@ -51,6 +51,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     empty = given_empty(command, args) if command is not None else None
     if empty is not None:  # an option given is an option used or refused
         command.error(f"{empty} is empty: give it a value or leave the option out")
+    robot_problem = robot_option_error(args)
+    if robot_problem is not None:  # before any work: a URDF never goes without its description
+        command.error(robot_problem)
     # A compile is said on a terminal's stderr, one line before it starts and one when done
     # (piped or captured, stderr keeps to the one-line errors scripts read).
     announce = logging.StreamHandler(sys.stderr)

@@ -25,7 +25,7 @@ from ..hzd.gait_io import design_robot, load_gait, robot_mismatch, shipped_gait
 from ..hzd.optimization import GaitProblem
 from ..hzd.zero_dynamics import ZeroDynamics
 from ..robot.model import PlanarBiped, load_robot
-from ..robot.robots import robot_from_urdf_file, shipped_robot
+from ..robot.robots import shipped_robot
 from ..robot.terrain import Flat, Ledge, Profile, Slope, Terrain
 from ..robot.writers import three_link_description
 from ..walking.backends import get_backend
@@ -144,29 +144,69 @@ def emit(data: dict) -> None:
     print(dumps(data, indent=2))
 
 
+#: Where a user finds a description to copy (the error of ``--urdf`` without one says it).
+DESCRIPTION_HINT = "copy a shipped one from biped_pin/data/, e.g. rabbit.toml"
+
+
+def robot_option_error(args: argparse.Namespace) -> str | None:
+    """What is wrong with the robot options (``--urdf``, ``--description``, ``--robot``) of any
+    command, before any work, or None.
+
+    A URDF never goes without its description: the description names the legs, feet and torso,
+    and no default fits another robot's URDF (the shipped 3-link biped's would only report that
+    its joints are not in the file).
+    """
+    urdf, description = getattr(args, "urdf", None), getattr(args, "description", None)
+    if urdf is not None and getattr(args, "robot", None) is not None:
+        return "give either --robot or --urdf, not both"
+    if urdf is not None and description is None:
+        return (
+            f"--urdf needs --description (the TOML robot description beside the URDF: "
+            f"legs, feet, torso; {DESCRIPTION_HINT})"
+        )
+    if description is not None and urdf is None:
+        return "--description needs --urdf (the robot's URDF)"
+    return None
+
+
 def three_link_robot(args: argparse.Namespace) -> PlanarBiped:
-    """``--urdf U`` (a URDF of the 3-link structure), else the shipped 3-link biped."""
-    urdf = getattr(args, "urdf", None)
-    if urdf is None:
+    """``--urdf U --description D`` (a 3-link biped in the report's coordinates q1, q2, q3, as
+    the shipped description gives them), else the shipped 3-link biped.
+
+    Raises:
+        UsageError: for bad robot options, or a description with other coordinates or phase.
+    """
+    problem = robot_option_error(args)
+    if problem is not None:
+        raise UsageError(problem)
+    if getattr(args, "urdf", None) is None:
         return shipped_robot("three_link")
-    return robot_from_urdf_file(urdf, three_link_description())
+    biped = load_robot(args.urdf, args.description)
+    reference = three_link_description()
+    d = biped.description
+    if d.chart != reference.chart or d.phase != reference.phase:
+        raise UsageError(
+            f"{args.description}: seed studies the report's gait, which is written in the 3-link "
+            f"biped's coordinates q1, q2, q3 with phase q1; this description's coordinates are "
+            f"{list(biped.coordinate_names)} (give the [chart] and [phase] of "
+            "biped_pin/data/three_link_biped.toml)"
+        )
+    return biped
 
 
 def any_robot(args: argparse.Namespace) -> PlanarBiped:
-    """``--robot NAME``, or ``--urdf U --description D`` (a user's robot), or ``--urdf U`` alone
-    (a URDF of the 3-link structure)."""
-    urdf, description = getattr(args, "urdf", None), getattr(args, "description", None)
-    if description is not None and urdf is None:
-        raise UsageError("--description needs --urdf (the robot's URDF)")
-    if urdf is not None and args.robot is not None:
-        raise UsageError("give either --robot or --urdf, not both")
-    if description is None and urdf is not None and args.robot is None:
-        if getattr(args, "motors", False):
-            raise UsageError("--motors needs a robot with a [motors] table (--description)")
-        return three_link_robot(args)
+    """``--robot NAME``, or ``--urdf U --description D`` (a user's robot), else the shipped
+    3-link biped.
+
+    Raises:
+        UsageError: for robot options that do not go together (see :func:`robot_option_error`).
+    """
+    problem = robot_option_error(args)
+    if problem is not None:
+        raise UsageError(problem)
     motors = True if getattr(args, "motors", False) else None
-    if description is not None:
-        return load_robot(urdf, description, motors=motors)
+    if args.urdf is not None:
+        return load_robot(args.urdf, args.description, motors=motors)
     return shipped_robot(args.robot or "three_link", motors=motors)
 
 
@@ -176,8 +216,7 @@ def robot_and_gait(args: argparse.Namespace) -> tuple[PlanarBiped, BezierGait]:
     named = any(getattr(args, k, None) is not None for k in ("robot", "urdf", "description"))
     if getattr(args, "gait", None) is None:
         biped = any_robot(args)
-        # A URDF alone is one of the 3-link structure: the 3-link gait fits it.
-        user_robot = getattr(args, "description", None) is not None
+        user_robot = getattr(args, "urdf", None) is not None
         name = getattr(args, "robot", None) or (None if user_robot else "three_link")
         if name is None:
             raise UsageError(

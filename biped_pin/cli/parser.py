@@ -74,8 +74,12 @@ def add_common(
         p.add_argument(
             "--robot", choices=ROBOTS, default=None, help="a shipped robot (default three_link)"
         )
-        p.add_argument("--urdf", help="URDF of your robot (with --description)")
-        p.add_argument("--description", help="TOML robot description beside your URDF")
+        p.add_argument("--urdf", help="URDF of your robot (needs --description)")
+        p.add_argument(
+            "--description",
+            help="TOML robot description beside your URDF (copy a shipped one: "
+            "biped_pin/data/rabbit.toml)",
+        )
         p.add_argument(
             "--motors",
             action="store_true",
@@ -83,7 +87,14 @@ def add_common(
             "rotor inertias; RABBIT's published drive for --robot rabbit)",
         )
     else:
-        p.add_argument("--urdf", help="URDF of a 3-link biped (default: the shipped one)")
+        p.add_argument(
+            "--urdf", help="URDF of a 3-link biped (needs --description; default: the shipped one)"
+        )
+        p.add_argument(
+            "--description",
+            help="its TOML description, in the report's coordinates q1, q2, q3 (copy "
+            "biped_pin/data/three_link_biped.toml)",
+        )
     p.add_argument("--json", action="store_true", help="machine-readable output on stdout")
     if gait:
         p.add_argument("--gait", help="gait JSON file (default: the shipped optimal gait)")
