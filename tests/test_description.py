@@ -359,8 +359,165 @@ def test_asymmetric_legs_are_refused(tmp_path):
     path = tmp_path / "long_left_leg.urdf"
     path.write_text(edited, encoding="utf-8")
     _, toml = biped_pin.shipped_robot_files("rabbit")
-    with pytest.raises(ModelError, match=r"description field 'legs'.*not mirror images"):
+    with pytest.raises(
+        ModelError,
+        match=r"description field 'legs'.*not mirror images.*joint 'q2_right' has origin xyz "
+        r"\(0, 0, 0.4\) m, its mirror 'q2_left' \(0, 0, 0.45\) m",
+    ):
         biped_pin.load_robot(path, toml)
+
+
+#: One property of one leg link or joint of RABBIT's URDF, altered: (pattern, replacement,
+#: what the error must say: the left/right pair, the property, both values with units).
+RABBIT_LEG_EDITS = {
+    "shin_mass": (
+        r'(<link name="right_shin">.*?<mass value=")3.2"',
+        r'\g<1>3.5"',
+        ["link 'right_shin'", "mass 3.5 kg", "its mirror 'left_shin' 3.2 kg"],
+    ),
+    "thigh_com": (
+        r'(<link name="left_thigh">.*?<origin xyz=")0.0 0.0 0.11"',
+        r'\g<1>0.0 0.0 0.13"',
+        [
+            "link 'right_thigh'",
+            "centre of mass",
+            "(0, 0, 0.11) m",
+            "its mirror 'left_thigh' (0, 0, 0.13) m",
+        ],
+    ),
+    "shin_inertia": (
+        r'(<link name="left_shin">.*?iyy=")0.2"',
+        r'\g<1>0.25"',
+        [
+            "link 'right_shin'",
+            "moment of inertia about the sagittal axis (iyy) 0.2 kg m^2",
+            "its mirror 'left_shin' 0.25 kg m^2",
+        ],
+    ),
+    "knee_origin": (
+        r'(<joint name="q2_left".*?<origin xyz=")0.0 0.0 0.4"',
+        r'\g<1>0.0 0.0 0.45"',
+        ["joint 'q2_right'", "origin xyz (0, 0, 0.4) m", "its mirror 'q2_left' (0, 0, 0.45) m"],
+    ),
+    "hip_origin_pitch": (
+        r'(<joint name="q1_left".*?rpy=")0.0 -0.0 0.0"',
+        r'\g<1>0.0 0.1 0.0"',
+        ["joint 'q1_right'", "origin pitch", "0 rad", "its mirror 'q1_left' 0.1 rad"],
+    ),
+}
+
+
+def _edited_rabbit(tmp_path, pattern: str, replacement: str) -> Path:
+    urdf, _ = biped_pin.shipped_robot_files("rabbit")
+    text = urdf.read_text(encoding="utf-8")
+    edited = re.sub(pattern, replacement, text, count=1, flags=re.S)
+    assert edited != text, pattern
+    path = tmp_path / "my_rabbit.urdf"
+    path.write_text(edited, encoding="utf-8")
+    return path
+
+
+@pytest.mark.parametrize("edit", list(RABBIT_LEG_EDITS))
+def test_a_mirror_error_names_the_pair_and_the_property(tmp_path, edit):
+    """One leg link or joint altered: the error names that left/right pair, the property, and
+    both values with their units (not only the mass-matrix entry it shows up in)."""
+    pattern, replacement, needles = RABBIT_LEG_EDITS[edit]
+    path = _edited_rabbit(tmp_path, pattern, replacement)
+    _, toml = biped_pin.shipped_robot_files("rabbit")
+    with pytest.raises(ModelError, match=r"description field 'legs'.*not mirror images") as exc:
+        biped_pin.load_robot(path, toml)
+    message = str(exc.value)
+    for needle in needles:
+        assert needle in message, message
+    differences = message.split("; the largest difference in the dynamics")[0]
+    assert differences.count("its mirror") == 1, message  # the property altered, nothing else
+
+
+def test_a_foot_point_that_differs_is_named(tmp_path, rabbit_table):
+    rabbit_table["legs"][1]["foot"]["offset"] = [0.0, 0.0, 0.42]
+    urdf, _ = biped_pin.shipped_robot_files("rabbit")
+    with pytest.raises(ModelError, match="not mirror images") as exc:
+        biped_pin.load_robot(urdf, _write(tmp_path, rabbit_table))
+    message = str(exc.value)
+    assert "foot 'right_shin' has point" in message
+    assert "(0, 0, 0.4) m, its mirror 'left_shin' (0, 0, 0.42) m" in message
+
+
+def test_a_link_on_one_leg_only_is_named(tmp_path):
+    """A shape that cannot be paired (a toe mass on the left shin alone) is named too."""
+    toe = (
+        '<link name="left_toe"><inertial><mass value="0.1"/>'
+        '<inertia ixx="0" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0"/></inertial></link>'
+        '<joint name="left_toe_weld" type="fixed"><parent link="left_shin"/>'
+        '<child link="left_toe"/><origin xyz="0 0 0.4"/></joint></robot>'
+    )
+    path = _edited_rabbit(tmp_path, r"</robot>", toe)
+    _, toml = biped_pin.shipped_robot_files("rabbit")
+    with pytest.raises(ModelError, match="not mirror images") as exc:
+        biped_pin.load_robot(path, toml)
+    assert (
+        "link 'right_shin' carries joints [], its mirror 'left_shin' carries ['left_toe_weld']"
+        in str(exc.value)
+    )
+
+
+def test_legs_placed_apart_along_the_axis_are_mirror_images(tmp_path):
+    """What the sagittal dynamics do not see is not a difference: the hips 0.1 m either side of
+    the plane, the left shin's ixx other."""
+    urdf, toml = biped_pin.shipped_robot_files("rabbit")
+    text = urdf.read_text(encoding="utf-8")
+    for side, y in (("right", "-0.1"), ("left", "0.1")):
+        pattern = rf'(<joint name="q1_{side}".*?<origin xyz=")0.0 0.0 0.0"'
+        text, n = re.subn(pattern, rf'\g<1>0.0 {y} 0.0"', text, count=1, flags=re.S)
+        assert n == 1
+    pattern = r'(<link name="left_shin">.*?ixx=")0.0"'
+    text, n = re.subn(pattern, r'\g<1>0.3"', text, count=1, flags=re.S)
+    assert n == 1
+    path = tmp_path / "apart.urdf"
+    path.write_text(text, encoding="utf-8")
+    biped = biped_pin.load_robot(path, toml)
+    q = biped.standing_configuration()
+    np.testing.assert_allclose(
+        biped.mass_matrix(q), biped_pin.shipped_robot("rabbit").mass_matrix(q), atol=1e-12
+    )
+
+
+@pytest.mark.parametrize(
+    ("pattern", "replacement", "needles"),
+    [
+        (
+            r'(<joint name="q2_left".*?<limit effort=")150.0"',
+            r'\g<1>120.0"',
+            ["'q2_right' and 'q2_left'", "effort limits, 150 N m and 120 N m"],
+        ),
+        (
+            r'(<joint name="q1_right".*?velocity=")20.0"',
+            r'\g<1>25.0"',
+            ["'q1_right' and 'q1_left'", "velocity limits, 25 rad/s and 20 rad/s"],
+        ),
+    ],
+    ids=["effort", "velocity"],
+)
+def test_mirrored_joints_with_other_urdf_limits_are_refused(
+    tmp_path, pattern, replacement, needles
+):
+    path = _edited_rabbit(tmp_path, pattern, replacement)
+    _, toml = biped_pin.shipped_robot_files("rabbit")
+    with pytest.raises(ModelError, match="mirrored joints need the same limits") as exc:
+        biped_pin.load_robot(path, toml)
+    for needle in needles:
+        assert needle in str(exc.value)
+
+
+def test_the_description_limits_override_the_urdfs_on_both_sides(tmp_path, rabbit_table):
+    """The limits the model uses are compared: the description's effort on both knees wins."""
+    path = _edited_rabbit(
+        tmp_path, r'(<joint name="q2_left".*?<limit effort=")150.0"', r'\g<1>120.0"'
+    )
+    for knee in ("q2_right", "q2_left"):
+        rabbit_table["limits"][knee]["effort"] = 100.0
+    biped = biped_pin.load_robot(path, _write(tmp_path, rabbit_table))
+    assert biped.effort_limits().tolist() == [150.0, 100.0, 150.0, 100.0]
 
 
 def test_foot_on_a_link_of_the_wrong_leg(tmp_path, rabbit_table):

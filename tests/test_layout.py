@@ -29,6 +29,7 @@ ORDER = [
     "robot.motors",
     "robot.description",
     "robot.urdf",
+    "robot.mirror",
     "robot.impact",
     "robot.terrain",
     "robot.writers",

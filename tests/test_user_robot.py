@@ -380,7 +380,8 @@ def test_mirror_tolerance_admits_round_off(tmp_path):
         _load(tmp_path, _cad_export(1e-7))
     message = str(info.value)
     assert "description field 'legs'" in message and "not mirror images" in message
-    assert "the largest difference, the floating mass matrix's entry (" in message
+    assert "link 'right_shin' has mass 2.5 kg, its mirror 'left_shin' 2.50000025 kg" in message
+    assert "the largest difference in the dynamics, the floating mass matrix's entry (" in message
     assert "exceeds mirror_tolerance = 1e-09" in message
     description = dataclasses.replace(
         biped_pin.RobotDescription.from_toml(AWKWARD_TOML), mirror_tolerance=1e-6

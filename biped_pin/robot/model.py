@@ -29,8 +29,10 @@ expressed in it exactly.
 Loading checks what the projection and the leg swap assume (:class:`PlanarBiped`): the URDF fits
 the description with every joint about the world's +y or -y
 (:func:`~biped_pin.robot.urdf.check_urdf`), Pinocchio read every inertial of the file, the
-stance-phase mass matrix is positive definite, and the legs are mirror images to the description's
-``mirror_tolerance`` (relative; the error reports the largest difference found).
+stance-phase mass matrix is positive definite, mirrored joints have the same limits, and the legs
+are mirror images to the description's ``mirror_tolerance`` (relative; the error names the
+left/right pair of links or joints that differs, the property and both values, see
+:mod:`~biped_pin.robot.mirror`, and the largest difference in the dynamics).
 """
 
 from __future__ import annotations
@@ -46,6 +48,7 @@ from .._validation import as_vector, finite, positive
 from ..exceptions import ModelError, ParameterError
 from .description import MAX_CONDITION_NUMBER, RobotDescription, condition_number
 from .impact import ImpactResult
+from .mirror import leg_differences, limit_differences
 from .motors import Motor
 from .parameters import STANDARD_GRAVITY
 from .urdf import URDFInfo, check_urdf, parse_urdf, read_urdf_text
@@ -58,6 +61,7 @@ _RESTITUTION = 0.0  # perfectly inelastic impact (CONVENTIONS.md)
 _IMPULSE_DAMPING = 0.0  # no regularisation of the impact's KKT system
 _SYMMETRY_SAMPLES = 3  # random configurations of the symmetry and mass-matrix checks
 _MASS_TOLERANCE = 1e-9  # relative: Pinocchio's total mass against the URDF's inertials
+_MIRROR_DIFFERENCES_SHOWN = 3  # a mirror error names at most this many differing properties
 _DEFINITENESS = 1e-12  # smallest eigenvalue of D relative to its largest
 #: Name of the package's planar floating base joint in the Pinocchio model.
 ROOT_JOINT = "biped_pin/root"
@@ -132,8 +136,10 @@ class PlanarBiped:
         motors: the motors in use, one per actuated joint (None: rigid joints).
 
     Raises:
-        ModelError: when the URDF does not fit the description, the legs are not mirror images
-            of each other (to the description's ``mirror_tolerance``), Pinocchio dropped an
+        ModelError: when the URDF does not fit the description, mirrored joints have different
+            limits, the legs are not mirror images of each other (to the description's
+            ``mirror_tolerance``; the error names the link or joint pair and the property that
+            differ), Pinocchio dropped an
             inertial, or the stance-phase mass matrix is not positive definite.
     """
 
@@ -156,6 +162,7 @@ class PlanarBiped:
         self.source = urdf.source
         self.gravity = positive(gravity, "gravity", "m/s^2")
         signs = check_urdf(urdf, description)
+        self._check_limits()
         self.axis_sign = signs[description.legs[0].joints[0]]
         self.joint_axis_signs = np.array([self.axis_sign, *signs.values()])
         try:
@@ -364,11 +371,33 @@ class PlanarBiped:
                 )
         tol = d.mirror_tolerance
         if not worst[0] <= tol:
+            found = leg_differences(self.urdf, d, tol)
+            if found:
+                shown = "; ".join(f.describe() for f in found[:_MIRROR_DIFFERENCES_SHOWN])
+                more = len(found) - _MIRROR_DIFFERENCES_SHOWN
+                where = shown + (f" (and {more} more)" if more > 0 else "")
+            else:
+                where = "masses, inertias, lengths or foot points differ"
             raise ModelError(
                 f"{self.source}: description field 'legs': legs '{d.legs[0].name}' and "
-                f"'{d.legs[1].name}' are not mirror images of each other (masses, inertias, "
-                f"lengths or foot points differ): the largest difference, {worst[1]}, exceeds "
-                f"mirror_tolerance = {tol:g}; the leg swap at impact needs identical legs"
+                f"'{d.legs[1].name}' are not mirror images of each other: {where}; the largest "
+                f"difference in the dynamics, {worst[1]}, exceeds mirror_tolerance = {tol:g}; the "
+                "leg swap at impact needs identical legs"
+            )
+
+    def _check_limits(self) -> None:
+        """Mirrored joints have the same limits, as the model uses them (the description's
+        where it gives them, else the URDF's): the leg swap puts either leg in the first leg's
+        slots."""
+        found = limit_differences(self.urdf, self.description)
+        if found:
+            first = found[0]
+            raise ModelError(
+                f"{self.source}: joints '{first.names[0]}' and '{first.names[1]}' (a left/right "
+                f"pair of the description) have different {first.prop}s, {first.values[0]} and "
+                f"{first.values[1]}; mirrored joints need the same limits (the leg swap at impact "
+                "puts either leg in the first leg's slots): give both the same in the URDF or "
+                "in the description's [limits]"
             )
 
     def _check_definite(self, g: np.ndarray) -> None:
