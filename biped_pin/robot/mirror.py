@@ -4,9 +4,10 @@ The leg swap at impact needs the two legs to be mirror images of each other. The
 that on what matters, the floating dynamics (:class:`~biped_pin.robot.model.PlanarBiped`);
 when that check fails, :func:`leg_differences` says *where*: which left/right pair of links or
 joints differs, in which property, with both values and their units. Only the planar properties
-are compared (those the sagittal dynamics see), each in the root link's frame at the zero
-configuration, so legs whose frames are placed differently but equivalently (a hip at y = +0.1 m
-and one at y = -0.1 m) are not reported:
+are compared (those the sagittal dynamics see), in the two links' own frames when those differ
+at most by a turn about the sagittal axis (a turn is reported once, at the joint origin that
+makes it), else in the root link's frame at the zero configuration. Legs placed differently but
+equivalently (a hip at y = +0.1 m and one at y = -0.1 m, another ``ixx``) are not reported:
 
 - a link's mass [kg], centre of mass (x and z) [m] and moment of inertia about the sagittal
   axis [kg m^2] (the ``iyy`` of an unrotated ``<inertial>``);
@@ -50,8 +51,8 @@ class LegDifference:
             ``("right_shin", "left_shin")``.
         prop: the property, in words (``"mass"``, ``"centre of mass"``, ...).
         values: the property of each, as text with its unit.
-        relative: the size of the difference, relative to the larger value (at least 1); inf
-            for a limit or a shape that differs.
+        relative: the size of the difference, relative to the larger value (or to 1 when
+            that is smaller, as the model's check); inf for a limit or a shape that differs.
     """
 
     kind: str
