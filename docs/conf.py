@@ -17,7 +17,7 @@ from biped_pin import __version__  # noqa: E402
 
 project = "biped-pin"
 author = "biped-pin developers"
-copyright = "biped-pin developers, BSD-3-Clause"  # noqa: A001
+copyright = "biped-pin developers, BSD-3-Clause"
 release = version = __version__
 
 extensions = [

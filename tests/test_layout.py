@@ -31,6 +31,7 @@ ORDER = [
     "robot.motors",
     "robot.description",
     "robot.urdf",
+    "robot.mirror",
     "robot.impact",
     "robot.terrain",
     "robot.writers",

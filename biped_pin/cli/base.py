@@ -18,6 +18,7 @@ __all__ = [
     "DEFAULT_LIBRARY_OUT",
     "DEFAULT_LIBRARY_SPEEDS",
     "DEFAULT_OUT",
+    "DESCRIPTION_HINT",
     "EXIT_BAD_INPUT",
     "EXIT_FAILED",
     "EXIT_INTERRUPTED",
@@ -27,6 +28,7 @@ __all__ = [
     "output_file",
     "output_folder",
     "report_error",
+    "robot_option_error",
 ]
 
 #: The CLI's --controller choices.
@@ -108,3 +110,28 @@ class Parser(argparse.ArgumentParser):
 
     def error(self, message: str) -> None:  # type: ignore[override]
         sys.exit(report_error(f"{message} (see {self.prog} --help)", self.json_errors))
+
+
+#: Where a description comes from, said by the errors that ask for one.
+DESCRIPTION_HINT = "copy a shipped one from biped_pin/data/, e.g. rabbit.toml"
+
+
+def robot_option_error(args: argparse.Namespace) -> str | None:
+    """What is wrong with the robot options (``--urdf``, ``--description``, ``--robot``) of any
+    command, before any work, or None.
+
+    A URDF never goes without its description: the description names the legs, feet and torso,
+    and no default fits another robot's URDF (the shipped 3-link biped's would only report that
+    its joints are not in the file).
+    """
+    urdf, description = getattr(args, "urdf", None), getattr(args, "description", None)
+    if urdf is not None and getattr(args, "robot", None) is not None:
+        return "give either --robot or --urdf, not both"
+    if urdf is not None and description is None:
+        return (
+            f"--urdf needs --description (the TOML robot description beside the URDF: "
+            f"legs, feet, torso; {DESCRIPTION_HINT})"
+        )
+    if description is not None and urdf is None:
+        return "--description needs --urdf (the robot's URDF)"
+    return None
