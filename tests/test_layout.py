@@ -80,6 +80,7 @@ ORDER = [
     "views.plots",
     "views._meshcat_server",
     "views.visualization",
+    "views.notebook",
     "views",
     "mujoco.model",
     "mujoco.walk",
