@@ -16,7 +16,7 @@ from .exceptions import (
     StateError,
     UnlimitedJointWarning,
 )
-from .hzd import bezier
+from .hzd import bezier  # noqa: F401  (biped_pin.bezier: the module, kept out of __all__)
 from .hzd.dense_check import DenseCheck, DenseMargin, dense_check
 from .hzd.gait import (
     KNEED_LEG_SCUFF_BAND,
@@ -108,7 +108,14 @@ from .walking.seed import (
     report_pre_impact_state,
     report_walk,
 )
-from .walking.simulation import SimulationOptions, Step, WalkResult, WalkStatus, simulate
+from .walking.simulation import (
+    SimulationOptions,
+    Step,
+    WalkResult,
+    WalkSeries,
+    WalkStatus,
+    simulate,
+)
 from .walking.studies import (
     LedgeResult,
     TerrainStudy,
@@ -193,13 +200,13 @@ __all__ = [
     "UnlimitedJointWarning",
     "WalkCheck",
     "WalkResult",
+    "WalkSeries",
     "WalkStatus",
     "ZeroDynamics",
     "__version__",
     "analyze",
     "analyze_seed_gait",
     "basin_of_attraction",
-    "bezier",
     "build_library",
     "default_gait",
     "default_gait_path",

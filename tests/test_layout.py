@@ -10,6 +10,8 @@ import`` and ``import biped_pin...``, including imports inside functions and und
 from __future__ import annotations
 
 import ast
+import importlib
+import types
 from pathlib import Path
 
 import pytest
@@ -24,6 +26,7 @@ ORDER = [
     "_jit",
     "_chebyshev",
     "_quiet",
+    "_repr",
     "codec",
     "robot.parameters",
     "robot.motors",
@@ -211,6 +214,38 @@ def test_every_import_form_is_seen(tmp_path):
         "robot.model imports walking, which is above it",
     ]
     assert _resolve("__version__") == "" and _resolve("robot.model.PlanarBiped") == "robot.model"
+
+
+def _public_modules() -> list[str]:
+    """Dotted names of the modules that are part of the API: no part of the name is private."""
+    return sorted(
+        f"biped_pin.{n}" if n else "biped_pin"
+        for n in _modules()
+        if not any(part.startswith("_") for part in n.split(".") if part)
+    )
+
+
+@pytest.mark.parametrize("module", _public_modules())
+def test_every_public_module_says_what_it_exports(module):
+    """``__all__`` exists, names only what the module has, no name twice, and no module
+    (``from biped_pin.views.plots import *`` must not bring ``np``, ``os`` or ``re``)."""
+    mod = importlib.import_module(module)
+    assert hasattr(mod, "__all__"), f"{module} has no __all__"
+    names = list(mod.__all__)
+    assert all(isinstance(n, str) for n in names)
+    assert len(set(names)) == len(names), f"{module}.__all__ names something twice"
+    missing = [n for n in names if not hasattr(mod, n)]
+    assert missing == [], f"{module}.__all__ names what it does not have: {missing}"
+    modules = [n for n in names if isinstance(getattr(mod, n), types.ModuleType)]
+    assert modules == [], f"{module}.__all__ exports modules: {modules}"
+
+
+def test_the_public_module_list_is_every_module_without_a_private_part():
+    found = _public_modules()
+    assert "biped_pin.views.plots" in found and "biped_pin.cli.walk" in found
+    assert "biped_pin" in found and "biped_pin.walking" in found
+    assert not any("._" in m for m in found)  # _io, _jit, __main__, views._meshcat_server
+    assert len(found) == len([n for n in ORDER if not any(p.startswith("_") for p in n.split("."))])
 
 
 def test_top_level_init_reexports_with_all():

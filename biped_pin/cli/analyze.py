@@ -19,6 +19,8 @@ from .common import (
     run_options,
 )
 
+__all__ = ["analyze_cmd"]
+
 
 def analyze_cmd(args: argparse.Namespace) -> int:
     """``biped-pin analyze``: :func:`~biped_pin.analyze`, its figures, its summary or JSON."""

@@ -36,6 +36,41 @@ from ..walking.pd import JointPD
 from ..walking.results import SimulationOptions
 from ..walking.simulation import WalkResult, simulate
 
+__all__ = [
+    "ACTIVE_MARGIN",
+    "CONTROLLERS",
+    "DEFAULT_ANALYZE_OUT",
+    "DEFAULT_CROSSCHECK_OUT",
+    "DEFAULT_LIBRARY_OUT",
+    "DEFAULT_LIBRARY_SPEEDS",
+    "DEFAULT_OUT",
+    "EXIT_BAD_INPUT",
+    "EXIT_FAILED",
+    "EXIT_INTERRUPTED",
+    "EXIT_OK",
+    "FIGURE_SPEEDUP",
+    "PROBLEM_OPTIONS",
+    "PROGRESS_WIDTH",
+    "Parser",
+    "UsageError",
+    "any_robot",
+    "emit",
+    "fmt",
+    "load_problem",
+    "make_controller",
+    "output_file",
+    "output_folder",
+    "parse_kicks",
+    "parse_terrain",
+    "report_error",
+    "robot_and_gait",
+    "robot_warnings",
+    "run_options",
+    "three_link_robot",
+    "vector",
+    "walk_from_orbit",
+]
+
 #: The CLI's --controller choices.
 CONTROLLERS = ("fl", "clf-qp", "pd")
 

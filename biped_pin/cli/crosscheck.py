@@ -21,6 +21,8 @@ from .common import (
     vector,
 )
 
+__all__ = ["crosscheck_cmd"]
+
 
 def _band(text: str) -> tuple[float, float] | str | None:
     """--retraction-band: ``auto``, ``none`` or ``LOW:HIGH`` (phases; MujocoOptions checks them)."""

@@ -13,7 +13,6 @@ from .._io import all_or_nothing
 from ..hzd.gait_io import save_gait
 from ..hzd.optimization import IterationReport
 from ..walking.design import optimize_gait
-from ..walking.reports import optimization_to_dict
 from .common import (
     ACTIVE_MARGIN,
     DEFAULT_LIBRARY_SPEEDS,
@@ -29,6 +28,8 @@ from .common import (
     robot_warnings,
     run_options,
 )
+
+__all__ = ["library_cmd", "optimize_cmd", "speed_range"]
 
 
 def optimize_cmd(args: argparse.Namespace) -> int:
@@ -66,7 +67,7 @@ def optimize_cmd(args: argparse.Namespace) -> int:
     if result.success:
         save_gait(out, result.gait, biped)
     if args.json:
-        emit({**optimization_to_dict(result), "gait_file": str(out) if result.success else None})
+        emit({**result.to_dict(), "gait_file": str(out) if result.success else None})
     else:
         print(result.message)
         verdict = "success" if result.success else "FAILED: " + ", ".join(result.failed)

@@ -10,6 +10,16 @@ from ..robot.model import PlanarBiped
 from ..walking.reports import robot_to_dict
 from .common import EXIT_OK, any_robot, emit, fmt, three_link_robot
 
+__all__ = [
+    "INFO_DQ_SCALE",
+    "INFO_HIP_RATES",
+    "INFO_IMPACT_STRIDE",
+    "INFO_STRIDE",
+    "info_cmd",
+    "sample_states",
+    "seed_cmd",
+]
+
 #: ``biped-pin info``'s sample state: the robot's standing posture (every robot has one, see
 #: PlanarBiped.standing_configuration) with the swing leg forward by INFO_STRIDE [rad], and a
 #: pre-impact state with both feet on the ground, the stance hip turning at INFO_HIP_RATES[0]

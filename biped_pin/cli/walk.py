@@ -9,7 +9,7 @@ from pathlib import Path
 
 from .._io import all_or_nothing
 from ..hzd.zero_dynamics import ZeroDynamics
-from ..walking.reports import walk_to_dict
+from ..walking.reports import view_to_dict
 from ..walking.simulation import simulate
 from .common import (
     EXIT_FAILED,
@@ -23,6 +23,8 @@ from .common import (
     robot_and_gait,
     walk_from_orbit,
 )
+
+__all__ = ["view_cmd", "walk_cmd"]
 
 
 def walk_cmd(args: argparse.Namespace) -> int:
@@ -42,7 +44,7 @@ def walk_cmd(args: argparse.Namespace) -> int:
             _write(args, biped, gait, controller, walk, x0, kicks, stage, files)
             files = {k: str(out / Path(v).relative_to(stage)) for k, v in files.items()}
     if args.json:
-        emit({**walk_to_dict(walk), "files": files})
+        emit({**walk.to_dict(), "files": files})
     else:
         print(walk.summary())
         if not args.no_figures and not args.perturb and not kicks:
@@ -106,7 +108,7 @@ def view_cmd(args: argparse.Namespace) -> int:
     viz = view_walk(biped, walk, fps=args.fps, open_browser=not args.no_browser)
     url = viz.viewer.url()
     if args.json:
-        emit({"url": url, "status": walk.status.value, "message": walk.message})
+        emit(view_to_dict(walk, url))
     else:
         print(walk.summary())
         print(f"meshcat viewer: {url} (the time slider is under 'Animations'; Ctrl+C to quit)")

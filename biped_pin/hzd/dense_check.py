@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._repr import compact_repr
 from .constraints import ConstraintValue, closed_form_orbit
 from .problem import GaitDesign
 from .zero_dynamics import ZeroDynamics
@@ -64,6 +65,9 @@ class DenseMargin:
     tolerance: float = 0.0
     violated_phases: tuple[float, ...] = ()
 
+    def __repr__(self) -> str:
+        return compact_repr(self)
+
     @property
     def margin(self) -> float:
         """Distance to the limit, positive when satisfied [unit]."""
@@ -92,6 +96,9 @@ class DenseCheck:
     samples: int
     margins: tuple[DenseMargin, ...]
     message: str
+
+    def __repr__(self) -> str:
+        return compact_repr(self, "holds", "samples", "margins", "message")
 
     @property
     def holds(self) -> bool:

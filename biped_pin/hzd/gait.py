@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .._repr import compact_repr
 from .._validation import as_vector, finite, finite_array, instance, real_array
 from ..exceptions import GaitError, StateError
 from .bezier import bezier, bezier_derivative, bezier_second_derivative
@@ -559,6 +560,9 @@ class InvarianceResidual:
     theta_jump: float
     swing_height_start: float
     swing_height_end: float
+
+    def __repr__(self) -> str:
+        return compact_repr(self)
 
     @property
     def max_abs(self) -> float:

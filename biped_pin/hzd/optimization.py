@@ -26,6 +26,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .._repr import compact_repr
+from ..codec import to_json
 from ..exceptions import GaitError, ParameterError
 from .constraints import (
     ConstraintValue,
@@ -163,6 +165,11 @@ class GaitOptimizationResult:
     timings: dict = field(default_factory=dict, repr=False)
     warm_start: Any = field(default=None, repr=False, compare=False)
 
+    def __repr__(self) -> str:
+        return compact_repr(
+            self, "success", "cost", "iterations", "wall_time", "solver_status", "failed", "message"
+        )
+
     @property
     def dense_holds(self) -> bool:
         """True when the dense check ran and holds."""
@@ -192,6 +199,58 @@ class GaitOptimizationResult:
     def is_feasible(self, tol: float = 1e-6) -> bool:
         """True when every constraint holds within ``tol`` (on the dense grid)."""
         return not self.violated(tol)
+
+    def to_dict(self) -> dict:
+        """The outcome as strict JSON (:func:`~biped_pin.codec.to_json`, NaN as null;
+        ``biped-pin optimize --json``).
+
+        Returns:
+            ``success``, ``failed`` (the checks that failed), ``message``, ``solver`` and its
+            ``solver_status``, ``converged``, ``dense_check`` (``samples``, ``holds``),
+            ``walk`` (``completed``, ``steps``, ``message``; null when none ran), ``active``,
+            ``refinements``, ``starts``, ``timings`` [s], ``cost``, ``iterations``,
+            ``evaluations``, ``wall_time`` [s], ``constraints`` (per constraint ``name``,
+            ``value``, ``bound``, ``kind``, ``unit``, ``margin``) and ``orbit`` (the orbit's
+            figures).
+        """
+        walk = self.walk
+        return to_json(
+            {
+                "success": self.success,
+                "failed": list(self.failed),
+                "message": self.message,
+                "solver": self.problem.solver,
+                "solver_status": self.solver_status,
+                "converged": self.converged,
+                "dense_check": {
+                    "samples": self.dense.samples if self.dense else 0,
+                    "holds": self.dense_holds,
+                },
+                "walk": None
+                if walk is None
+                else {"completed": walk.completed, "steps": walk.finished, "message": walk.message},
+                "active": list(self.active),
+                "refinements": self.refinements,
+                "starts": self.starts,
+                "timings": self.timings,
+                "cost": self.cost,
+                "iterations": self.iterations,
+                "evaluations": self.evaluations,
+                "wall_time": self.wall_time,
+                "constraints": [
+                    {
+                        "name": c.name,
+                        "value": c.value,
+                        "bound": c.bound,
+                        "kind": c.kind,
+                        "unit": c.unit,
+                        "margin": c.margin,
+                    }
+                    for c in self.constraints
+                ],
+                "orbit": self.orbit.figures(),
+            }
+        )
 
     def with_walk(self, walk: Any, walk_time: float) -> GaitOptimizationResult:
         """This result with the verification walk's summary (``walk.completed``, ``message``)

@@ -35,6 +35,7 @@ import numpy as np
 
 from .._chebyshev import ChebyshevGrid
 from .._jit import kernel
+from .._repr import compact_repr
 from .._validation import as_vector
 from ..exceptions import GaitError, ParameterError
 from ..robot.model import PlanarBiped as _Robot
@@ -78,6 +79,9 @@ class SurfaceTerms:
     f1: np.ndarray  # (N, 2) N s^2
     denominator: np.ndarray  # (N,) D_1 . Phi' in z coordinates [kg m^2]
     swing_foot: np.ndarray  # (N, 2) m
+
+    def __repr__(self) -> str:
+        return compact_repr(self)
 
 
 @dataclass(frozen=True)
@@ -139,6 +143,11 @@ class PeriodicOrbit:
     grf: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
     swing_height: np.ndarray = field(default_factory=lambda: np.zeros(0))
     swing_x: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+    def __repr__(self) -> str:
+        return compact_repr(
+            self, "exists", "dtheta_minus", "period", "step_length", "speed", "slope", "message"
+        )
 
     @property
     def stable(self) -> bool:

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from .._io import atomic_write_text
+from .._repr import compact_repr
 from .._validation import is_real
 from ..codec import to_json
 from ..exceptions import ParameterError
@@ -76,6 +77,17 @@ class SweepPoint:
     period_error: float
     speed_error: float
 
+    def __repr__(self) -> str:
+        return compact_repr(
+            self,
+            "contact_timeconst",
+            "period",
+            "speed",
+            "period_error",
+            "speed_error",
+            walk=self.walk.status,
+        )
+
 
 @dataclass(frozen=True)
 class CrossCheck:
@@ -92,6 +104,9 @@ class CrossCheck:
     prediction: PeriodicOrbit
     rigid: WalkResult
     points: tuple[SweepPoint, ...]
+
+    def __repr__(self) -> str:
+        return compact_repr(self, "robot", "points", "completed", rigid=self.rigid.status)
 
     @property
     def completed(self) -> bool:

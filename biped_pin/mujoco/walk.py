@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._repr import compact_repr
 from .._validation import as_vector
 from ..exceptions import ParameterError
 from ..hzd.gait import BezierGait, default_scuff_band
@@ -133,6 +134,19 @@ class MujocoStep:
     liftoff_drag: float = 0.0
     peak_torque: float = math.nan
 
+    def __repr__(self) -> str:
+        return compact_repr(
+            self,
+            "index",
+            "stance_leg",
+            "t",
+            "stance_foot_x",
+            "period",
+            "step_length",
+            "dtheta_minus",
+            "peak_torque",
+        )
+
     @property
     def impact_ratio(self) -> float:
         """``dtheta_plus / dtheta_minus`` [-]: how much of the phase rate the impact keeps."""
@@ -166,6 +180,9 @@ class MujocoWalk(WalkOutcome):
     ticks: int
     wall_time: float
     peak_torque: float
+
+    def __repr__(self) -> str:
+        return compact_repr(self, "status", "steps", "failed_step", "wall_time", "message")
 
     @property
     def average_speed(self) -> float:

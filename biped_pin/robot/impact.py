@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._repr import compact_repr
 from ..exceptions import ParameterError
 
 __all__ = ["ImpactResult"]
@@ -44,6 +45,9 @@ class ImpactResult:
     impulse: np.ndarray
     swing_foot_velocity: np.ndarray
     dqe_plus: np.ndarray
+
+    def __repr__(self) -> str:
+        return compact_repr(self)
 
     @property
     def tangential_impulse(self) -> float:

@@ -42,6 +42,7 @@ import numpy as np
 import pinocchio as pin
 
 from .._quiet import quiet
+from .._repr import compact_repr
 from .._validation import as_vector, finite, positive
 from ..exceptions import ModelError, ParameterError
 from .description import MAX_CONDITION_NUMBER, RobotDescription, condition_number
@@ -83,6 +84,9 @@ class StanceDynamics:
     h: np.ndarray
     grf_matrix: np.ndarray
     grf_bias: np.ndarray
+
+    def __repr__(self) -> str:
+        return compact_repr(self)
 
 
 def _root_joint() -> pin.JointModel:

@@ -30,6 +30,7 @@ import pinocchio as pin
 
 from .._io import atomic_write, atomic_write_text
 from .._quiet import quiet
+from .._repr import compact_repr
 from ..exceptions import BipedError, ModelError, ParameterError
 from ..robot.terrain import Flat, Ledge, Profile, Slope, Terrain
 from ..robot.urdf import mesh_files
@@ -98,6 +99,9 @@ class ReplayFrames:
     step: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
     step_ends: np.ndarray = field(default_factory=lambda: np.zeros(0))
     terrain: Terrain = field(default_factory=Flat)
+
+    def __repr__(self) -> str:
+        return compact_repr(self)
 
 
 # Two frame times closer than this are one frame [s] (a touchdown on a grid point).

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._repr import compact_repr
 from ..codec import to_json
 from ..exceptions import ParameterError
 from ..hzd.zero_dynamics import PeriodicOrbit, ZeroDynamics
@@ -64,6 +65,16 @@ class Analysis:
     kick_fractions: tuple[float, ...]
     kicks: PerturbationStudy | None
     basin: BasinResult | None
+
+    def __repr__(self) -> str:
+        return compact_repr(
+            self,
+            "stable",
+            orbit=self.orbit.exists,
+            spectral_radius=self.poincare.spectral_radius,
+            kicks=self.kicks,
+            basin=self.basin,
+        )
 
     @property
     def stable(self) -> bool:

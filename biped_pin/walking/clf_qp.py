@@ -37,6 +37,7 @@ from typing import ClassVar
 import numpy as np
 import scipy.linalg
 
+from .._repr import compact_repr
 from .._validation import as_vector, nonnegative, positive
 from ..exceptions import ParameterError
 from ..hzd.gait import BezierGait
@@ -134,6 +135,9 @@ class QpSolution:
     torque_limit: np.ndarray
     failed: bool
     message: str
+
+    def __repr__(self) -> str:
+        return compact_repr(self)
 
 
 class ClfQp(Controller):

@@ -23,6 +23,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from .._repr import compact_repr
 from .._validation import as_vector, positive
 from ..exceptions import GaitError, ParameterError
 from ..hzd.gait import BezierGait
@@ -70,6 +71,9 @@ class ControlOutput:
     saturated: bool
     failed: bool = False
     message: str = ""
+
+    def __repr__(self) -> str:
+        return compact_repr(self)
 
 
 class Controller(abc.ABC):

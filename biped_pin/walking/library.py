@@ -34,6 +34,7 @@ from typing import Any
 import numpy as np
 
 from .._io import atomic_write_text, parse_json
+from .._repr import compact_repr
 from .._validation import as_path, is_real
 from .._version import __version__
 from ..codec import to_json
@@ -143,6 +144,11 @@ class LibraryEntry:
     checks: dict = field(default_factory=dict, repr=False, compare=False)
     document: dict | None = field(default=None, repr=False, compare=False)
 
+    def __repr__(self) -> str:
+        return compact_repr(
+            self, "target_speed", "optimized", "verified", "speed", "period", "cost", "message"
+        )
+
     @property
     def success(self) -> bool:
         """True when the gait was optimized and verified."""
@@ -174,6 +180,9 @@ class GaitLibrary:
     steps: int = DEFAULT_VERIFICATION_STEPS
     version: str = __version__
     build_time: float = math.nan
+
+    def __repr__(self) -> str:
+        return compact_repr(self)
 
     @property
     def name(self) -> str:
@@ -879,6 +888,9 @@ class SpeedChangeWalk:
     segment: tuple[int, ...]
     target_speed: tuple[float, ...]
     walks: list[WalkResult] = field(repr=False)
+
+    def __repr__(self) -> str:
+        return compact_repr(self, "status", "steps", "target_speed", "message")
 
     @property
     def completed(self) -> bool:

@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .._repr import compact_repr
 from .._validation import as_vector, instance
 from ..codec import to_json
 from ..exceptions import ParameterError
@@ -51,6 +52,9 @@ class PhasePortrait:
     theta: list[np.ndarray]
     dtheta: list[np.ndarray]
     x_minus: np.ndarray
+
+    def __repr__(self) -> str:
+        return compact_repr(self)
 
 
 def phase_portrait(walk: WalkResult, gait: BezierGait | None = None) -> PhasePortrait:
@@ -105,6 +109,18 @@ class PoincareResult:
     map_evaluations: int
     wall_time: float
     limit_cycle: WalkResult | None = field(default=None, repr=False)
+
+    def __repr__(self) -> str:
+        return compact_repr(
+            self,
+            "converged",
+            "stable",
+            "spectral_radius",
+            "fixed_point",
+            "period",
+            "map_evaluations",
+            "message",
+        )
 
     @property
     def spectral_radius(self) -> float:

@@ -1,9 +1,10 @@
-"""Strict-JSON records of the walk and design results (internal API of the command line).
+"""Strict-JSON records that are no result's ``to_dict()`` (internal API of the command line).
 
-:class:`~biped_pin.WalkResult` and :class:`~biped_pin.GaitOptimizationResult` live in modules of
-their own that do not write JSON; their records are here, built with the package's one codec
-(:func:`~biped_pin.codec.to_json`), so that ``biped-pin walk --json`` and ``optimize --json``
-print what these functions give, and an API user can write the same records.
+The robot at a sample state (``biped-pin info --json``) and a live viewer's address with its
+walk (``biped-pin view --json``), built with the package's one codec
+(:func:`~biped_pin.codec.to_json`), so that an API user can write the same records.
+:func:`walk_to_dict` and :func:`optimization_to_dict` remain for their callers: they are
+:meth:`~biped_pin.WalkResult.to_dict` and :meth:`~biped_pin.GaitOptimizationResult.to_dict`.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ if TYPE_CHECKING:
     from ..robot.model import PlanarBiped
     from .results import WalkResult
 
-__all__ = ["optimization_to_dict", "robot_to_dict", "walk_to_dict"]
+__all__ = ["optimization_to_dict", "robot_to_dict", "view_to_dict", "walk_to_dict"]
 
 
 def robot_to_dict(biped: PlanarBiped, q: object, dq: object, x_minus: object) -> dict:
@@ -68,88 +69,26 @@ def robot_to_dict(biped: PlanarBiped, q: object, dq: object, x_minus: object) ->
 
 
 def walk_to_dict(walk: WalkResult) -> dict:
-    """A walk as strict JSON (NaN as null).
+    """A walk as strict JSON (NaN as null): :meth:`WalkResult.to_dict`, kept for callers of
+    this function."""
+    return walk.to_dict()
+
+
+def view_to_dict(walk: WalkResult, url: str) -> dict:
+    """A walk played in a live viewer as strict JSON (``biped-pin view --json``).
 
     Args:
-        walk: the walk.
+        walk: the walk shown.
+        url: the viewer's address (:func:`~biped_pin.views.visualization.view_walk`'s
+            ``viewer.url()``).
 
     Returns:
-        ``status`` and ``message``; per step ``index``, ``dtheta_minus`` [rad/s], ``period``
-        [s], ``step_length`` [m], ``peak_torque`` [N m], ``max_friction_ratio`` and ``impulse``
-        [N s]; ``distance`` [m], ``average_speed`` [m/s] and ``cost_of_transport`` [-].
+        ``url``, and the walk's ``status`` and ``message``.
     """
-    return to_json(
-        {
-            "status": walk.status.value,
-            "message": walk.message,
-            "steps": [
-                {
-                    "index": s.index,
-                    "dtheta_minus": s.dtheta_minus,
-                    "period": s.period,
-                    "step_length": s.step_length,
-                    "peak_torque": s.peak_torque,
-                    "max_friction_ratio": s.max_friction_ratio,
-                    "impulse": s.impulse,
-                }
-                for s in walk.steps
-            ],
-            "distance": walk.distance,
-            "average_speed": walk.average_speed,
-            "cost_of_transport": walk.cost_of_transport,
-        }
-    )
+    return to_json({"url": str(url), "status": walk.status.value, "message": walk.message})
 
 
 def optimization_to_dict(result: GaitOptimizationResult) -> dict:
-    """A gait design's outcome as strict JSON (NaN as null).
-
-    Args:
-        result: what :func:`~biped_pin.optimize_gait` returned.
-
-    Returns:
-        ``success``, ``failed`` (the checks that failed), ``message``, ``solver`` and its
-        ``solver_status``, ``converged``, ``dense_check`` (``samples``, ``holds``), ``walk``
-        (``completed``, ``steps``, ``message``; null when none ran), ``active``,
-        ``refinements``, ``starts``, ``timings`` [s], ``cost``, ``iterations``, ``evaluations``,
-        ``wall_time`` [s], ``constraints`` (per constraint ``name``, ``value``, ``bound``,
-        ``kind``, ``unit``, ``margin``) and ``orbit`` (the orbit's figures).
-    """
-    walk = result.walk
-    return to_json(
-        {
-            "success": result.success,
-            "failed": list(result.failed),
-            "message": result.message,
-            "solver": result.problem.solver,
-            "solver_status": result.solver_status,
-            "converged": result.converged,
-            "dense_check": {
-                "samples": result.dense.samples if result.dense else 0,
-                "holds": result.dense_holds,
-            },
-            "walk": None
-            if walk is None
-            else {"completed": walk.completed, "steps": walk.finished, "message": walk.message},
-            "active": list(result.active),
-            "refinements": result.refinements,
-            "starts": result.starts,
-            "timings": result.timings,
-            "cost": result.cost,
-            "iterations": result.iterations,
-            "evaluations": result.evaluations,
-            "wall_time": result.wall_time,
-            "constraints": [
-                {
-                    "name": c.name,
-                    "value": c.value,
-                    "bound": c.bound,
-                    "kind": c.kind,
-                    "unit": c.unit,
-                    "margin": c.margin,
-                }
-                for c in result.constraints
-            ],
-            "orbit": result.orbit.figures(),
-        }
-    )
+    """A gait design's outcome as strict JSON (NaN as null):
+    :meth:`GaitOptimizationResult.to_dict`, kept for callers of this function."""
+    return result.to_dict()

@@ -9,16 +9,27 @@ backends' internal API (documented, not re-exported by the package): :class:`Fai
 
 from __future__ import annotations
 
+import csv
 import enum
+import io
 import math
+import os
 from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .._io import atomic_write
+from .._repr import compact_repr
 from .._validation import is_real, phase_band
-from ..exceptions import ParameterError
+from ..codec import to_json
+from ..exceptions import DependencyError, ParameterError
 from ..robot.impact import ImpactResult
 from ..robot.terrain import Flat, Terrain
+
+if TYPE_CHECKING:
+    import pandas
 
 _FLAT = Flat()  # the default ground (frozen: one instance serves every options object)
 
@@ -32,6 +43,7 @@ __all__ = [
     "Step",
     "WalkOutcome",
     "WalkResult",
+    "WalkSeries",
     "WalkStatus",
 ]
 
@@ -212,6 +224,18 @@ class Step:
     peak_torque: float = math.nan
     max_friction_ratio: float = math.nan
 
+    def __repr__(self) -> str:
+        return compact_repr(
+            self,
+            "index",
+            "t",
+            "stance_foot_x",
+            "period",
+            "step_length",
+            "dtheta_minus",
+            "peak_torque",
+        )
+
     @property
     def impulse(self) -> np.ndarray:
         """``[F_T, F_N]`` of the impact [N s] (NaN when there was none)."""
@@ -232,6 +256,229 @@ class WalkOutcome:
     def finished_steps(self) -> list:
         """The steps that ended in a touchdown and a valid impact."""
         return [s for s in self.steps if s.x_plus is not None]  # type: ignore[attr-defined]
+
+
+#: Digits that give every float64 back exactly from text (``%.17g``).
+CSV_DIGITS = 17
+
+
+def _read_only(array: np.ndarray) -> np.ndarray:
+    array.setflags(write=False)
+    return array
+
+
+@dataclass(frozen=True, repr=False)
+class WalkSeries:
+    """A whole walk as one time series: every recorded sample of every step, in order.
+
+    Made by :meth:`WalkResult.series` (new read-only arrays; the walk is not changed). Row ``i``
+    of every array is one sample; ``N`` is the number of samples of all steps together.
+
+    Impacts: a hybrid walk jumps at touchdown, and both sides of each jump are kept. The last
+    sample of step ``k`` is its pre-impact state (:attr:`Step.x_minus`, in step ``k``'s
+    coordinates) and the first sample of step ``k + 1`` is the state that step starts from
+    (:attr:`Step.x_plus` of step ``k`` after the impact and the leg swap, and after the
+    perturbation of :func:`~biped_pin.simulate` if one was given), at the same time: ``t`` is
+    non-decreasing, not strictly increasing. Take one step with ``step_index == k``; the rows
+    where a step starts are ``np.flatnonzero(np.diff(step_index)) + 1`` (and row 0).
+
+    Coordinates: the states are those of the model (CONVENTIONS.md), with the stance foot at
+    the origin, so each step is in its own stance leg's coordinates: after the leg swap the
+    legs' coordinates trade places, and the stance foot moves ahead. :attr:`stance_foot_x` and
+    :attr:`stance_foot_z` give the world position of each sample's stance foot: a point at
+    ``p`` in the model's frame is at ``p + [stance_foot_x, stance_foot_z]`` in the world [m].
+    With ``record="touchdowns"`` each step holds only its first and last sample.
+
+    Attributes:
+        t: absolute time [s], shape (N,).
+        x: states ``[q, dq]`` [rad, rad/s], shape (N, 2 n), in each step's stance coordinates.
+        u: inputs (generalized forces on :attr:`input_names`) [N m], shape (N, m).
+        y, dy: virtual-constraint errors [rad] and rates [rad/s], shape (N, m) (NaN for a
+            MuJoCo walk, which does not record them).
+        grf: ground reaction ``[F_T, F_N]`` on the stance foot [N], shape (N, 2).
+        phase: the phase variable ``theta = c . q + c0`` [rad] of the gait (``c`` and ``c0``
+            are :attr:`WalkResult.phase_coefficients` and :attr:`WalkResult.phase_offset`),
+            shape (N,); NaN when the walk does not carry them.
+        phase_rate: ``dtheta / dt = c . dq`` [rad/s], shape (N,).
+        saturated: True where the torque limit acted, shape (N,).
+        step_index: the step each sample belongs to (:attr:`Step.index`), shape (N,).
+        stance_foot_x: world x of that step's stance foot [m], shape (N,).
+        stance_foot_z: its height [m], shape (N,) (0 on flat ground).
+        coordinate_names: names of the n coordinates (the columns of ``q`` and ``dq``).
+        input_names: names of the m inputs (the columns of ``u``).
+        output_names: names of the m outputs (the columns of ``y`` and ``dy``).
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    u: np.ndarray
+    y: np.ndarray
+    dy: np.ndarray
+    grf: np.ndarray
+    phase: np.ndarray
+    phase_rate: np.ndarray
+    saturated: np.ndarray
+    step_index: np.ndarray
+    stance_foot_x: np.ndarray
+    stance_foot_z: np.ndarray
+    coordinate_names: tuple[str, ...]
+    input_names: tuple[str, ...]
+    output_names: tuple[str, ...]
+
+    def __repr__(self) -> str:
+        steps = len(np.unique(self.step_index))
+        span = f"{self.t[0]:.4g}..{self.t[-1]:.4g} s" if len(self) else "empty"
+        return f"WalkSeries(samples={len(self)}, steps={steps}, t={span})"
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+    @property
+    def q(self) -> np.ndarray:
+        """Configurations [rad], shape (N, n) (a view of :attr:`x`)."""
+        return self.x[:, : len(self.coordinate_names)]
+
+    @property
+    def dq(self) -> np.ndarray:
+        """Velocities [rad/s], shape (N, n) (a view of :attr:`x`)."""
+        return self.x[:, len(self.coordinate_names) :]
+
+    def columns(self) -> tuple[str, ...]:
+        """The table's column names with their units, in order: ``step``, ``t [s]``,
+        ``stance_foot_x [m]``, ``stance_foot_z [m]``, ``theta [rad]``, ``dtheta [rad/s]``,
+        per coordinate ``<name> [rad]`` then per coordinate ``d<name> [rad/s]``, per input
+        ``u_<name> [N m]``, per output ``y_<name> [rad]`` then ``dy_<name> [rad/s]``,
+        ``F_T [N]``, ``F_N [N]``, ``saturated`` (0 or 1)."""
+        return (
+            "step",
+            "t [s]",
+            "stance_foot_x [m]",
+            "stance_foot_z [m]",
+            "theta [rad]",
+            "dtheta [rad/s]",
+            *(f"{c} [rad]" for c in self.coordinate_names),
+            *(f"d{c} [rad/s]" for c in self.coordinate_names),
+            *(f"u_{i} [N m]" for i in self.input_names),
+            *(f"y_{o} [rad]" for o in self.output_names),
+            *(f"dy_{o} [rad/s]" for o in self.output_names),
+            "F_T [N]",
+            "F_N [N]",
+            "saturated",
+        )
+
+    def _blocks(self) -> list[np.ndarray]:
+        """The table's columns as 2-D blocks, in the order of :meth:`columns`."""
+        vectors = (
+            self.step_index,
+            self.t,
+            self.stance_foot_x,
+            self.stance_foot_z,
+            self.phase,
+            self.phase_rate,
+        )
+        return [
+            *(v[:, None] for v in vectors),
+            self.x,
+            self.u,
+            self.y,
+            self.dy,
+            self.grf,
+            self.saturated[:, None],
+        ]
+
+    def table(self) -> np.ndarray:
+        """Every column of :meth:`columns` as floats, shape (N, number of columns) (the step
+        index and ``saturated`` as whole numbers)."""
+        return np.hstack([b.astype(float) for b in self._blocks()])
+
+    def to_csv(self, path: str | os.PathLike) -> Path:
+        """Write the table as CSV: one header line of :meth:`columns`, then one line a sample,
+        every number with 17 significant digits (read back exactly), NaN as ``nan``.
+
+        The file appears complete or not at all (written to a temporary name and renamed).
+        No pandas needed; ``np.loadtxt(path, delimiter=",", skiprows=1)`` reads it back.
+
+        Args:
+            path: the file to write; its folder must exist.
+
+        Returns:
+            The path written.
+
+        Raises:
+            ParameterError: when the folder does not exist or the file cannot be written.
+        """
+        header = io.StringIO()
+        csv.writer(header, lineterminator="\n").writerow(self.columns())
+        table = self.table()
+
+        def write(tmp: str) -> None:
+            with open(tmp, "w", encoding="utf-8", newline="") as fh:
+                fh.write(header.getvalue())
+                np.savetxt(fh, table, fmt=f"%.{CSV_DIGITS}g", delimiter=",")
+
+        return atomic_write(path, write, ParameterError, "the walk's CSV", suffix=".csv")
+
+    def to_dataframe(self) -> pandas.DataFrame:
+        """The table as a pandas DataFrame: the columns of :meth:`columns`, one row a sample
+        (``step`` as integers, ``saturated`` as booleans, the rest as floats).
+
+        Raises:
+            DependencyError: when pandas is not installed (``pip install pandas``, or the
+                extra ``biped-pin[pandas]``).
+        """
+        try:
+            import pandas
+        except ImportError as exc:
+            raise DependencyError(
+                "to_dataframe needs pandas: pip install pandas (or pip install "
+                f"'biped-pin[pandas]'; to_csv needs no pandas); importing it failed: {exc}"
+            ) from exc
+        columns = [column.copy() for block in self._blocks() for column in block.T]
+        return pandas.DataFrame(dict(zip(self.columns(), columns, strict=True)))
+
+
+def walk_series(walk: WalkResult) -> WalkSeries:
+    """The :class:`WalkSeries` of ``walk`` (see :meth:`WalkResult.series`)."""
+    steps = walk.steps
+    n = len(walk.coordinate_names) or (steps[0].x.shape[1] // 2 if steps else 0)
+    m = len(walk.input_names) or (steps[0].u.shape[1] if steps else 0)
+    names = walk.coordinate_names or tuple(f"q{i + 1}" for i in range(n))
+    inputs = walk.input_names or tuple(f"u{i + 1}" for i in range(m))
+    outputs = walk.output_names or tuple(f"y{i + 1}" for i in range(m))
+
+    def join(get, width: int, dtype: type = float) -> np.ndarray:
+        if not steps:
+            return np.zeros((0, width) if width else 0, dtype=dtype)
+        return np.concatenate([np.asarray(get(s), dtype=dtype) for s in steps])
+
+    def per_step(get, dtype: type = float) -> np.ndarray:
+        return join(lambda s: np.full(len(s.t), get(s), dtype=dtype), 0, dtype)
+
+    x = join(lambda s: s.x, 2 * n)
+    if len(walk.phase_coefficients) == n:
+        c = np.asarray(walk.phase_coefficients, dtype=float)
+        phase = x[:, :n] @ c + walk.phase_offset
+        rate = x[:, n:] @ c
+    else:  # a record without the gait's phase
+        phase = np.full(len(x), np.nan)
+        rate = np.full(len(x), np.nan)
+    return WalkSeries(
+        t=_read_only(join(lambda s: s.t, 0)),
+        x=_read_only(x),
+        u=_read_only(join(lambda s: s.u, m)),
+        y=_read_only(join(lambda s: s.y, m)),
+        dy=_read_only(join(lambda s: s.dy, m)),
+        grf=_read_only(join(lambda s: s.grf, 2)),
+        phase=_read_only(phase),
+        phase_rate=_read_only(rate),
+        saturated=_read_only(join(lambda s: s.saturated, 0, bool)),
+        step_index=_read_only(per_step(lambda s: s.index, int)),
+        stance_foot_x=_read_only(per_step(lambda s: s.stance_foot_x)),
+        stance_foot_z=_read_only(per_step(lambda s: s.stance_foot_z)),
+        coordinate_names=tuple(names),
+        input_names=tuple(inputs),
+        output_names=tuple(outputs),
+    )
 
 
 @dataclass(frozen=True)
@@ -299,6 +546,54 @@ class WalkResult(WalkOutcome):
             return math.nan
         work = float(sum(s.work for s in done))
         return work / (self.robot_mass * self.gravity * self.distance)
+
+    def series(self) -> WalkSeries:
+        """The whole walk as one time series (every step's samples in order, both sides of each
+        impact kept, in each step's stance coordinates; see :class:`WalkSeries`).
+
+        New read-only arrays on each call; the walk is not changed.
+        """
+        return walk_series(self)
+
+    def to_csv(self, path: str | os.PathLike) -> Path:
+        """Write :meth:`series` as CSV, all or nothing (see :meth:`WalkSeries.to_csv`)."""
+        return self.series().to_csv(path)
+
+    def to_dataframe(self) -> pandas.DataFrame:
+        """:meth:`series` as a pandas DataFrame (see :meth:`WalkSeries.to_dataframe`).
+
+        Raises:
+            DependencyError: when pandas is not installed.
+        """
+        return self.series().to_dataframe()
+
+    def to_dict(self) -> dict:
+        """The walk's figures as strict JSON (:func:`~biped_pin.codec.to_json`, NaN as null;
+        ``biped-pin walk --json``): ``status`` and ``message``; per step ``index``,
+        ``dtheta_minus`` [rad/s], ``period`` [s], ``step_length`` [m], ``peak_torque`` [N m],
+        ``max_friction_ratio`` [-] and ``impulse`` [N s]; ``distance`` [m], ``average_speed``
+        [m/s] and ``cost_of_transport`` [-]. The samples are in :meth:`series`."""
+        return to_json(
+            {
+                "status": self.status.value,
+                "message": self.message,
+                "steps": [
+                    {
+                        "index": s.index,
+                        "dtheta_minus": s.dtheta_minus,
+                        "period": s.period,
+                        "step_length": s.step_length,
+                        "peak_torque": s.peak_torque,
+                        "max_friction_ratio": s.max_friction_ratio,
+                        "impulse": s.impulse,
+                    }
+                    for s in self.steps
+                ],
+                "distance": self.distance,
+                "average_speed": self.average_speed,
+                "cost_of_transport": self.cost_of_transport,
+            }
+        )
 
     def x_minus(self) -> np.ndarray:
         """Pre-impact states of the finished steps, shape (k, 2 n)."""
@@ -506,6 +801,15 @@ class BatchResult:
     step_length: np.ndarray
     end_time: np.ndarray
     backend: str
+
+    def __repr__(self) -> str:
+        return compact_repr(
+            self,
+            walks=len(self),
+            completed=int(self.completed.sum()),
+            steps=self.x_minus.shape[1],
+            backend=self.backend,
+        )
 
     @property
     def completed(self) -> np.ndarray:

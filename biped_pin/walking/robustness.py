@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._repr import compact_repr
 from .._validation import as_vector
 from ..exceptions import ModelError, ParameterError
 from ..hzd.gait import BezierGait
@@ -82,6 +83,9 @@ class Trial:
     rate: float
     final_error: float
 
+    def __repr__(self) -> str:
+        return compact_repr(self)
+
     @property
     def survived(self) -> bool:
         """True when the walk took every requested step."""
@@ -144,6 +148,9 @@ class PerturbationStudy:
     reference_dtheta_minus: float
     steps: int
 
+    def __repr__(self) -> str:
+        return compact_repr(self, "kicks", "trials", "survival_rate", "steps")
+
     @property
     def steps_to_failure(self) -> np.ndarray:
         """Steps completed per kick (== steps when the walk survived)."""
@@ -171,6 +178,9 @@ class MismatchStudy:
     trials: list[Trial]
     steps: int
 
+    def __repr__(self) -> str:
+        return compact_repr(self, "labels", "trials", "steps")
+
 
 @dataclass(frozen=True)
 class BasinResult:
@@ -193,6 +203,9 @@ class BasinResult:
     steps_completed: np.ndarray
     final_error: np.ndarray
     reference_dtheta_minus: float
+
+    def __repr__(self) -> str:
+        return compact_repr(self)
 
     @property
     def fraction_converged(self) -> float:

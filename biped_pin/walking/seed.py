@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._repr import compact_repr
 from ..codec import to_json
 from ..hzd.gait import (
     REPORT_SEED_VECTOR,
@@ -64,6 +65,16 @@ class SeedGaitAnalysis:
     map_of_claimed: float
     orbit: PeriodicOrbit
     constraints: tuple[ConstraintValue, ...]
+
+    def __repr__(self) -> str:
+        return compact_repr(
+            self,
+            "min_swing_height",
+            "claimed_dq1_minus",
+            "map_of_claimed",
+            "constraints",
+            orbit=self.orbit.exists,
+        )
 
     def violated(self) -> list[ConstraintValue]:
         """The default gait constraints this gait violates."""
@@ -187,6 +198,15 @@ class ReportWalk:
     x_plus: np.ndarray
     walk: WalkResult
     physical_walk: WalkResult
+
+    def __repr__(self) -> str:
+        return compact_repr(
+            self,
+            "x_minus",
+            "x_plus",
+            walk=self.walk.status,
+            physical_walk=self.physical_walk.status,
+        )
 
     def to_dict(self) -> dict:
         """The walks as strict JSON (NaN as null): ``walk`` (its ``status`` and per step

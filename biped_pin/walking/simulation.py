@@ -25,10 +25,19 @@ from .results import (
     SimulationOptions,
     Step,
     WalkResult,
+    WalkSeries,
     WalkStatus,
 )
 
-__all__ = ["SimulationOptions", "Step", "WalkResult", "WalkStatus", "simulate", "walk_options"]
+__all__ = [
+    "SimulationOptions",
+    "Step",
+    "WalkResult",
+    "WalkSeries",
+    "WalkStatus",
+    "simulate",
+    "walk_options",
+]
 
 
 def walk_options(

@@ -20,6 +20,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from .._repr import compact_repr
 from ..exceptions import ParameterError
 from ..robot.model import PlanarBiped
 from ..robot.terrain import Ledge, Terrain
@@ -67,6 +68,9 @@ class TerrainStudy:
     trials: tuple[Trial, ...]
     steps: int
 
+    def __repr__(self) -> str:
+        return compact_repr(self)
+
     @property
     def survived(self) -> np.ndarray:
         """True per terrain where every step was walked."""
@@ -96,6 +100,9 @@ class LedgeResult:
     failure_status: str
     at: float
 
+    def __repr__(self) -> str:
+        return compact_repr(self)
+
 
 @dataclass(frozen=True)
 class TorqueLimitStudy:
@@ -113,6 +120,9 @@ class TorqueLimitStudy:
     trials: tuple[Trial, ...]
     smallest: float
     steps: int
+
+    def __repr__(self) -> str:
+        return compact_repr(self)
 
 
 def _walks(

@@ -7,6 +7,8 @@ from typing import Any
 
 import numpy as np
 
+from ..._repr import compact_repr
+
 __all__ = ["IterationReport", "SolverOutcome"]
 
 
@@ -62,3 +64,6 @@ class SolverOutcome:
     worst: str = ""
     warm: Any = field(default=None, repr=False, compare=False)
     margins: dict = field(default_factory=dict, repr=False, compare=False)
+
+    def __repr__(self) -> str:
+        return compact_repr(self)

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from ..._repr import compact_repr
 from ...exceptions import GaitError, ParameterError
 from ..constraints import closed_form_orbit
 from ..problem import GaitDesign
@@ -89,6 +90,9 @@ class IpoptWarmStart:
     lam_x: np.ndarray
     key: tuple
     labels: tuple = ()
+
+    def __repr__(self) -> str:
+        return compact_repr(self)
 
     def multipliers_for(self, labels: tuple) -> np.ndarray:
         """The constraint multipliers for a program whose rows are ``labels`` (0 for rows this
