@@ -16,7 +16,7 @@ import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import Any
 
 import numpy as np
 
@@ -27,9 +27,6 @@ from ..codec import to_json
 from ..exceptions import DependencyError, ParameterError
 from ..robot.impact import ImpactResult
 from ..robot.terrain import Flat, Terrain
-
-if TYPE_CHECKING:
-    import pandas
 
 _FLAT = Flat()  # the default ground (frozen: one instance serves every options object)
 
@@ -418,9 +415,9 @@ class WalkSeries:
 
         return atomic_write(path, write, ParameterError, "the walk's CSV", suffix=".csv")
 
-    def to_dataframe(self) -> pandas.DataFrame:
-        """The table as a pandas DataFrame: the columns of :meth:`columns`, one row a sample
-        (``step`` as integers, ``saturated`` as booleans, the rest as floats).
+    def to_dataframe(self) -> Any:  # a pandas.DataFrame: pandas is optional, so not imported
+        """The table as a ``pandas.DataFrame``: the columns of :meth:`columns`, one row a sample
+        (``step`` as integers, ``saturated`` as booleans, the rest as floats), new arrays.
 
         Raises:
             DependencyError: when pandas is not installed (``pip install pandas``, or the
@@ -559,7 +556,7 @@ class WalkResult(WalkOutcome):
         """Write :meth:`series` as CSV, all or nothing (see :meth:`WalkSeries.to_csv`)."""
         return self.series().to_csv(path)
 
-    def to_dataframe(self) -> pandas.DataFrame:
+    def to_dataframe(self) -> Any:  # a pandas.DataFrame: pandas is optional, so not imported
         """:meth:`series` as a pandas DataFrame (see :meth:`WalkSeries.to_dataframe`).
 
         Raises:
