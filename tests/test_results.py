@@ -44,6 +44,7 @@ def test_the_series_is_every_step_end_to_end(walk, series):
     np.testing.assert_array_equal(series.saturated, np.concatenate([s.saturated for s in steps]))
     counts = [len(s.t) for s in steps]
     np.testing.assert_array_equal(series.step_index, np.repeat([s.index for s in steps], counts))
+    np.testing.assert_array_equal(series.stance_leg, np.repeat([0, 1, 0], counts))
     np.testing.assert_array_equal(
         series.stance_foot_x, np.repeat([s.stance_foot_x for s in steps], counts)
     )
@@ -79,7 +80,7 @@ def test_the_phase_of_a_robot_with_knees(rabbit):
     np.testing.assert_allclose(series.phase, theta, rtol=0, atol=1e-12)
     rate = dq["pitch"] + dq["q1_right"] + dq["q2_right"] / 2
     np.testing.assert_allclose(series.phase_rate, rate, rtol=0, atol=1e-12)
-    assert series.columns()[6:8] == ("pitch [rad]", "q1_right [rad]")
+    assert series.columns()[7:9] == ("pitch [rad]", "q1_right [rad]")
     assert "u_q2_left [N m]" in series.columns()
 
 
@@ -136,8 +137,9 @@ def test_csv_round_trip(tmp_path, walk, series):
     with open(path, newline="", encoding="utf-8") as fh:
         header = next(csv.reader(fh))
     assert tuple(header) == series.columns()
-    assert header[:6] == [
+    assert header[:7] == [
         "step",
+        "stance_leg",
         "t [s]",
         "stance_foot_x [m]",
         "stance_foot_z [m]",
@@ -153,7 +155,8 @@ def test_csv_round_trip(tmp_path, walk, series):
     np.testing.assert_array_equal(column["u_q3 [N m]"], series.u[:, 1])
     np.testing.assert_array_equal(column["F_T [N]"], series.grf[:, 0])
     np.testing.assert_array_equal(column["step"], series.step_index)
-    assert len(header) == series.table().shape[1] == 6 + 2 * 3 + 2 + 2 * 2 + 2 + 1
+    np.testing.assert_array_equal(column["stance_leg"], series.stance_leg)
+    assert len(header) == series.table().shape[1] == 7 + 2 * 3 + 2 + 2 * 2 + 2 + 1
 
 
 def test_csv_is_written_all_or_nothing(tmp_path, series, monkeypatch):
@@ -183,7 +186,8 @@ def test_to_dataframe(walk, series):
     assert isinstance(frame, pandas.DataFrame)
     assert tuple(frame.columns) == series.columns()
     np.testing.assert_array_equal(frame.to_numpy(dtype=float), series.table())
-    assert frame["step"].dtype.kind == "i" and frame["saturated"].dtype == bool
+    assert frame["step"].dtype.kind == "i" and frame["stance_leg"].dtype.kind == "i"
+    assert frame["saturated"].dtype == bool
     np.testing.assert_array_equal(frame["theta [rad]"].to_numpy(), series.phase)
     frame.loc[0, "t [s]"] = -1.0  # the frame is the user's: it does not write into the series
     assert series.t[0] == walk.steps[0].t[0]

@@ -299,6 +299,9 @@ class WalkSeries:
         phase_rate: ``dtheta / dt = c . dq`` [rad/s], shape (N,).
         saturated: True where the torque limit acted, shape (N,).
         step_index: the step each sample belongs to (:attr:`Step.index`), shape (N,).
+        stance_leg: the physical leg on the ground, shape (N,): 0 for the robot's first leg
+            (the stance leg of step 0), 1 for the other, on whose steps the model's first-leg
+            coordinates hold that other leg (``step_index % 2``).
         stance_foot_x: world x of that step's stance foot [m], shape (N,).
         stance_foot_z: its height [m], shape (N,) (0 on flat ground).
         coordinate_names: names of the n coordinates (the columns of ``q`` and ``dq``).
@@ -316,6 +319,7 @@ class WalkSeries:
     phase_rate: np.ndarray
     saturated: np.ndarray
     step_index: np.ndarray
+    stance_leg: np.ndarray
     stance_foot_x: np.ndarray
     stance_foot_z: np.ndarray
     coordinate_names: tuple[str, ...]
@@ -341,13 +345,14 @@ class WalkSeries:
         return self.x[:, len(self.coordinate_names) :]
 
     def columns(self) -> tuple[str, ...]:
-        """The table's column names with their units, in order: ``step``, ``t [s]``,
-        ``stance_foot_x [m]``, ``stance_foot_z [m]``, ``theta [rad]``, ``dtheta [rad/s]``,
-        per coordinate ``<name> [rad]`` then per coordinate ``d<name> [rad/s]``, per input
-        ``u_<name> [N m]``, per output ``y_<name> [rad]`` then ``dy_<name> [rad/s]``,
-        ``F_T [N]``, ``F_N [N]``, ``saturated`` (0 or 1)."""
+        """The table's column names with their units, in order: ``step``, ``stance_leg``,
+        ``t [s]``, ``stance_foot_x [m]``, ``stance_foot_z [m]``, ``theta [rad]``,
+        ``dtheta [rad/s]``, per coordinate ``<name> [rad]`` then per coordinate
+        ``d<name> [rad/s]``, per input ``u_<name> [N m]``, per output ``y_<name> [rad]`` then
+        ``dy_<name> [rad/s]``, ``F_T [N]``, ``F_N [N]``, ``saturated`` (0 or 1)."""
         return (
             "step",
+            "stance_leg",
             "t [s]",
             "stance_foot_x [m]",
             "stance_foot_z [m]",
@@ -367,6 +372,7 @@ class WalkSeries:
         """The table's columns as 2-D blocks, in the order of :meth:`columns`."""
         vectors = (
             self.step_index,
+            self.stance_leg,
             self.t,
             self.stance_foot_x,
             self.stance_foot_z,
@@ -385,7 +391,7 @@ class WalkSeries:
 
     def table(self) -> np.ndarray:
         """Every column of :meth:`columns` as floats, shape (N, number of columns) (the step
-        index and ``saturated`` as whole numbers)."""
+        index, the stance leg and ``saturated`` as whole numbers)."""
         return np.hstack([b.astype(float) for b in self._blocks()])
 
     def to_csv(self, path: str | os.PathLike) -> Path:
@@ -417,7 +423,8 @@ class WalkSeries:
 
     def to_dataframe(self) -> Any:  # a pandas.DataFrame: pandas is optional, so not imported
         """The table as a ``pandas.DataFrame``: the columns of :meth:`columns`, one row a sample
-        (``step`` as integers, ``saturated`` as booleans, the rest as floats), new arrays.
+        (``step`` and ``stance_leg`` as integers, ``saturated`` as booleans, the rest as
+        floats), in new arrays.
 
         Raises:
             DependencyError: when pandas is not installed (``pip install pandas``, or the
@@ -452,6 +459,7 @@ def walk_series(walk: WalkResult) -> WalkSeries:
         return join(lambda s: np.full(len(s.t), get(s), dtype=dtype), 0, dtype)
 
     x = join(lambda s: s.x, 2 * n)
+    step_index = per_step(lambda s: s.index, int)
     if len(walk.phase_coefficients) == n:
         c = np.asarray(walk.phase_coefficients, dtype=float)
         phase = x[:, :n] @ c + walk.phase_offset
@@ -469,7 +477,8 @@ def walk_series(walk: WalkResult) -> WalkSeries:
         phase=_read_only(phase),
         phase_rate=_read_only(rate),
         saturated=_read_only(join(lambda s: s.saturated, 0, bool)),
-        step_index=_read_only(per_step(lambda s: s.index, int)),
+        step_index=_read_only(step_index),
+        stance_leg=_read_only(step_index % 2),
         stance_foot_x=_read_only(per_step(lambda s: s.stance_foot_x)),
         stance_foot_z=_read_only(per_step(lambda s: s.stance_foot_z)),
         coordinate_names=tuple(names),
