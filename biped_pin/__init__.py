@@ -179,6 +179,7 @@ _lazy_all, __getattr__ = lazy_exports(
             "SimulationOptions",
             "Step",
             "WalkResult",
+            "WalkSeries",
             "WalkStatus",
             "simulate",
         ),
@@ -197,5 +198,5 @@ __all__ = sorted(["__version__", *_lazy_all], key=lambda s: (not s.isupper(), s)
 
 
 def __dir__() -> list[str]:
-    """The public names, imported or not yet (PEP 562)."""
-    return __all__
+    """The public names, imported or not yet, and the module ``bezier`` (PEP 562)."""
+    return [*__all__, "bezier"]

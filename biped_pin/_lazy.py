@@ -25,7 +25,8 @@ def lazy_exports(
         package: the package's ``__name__``.
         exports: module path relative to the package (``".hzd.gait"``) to the names it re-exports;
             an empty name re-exports the module itself under its last name (``{".hzd.bezier":
-            ("",)}`` is ``package.bezier``).
+            ("",)}`` is ``package.bezier``), kept out of the names for ``__all__`` (a star
+            import gives names, not modules).
 
     Returns:
         ``(names, __getattr__)``: the re-exported names, constants first (for ``__all__``) and the
@@ -39,7 +40,9 @@ def lazy_exports(
                 raise ValueError(f"{package}: {public!r} is re-exported twice")
             origin[public] = (module, name)
     # Constants first, then the rest: the order the package's ``__all__`` lists have.
-    everything = sorted(origin, key=lambda s: (not s.isupper(), s))
+    everything = sorted(
+        (n for n, (_, a) in origin.items() if a), key=lambda s: (not s.isupper(), s)
+    )
 
     def get_attribute(name: str) -> object:
         try:

@@ -25,7 +25,7 @@ def test_every_code_block_of_getting_started_runs(tmp_path, monkeypatch, capsys)
     monkeypatch.chdir(tmp_path)
     namespace: dict = {"__name__": "getting_started"}
     for k, block in enumerate(python_blocks(PAGE.read_text(encoding="utf-8"))):
-        exec(compile(block, f"{PAGE.name} block {k + 1}", "exec"), namespace)  # noqa: S102
+        exec(compile(block, f"{PAGE.name} block {k + 1}", "exec"), namespace)
     out = capsys.readouterr().out
     assert "status: completed" in out
     assert (tmp_path / "walk.png").stat().st_size > 0

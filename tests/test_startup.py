@@ -86,7 +86,8 @@ def test_every_public_name_resolves_to_its_modules_object():
         if module and module.startswith("biped_pin") and hasattr(value, "__qualname__"):
             home = importlib.import_module(module)
             assert getattr(home, value.__qualname__.split(".")[0]) is value, name
-    assert set(dir(biped_pin)) == set(biped_pin.__all__)
+    assert set(dir(biped_pin)) == {*biped_pin.__all__, "bezier"}
+    assert biped_pin.bezier.__name__ == "biped_pin.hzd.bezier"
     with pytest.raises(AttributeError, match="no attribute 'not_a_name'"):
         _ = biped_pin.not_a_name
 

@@ -11,6 +11,8 @@ from ..walking.analysis import analyze
 from .base import EXIT_FAILED, EXIT_OK, UsageError, output_folder
 from .common import emit, make_controller, parse_terrain, robot_and_gait, run_options
 
+__all__ = ["analyze_cmd"]
+
 
 def analyze_cmd(args: argparse.Namespace) -> int:
     """``biped-pin analyze``: :func:`~biped_pin.analyze`, its figures, its summary or JSON."""

@@ -36,6 +36,26 @@ from ..walking.results import SimulationOptions
 from ..walking.simulation import WalkResult, simulate
 from .base import UsageError, robot_option_error
 
+__all__ = [
+    "ACTIVE_MARGIN",
+    "FIGURE_SPEEDUP",
+    "PROBLEM_OPTIONS",
+    "PROGRESS_WIDTH",
+    "any_robot",
+    "emit",
+    "fmt",
+    "load_problem",
+    "make_controller",
+    "parse_kicks",
+    "parse_terrain",
+    "robot_and_gait",
+    "robot_warnings",
+    "run_options",
+    "three_link_robot",
+    "vector",
+    "walk_from_orbit",
+]
+
 #: walk's figures of an on-orbit walk start this much faster than the orbit [-].
 FIGURE_SPEEDUP = 0.1
 #: Width of optimize's progress bar [characters].

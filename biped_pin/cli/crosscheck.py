@@ -14,6 +14,8 @@ from ..mujoco.sweep import DEFAULT_TIME_CONSTANTS
 from .base import EXIT_FAILED, EXIT_OK, UsageError, output_folder
 from .common import emit, make_controller, robot_and_gait, vector
 
+__all__ = ["crosscheck_cmd"]
+
 
 def _band(text: str) -> tuple[float, float] | str | None:
     """--retraction-band: ``auto``, ``none`` or ``LOW:HIGH`` (phases; MujocoOptions checks them)."""

@@ -20,6 +20,7 @@ import numpy as np
 
 from .._io import atomic_write_text
 from .._log import PROGRESS_LOG
+from .._repr import compact_repr
 from .._validation import is_real
 from ..codec import to_json
 from ..exceptions import ParameterError
@@ -77,6 +78,17 @@ class SweepPoint:
     period_error: float
     speed_error: float
 
+    def __repr__(self) -> str:
+        return compact_repr(
+            self,
+            "contact_timeconst",
+            "period",
+            "speed",
+            "period_error",
+            "speed_error",
+            walk=self.walk.status,
+        )
+
 
 @dataclass(frozen=True)
 class CrossCheck:
@@ -93,6 +105,9 @@ class CrossCheck:
     prediction: PeriodicOrbit
     rigid: WalkResult
     points: tuple[SweepPoint, ...]
+
+    def __repr__(self) -> str:
+        return compact_repr(self, "robot", "points", "completed", rigid=self.rigid.status)
 
     @property
     def completed(self) -> bool:

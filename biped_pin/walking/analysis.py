@@ -18,6 +18,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .._log import PROGRESS_LOG, count_progress
+from .._repr import compact_repr
 from ..codec import to_json
 from ..exceptions import ParameterError
 from ..hzd.zero_dynamics import PeriodicOrbit, ZeroDynamics
@@ -65,6 +66,16 @@ class Analysis:
     kick_fractions: tuple[float, ...]
     kicks: PerturbationStudy | None
     basin: BasinResult | None
+
+    def __repr__(self) -> str:
+        return compact_repr(
+            self,
+            "stable",
+            orbit=self.orbit.exists,
+            spectral_radius=self.poincare.spectral_radius,
+            kicks=self.kicks,
+            basin=self.basin,
+        )
 
     @property
     def stable(self) -> bool:
