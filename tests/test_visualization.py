@@ -11,6 +11,7 @@ from biped_pin.robot.writers import COLORS
 from biped_pin.views.visualization import (
     close_visualizer,
     create_visualizer,
+    export_side_by_side_html,
     export_walk_html,
     replay_frames,
 )
@@ -128,6 +129,52 @@ def test_the_same_walk_exports_the_same_bytes(biped, walk, tmp_path):
     a = export_walk_html(biped, walk, tmp_path / "a.html").read_bytes()
     b = export_walk_html(biped, walk, tmp_path / "b.html").read_bytes()
     assert a == b
+
+
+@pytest.fixture(scope="module")
+def replay(biped, walk, tmp_path_factory):
+    """One replay page (the side-by-side tests put it in two panes)."""
+    return export_walk_html(biped, walk, tmp_path_factory.mktemp("replay") / "walk.html")
+
+
+def test_side_by_side_page_holds_both_scenes_once_each_and_one_viewer_script(replay, tmp_path):
+    import json
+    import re
+
+    single = replay.read_text(encoding="utf-8")
+    path = export_side_by_side_html(
+        [("left <a>", replay), ("right", replay)], tmp_path / "b.html", "T"
+    )
+    page = path.read_text(encoding="utf-8")
+    viewer_script = "For license information please see main.min.js"  # meshcat's bundle opens so
+    assert single.count(viewer_script) == 1 and page.count(viewer_script) == 1
+    commands = single.count('fetch("data:')
+    assert commands > 0 and page.count('fetch("data:') == 2 * commands  # each scene, whole
+    assert page.count('class="pane"') == 2 and "left &lt;a&gt;" in page  # labels escaped
+    assert page.count('id="biped-pin-controls"') == 1  # one set of controls, one clock
+    assert "<iframe" not in page and "http://" not in page.split("<script", 1)[0]
+    assert f'href="../{replay.parent.name}/walk.html"' in page  # each replay's own page
+    walks = json.loads(re.search(r'id="biped-pin-walks">(.*?)</script>', page).group(1))
+    data = json.loads(re.search(r'id="biped-pin-walk">(.*?)</script>', single).group(1))
+    assert walks == [data, data]
+    again = export_side_by_side_html(
+        [("left <a>", replay), ("right", replay)], tmp_path / "c.html", "T"
+    )
+    assert again.read_bytes() == path.read_bytes()  # the same replays, the same bytes
+
+
+def test_side_by_side_refuses_what_is_not_a_replay(replay, tmp_path):
+    other = tmp_path / "other.html"
+    other.write_text("<html><body>not a replay</body></html>", encoding="utf-8")
+    with pytest.raises(biped_pin.BipedError, match="not a walk replay"):
+        export_side_by_side_html([("a", replay), ("b", other)], tmp_path / "x.html", "T")
+    with pytest.raises(biped_pin.BipedError, match="cannot read"):
+        export_side_by_side_html([("a", tmp_path / "missing.html")], tmp_path / "x.html", "T")
+    with pytest.raises(biped_pin.ParameterError):
+        export_side_by_side_html([], tmp_path / "x.html", "T")
+    with pytest.raises(biped_pin.BipedError, match="does not exist"):
+        export_side_by_side_html([("a", replay)], tmp_path / "nope" / "x.html", "T")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["other.html"]  # nothing written
 
 
 def test_frames_keep_the_walks_clock_and_show_every_touchdown(biped, walk):

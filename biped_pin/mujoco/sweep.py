@@ -10,7 +10,6 @@ walks side by side as browser replays.
 from __future__ import annotations
 
 import dataclasses
-import html
 import math
 import os
 from dataclasses import dataclass, replace
@@ -18,7 +17,6 @@ from pathlib import Path
 
 import numpy as np
 
-from .._io import atomic_write_text
 from .._validation import is_real
 from ..codec import to_json
 from ..exceptions import ParameterError
@@ -335,8 +333,13 @@ def export_crosscheck_html(
     folder: str | os.PathLike,
     point: int = 0,
 ) -> dict[str, Path]:
-    """Write the rigid walk and one MuJoCo walk as browser replays, and a page that shows them
-    side by side (``crosscheck.html``; plays from ``file://``).
+    """Write the rigid walk and one MuJoCo walk as browser replays, and a page that plays them
+    side by side on one clock (``crosscheck.html``; plays from ``file://``).
+
+    ``rigid.html`` and ``mujoco.html`` are each walk's own replay; ``crosscheck.html`` sets both
+    scenes in one page, each pane half the window's width, driven by one clock and one set of
+    controls (:func:`~biped_pin.views.visualization.export_side_by_side_html`): the two panes
+    show the same instant of both walks at every frame.
 
     Args:
         biped, controller: the robot and controller of ``check``.
@@ -350,7 +353,7 @@ def export_crosscheck_html(
     Raises:
         VisualizationError: when meshcat fails or a file cannot be written.
     """
-    from ..views.visualization import VisualizationError, export_walk_html
+    from ..views.visualization import export_side_by_side_html, export_walk_html
 
     if not 0 <= point < len(check.points):
         raise ParameterError(f"point must index the sweep (0 to {len(check.points) - 1})")
@@ -358,17 +361,10 @@ def export_crosscheck_html(
     p = check.points[point]
     rigid = export_walk_html(biped, check.rigid, out / "rigid.html")
     mj = export_walk_html(biped, p.walk.as_walk_result(biped, controller), out / "mujoco.html")
-    title = html.escape(f"{check.robot}: rigid model and MuJoCo (T = {p.contact_timeconst:g} s)")
-    page = (
-        "<!DOCTYPE html><html><head><meta charset='utf-8'>"
-        f"<title>{title}</title><style>body{{margin:0;font-family:sans-serif}}"
-        "div.pane{display:inline-block;width:49.5vw;height:92vh;vertical-align:top}"
-        "iframe{width:100%;height:100%;border:0}h1{font-size:14px;margin:4px}</style></head><body>"
-        f"<div class='pane'><h1>rigid impact, pinned foot: {html.escape(check.rigid.message)}</h1>"
-        "<iframe src='rigid.html'></iframe></div>"
-        f"<div class='pane'><h1>MuJoCo, contact T = {p.contact_timeconst:g} s: "
-        f"{html.escape(p.walk.message)}</h1><iframe src='mujoco.html'></iframe></div>"
-        "</body></html>\n"
-    )
-    both = atomic_write_text(out / "crosscheck.html", page, VisualizationError, "the HTML page")
+    panes = [
+        (f"rigid impact, pinned foot: {check.rigid.message}", rigid),
+        (f"MuJoCo, contact T = {p.contact_timeconst:g} s: {p.walk.message}", mj),
+    ]
+    title = f"{check.robot}: rigid model and MuJoCo (T = {p.contact_timeconst:g} s)"
+    both = export_side_by_side_html(panes, out / "crosscheck.html", title)
     return {"rigid": rigid, "mujoco": mj, "crosscheck": both}

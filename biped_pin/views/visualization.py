@@ -9,6 +9,7 @@ every footprint is drawn in the colour of the leg that made it.
 
 :func:`export_walk_html` writes the animation as one self-contained HTML file (meshcat's viewer
 and the scene inline) that plays from ``file://`` without a server.
+:func:`export_side_by_side_html` sets such replays side by side on one page, played on one clock.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ import os
 import subprocess
 import sys
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -46,6 +48,7 @@ __all__ = [
     "close_visualizer",
     "create_visualizer",
     "export_pose_html",
+    "export_side_by_side_html",
     "export_walk_html",
     "replay_frames",
     "save_screenshot",
@@ -458,6 +461,16 @@ _HUD_SCRIPT = """
 """
 
 
+# Play/pause, restart, loop and speed: a replay's controls (its script finds them by class).
+_CONTROLS = (
+    '<button class="play">pause</button><button class="restart">restart</button>'
+    '<label><input type="checkbox" class="loop"> loop</label> '
+    '<label>speed <select class="speed"><option value="0.25">0.25&times;</option>'
+    '<option value="0.5">0.5&times;</option><option value="1" selected>1&times;</option>'
+    '<option value="2">2&times;</option></select></label>'
+)
+
+
 def _hud(biped: PlanarBiped, walk: WalkResult, frames: ReplayFrames) -> str:
     """The HTML of the replay's heads-up display, its data and its script."""
     import html
@@ -478,11 +491,7 @@ def _hud(biped: PlanarBiped, walk: WalkResult, frames: ReplayFrames) -> str:
         f'<div class="title">{name}</div>'
         '<div><span class="clock"></span> &middot; <span class="step"></span></div>'
         '<div class="status"></div>'
-        '<div><button class="play">pause</button><button class="restart">restart</button>'
-        '<label><input type="checkbox" class="loop"> loop</label> '
-        '<label>speed <select class="speed"><option value="0.25">0.25&times;</option>'
-        '<option value="0.5">0.5&times;</option><option value="1" selected>1&times;</option>'
-        '<option value="2">2&times;</option></select></label></div>'
+        f"<div>{_CONTROLS}</div>"
         "</div>"
         f'<script type="application/json" id="biped-pin-walk">{blob}</script>'
         f"<script>{_HUD_SCRIPT}</script>"
@@ -586,6 +595,244 @@ def export_pose_html(
             viz.viewer[name].set_transform(T)
 
     return _export_html(biped, path, build, "pose", f"{_robot_label(biped)} pose")
+
+
+# The side-by-side page. Every replay keeps meshcat's own scene, but the page, not each scene's
+# animator, owns the clock: one requestAnimationFrame loop advances one time and seeks every
+# scene to it (a scene whose walk is over holds its last frame), so the panes cannot drift apart.
+# meshcat's camera framing assumes a view at least this wide for its height [-]
+# (_VIEW_WIDTH_PER_DISTANCE), so each scene keeps this aspect ratio or a wider one.
+_PANE_ASPECT = (16, 9)
+# Below this window width per pane [px] the panes stack (each scene still full width).
+_MIN_PANE_WIDTH_PX = 360
+# Height kept for the controls bar, a pane's label and its clock line under the scene [em].
+_PANE_CHROME_EM = 9
+# meshcat's static page: its viewer script, then a script that makes the viewer and feeds it the
+# scene's commands (fetches of data: URLs, each handing its bytes to `viewer`).
+_MESHCAT_VIEWER = 'var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));'
+_COMMAND = 'fetch("data:'  # how each of the scene's commands starts
+_SCRIPT_OPEN, _SCRIPT_CLOSE = "<script>", "</script>"
+_WALK_DATA_OPEN = '<script type="application/json" id="biped-pin-walk">'
+_SIDE_STYLE = """
+html, body {margin: 0; height: 100%}
+body {display: flex; flex-direction: column; overflow: hidden; color: #222;
+  font: 14px/1.5 system-ui, sans-serif; background: #f7f7f7}
+#biped-pin-controls {flex: none; padding: 6px 10px; border-bottom: 1px solid #ccc}
+#biped-pin-controls .title {font-weight: 600; margin-right: 1em}
+#biped-pin-controls button, #biped-pin-controls select {font: inherit; margin-right: 4px}
+#biped-pin-panes {flex: 1 1 auto; display: flex; min-height: 0}
+#biped-pin-panes .pane {flex: 1 1 0; min-width: 0; padding: 4px 6px; box-sizing: border-box}
+.pane .label {font-weight: 600; white-space: nowrap; overflow: hidden; text-overflow: ellipsis}
+.pane .label a {font-weight: normal; margin-left: 0.5em}
+.pane .scene-box {position: relative; width: 100%; aspect-ratio: $aspect;
+  max-height: calc(100vh - ${chrome}em); overflow: hidden; background: #f7f7f7}
+.pane .scene {position: absolute; left: 0; top: 0; right: 0; bottom: 0}
+.biped-pin-pane-hud {padding: 2px 8px; border-left: 4px solid #888}
+.biped-pin-pane-hud.completed {border-color: #2a8a2a}
+.biped-pin-pane-hud.failed {border-color: #c0392b; background: rgba(255, 225, 220, 0.95)}
+.biped-pin-pane-hud .status {font-weight: 600}
+.biped-pin-pane-hud.failed .status {color: #c0392b}
+@media (max-width: ${stack}px) {
+  body {overflow: auto; height: auto}
+  #biped-pin-panes {flex-direction: column}
+  .pane .scene-box {max-height: none}
+}
+"""
+_SIDE_SCRIPT = """
+(function () {
+  const walks = JSON.parse(document.getElementById("biped-pin-walks").textContent);
+  const bar = document.getElementById("biped-pin-controls");
+  const play = bar.querySelector(".play"), loop = bar.querySelector(".loop");
+  const speed = bar.querySelector(".speed");
+  const panes = [...document.querySelectorAll("#biped-pin-panes .pane")];
+  // The page's one clock [s]; it starts when every scene has its clip.
+  const clock = {t: 0, playing: true, started: false, last: 0};
+  const end = Math.max(...walks.map((w) => w.duration));
+  // Registered before the viewers' own loops: each frame seeks every scene, then they render.
+  requestAnimationFrame(tick);
+  const viewers = panes.map((pane) => {
+    const scene = pane.querySelector(".scene");
+    const v = new MeshCat.Viewer(scene);
+    // meshcat sizes its canvas to the window's height; here it fills its pane's scene.
+    const fit = v.set_3d_pane_size.bind(v);
+    v.set_3d_pane_size = (w, h) => fit(w === undefined ? scene.clientWidth : w,
+                                       h === undefined ? scene.clientHeight : h);
+    v.animator.update = function () {};  // the page's clock moves the clip, not meshcat's
+    // Count the scene's commands as they arrive: the clock starts once every object is in.
+    const handle = v.handle_command_bytearray.bind(v);
+    v.bipedPinHandled = 0;
+    v.handle_command_bytearray = (bytes) => { handle(bytes); v.bipedPinHandled += 1; };
+    // meshcat's play/pause/time controls would move one pane only.
+    v.animator.folder.domElement.parentElement.style.display = "none";
+    return v;
+  });
+  window.bipedPinViewers = viewers;
+  window.bipedPinClock = clock;
+  const loaded = () => viewers.every(
+    (v, i) => v.animator.duration > 0 && v.bipedPinHandled >= Number(panes[i].dataset.commands));
+  function tick(now) {
+    requestAnimationFrame(tick);
+    if (!clock.started) {
+      if (!loaded()) return;
+      clock.started = true;
+      viewers.forEach((v) => v.animator.actions.forEach((action) => action.play()));
+    } else if (clock.playing) {
+      clock.t += (now - clock.last) / 1000 * Number(speed.value);
+      if (clock.t >= end) {
+        if (loop.checked && end > 0) { clock.t -= end * Math.floor(clock.t / end); }
+        else { clock.t = end; clock.playing = false; }
+      }
+    }
+    clock.last = now;
+    viewers.forEach((v, i) => v.animator.seek(Math.min(clock.t, walks[i].duration)));
+    panes.forEach((pane, i) => draw(pane, walks[i]));
+    play.textContent = clock.playing ? "pause" : "play";
+  }
+  function draw(pane, data) {
+    const hud = pane.querySelector(".biped-pin-pane-hud");
+    const t = Math.min(clock.t, data.duration);
+    const k = data.ends.findIndex((e) => t <= e + 1e-9);
+    const index = k < 0 ? data.ends.length - 1 : k;
+    hud.querySelector(".clock").textContent = "t = " + clock.t.toFixed(2) + " s";
+    hud.querySelector(".length").textContent = "walk " + data.duration.toFixed(2) + " s";
+    // 0-based, as the walk's messages count steps
+    hud.querySelector(".step").textContent = "step " + index + " (" + data.ends.length + " in all)";
+    const over = clock.t >= data.duration - 1e-6;
+    hud.querySelector(".status").textContent = over ? data.outcome : "walking";
+    const outcome = data.completed ? " completed" : " failed";
+    hud.className = "biped-pin-pane-hud" + (over ? outcome : "");
+  }
+  play.onclick = () => {
+    if (clock.playing) { clock.playing = false; return; }
+    if (clock.t >= end) clock.t = 0;
+    clock.playing = true;
+  };
+  bar.querySelector(".restart").onclick = () => { clock.t = 0; clock.playing = true; };
+})();
+"""
+
+
+@dataclass(frozen=True)
+class _ReplayParts:
+    """What a side-by-side page takes from one replay page of :func:`export_walk_html`."""
+
+    viewer_js: str  # meshcat's viewer script
+    commands: str  # the script that feeds the scene to `viewer`
+    walk: dict  # the HUD's data: step ends, duration, outcome
+
+
+def _between(text: str, start: int, close: str) -> tuple[str, int]:
+    """The text from ``start`` to the next ``close``, and where that is (``("", -1)``: none)."""
+    end = text.find(close, start)
+    return (text[start:end], end) if end >= 0 else ("", -1)
+
+
+def _replay_parts(page: str, source: str) -> _ReplayParts:
+    """Split a replay page of :func:`export_walk_html` into meshcat's script, the scene and the
+    walk's data.
+
+    Raises:
+        VisualizationError: when ``page`` is not such a page.
+    """
+    import json
+
+    where = page.find(_MESHCAT_VIEWER)
+    js_end = page.rfind(_SCRIPT_CLOSE, 0, max(where, 0))
+    js_start = page.rfind(_SCRIPT_OPEN, 0, max(js_end, 0))
+    commands, commands_end = _between(page, where + len(_MESHCAT_VIEWER), _SCRIPT_CLOSE)
+    data_at = page.find(_WALK_DATA_OPEN)
+    blob, blob_end = _between(page, data_at + len(_WALK_DATA_OPEN), _SCRIPT_CLOSE)
+    if min(where, js_end, js_start, commands_end, data_at, blob_end) < 0:
+        raise VisualizationError(f"{source} is not a walk replay written by export_walk_html")
+    try:
+        walk = json.loads(blob)
+    except ValueError as exc:
+        raise VisualizationError(f"{source}: the walk's data does not parse: {exc}") from exc
+    return _ReplayParts(page[js_start + len(_SCRIPT_OPEN) : js_end], commands, walk)
+
+
+def export_side_by_side_html(
+    replays: Sequence[tuple[str, str | os.PathLike]], path: str | os.PathLike, title: str
+) -> Path:
+    """Write one page that plays replays from :func:`export_walk_html` side by side, on one clock.
+
+    Each pane shows one replay's scene (its label above, a link to the replay's own page, and
+    under the scene the time, the step and at the end how that walk ended). One clock drives
+    every scene: a single ``requestAnimationFrame`` loop of the page advances one time and seeks
+    each scene to it, so the panes show the same instant at every frame, through pause, play,
+    restart, loop and speed (one set of controls for all). A walk shorter than the longest holds
+    its last frame until the clock ends. Panes share the window's width equally (two panes: each
+    half of it) and stack only in a narrow window. The page is self-contained (meshcat's viewer
+    inline once, every scene inline) and plays from ``file://``; the same replays give the same
+    bytes.
+
+    Args:
+        replays: ``(label, replay page)`` per pane, left to right.
+        path: the HTML file to write (atomically).
+        title: the page's title, also shown in its controls bar.
+
+    Returns:
+        The path written.
+
+    Raises:
+        ParameterError: when ``replays`` is empty.
+        VisualizationError: when a replay cannot be read or is not a page of
+            :func:`export_walk_html`, or the file cannot be written.
+    """
+    import html
+    import json
+    import string
+
+    if len(replays) == 0:
+        raise ParameterError("export_side_by_side_html needs at least one replay")
+    dest = Path(path)
+    if not dest.parent.is_dir():
+        why = "is a file, not a folder" if dest.parent.exists() else "does not exist"
+        raise VisualizationError(f"cannot write {dest}: folder {dest.parent} {why}")
+    parts, links = [], []
+    for _, page_path in replays:
+        source = Path(page_path)
+        try:
+            text = source.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
+            raise VisualizationError(f"cannot read the replay {source}: {exc}") from exc
+        parts.append(_replay_parts(text, str(source)))
+        links.append(Path(os.path.relpath(source.resolve(), dest.resolve().parent)).as_posix())
+    if any(p.viewer_js != parts[0].viewer_js for p in parts):
+        raise VisualizationError("the replays were written by different meshcat versions")
+    style = string.Template(_SIDE_STYLE).substitute(
+        aspect=f"{_PANE_ASPECT[0]} / {_PANE_ASPECT[1]}",
+        chrome=_PANE_CHROME_EM,
+        stack=len(replays) * _MIN_PANE_WIDTH_PX - 1,
+    )
+    panes = "".join(
+        f'<div class="pane" data-commands="{p.commands.count(_COMMAND)}">'
+        f'<div class="label">{html.escape(label)}'
+        f'<a href="{html.escape(link)}">{html.escape(link)}</a></div>'
+        '<div class="scene-box"><div class="scene"></div></div>'
+        '<div class="biped-pin-pane-hud"><span class="clock"></span> &middot; '
+        '<span class="length"></span> &middot; <span class="step"></span>'
+        '<div class="status"></div></div></div>'
+        for (label, _), link, p in zip(replays, links, parts, strict=True)
+    )
+    blob = json.dumps([p.walk for p in parts]).replace("</", "<\\/")
+    # Each scene's commands see their own viewer as `viewer` (they resolve after the page loads).
+    scenes = "".join(
+        f"<script>(function () {{ const viewer = window.bipedPinViewers[{i}];"
+        f"{p.commands}}})();</script>"
+        for i, p in enumerate(parts)
+    )
+    page = (
+        '<!DOCTYPE html>\n<html><head><meta charset="utf-8">'
+        f"<title>{html.escape(title)}</title><style>{style}</style></head><body>"
+        f'<div id="biped-pin-controls"><span class="title">{html.escape(title)}</span>'
+        f"{_CONTROLS}</div>"
+        f'<div id="biped-pin-panes">{panes}</div>'
+        f"<script>{parts[0].viewer_js}</script>"
+        f'<script type="application/json" id="biped-pin-walks">{blob}</script>'
+        f"<script>{_SIDE_SCRIPT}</script>{scenes}</body></html>\n"
+    )
+    return atomic_write_text(dest, page, VisualizationError, "the side-by-side page")
 
 
 #: Chromium flags for a headless screenshot on a machine without a GPU or a network.
