@@ -59,6 +59,12 @@ from ..exceptions import ModelError
 from .motors import Drive
 
 __all__ = [
+    "CHART_KEYS",
+    "DESCRIPTION_KEYS",
+    "FOOT_KEYS",
+    "LEG_KEYS",
+    "LIMIT_KEYS",
+    "PHASE_KEYS",
     "Chart",
     "FootPoint",
     "JointLimit",
@@ -78,6 +84,25 @@ MAX_MIRROR_TOLERANCE = 1e-2
 #: A chart (or an input map) is singular when its condition number exceeds this.
 MAX_CONDITION_NUMBER = 1e12
 _LIMIT_KEYS = ("lower", "upper", "effort", "velocity")
+
+#: The keys of each table of a description file (what the docs' field reference lists).
+DESCRIPTION_KEYS = (
+    "name",
+    "legs",
+    "actuated",
+    "torso",
+    "other_joints",
+    "phase",
+    "limits",
+    "chart",
+    "mirror_tolerance",
+    "motors",
+)
+LEG_KEYS = ("name", "joints", "foot", "knee")
+FOOT_KEYS = ("link", "offset")
+PHASE_KEYS = ("coefficients", "offset")
+LIMIT_KEYS = _LIMIT_KEYS
+CHART_KEYS = ("names", "matrix", "offset", "inputs")
 _BARE_KEY = re.compile(r"[A-Za-z0-9_-]+")
 
 
@@ -613,18 +638,7 @@ class RobotDescription:
         """
         if not isinstance(data, Mapping):
             raise ModelError(f"{source}: a robot description must be a table, got {data!r}")
-        known = {
-            "name",
-            "legs",
-            "actuated",
-            "torso",
-            "other_joints",
-            "phase",
-            "limits",
-            "chart",
-            "mirror_tolerance",
-            "motors",
-        }
+        known = set(DESCRIPTION_KEYS)
         extra = sorted(set(data) - known)
         if extra:
             raise ModelError(
@@ -641,14 +655,14 @@ class RobotDescription:
             where = f"legs[{i}]"
             if not isinstance(leg, Mapping):
                 raise _fail(source, where, "must be a table")
-            _known_keys(leg, ("name", "joints", "foot", "knee"), source, where)
+            _known_keys(leg, LEG_KEYS, source, where)
             for key in ("name", "joints", "foot"):
                 if key not in leg:
                     raise _fail(source, f"{where}.{key}", "is missing")
             foot = leg["foot"]
             if not isinstance(foot, Mapping) or "link" not in foot:
                 raise _fail(source, f"{where}.foot", "must be a table with 'link' (and 'offset')")
-            _known_keys(foot, ("link", "offset"), source, f"{where}.foot")
+            _known_keys(foot, FOOT_KEYS, source, f"{where}.foot")
             point = _rebuilt(
                 source,
                 "foot",
@@ -670,7 +684,7 @@ class RobotDescription:
             raw = data["phase"]
             if not isinstance(raw, Mapping) or "coefficients" not in raw:
                 raise _fail(source, "phase", "must be a table with 'coefficients'")
-            _known_keys(raw, ("coefficients", "offset"), source, "phase")
+            _known_keys(raw, PHASE_KEYS, source, "phase")
             coeffs = raw["coefficients"]
             if not isinstance(coeffs, Mapping):
                 raise _fail(source, "phase.coefficients", "must be a table name = coefficient")
@@ -697,7 +711,7 @@ class RobotDescription:
             raw = data["chart"]
             if not isinstance(raw, Mapping):
                 raise _fail(source, "chart", "must be a table")
-            _known_keys(raw, ("names", "matrix", "offset", "inputs"), source, "chart")
+            _known_keys(raw, CHART_KEYS, source, "chart")
             for key in ("names", "matrix", "inputs"):
                 if key not in raw:
                     raise _fail(source, f"chart.{key}", "is missing")
