@@ -1,10 +1,10 @@
 """Example 14: how far each controller walks on uneven ground and with weaker motors.
 
 Run: ``python examples/14_ground_and_limits.py`` (a quick look: the 3-link biped, coarse grids)
-or ``python examples/14_ground_and_limits.py --full`` (the README's table: both robots, steps
-down and up from 1 mm to 3 cm, slopes from -5 to +5 degrees, torque limits down to 10 % of the
-orbit's peak; about half an hour on two cores). Prints a markdown table and writes
-``studies_<robot>.png`` into ``example_output/`` (``BIPED_PIN_EXAMPLE_OUT`` overrides it).
+or ``python examples/14_ground_and_limits.py --full`` (the table of docs/guide/simulation.md:
+both robots, steps down and up from 1 mm to 3 cm, slopes from -5 to +5 degrees, torque limits
+down to 10 % of the orbit's peak; about half an hour on two cores). Prints a markdown table and
+writes ``studies_<robot>.png`` into ``example_output/`` (``BIPED_PIN_EXAMPLE_OUT`` overrides it).
 
 Every walk starts on the shipped gait's orbit, right after an impact; the ledge is crossed in
 the third step. Feedback linearization's ``u_max`` clips its inputs u; the CLF-QP's and the

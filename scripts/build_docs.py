@@ -22,9 +22,7 @@ def main(argv: list[str] | None = None) -> int:
     out = args[0] if args else "site"
     missing = [name for name in NEEDS if importlib.util.find_spec(name) is None]
     if missing:
-        print(
-            f"build_docs: {', '.join(missing)} missing: pip install '.[docs]'", file=sys.stderr
-        )
+        print(f"build_docs: {', '.join(missing)} missing: pip install '.[docs]'", file=sys.stderr)
         return EXIT_MISSING
     # -W: a warning is an error; --keep-going: report all of them. (Not -n: the references to
     # numpy and the standard library need intersphinx inventories, and CI reaches no web site.)

@@ -52,8 +52,8 @@ __all__ = [
 ]
 
 #: Contact time constant of the default options [s]: stiff enough that the shipped gaits settle
-#: within 3 % of the rigid prediction's period (README: 1.8 % and 2.9 %), and at least twice the
-#: default time step.
+#: within 3 % of the rigid prediction's period (docs/guide/mujoco.md: 1.8 % and 2.9 %), and at
+#: least twice the default time step.
 DEFAULT_CONTACT_TIMECONST = 0.002
 #: Critical damping of the contact (MuJoCo's default damping ratio) [-].
 DEFAULT_DAMPRATIO = 1.0
@@ -90,8 +90,8 @@ _FLAT = Flat()  # the default ground
 FOOT_GEOMS = ("biped_pin/foot0", "biped_pin/foot1")  # the description's legs[0], legs[1]
 #: Contact impedance (MuJoCo's ``solimp``: dmin [-], dmax [-], width [m]). MuJoCo's default is
 #: (0.9, 0.95, 0.001): a contact 5-10 % soft beyond its time constant (the constraint force is
-#: regularized by (1 - d) / d), which dissipates much more at an impact (README). The default
-#: here makes the time constant the contact's stiffness: d = 0.99 at any penetration.
+#: regularized by (1 - d) / d), which dissipates much more at an impact (docs/guide/mujoco.md).
+#: The default here makes the time constant the contact's stiffness: d = 0.99 at any penetration.
 DEFAULT_IMPEDANCE = (0.99, 0.99, 0.001)
 #: MuJoCo's own default impedance, for comparison.
 MUJOCO_IMPEDANCE = (0.9, 0.95, 0.001)
