@@ -8,12 +8,9 @@ it is used, then kept on the package like an eager import would.
 from __future__ import annotations
 
 import importlib
-import importlib.util
-import sys
 from collections.abc import Callable, Mapping
-from types import ModuleType
 
-__all__ = ["lazy_exports", "lazy_module"]
+__all__ = ["lazy_exports"]
 
 
 def lazy_exports(
@@ -57,28 +54,3 @@ def lazy_exports(
         return value
 
     return everything, get_attribute
-
-
-def lazy_module(name: str) -> ModuleType:
-    """A third-party module that is imported when one of its attributes is first read.
-
-    The standard library's recipe (:class:`importlib.util.LazyLoader`); for modules that cost a
-    noticeable part of a second and are used only by some functions of a module.
-
-    Args:
-        name: the module's absolute name (``"yourdfpy"``).
-
-    Returns:
-        The module (already imported, or loading on first attribute access).
-    """
-    if name in sys.modules:
-        return sys.modules[name]
-    spec = importlib.util.find_spec(name)
-    if spec is None or spec.loader is None:
-        raise ModuleNotFoundError(f"No module named {name!r}", name=name)
-    loader = importlib.util.LazyLoader(spec.loader)
-    spec.loader = loader
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    loader.exec_module(module)
-    return module

@@ -1,6 +1,6 @@
 """Silence C and Python output of third-party parsers (internal).
 
-urdfdom (inside Pinocchio) and yourdfpy print warnings to the process's stdout and stderr; a CLI
+urdfdom (inside Pinocchio) prints warnings to the process's stdout and stderr; a CLI
 that promises one error line must not let them through. :func:`quiet` redirects file
 descriptors 1 and 2 (and ``sys.stdout``/``sys.stderr``) to a temporary file and hands back
 what was printed, so an error message can still quote it.

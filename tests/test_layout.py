@@ -33,6 +33,7 @@ ORDER = [
     "robot.parameters",
     "robot.motors",
     "robot.description",
+    "robot.urdf_xml",
     "robot.urdf",
     "robot.mirror",
     "robot.impact",

@@ -555,7 +555,7 @@ def test_a_urdf_with_more_links_than_a_biped_holds_is_refused_before_pinocchio(
     def no_parse(*args, **kwargs):
         raise AssertionError("a URDF parser ran")
 
-    monkeypatch.setattr(urdf_module.yourdfpy.URDF, "load", no_parse)
+    monkeypatch.setattr(urdf_module, "read_robot", no_parse)
     monkeypatch.setattr(pin, "buildModelFromXML", no_parse)
     description = biped_pin.shipped_robot_files("three_link")[1]
     with pytest.raises(ModelError, match=f"at most {MAX_URDF_LINKS}"):

@@ -16,7 +16,6 @@ sagittal axis enters the planar dynamics, so the full matrix need not be positiv
 
 from __future__ import annotations
 
-import io
 import math
 import os
 from dataclasses import dataclass, field
@@ -25,13 +24,9 @@ from pathlib import Path
 import numpy as np
 from lxml import etree
 
-from .._lazy import lazy_module
-from .._quiet import quiet
 from ..exceptions import ModelError
 from .description import RobotDescription
-
-# yourdfpy (with trimesh and networkx, about 0.8 s) loads when a URDF is first parsed.
-yourdfpy = lazy_module("yourdfpy")
+from .urdf_xml import URDFSyntaxError, read_robot
 
 __all__ = [
     "MAX_URDF_LINKS",
@@ -276,8 +271,8 @@ def parse_urdf(xml: str, source: str = "<string>") -> URDFInfo:
     """
     if not isinstance(xml, str):
         raise ModelError(f"{source}: URDF text must be a string, got {type(xml).__name__}")
-    # lxml first, with no size limits (a valid URDF may carry megabytes of comments) and no
-    # entity expansion or network access; yourdfpy then reads the cleaned tree, silenced.
+    # lxml, with no size limits (a valid URDF may carry megabytes of comments) and no entity
+    # expansion or network access; the elements are then read from the cleaned tree.
     parser = etree.XMLParser(
         huge_tree=True, remove_comments=True, resolve_entities=False, no_network=True
     )
@@ -296,19 +291,12 @@ def parse_urdf(xml: str, source: str = "<string>") -> URDFInfo:
                 f"{MAX_URDF_LINKS} (merge fixed links into their parents)"
             )
     try:
-        with quiet():
-            urdf = yourdfpy.URDF.load(
-                io.BytesIO(etree.tostring(tree)), build_scene_graph=False, load_meshes=False
-            )
-    except Exception as exc:  # lxml and yourdfpy raise many types; all mean "not a URDF"
-        detail = f"{type(exc).__name__}: {exc}"
+        robot = read_robot(tree)
+    except URDFSyntaxError as exc:
         raise ModelError(
-            f"{source} is not a valid URDF XML document ({detail}); the root element must be "
+            f"{source} is not a valid URDF XML document ({exc}); the root element must be "
             "<robot name=...> with <link> and <joint> children"
         ) from exc
-    robot = urdf.robot
-    if robot is None or not isinstance(getattr(robot, "name", None), str):
-        raise ModelError(f"{source}: the root element must be <robot name=...>; this is not a URDF")
     links = tuple(link.name for link in robot.links)
     if not links:
         raise ModelError(f"{source}: the URDF has no <link>")

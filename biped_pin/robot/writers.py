@@ -24,19 +24,13 @@ from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
-import numpy as np
-from lxml import etree
-
 from .._io import atomic_write_text
-from .._lazy import lazy_module
 from .._validation import positive
 from ..exceptions import ModelError
+from . import urdf_xml
 from .description import Chart, FootPoint, JointLimit, Leg, PhaseVariable, RobotDescription
 from .motors import Drive, MotorSpec
 from .parameters import STANDARD_GRAVITY, BipedParameters
-
-# yourdfpy (with trimesh and networkx, about 0.8 s) loads when a URDF is first written.
-yourdfpy = lazy_module("yourdfpy")
 
 __all__ = [
     "COLORS",
@@ -78,69 +72,17 @@ SHIPPED_ROBOTS = {
 }
 
 
-def _origin(xyz: tuple[float, float, float]) -> np.ndarray:
-    T = np.eye(4)
-    T[:3, 3] = xyz
-    return T
-
-
-def _material(name: str) -> yourdfpy.Material:
-    return yourdfpy.Material(name=name, color=yourdfpy.Color(rgba=np.array(COLORS[name])))
-
-
 def _rod(name: str, length: float, radius: float, direction: float, material: str):
     """A cylinder of ``length`` along the link's z axis, from 0 to ``direction * length``."""
-    return yourdfpy.Visual(
-        name=name,
-        origin=_origin((0.0, 0.0, direction * length / 2)),
-        geometry=yourdfpy.Geometry(cylinder=yourdfpy.Cylinder(radius=radius, length=length)),
-        material=_material(material),
-    )
+    return urdf_xml.rod(name, length, radius, direction, material, COLORS[material])
 
 
 def _block(name: str, z: float, size: tuple[float, float, float], material: str):
-    return yourdfpy.Visual(
-        name=name,
-        origin=_origin((0.0, 0.0, z)),
-        geometry=yourdfpy.Geometry(box=yourdfpy.Box(size=np.array(size))),
-        material=_material(material),
-    )
+    return urdf_xml.block(name, z, size, material, COLORS[material])
 
 
-def _ball(name: str, z: float, radius: float, material: str) -> yourdfpy.Visual:
-    return yourdfpy.Visual(
-        name=name,
-        origin=_origin((0.0, 0.0, z)),
-        geometry=yourdfpy.Geometry(sphere=yourdfpy.Sphere(radius=radius)),
-        material=_material(material),
-    )
-
-
-def _inertial(mass: float, z: float, iyy: float = 0.0) -> yourdfpy.Inertial:
-    # Planar: only the inertia about the sagittal axis (y) acts; a point mass has none.
-    inertia = np.zeros((3, 3))
-    inertia[1, 1] = iyy
-    return yourdfpy.Inertial(origin=_origin((0.0, 0.0, z)), mass=mass, inertia=inertia)
-
-
-def _joint(name, kind, parent, child, z, axis=None, limit=None) -> yourdfpy.Joint:
-    return yourdfpy.Joint(
-        name=name,
-        type=kind,
-        parent=parent,
-        child=child,
-        origin=_origin((0.0, 0.0, z)),
-        axis=None if axis is None else np.array(axis, dtype=float),
-        limit=limit,
-    )
-
-
-def _serialise(name: str, links: list, joints: list) -> str:
-    robot = yourdfpy.Robot(name=name, links=links, joints=joints)
-    urdf = yourdfpy.URDF(robot=robot, build_scene_graph=False, load_meshes=False)
-    # yourdfpy builds the element tree; lxml serialises it (pretty, deterministic).
-    tree = urdf.write_xml()
-    return etree.tostring(tree, pretty_print=True, xml_declaration=True, encoding="UTF-8").decode()
+def _ball(name: str, z: float, radius: float, material: str):
+    return urdf_xml.ball(name, z, radius, material, COLORS[material])
 
 
 # ----------------------------------------------------------------------------- 3-link biped
@@ -159,40 +101,38 @@ def three_link_urdf(params: BipedParameters | None = None) -> str:
     r, l = p.leg_length, p.torso_length
     axis = (0.0, -1.0, 0.0)  # a positive angle tips a link's +z axis toward -x
 
-    def leg(side: str, colour: str) -> yourdfpy.Link:
-        return yourdfpy.Link(
-            name=f"{side}_leg",
-            inertial=_inertial(p.leg_mass, -r / 2),
-            visuals=[
+    def leg(side: str, colour: str):
+        return urdf_xml.link(
+            f"{side}_leg",
+            urdf_xml.inertial(p.leg_mass, -r / 2),
+            [
                 _rod(f"{side}_leg_rod", r, _LEG_RADIUS, -1.0, colour),
                 _block(f"{side}_leg_mass", -r / 2, _LEG_MASS_BLOCK, colour),
             ],
         )
 
-    def foot(side: str, colour: str) -> yourdfpy.Link:
-        return yourdfpy.Link(
-            name=f"{side}_foot", visuals=[_ball(f"{side}_foot_ball", 0.0, _FOOT_RADIUS, colour)]
+    def foot(side: str, colour: str):
+        return urdf_xml.link(
+            f"{side}_foot", visuals=[_ball(f"{side}_foot_ball", 0.0, _FOOT_RADIUS, colour)]
         )
 
-    def hip_joint(side: str) -> yourdfpy.Joint:
-        limit = yourdfpy.Limit(
-            effort=p.max_torque, velocity=_MAX_JOINT_SPEED, lower=_HIP_RANGE[0], upper=_HIP_RANGE[1]
-        )
-        return _joint(f"{side}_hip", "revolute", "torso", f"{side}_leg", 0.0, axis, limit)
+    def hip_joint(side: str):
+        limits = urdf_xml.limit(p.max_torque, _MAX_JOINT_SPEED, *_HIP_RANGE)
+        return urdf_xml.joint(f"{side}_hip", "revolute", "torso", f"{side}_leg", 0.0, axis, limits)
 
     links = [
-        yourdfpy.Link(
-            name="torso",
-            inertial=_inertial(p.torso_mass, l),
-            visuals=[
+        urdf_xml.link(
+            "torso",
+            urdf_xml.inertial(p.torso_mass, l),
+            [
                 _rod("torso_rod", l, _TORSO_RADIUS, +1.0, "torso"),
                 _ball("torso_mass", l, _TORSO_MASS_RADIUS, "torso"),
             ],
         ),
-        yourdfpy.Link(
-            name="hip",
-            inertial=_inertial(p.hip_mass, 0.0),
-            visuals=[_ball("hip_mass", 0.0, _HIP_RADIUS, "hip")],
+        urdf_xml.link(
+            "hip",
+            urdf_xml.inertial(p.hip_mass, 0.0),
+            [_ball("hip_mass", 0.0, _HIP_RADIUS, "hip")],
         ),
         leg("right", "stance_leg"),
         foot("right", "stance_leg"),
@@ -200,13 +140,13 @@ def three_link_urdf(params: BipedParameters | None = None) -> str:
         foot("left", "swing_leg"),
     ]
     joints = [
-        _joint("hip_fixed", "fixed", "torso", "hip", 0.0),
+        urdf_xml.joint("hip_fixed", "fixed", "torso", "hip", 0.0),
         hip_joint("right"),
-        _joint("right_foot_fixed", "fixed", "right_leg", "right_foot", -r),
+        urdf_xml.joint("right_foot_fixed", "fixed", "right_leg", "right_foot", -r),
         hip_joint("left"),
-        _joint("left_foot_fixed", "fixed", "left_leg", "left_foot", -r),
+        urdf_xml.joint("left_foot_fixed", "fixed", "left_leg", "left_foot", -r),
     ]
-    return _serialise("three_link_biped", links, joints)
+    return urdf_xml.serialise("three_link_biped", links, joints)
 
 
 def three_link_description() -> RobotDescription:
@@ -318,14 +258,14 @@ def rabbit_urdf(params: RabbitParameters | None = None) -> str:
         raise ModelError(f"params must be a RabbitParameters, got {type(p).__name__}")
     axis = (0.0, 1.0, 0.0)
 
-    def limit() -> yourdfpy.Limit:
-        return yourdfpy.Limit(effort=p.max_torque, velocity=p.max_speed)
+    def limit() -> dict[str, str]:
+        return urdf_xml.limit(p.max_torque, p.max_speed)
 
     links = [
-        yourdfpy.Link(
-            name="torso",
-            inertial=_inertial(p.torso_mass, p.torso_com, p.torso_inertia),
-            visuals=[
+        urdf_xml.link(
+            "torso",
+            urdf_xml.inertial(p.torso_mass, p.torso_com, p.torso_inertia),
+            [
                 _rod("torso_rod", p.torso_length, _TORSO_RADIUS * 2, +1.0, "torso"),
                 _ball("hip_ball", 0.0, _HIP_RADIUS * 0.75, "hip"),
             ],
@@ -334,30 +274,30 @@ def rabbit_urdf(params: RabbitParameters | None = None) -> str:
     joints = []
     for side, colour in (("right", "stance_leg"), ("left", "swing_leg")):
         links.append(
-            yourdfpy.Link(
-                name=f"{side}_thigh",
-                inertial=_inertial(p.thigh_mass, p.thigh_com, p.thigh_inertia),
-                visuals=[
+            urdf_xml.link(
+                f"{side}_thigh",
+                urdf_xml.inertial(p.thigh_mass, p.thigh_com, p.thigh_inertia),
+                [
                     _rod(f"{side}_thigh_rod", p.thigh_length, _LEG_RADIUS, +1.0, colour),
                     _ball(f"{side}_knee", p.thigh_length, _KNEE_RADIUS, "hip"),
                 ],
             )
         )
         links.append(
-            yourdfpy.Link(
-                name=f"{side}_shin",
-                inertial=_inertial(p.shin_mass, p.shin_com, p.shin_inertia),
-                visuals=[
+            urdf_xml.link(
+                f"{side}_shin",
+                urdf_xml.inertial(p.shin_mass, p.shin_com, p.shin_inertia),
+                [
                     _rod(f"{side}_shin_rod", p.shin_length, _LEG_RADIUS * 0.8, +1.0, colour),
                     _ball(f"{side}_toe", p.shin_length, _FOOT_RADIUS, colour),
                 ],
             )
         )
         joints.append(
-            _joint(f"q1_{side}", "continuous", "torso", f"{side}_thigh", 0.0, axis, limit())
+            urdf_xml.joint(f"q1_{side}", "continuous", "torso", f"{side}_thigh", 0.0, axis, limit())
         )
         joints.append(
-            _joint(
+            urdf_xml.joint(
                 f"q2_{side}",
                 "continuous",
                 f"{side}_thigh",
@@ -367,7 +307,7 @@ def rabbit_urdf(params: RabbitParameters | None = None) -> str:
                 limit(),
             )
         )
-    return _serialise("rabbit", links, joints)
+    return urdf_xml.serialise("rabbit", links, joints)
 
 
 #: RABBIT's knee range [rad]: straight (0) to folded; the package's design limit (the
