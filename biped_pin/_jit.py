@@ -14,6 +14,7 @@ other modules, and one stale after an edit elsewhere must be compiled again, not
 
 from __future__ import annotations
 
+import hashlib
 import os
 import threading
 import time
@@ -126,27 +127,33 @@ def cache_directory() -> str:
 
 
 @cache
-def _package_stamp() -> tuple:
-    """(path, mtime, size) of every Python file of the package, read once per process.
+def _package_stamp() -> str:
+    """The SHA-256 of every Python file of the package (paths and contents), read once per
+    process.
 
-    numba stamps a cached kernel with its own source file only, while the kernels inline code
-    and constants from other modules (and call the fast path's C callbacks by an ABI that
-    another module defines). A kernel cached before any of those files changed must not load.
+    numba stamps a cached kernel with its own source file's modification time and size only,
+    while the kernels inline code and constants from other modules (and call the fast path's C
+    callbacks by an ABI that another module defines): a kernel cached before any of those files
+    changed must not load. Contents, not times: reinstalling the same version (``pip install
+    '.[mujoco]'`` to add an extra) rewrites every file with a new time and must keep the cache.
     """
     root = Path(__file__).resolve().parent
-    entries = []
+    digest = hashlib.sha256()
     for path in sorted(root.rglob("*.py")):
-        st = path.stat()
-        entries.append((str(path.relative_to(root)), st.st_mtime_ns, st.st_size))
-    return tuple(entries)
+        digest.update(path.relative_to(root).as_posix().encode())
+        digest.update(b"\0")
+        digest.update(path.read_bytes())
+        digest.update(b"\0")
+    return digest.hexdigest()
 
 
 def _package_stamped(locator: type) -> type:
-    """``locator`` whose source stamp also covers every file of the package (see above)."""
+    """``locator`` whose source stamp is the package's contents (see :func:`_package_stamp`),
+    in place of numba's time and size of the kernel's own file (which the contents cover)."""
 
     class _Stamped(locator):
         def get_source_stamp(self) -> Any:
-            return (super().get_source_stamp(), _package_stamp())
+            return _package_stamp()
 
     _Stamped.__name__ = f"PackageStamped{locator.__name__}"
     return _Stamped
@@ -245,7 +252,8 @@ def c_callback(signature: Any, **options: Any) -> Callable[[Callable], Any]:
         start = time.perf_counter()
         if hit is None:
             COMPILE_LOG.info(
-                "compiling %s for this robot's shape (once; about %d s, then cached in %s)",
+                "compiling %s for this shape of robot tree (once per shape; about %d s, then "
+                "cached in %s)",
                 func.__name__,
                 CALLBACK_COMPILE_ESTIMATE_S,
                 cache_directory(),

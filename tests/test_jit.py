@@ -141,6 +141,20 @@ def test_an_edit_anywhere_in_the_package_invalidates_the_cached_kernels(tmp_path
     assert _probe(site, env)[1] == 1
 
 
+def test_a_reinstall_of_the_same_files_keeps_the_cached_kernels(tmp_path):
+    """``pip install '.[mujoco]'`` over an install rewrites every file with a new time and the
+    same contents: the kernels stay cached (numba's own stamp, the file's time, would not)."""
+    site = tmp_path / "site-packages"
+    shutil.copytree(PACKAGE, site / "biped_pin", ignore=shutil.ignore_patterns("__pycache__"))
+    env = {CACHE_DIR_VARIABLE: str(tmp_path / "cache")}
+    assert _probe(site, env)[1] == 0  # compiled
+    later = os.stat(site / "biped_pin" / "_chebyshev.py").st_mtime + 3600.0
+    for path in (site / "biped_pin").rglob("*.py"):
+        path.write_bytes(path.read_bytes())  # as pip does: a new file, the same bytes
+        os.utime(path, (later, later))
+    assert _probe(site, env)[1] == 1  # loaded from the cache
+
+
 def _logged_runs(probe: str, tmp_path: Path):
     """A function that runs ``probe`` in a fresh process on one new cache, with the package's
     INFO logging on, and returns its stderr."""
@@ -167,7 +181,7 @@ def test_a_compile_is_announced_before_it_starts_and_a_cache_hit_is_silent(tmp_p
     run = _logged_runs(_CALLBACK_PROBE, tmp_path)
     first = run()
     for name in ("stage", "sample"):
-        start = first.index(f"compiling {name} for this robot's shape")
+        start = first.index(f"compiling {name} for this shape of robot tree")
         assert first.index(f"compiled {name} in ", start) > start
     assert "compil" not in run()
 

@@ -18,13 +18,14 @@ __all__ = [
     "DEFAULT_LIBRARY_OUT",
     "DEFAULT_LIBRARY_SPEEDS",
     "DEFAULT_OUT",
-    "DESCRIPTION_HINT",
     "EXIT_BAD_INPUT",
     "EXIT_FAILED",
     "EXIT_INTERRUPTED",
     "EXIT_OK",
+    "SHIPPED_DESCRIPTION",
     "Parser",
     "UsageError",
+    "description_hint",
     "output_file",
     "output_folder",
     "report_error",
@@ -112,8 +113,14 @@ class Parser(argparse.ArgumentParser):
         sys.exit(report_error(f"{message} (see {self.prog} --help)", self.json_errors))
 
 
-#: Where a description comes from, said by the errors that ask for one.
-DESCRIPTION_HINT = "copy a shipped one from biped_pin/data/, e.g. rabbit.toml"
+#: The shipped description the errors that ask for one point to (in the package's data folder).
+SHIPPED_DESCRIPTION = "rabbit.toml"
+
+
+def description_hint() -> str:
+    """Where a description comes from: the installed shipped one's path, to copy."""
+    data = Path(__file__).resolve().parent.parent / "data"
+    return f"copy a shipped one, e.g. {data / SHIPPED_DESCRIPTION}"
 
 
 def robot_option_error(args: argparse.Namespace) -> str | None:
@@ -130,7 +137,7 @@ def robot_option_error(args: argparse.Namespace) -> str | None:
     if urdf is not None and description is None:
         return (
             f"--urdf needs --description (the TOML robot description beside the URDF: "
-            f"legs, feet, torso; {DESCRIPTION_HINT})"
+            f"legs, feet, torso; {description_hint()})"
         )
     if description is not None and urdf is None:
         return "--description needs --urdf (the robot's URDF)"

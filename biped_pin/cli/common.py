@@ -146,9 +146,11 @@ def robot_and_gait(args: argparse.Namespace) -> tuple[PlanarBiped, BezierGait]:
     if not named:
         if recorded is None:
             model = gait.metadata.get("model", {})
+            digest = str(model.get("urdf_sha256", "?"))[:12]
             raise UsageError(
-                f"the gait was designed for robot '{model.get('name', '?')}', which is not a "
-                "shipped robot: give its --urdf and --description"
+                f"the gait was designed for a robot of your own (named '{model.get('name', '?')}', "
+                f"URDF sha256 {digest}..., not a shipped robot's URDF): give its --urdf and "
+                "--description"
             )
         mismatch = robot_mismatch(gait, recorded)  # what the file records, recomputed
         if mismatch is not None:

@@ -94,7 +94,8 @@ def add_common(
             choices=BACKENDS,
             default=DEFAULT_BACKEND,
             help="simulator: scipy (the default: SciPy's integrator, the dynamics compiled per "
-            "robot shape where they can be, a few seconds the first time), pinocchio (the "
+            "robot shape where they can be; the first walk compiles them, 20-50 s, then they "
+            "are cached), pinocchio (the "
             "reference: Pinocchio in every sample) or numba (all compiled, ~170x the reference "
             "once compiled; the first use compiles it for minutes, then it is cached)",
         )
@@ -269,14 +270,16 @@ def add_walk_options(p: argparse.ArgumentParser, steps: int = 10) -> None:
     )
     p.add_argument(
         "--perturb",
-        metavar="Q1,Q2,Q3,DQ1,DQ2,DQ3",
-        help="offset of the initial post-impact state [rad, rad/s]",
+        metavar="X1,...,X2n",
+        help="offset of the initial post-impact state: the robot's n coordinates [rad], then "
+        "their n rates [rad/s] (6 numbers for the 3-link biped, 10 for RABBIT)",
     )
     p.add_argument(
         "--kick",
         action="append",
-        metavar="STEP:DQ1,DQ2,DQ3",
-        help="velocity kick after step STEP's impact (repeatable)",
+        metavar="STEP:DQ1,...,DQn",
+        help="velocity kick after step STEP's impact: n rates [rad/s], one per coordinate "
+        "(repeatable)",
     )
     p.add_argument(
         "--fps", type=FPS, default=30, help="frames per second of the replay (default 30)"

@@ -330,7 +330,9 @@ class GaitProblem:
         known = {f.name for f in dataclasses.fields(cls)}
         unknown = sorted(set(table) - known)
         if unknown:
-            raise ParameterError(f"{source}: unknown GaitProblem fields {unknown}")
+            raise ParameterError(
+                f"{source}: unknown GaitProblem fields {unknown}; the fields are {sorted(known)}"
+            )
         fields = {k: _tuples(v) if k != "joint_limits" else v for k, v in table.items()}
         try:
             return cls(**fields)

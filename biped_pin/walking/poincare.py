@@ -357,7 +357,8 @@ def poincare_analysis(
     stable = bool(converged and np.all(np.abs(eig) < 1.0))
     radius = float(np.abs(eig).max())
     msg = (
-        f"fixed point found in {len(history)} iterations (|P(x) - x| = {history[-1]:.1e}); "
+        f"fixed point found in {len(history)} iteration{'s' if len(history) != 1 else ''} "
+        f"(|P(x) - x| = {history[-1]:.1e}); "
         f"spectral radius {radius:.4g}: {'stable' if stable else 'not stable'}"
         if converged
         else f"Newton's method did not reach {tol:g} in {max_iterations} iterations "
