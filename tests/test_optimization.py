@@ -216,3 +216,42 @@ def test_the_walk_can_be_left_out_and_then_success_says_so(biped):
     res = verified(biped, walk=False)
     assert res.designed and not res.success and res.failed == ("walk",)
     assert "walk: not run" in res.message
+
+
+@pytest.mark.parametrize("solver", ["ipopt", "slsqp"])
+def test_ctrl_c_during_a_solve_ends_it_and_is_raised(solver):
+    """CasADi catches what an IPOPT callback raises and lets the solve go on: Ctrl+C (and the
+    CLI's SIGTERM, which becomes one) must still end the optimization, not be swallowed."""
+    robot = biped_pin.ThreeLinkBiped()
+    reports = []
+
+    def interrupt_at_the_third(report):
+        reports.append(report.iteration)
+        if len(reports) == 3:
+            raise KeyboardInterrupt
+
+    problem = biped_pin.GaitProblem(target_speed=0.6, solver=solver)
+    with pytest.raises(KeyboardInterrupt):
+        biped_pin.optimize_gait(robot, problem, callback=interrupt_at_the_third)
+    assert len(reports) == 3  # nothing ran on after it
+
+
+def test_an_interrupted_optimize_exits_130_and_writes_no_gait(monkeypatch, capsys, tmp_path):
+    from biped_pin.cli import design as cli_design
+    from biped_pin.cli import main
+
+    real = cli_design.optimize_gait
+
+    def interrupted(biped, problem, callback=None, **kwargs):
+        def third(report, seen=[]):  # noqa: B006 - the count of this one call
+            seen.append(report)
+            if len(seen) == 3:
+                raise KeyboardInterrupt
+
+        return real(biped, problem, callback=third, **kwargs)
+
+    monkeypatch.setattr(cli_design, "optimize_gait", interrupted)
+    out = tmp_path / "gait.json"
+    assert main(["optimize", "--target-speed", "0.6", "--out", str(out)]) == 130
+    assert not out.exists()
+    assert "biped-pin: interrupted" in capsys.readouterr().err

@@ -111,6 +111,7 @@ class _Progress(ca.Callback):
         self.nlp = nlp
         self.n_x, self.n_g, self.n_p = n_x, n_g, n_p
         self.report: Callable[[float, np.ndarray], None] | None = None
+        self.interrupted = False
         self.construct("progress", {})
 
     def get_n_in(self):
@@ -135,9 +136,21 @@ class _Progress(ca.Callback):
         return ca.Sparsity.dense(size)
 
     def eval(self, arg):
-        if self.report is not None:
-            self.report(float(arg[1]), np.asarray(arg[2]).ravel())
-        return [0]
+        # CasADi catches what a callback raises and lets IPOPT go on, so Ctrl+C (or SIGTERM,
+        # which the CLI turns into it) would be swallowed: note it, ask IPOPT to stop (a
+        # nonzero return), and let solve() raise it once IPOPT has returned.
+        try:
+            if self.report is not None and not self.interrupted:
+                self.report(float(arg[1]), np.asarray(arg[2]).ravel())
+        except KeyboardInterrupt:
+            self.interrupted = True
+        return [1 if self.interrupted else 0]
+
+    def raise_if_interrupted(self) -> None:
+        """Raise the KeyboardInterrupt that arrived during the last solve (and forget it)."""
+        if self.interrupted:
+            self.interrupted = False
+            raise KeyboardInterrupt
 
 
 class _Program:
@@ -365,6 +378,7 @@ def solve(
     program.progress.report = on_iteration if report is not None else None
     try:
         result = solver(**args)
+        program.progress.raise_if_interrupted()
         stats = dict(solver.stats())
         status = str(stats.get("return_status", "unknown"))
         # A warm start that does not hold is solved again cold from where it ended; a cold
@@ -380,11 +394,13 @@ def solve(
                 args["x0"] = np.clip(np.asarray(result["x"], dtype=float).ravel(), lbx, ubx)
             solver = program.solver(mode, p)
             result = solver(**args)
+            program.progress.raise_if_interrupted()
             stats = dict(solver.stats())
             stats["iter_count"] = int(stats.get("iter_count", 0)) + iterations
             status = str(stats.get("return_status", "unknown"))
     finally:
         program.progress.report = None
+        program.progress.interrupted = False
     X = np.asarray(result["x"], dtype=float).ravel()
     g = np.asarray(result["g"], dtype=float).ravel()
     worst = "" if status in CONVERGED else _diagnosis(nlp, g, lbg, ubg)
