@@ -140,7 +140,9 @@ def test_the_cli_shows_the_stages_on_a_terminal_unless_quiet(monkeypatch, capsys
     code = main([*argv, "--out", str(tmp_path), *(["--quiet"] if quiet else [])])
     err = capsys.readouterr().err
     assert code == 0
-    said = [line for line in err.splitlines() if line.startswith("biped-pin: analyze")]
+    # On a terminal each line first clears the line (a progress bar may be drawn there).
+    lines = [line.removeprefix("\x1b[K") for line in err.splitlines()]  # "\r" splits too
+    said = [line for line in lines if line.startswith("biped-pin: analyze")]
     if quiet:
         assert said == []
     else:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import sys
 
 import pytest
 
@@ -22,7 +23,8 @@ def run(capsys, *argv: str) -> tuple[int, str, str]:
     return code, out, err
 
 
-def test_library_writes_the_file_the_table_and_the_figure(capsys, tmp_path, biped):
+def test_library_writes_the_file_the_table_and_the_figure(capsys, tmp_path, biped, monkeypatch):
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)  # the progress line is a terminal's
     out = tmp_path / "lib.json"
     code, stdout, stderr = run(
         capsys,

@@ -57,7 +57,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     # Compiles and the stages of long runs are said on a terminal's stderr (piped or captured,
     # stderr keeps to the one-line errors scripts read); --quiet keeps a terminal quiet too.
     announce = logging.StreamHandler(sys.stderr)
-    announce.setFormatter(logging.Formatter("biped-pin: %(message)s"))
+    # On a terminal a line starts by clearing the line: a progress bar drawn there (optimize's,
+    # library's) gives way to it, and is drawn again below at its next update.
+    announce.setFormatter(logging.Formatter("\r\033[Kbiped-pin: %(message)s"))
     loggers = (COMPILE_LOG, PROGRESS_LOG)
     levels = [log.level for log in loggers]
     # SIGTERM and SIGHUP end a command as Ctrl+C does: its worker processes, servers and

@@ -60,13 +60,12 @@ def optimize_cmd(args: argparse.Namespace) -> int:
         show(done, f"{r.stage} iter {r.iteration:3d}  cost {r.cost:11.5g}  tightest: "
                    f"{r.worst_constraint} ({margin})")  # fmt: skip
 
-    shown = not (args.json or args.quiet)
+    # The bar is for a terminal: piped or captured, stderr keeps to the one-line errors.
+    shown = interactive and not (args.json or args.quiet)
     result = optimize_gait(biped, problem, callback=progress if shown else None)
     if shown:  # the bar ends full, whatever the iteration count
         show(1.0, f"done: {result.iterations} iterations, {result.wall_time:.2f} s")
-        print(file=sys.stderr) if interactive else None
-        if interactive:
-            print(file=sys.stderr)
+        print(file=sys.stderr)
     if result.success:
         save_gait(out, result.gait, biped)
     if args.json:
@@ -160,9 +159,10 @@ def library_cmd(args: argparse.Namespace) -> int:
             flush=True,
         )
 
-    run = run_options(args, progress=None if args.json or args.quiet else progress)
+    shown = interactive and not (args.json or args.quiet)  # a terminal's, as optimize's
+    run = run_options(args, progress=progress if shown else None)
     library = build_library(biped, speeds, problem, steps=args.steps, run=run)
-    if interactive and not (args.json or args.quiet):
+    if shown:
         print(file=sys.stderr)
     files = {"library": str(out)}
     if figures is None:
