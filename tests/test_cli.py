@@ -1047,3 +1047,18 @@ def test_a_number_beyond_its_range_is_refused_before_any_work(capsys, key, range
         assert code == 2, (argv, err)
         line = one_line_error(err)
         assert option in line and ranged.describe() in line
+
+
+def test_walk_prints_its_table_before_it_draws_the_figures(monkeypatch, capsys, tmp_path):
+    """The walk's own table comes first: the figures and the replay take longer than the walk
+    (a newcomer waited 18 s for RABBIT's table)."""
+    from biped_pin.cli import walk as cli_walk
+
+    seen = {}
+
+    def write(*args, **kwargs):
+        seen["stdout"] = capsys.readouterr().out  # what was printed before the files
+
+    monkeypatch.setattr(cli_walk, "_write", write)
+    assert main(["walk", "--steps", "2", "--out", str(tmp_path / "w")]) == 0
+    assert "status: completed: walked 2 steps" in seen["stdout"]

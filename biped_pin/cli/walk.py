@@ -37,6 +37,8 @@ def walk_cmd(args: argparse.Namespace) -> int:
     walk, x0 = walk_from_orbit(
         args, biped, gait, controller, kicks, "full" if writes else "touchdowns"
     )
+    if not args.json:  # the walk's table now: the figures and the replay take longer
+        print(walk.summary(), flush=True)
     files: dict[str, str] = {}
     if writes:  # every file together or none, and no folder: a failing figure leaves nothing
         with all_or_nothing(out, UsageError) as stage:
@@ -45,7 +47,6 @@ def walk_cmd(args: argparse.Namespace) -> int:
     if args.json:
         emit({**walk.to_dict(), "files": files})
     else:
-        print(walk.summary())
         if not args.no_figures and not args.perturb and not kicks:
             print(
                 f"figures: a start {FIGURE_SPEEDUP:.0%} faster than the orbit converging to it, "
@@ -63,18 +64,23 @@ def _write(args, biped, gait, controller, walk, x0, kicks, stage: Path, files: d
     from ..walking.poincare import poincare_analysis
 
     if not args.no_figures:
-        PROGRESS_LOG.info("walk: the figures (a walk from off the orbit, its Poincare analysis)")
+        PROGRESS_LOG.info("walk: the figures")
         orbit = ZeroDynamics(biped, gait).periodic_orbit()
         # On the orbit every step looks the same: the figures then show a start FIGURE_SPEEDUP
         # faster converging to it, and Newton's method from a guess as far off.
         shown = walk
         if not args.perturb and not kicks:
+            PROGRESS_LOG.info(
+                "walk: figures: a walk from %.0f%% off the orbit", 100 * FIGURE_SPEEDUP
+            )
             fast = x0.copy()
             fast[biped.nq :] *= 1.0 + FIGURE_SPEEDUP
             shown = simulate(
                 biped, controller, fast, steps=args.steps, guard=args.guard, backend=args.backend
             )
         guess = gait.pre_impact_state((1.0 + FIGURE_SPEEDUP) * orbit.dtheta_minus)
+        if walk.completed:
+            PROGRESS_LOG.info("walk: figures: the Poincare analysis (Newton from a guess off)")
         poincare = (
             poincare_analysis(
                 biped, controller, x_minus=guess, guard=args.guard, backend=args.backend
@@ -82,6 +88,7 @@ def _write(args, biped, gait, controller, walk, x0, kicks, stage: Path, files: d
             if walk.completed
             else None
         )
+        PROGRESS_LOG.info("walk: figures: drawing the PNGs")
         figs = save_walk_figures(stage, biped, shown, gait, poincare, orbit.slope, controller.u_max)
         files.update({k: str(v) for k, v in figs.items()})
     if not args.no_html:
