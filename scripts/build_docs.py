@@ -26,7 +26,8 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_MISSING
     # -W: a warning is an error; --keep-going: report all of them. (Not -n: the references to
     # numpy and the standard library need intersphinx inventories, and CI reaches no web site.)
-    cmd = [sys.executable, "-m", "sphinx", "-b", "html", "-W", "--keep-going", "-q"]
+    # Not -q: Sphinx says what it reads, executes (the tutorials: about a minute) and writes.
+    cmd = [sys.executable, "-m", "sphinx", "-b", "html", "-W", "--keep-going"]
     return subprocess.run([*cmd, str(DOCS), out], check=False).returncode
 
 

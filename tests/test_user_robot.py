@@ -468,3 +468,17 @@ def test_far_or_non_finite_origins_are_refused(tmp_path):
     nan = awkward_urdf().replace('xyz="0 0 0.1"', 'xyz="0 nan 0.1"')
     with pytest.raises(ModelError, match="joint 'waist' has an <origin> that is not finite"):
         _load(tmp_path, nan, name="nan.urdf")
+
+
+def test_a_wrong_description_field_names_the_description_file_and_the_urdf(tmp_path):
+    urdf, toml = biped_pin.shipped_robot_files("rabbit")
+    mine = tmp_path / "mine.toml"
+    mine.write_text(
+        Path(toml).read_text(encoding="utf-8").replace('torso = "torso"', 'torso = "torsoo"'),
+        encoding="utf-8",
+    )
+    with pytest.raises(biped_pin.ModelError) as err:
+        biped_pin.load_robot(urdf, mine)
+    message = str(err.value)
+    assert message.startswith(f"{mine}: description field 'torso': link 'torsoo'"), message
+    assert f"is not in the URDF {urdf}" in message

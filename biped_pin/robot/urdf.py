@@ -413,19 +413,22 @@ def check_urdf(info: URDFInfo, description: RobotDescription) -> dict[str, float
     """
     src = info.source
     d = description
+    # A wrong description field is the description file's error; the URDF is what it refers to.
+    named = str(getattr(d, "source", "") or "")
+    dsrc = named if named and not named.startswith("<") else src  # "<RobotDescription>": Python
     fields = [(f"legs[{i}].joints", j) for i, leg in enumerate(d.legs) for j in leg.joints]
     fields += [("other_joints", j) for j in d.other_joints]
     for where, name in fields:
         if name not in info.joints:
             raise ModelError(
-                f"{src}: description field '{where}': joint '{name}' is not in the URDF; its "
-                f"movable joints are {sorted(info.movable_joints)}"
+                f"{dsrc}: description field '{where}': joint '{name}' is not in the URDF "
+                f"{src}; its movable joints are {sorted(info.movable_joints)}"
             )
         joint = info.joints[name]
         if joint.type not in MOVABLE_TYPES:
             raise ModelError(
-                f"{src}: description field '{where}': joint '{name}' has type '{joint.type}'; "
-                "it must be 'revolute' or 'continuous'"
+                f"{dsrc}: description field '{where}': joint '{name}' has type '{joint.type}' "
+                f"in the URDF {src}; it must be 'revolute' or 'continuous'"
             )
     extra = [j for j in info.movable_joints if j not in d.joint_names]
     if extra:
@@ -468,12 +471,13 @@ def check_urdf(info: URDFInfo, description: RobotDescription) -> dict[str, float
     ]:
         if link not in info.links:
             raise ModelError(
-                f"{src}: description field '{field_name}': link '{link}' is not in the URDF; "
-                f"its links are {sorted(info.links)}"
+                f"{dsrc}: description field '{field_name}': link '{link}' is not in the URDF "
+                f"{src}; its links are {sorted(info.links)}"
             )
     if d.torso not in info.inertials:
         raise ModelError(
-            f"{src}: description field 'torso': link '{d.torso}' has no <inertial>; the torso "
+            f"{dsrc}: description field 'torso': link '{d.torso}' has no <inertial> in {src}; "
+            "the torso "
             "point is the torso link's centre of mass, so name the link that carries the "
             "torso's mass"
         )

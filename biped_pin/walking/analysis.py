@@ -147,10 +147,14 @@ class Analysis:
         if self.kicks is not None:
             lines.append("velocity kicks at impact (fraction of the orbit's post-impact velocity):")
             for k, t in zip(self.kick_fractions, self.kicks.trials, strict=True):
-                lines.append(
-                    f"  {k:+.0%}: {t.status} after {t.steps_completed} steps, "
-                    f"convergence ratio {t.rate:.3f}"
-                )
+                # No ratio without an error to shrink: the unkicked walk, or a fall at once.
+                if math.isfinite(t.rate):
+                    ratio = f"convergence ratio {t.rate:.3f}"
+                elif k == 0:
+                    ratio = "on the orbit (no error to converge)"
+                else:
+                    ratio = "no convergence ratio (too few steps)"
+                lines.append(f"  {k:+.0%}: {t.status} after {t.steps_completed} steps, {ratio}")
         if self.basin is not None:
             b = self.basin
             lines.append(
