@@ -450,3 +450,35 @@ def test_robustness_studies_on_the_compiled_backend(biped, controller):
     )
     with pytest.raises(ParameterError, match="backend"):
         biped_pin.kick_study(biped, controller, kicks, backend="cuda")
+
+
+@pytest.mark.parametrize("backend", ["scipy", "pinocchio"])
+def test_ctrl_c_in_the_integrators_right_hand_side_ends_the_walk_at_once(
+    biped, gait, controller, orbit, monkeypatch, backend
+):
+    """SciPy's DOP853 calls the right-hand side from Fortran, and f2py lets the integrator run
+    on to its step limit after the call raised (measured: a minute for RABBIT's Poincare walks,
+    6006 calls in a bare ode): a Ctrl+C there must end the walk at once and be raised."""
+    from biped_pin.walking.backends import fast_path
+
+    calls = []
+
+    def counted(real):
+        def rhs(*args):
+            calls.append(1)
+            if len(calls) == 200:
+                raise KeyboardInterrupt
+            return real(*args)
+
+        return rhs
+
+    if backend == "scipy":
+        monkeypatch.setattr(
+            fast_path.CompiledClosedLoop, "rhs", counted(fast_path.CompiledClosedLoop.rhs)
+        )
+    else:
+        monkeypatch.setattr(type(controller), "closed_loop", counted(type(controller).closed_loop))
+    x0 = gait.state(gait.theta_plus, orbit.dtheta_plus)
+    with pytest.raises(KeyboardInterrupt):
+        biped_pin.simulate(biped, controller, x0, steps=10, backend=backend)
+    assert len(calls) < 220  # the integrator stopped within a step of the interrupt

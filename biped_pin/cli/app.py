@@ -26,6 +26,10 @@ def _interrupt(signum, frame) -> None:
     raise KeyboardInterrupt
 
 
+def _ignore_unraisable(unraisable: object) -> None:
+    """``sys.unraisablehook`` for a process that is ending on an interrupt."""
+
+
 def given_empty(command: argparse.ArgumentParser, args: argparse.Namespace) -> str | None:
     """The first option of ``command`` given an empty (or blank) text, or None."""
     for action in command._actions:  # argparse's documented attribute has no public form
@@ -83,6 +87,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         journal = getattr(args, "journal", None)
         kept = f"; the finished walks are in {journal}, rerun with it to resume" if journal else ""
         print(f"biped-pin: interrupted{kept}", file=sys.stderr)
+        # An interrupt inside a compile leaves llvmlite objects half made, whose destructors
+        # complain as the process ends: the one line above is the command's last word.
+        sys.unraisablehook = _ignore_unraisable
         return EXIT_INTERRUPTED
     finally:
         for log, level in zip(loggers, levels, strict=True):

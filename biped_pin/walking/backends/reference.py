@@ -89,6 +89,10 @@ class _StepRunner:
         self.gait = controller.gait
         self.opts = opts
         self.rhs_fn = self._rhs
+        # Ctrl+C (or SIGTERM, which the CLI makes one) in the right-hand side, which SciPy's
+        # DOP853 calls from Fortran: f2py keeps the exception but lets the integrator run on to
+        # its step limit (a minute), so it is noted here and raised once the integrator returns.
+        self.interrupted = False
         self._B = biped.input_matrix
         self.n = biped.nq
         self.m = biped.nu
@@ -105,12 +109,32 @@ class _StepRunner:
         self.terrain = opts.terrain
         self.stance = (0.0, 0.0)  # world (x, z) [m] of the stance foot (set for every step)
         if fast is not None:  # the compiled fast path: dx/dt and the samples in one C call each
-            self.rhs_fn = lambda t, x: fast.rhs(x)
+            self._fast_rhs = fast.rhs
+            self.rhs_fn = self._compiled_rhs
             self.sample = fast.sample
 
     # -- dynamics ----------------------------------------------------------------------------
     def _rhs(self, t: float, x: np.ndarray) -> np.ndarray:
-        return self.closed_loop(x)[0]
+        try:
+            return self._interrupt(x) if self.interrupted else self.closed_loop(x)[0]
+        except KeyboardInterrupt:
+            return self._interrupt(x)
+
+    def _compiled_rhs(self, t: float, x: np.ndarray) -> np.ndarray:
+        try:
+            return self._interrupt(x) if self.interrupted else self._fast_rhs(x)
+        except KeyboardInterrupt:
+            return self._interrupt(x)
+
+    def _interrupt(self, x: np.ndarray) -> np.ndarray:
+        """Note a Ctrl+C and give the integrator a derivative it steps over at once."""
+        self.interrupted = True
+        return np.zeros_like(x)
+
+    def _raise_if_interrupted(self) -> None:
+        if self.interrupted:
+            self.interrupted = False
+            raise KeyboardInterrupt
 
     def closed_loop(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:
         """(dx/dt, u, saturated) of the simulated robot under the controller.
@@ -136,6 +160,7 @@ class _StepRunner:
         r.set_initial_value(x0, t0)
         with _quiet_dop853():
             x = r.integrate(t1)
+        self._raise_if_interrupted()
         if not r.successful():
             raise _IntegrationFailedError(t1)
         return np.array(x, dtype=float)
@@ -259,6 +284,15 @@ class _StepRunner:
         t_limit = min(t0 + self.opts.max_step_duration, self.opts.max_walk_duration)
 
         def solout(t: float, x: np.ndarray) -> int:
+            if self.interrupted:  # stop the integrator: the interrupt is raised once it returns
+                return -1
+            try:
+                return watch(t, x)
+            except KeyboardInterrupt:
+                self.interrupted = True
+                return -1
+
+        def watch(t: float, x: np.ndarray) -> int:
             xc = np.array(x, dtype=float)
             info = self.sample(xc)
             # The touchdown crossing first: a sample past it (the swing foot already under the
@@ -290,6 +324,7 @@ class _StepRunner:
             r.set_initial_value(x_start, t_start)
             with _quiet_dop853():
                 r.integrate(t_limit)
+            self._raise_if_interrupted()
             if not outcome:
                 if not r.successful():
                     failed = ending_of(Failure.INTEGRATOR, 0.0, float(r.t), self.opts)
