@@ -8,6 +8,7 @@ it is used, then kept on the package like an eager import would.
 from __future__ import annotations
 
 import importlib
+import importlib.util
 from collections.abc import Callable, Mapping
 
 __all__ = ["lazy_exports"]
@@ -42,10 +43,12 @@ def lazy_exports(
     )
 
     def get_attribute(name: str) -> object:
-        try:
-            module, attribute = origin[name]
-        except KeyError:
-            raise AttributeError(f"module {package!r} has no attribute {name!r}") from None
+        if name not in origin:
+            # A sub-package or module (``biped_pin.walking``), as an eager ``__init__`` had them.
+            if not name.startswith("__") and importlib.util.find_spec(f"{package}.{name}"):
+                return importlib.import_module(f"{package}.{name}")
+            raise AttributeError(f"module {package!r} has no attribute {name!r}")
+        module, attribute = origin[name]
         value = importlib.import_module(module, package)
         if attribute:
             value = getattr(value, attribute)

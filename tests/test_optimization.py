@@ -4,6 +4,8 @@ every constraint, the three parts of ``success``, and the problem's validation."
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -255,3 +257,36 @@ def test_an_interrupted_optimize_exits_130_and_writes_no_gait(monkeypatch, capsy
     assert main(["optimize", "--target-speed", "0.6", "--out", str(out)]) == 130
     assert not out.exists()
     assert "biped-pin: interrupted" in capsys.readouterr().err
+
+
+_REAL_CTRL_C = """
+import os, signal, sys, threading
+import biped_pin
+reports = []
+def report(r):
+    reports.append(r.iteration)
+    if len(reports) == 1:  # IPOPT is running: the signal arrives while it is in C++
+        threading.Timer(0.02, os.kill, (os.getpid(), signal.SIGINT)).start()
+problem = biped_pin.GaitProblem(target_speed=0.6, solver=sys.argv[1])
+try:
+    result = biped_pin.optimize_gait(biped_pin.ThreeLinkBiped(), problem, callback=report)
+    print("returned", result.success, len(reports))
+except KeyboardInterrupt:
+    print("interrupted", len(reports))
+"""
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("solver", ["ipopt", "slsqp"])
+def test_a_real_ctrl_c_during_the_solver_is_raised(solver):
+    """A real SIGINT, delivered while the solver runs (not raised from the callback): CasADi
+    would catch the KeyboardInterrupt where Python raises it and let IPOPT go on."""
+    out = subprocess.run(
+        [sys.executable, "-c", _REAL_CTRL_C, solver],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    ).stdout.split()
+    assert out[:1] == ["interrupted"], out
+    assert int(out[1]) <= 3  # IPOPT stopped within an iteration or two of the signal

@@ -141,3 +141,14 @@ def test_a_long_compile_says_it_is_still_going(monkeypatch, caplog):
     count = len(lines)
     time.sleep(0.15)
     assert len([r for r in caplog.records if r.name == "biped_pin.compile"]) == count  # stopped
+
+
+def test_sub_packages_and_their_modules_are_attributes_as_before():
+    """``biped_pin.walking``, ``biped_pin.hzd.problem``: an eager ``__init__`` had them as
+    attributes, and code and docs use them (the lazy one imports them on first use)."""
+    assert loaded_after("import biped_pin") == []
+    assert biped_pin.walking.__name__ == "biped_pin.walking"
+    assert callable(biped_pin.hzd.problem.shipped_problem)
+    assert callable(biped_pin.robot.urdf_xml.read_robot)
+    with pytest.raises(AttributeError, match="no attribute 'nothing'"):
+        _ = biped_pin.hzd.nothing

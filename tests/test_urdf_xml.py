@@ -138,6 +138,7 @@ def test_rpy_is_roll_then_pitch_then_yaw_about_fixed_axes(rpy):
     [
         ('<link name="a"><inertial><origin xyz="0 0"/></inertial></link>', "three numbers"),
         ('<link name="a"><inertial><mass value="heavy"/></inertial></link>', "is not a number"),
+        ('<link name="a"><inertial><origin rpy="inf 0 0"/></inertial></link>', "not finite"),
         ('<link name="a"/><link name="b"/><joint name="j" type="fixed"><child link="b"/></joint>',
          "no <parent link=...>"),
         ("<link/>", "a <link> has no name"),
@@ -159,3 +160,11 @@ def test_a_root_that_is_not_robot_is_refused():
 
 def test_the_writer_helpers_are_reused_by_the_writers():
     assert urdf_xml.limit(1.0, 2.0) == {"effort": "1.0", "velocity": "2.0"}
+
+
+def test_a_malformed_element_is_the_packages_error_naming_it_not_the_root():
+    xml = '<robot name="r"><link name="a"><inertial><mass value="heavy"/></inertial></link></robot>'
+    with pytest.raises(biped_pin.ModelError) as err:
+        biped_pin.robot.urdf.parse_urdf(xml, "my.urdf")
+    assert "link 'a': <inertial> <mass> value='heavy' is not a number" in str(err.value)
+    assert "root element" not in str(err.value)  # the root is fine

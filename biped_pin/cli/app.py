@@ -42,6 +42,7 @@ def given_empty(command: argparse.ArgumentParser, args: argparse.Namespace) -> s
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``biped-pin``; returns the exit code."""
+    command_line = argv is None  # the console script, not a call from Python
     argv = list(sys.argv[1:] if argv is None else argv)
     parser = build_parser(json_errors="--json" in argv, command=command_of(argv))
     args, extra = parser.parse_known_args(argv)
@@ -88,8 +89,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         kept = f"; the finished walks are in {journal}, rerun with it to resume" if journal else ""
         print(f"biped-pin: interrupted{kept}", file=sys.stderr)
         # An interrupt inside a compile leaves llvmlite objects half made, whose destructors
-        # complain as the process ends: the one line above is the command's last word.
-        sys.unraisablehook = _ignore_unraisable
+        # complain as the process ends: the one line above is the command's last word. Only
+        # on the command line itself (argv from sys.argv), whose process is ending.
+        if command_line:
+            sys.unraisablehook = _ignore_unraisable
         return EXIT_INTERRUPTED
     finally:
         for log, level in zip(loggers, levels, strict=True):

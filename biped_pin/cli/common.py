@@ -85,7 +85,6 @@ def emit(data: dict) -> None:
     print(dumps(data, indent=2))
 
 
-#: Where a user finds a description to copy (the error of ``--urdf`` without one says it).
 def three_link_robot(args: argparse.Namespace) -> PlanarBiped:
     """``--urdf U --description D`` (a 3-link biped in the report's coordinates q1, q2, q3, as
     the shipped description gives them), else the shipped 3-link biped.

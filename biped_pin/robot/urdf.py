@@ -293,10 +293,7 @@ def parse_urdf(xml: str, source: str = "<string>") -> URDFInfo:
     try:
         robot = read_robot(tree)
     except URDFSyntaxError as exc:
-        raise ModelError(
-            f"{source} is not a valid URDF XML document ({exc}); the root element must be "
-            "<robot name=...> with <link> and <joint> children"
-        ) from exc
+        raise ModelError(f"{source} is not a valid URDF XML document: {exc}") from exc
     links = tuple(link.name for link in robot.links)
     if not links:
         raise ModelError(f"{source}: the URDF has no <link>")

@@ -133,7 +133,10 @@ def _origin(element, what: str) -> np.ndarray | None:
         return None
     T = np.eye(4)
     T[:3, 3] = _numbers(element.get("xyz", "0 0 0"), 3, f"{what} <origin xyz>")
-    T[:3, :3] = rpy_matrix(*_numbers(element.get("rpy", "0 0 0"), 3, f"{what} <origin rpy>"))
+    rpy = _numbers(element.get("rpy", "0 0 0"), 3, f"{what} <origin rpy>")
+    if not np.isfinite(rpy).all():  # cos(inf) is a domain error, not a rotation
+        raise URDFSyntaxError(f"{what} has <origin rpy={element.get('rpy')!r}>: not finite")
+    T[:3, :3] = rpy_matrix(*rpy)
     return T
 
 
@@ -190,7 +193,10 @@ def read_robot(tree) -> Robot:
             name, or an attribute that is not the numbers it must be.
     """
     if tree.tag != "robot" or tree.get("name") is None:
-        raise URDFSyntaxError(f"the root element is <{tree.tag}>, not <robot name=...>")
+        raise URDFSyntaxError(
+            f"the root element is <{tree.tag}>, not <robot name=...>; a URDF is <robot name=...> "
+            "with <link> and <joint> children"
+        )
     links = []
     for element in tree.findall("link"):
         name = element.get("name")

@@ -673,7 +673,8 @@ _SIDE_SCRIPT = """
   window.bipedPinViewers = viewers;
   window.bipedPinClock = clock;
   const loaded = () => viewers.every(
-    (v, i) => v.animator.duration > 0 && v.bipedPinHandled >= Number(panes[i].dataset.commands));
+    (v, i) => (v.animator.duration > 0 || walks[i].duration === 0)  // a one-frame walk
+      && v.bipedPinHandled >= Number(panes[i].dataset.commands));
   function tick(now) {
     requestAnimationFrame(tick);
     if (!clock.started) {
@@ -801,7 +802,10 @@ def export_side_by_side_html(
         except (OSError, UnicodeDecodeError) as exc:
             raise VisualizationError(f"cannot read the replay {source}: {exc}") from exc
         parts.append(_replay_parts(text, str(source)))
-        links.append(Path(os.path.relpath(source.resolve(), dest.resolve().parent)).as_posix())
+        try:
+            links.append(Path(os.path.relpath(source.resolve(), dest.resolve().parent)).as_posix())
+        except ValueError:  # another drive (Windows): no relative path, link it absolutely
+            links.append(source.resolve().as_uri())
     if any(p.viewer_js != parts[0].viewer_js for p in parts):
         raise VisualizationError("the replays were written by different meshcat versions")
     style = string.Template(_SIDE_STYLE).substitute(

@@ -13,7 +13,10 @@ level; the monotone barrier twice the iterations, kept as the fallback of a fail
 
 from __future__ import annotations
 
+import contextlib
 import math
+import signal
+import threading
 import time
 import weakref
 from collections import OrderedDict
@@ -151,6 +154,37 @@ class _Progress(ca.Callback):
         if self.interrupted:
             self.interrupted = False
             raise KeyboardInterrupt
+
+
+#: The signals a running IPOPT notes instead of letting them raise inside CasADi.
+_NOTED_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+@contextlib.contextmanager
+def _interrupts_noted(progress: _Progress):
+    """While IPOPT runs, a Ctrl+C (or a SIGTERM that a Python handler would turn into one)
+    only sets ``progress.interrupted``: raised inside CasADi's callback machinery, the
+    KeyboardInterrupt would be caught there and IPOPT would go on. The iteration callback then
+    stops IPOPT, and :meth:`_Progress.raise_if_interrupted` raises it once IPOPT has returned.
+    Only a Python handler is replaced (a signal left to the system keeps its default)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def note(signum, frame) -> None:
+        progress.interrupted = True
+
+    previous = {}
+    for sig in _NOTED_SIGNALS:
+        handler = signal.getsignal(sig)
+        if callable(handler):  # Python's default SIGINT handler, or the CLI's own
+            previous[sig] = handler
+            signal.signal(sig, note)
+    try:
+        yield
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
 
 
 class _Program:
@@ -377,27 +411,28 @@ def solve(
 
     program.progress.report = on_iteration if report is not None else None
     try:
-        result = solver(**args)
-        program.progress.raise_if_interrupted()
-        stats = dict(solver.stats())
-        status = str(stats.get("return_status", "unknown"))
-        # A warm start that does not hold is solved again cold from where it ended; a cold
-        # start that fails with the adaptive barrier, again with the monotone one (measured:
-        # the 3-link at 0.3 m/s converges only so).
-        for mode in ("cold", "monotone") if use_warm else ("monotone",):
-            if status in CONVERGED:
-                break
-            iterations = int(stats.get("iter_count", 0))
-            for k in ("lam_g0", "lam_x0"):
-                args.pop(k, None)
-            if mode == "cold":
-                args["x0"] = np.clip(np.asarray(result["x"], dtype=float).ravel(), lbx, ubx)
-            solver = program.solver(mode, p)
+        with _interrupts_noted(program.progress):
             result = solver(**args)
             program.progress.raise_if_interrupted()
             stats = dict(solver.stats())
-            stats["iter_count"] = int(stats.get("iter_count", 0)) + iterations
             status = str(stats.get("return_status", "unknown"))
+            # A warm start that does not hold is solved again cold from where it ended; a cold
+            # start that fails with the adaptive barrier, again with the monotone one (measured:
+            # the 3-link at 0.3 m/s converges only so).
+            for mode in ("cold", "monotone") if use_warm else ("monotone",):
+                if status in CONVERGED:
+                    break
+                iterations = int(stats.get("iter_count", 0))
+                for k in ("lam_g0", "lam_x0"):
+                    args.pop(k, None)
+                if mode == "cold":
+                    args["x0"] = np.clip(np.asarray(result["x"], dtype=float).ravel(), lbx, ubx)
+                solver = program.solver(mode, p)
+                result = solver(**args)
+                program.progress.raise_if_interrupted()
+                stats = dict(solver.stats())
+                stats["iter_count"] = int(stats.get("iter_count", 0)) + iterations
+                status = str(stats.get("return_status", "unknown"))
     finally:
         program.progress.report = None
         program.progress.interrupted = False
