@@ -71,27 +71,41 @@ def html(request, tmp_path_factory):
     return export_walk_html(biped, walk, tmp_path_factory.mktemp("html") / "walk.html")
 
 
-def _open(page_path, body, animated: bool = True):
-    """Run ``body(page)`` on the loaded page in headless Chromium; returns it and the errors."""
+def open_page(page_path, body, ready, viewport=VIEWPORT, scrollbars: bool = False):
+    """Run ``body(page)`` on a page in headless Chromium once ``ready(page)`` has waited for
+    it; returns what ``body`` returned and the errors the page logged. ``scrollbars``: keep the
+    desktop scrollbars that playwright hides by default (they take room)."""
     exe = chromium()
     try:
         from playwright.sync_api import sync_playwright
     except ImportError:
         require("playwright", "pip install -e '.[test]'")
     errors: list[str] = []
+    hidden = ["--hide-scrollbars"] if scrollbars else None
     with sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=exe, args=CHROMIUM_ARGS)
+        browser = p.chromium.launch(
+            executable_path=exe, args=CHROMIUM_ARGS, ignore_default_args=hidden
+        )
         try:
-            page = browser.new_page(viewport=VIEWPORT)
+            page = browser.new_page(viewport=viewport)
             page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
             page.on("pageerror", lambda e: errors.append(str(e)))
             page.goto(page_path.as_uri())
-            page.wait_for_selector("canvas", timeout=20_000)
-            if animated:  # the replay's clip is loaded
-                page.wait_for_function("viewer.animator.duration > 0", timeout=20_000)
+            ready(page)
             return body(page), errors
         finally:
             browser.close()
+
+
+def _open(page_path, body, animated: bool = True):
+    """Run ``body(page)`` on the loaded page in headless Chromium; returns it and the errors."""
+
+    def ready(page) -> None:
+        page.wait_for_selector("canvas", timeout=20_000)
+        if animated:  # the replay's clip is loaded
+            page.wait_for_function("viewer.animator.duration > 0", timeout=20_000)
+
+    return open_page(page_path, body, ready)
 
 
 def _screenshots(page_path, times_s: tuple[float, ...]) -> tuple[list[np.ndarray], list[str]]:

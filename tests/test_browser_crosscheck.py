@@ -14,7 +14,7 @@ import time
 
 import numpy as np
 import pytest
-from test_browser import CHROMIUM_ARGS, MIN_PIXELS, chromium, colour_mask, require
+from test_browser import MIN_PIXELS, colour_mask, open_page
 
 import biped_pin
 from biped_pin.robot.writers import COLORS
@@ -64,28 +64,15 @@ def page_path(tmp_path_factory):
 
 
 def _open(path, body):
-    """Run ``body(page)`` on the page at 1280x800 once it has loaded; returns it and the errors."""
-    exe = chromium()
-    try:
-        from playwright.sync_api import sync_playwright
-    except ImportError:
-        require("playwright", "pip install -e '.[test]'")
-    errors: list[str] = []
-    with sync_playwright() as p:
-        # A desktop browser's scrollbars take room (playwright hides them by default): a page
-        # that overflows the window by a pixel gets one, and panes of half the width wrap.
-        browser = p.chromium.launch(
-            executable_path=exe, args=CHROMIUM_ARGS, ignore_default_args=["--hide-scrollbars"]
-        )
-        try:
-            page = browser.new_page(viewport=LAPTOP)
-            page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
-            page.on("pageerror", lambda e: errors.append(str(e)))
-            page.goto(path.as_uri())
-            page.wait_for_load_state("load", timeout=LOAD_TIMEOUT_MS)
-            return body(page), errors
-        finally:
-            browser.close()
+    """Run ``body(page)`` on the page at 1280x800 once it has loaded; returns it and the errors.
+
+    A desktop browser's scrollbars take room (playwright hides them by default): a page that
+    overflows the window by a pixel gets one, and panes of half the width wrap."""
+
+    def ready(page) -> None:
+        page.wait_for_load_state("load", timeout=LOAD_TIMEOUT_MS)
+
+    return open_page(path, body, ready, viewport=LAPTOP, scrollbars=True)
 
 
 def _read(page) -> tuple[list[float], list[float]]:
