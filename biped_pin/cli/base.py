@@ -18,11 +18,11 @@ __all__ = [
     "DEFAULT_LIBRARY_OUT",
     "DEFAULT_LIBRARY_SPEEDS",
     "DEFAULT_OUT",
+    "EXAMPLE_ROBOT",
     "EXIT_BAD_INPUT",
     "EXIT_FAILED",
     "EXIT_INTERRUPTED",
     "EXIT_OK",
-    "SHIPPED_DESCRIPTION",
     "Parser",
     "UsageError",
     "description_hint",
@@ -113,14 +113,16 @@ class Parser(argparse.ArgumentParser):
         sys.exit(report_error(f"{message} (see {self.prog} --help)", self.json_errors))
 
 
-#: The shipped description the errors that ask for one point to (in the package's data folder).
-SHIPPED_DESCRIPTION = "rabbit.toml"
+#: The shipped robot whose description the errors that ask for one point to.
+EXAMPLE_ROBOT = "rabbit"
 
 
 def description_hint() -> str:
     """Where a description comes from: the installed shipped one's path, to copy."""
-    data = Path(__file__).resolve().parent.parent / "data"
-    return f"copy a shipped one, e.g. {data / SHIPPED_DESCRIPTION}"
+    # Imported here: only an error needs it, and --help must not load the robot layer.
+    from ..robot.writers import shipped_robot_files
+
+    return f"copy a shipped one, e.g. {shipped_robot_files(EXAMPLE_ROBOT)[1]}"
 
 
 def robot_option_error(args: argparse.Namespace) -> str | None:
