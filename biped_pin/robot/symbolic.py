@@ -20,7 +20,14 @@ import numpy as np
 
 from .planar_tree import PlanarTree
 
-__all__ = ["SplitStance", "SurfaceProducts", "SymbolicImpact", "SymbolicStance", "SymbolicTree"]
+__all__ = [
+    "SplitStance",
+    "SurfaceProducts",
+    "SymbolicFloating",
+    "SymbolicImpact",
+    "SymbolicStance",
+    "SymbolicTree",
+]
 
 
 @dataclass(frozen=True)
@@ -62,6 +69,20 @@ class SurfaceProducts:
     W_d2: ca.SX
     w_rest: ca.DM
     w_rate: ca.SX
+
+
+@dataclass(frozen=True)
+class SymbolicFloating:
+    """The unpinned (flight) dynamics in the extended coordinates ``qe = [p_x, p_z, q]``
+    (the first leg's foot position [m], then the model's coordinates [rad]):
+    ``De ddqe + he = Be u + Ee^T F`` with ``De = [[m I, W], [W^T, D]]`` and
+    ``he = [w, h]`` (:class:`SymbolicStance`'s terms). ``F`` is a force on the first leg's
+    foot: in flight it is zero, with the foot pinned it is the ground reaction; the velocity
+    products do not involve ``dp`` (the dynamics is invariant under a translation).
+    """
+
+    De: ca.SX
+    he: ca.SX
 
 
 @dataclass(frozen=True)
@@ -230,6 +251,39 @@ class SymbolicTree:
             W_d2=ca.vertcat(*Wd2),
             w_rest=ca.DM([0.0, t.total_mass * t.gravity]),
             w_rate=ca.vertcat(*wr),
+        )
+
+    def floating(self, q, dq) -> SymbolicFloating:
+        """:class:`SymbolicFloating` at ``(q, dq)``: the flight phase's dynamics."""
+        st = self.stance(q, dq)
+        De = ca.blockcat([[self.tree.total_mass * ca.DM.eye(2), st.W], [st.W.T, st.D]])
+        return SymbolicFloating(De, ca.vertcat(st.w, st.h))
+
+    def flight_acceleration(self, q, dq, u):
+        """``ddqe`` of the free flight under the inputs ``u`` [N m]: the foot's acceleration
+        [m/s^2], then ``ddq`` [rad/s^2]."""
+        fl = self.floating(q, dq)
+        B = ca.DM(np.asarray(self.tree.input_matrix, dtype=float))
+        rhs = ca.vertcat(0.0, 0.0, B @ u) - fl.he
+        return ca.solve(fl.De, rhs)
+
+    def impact_from(self, q, dqe) -> SymbolicImpact:
+        """Rigid inelastic impact of the swing foot from any extended velocity
+        ``dqe = [dp_x, dp_z, dq]`` (touchdown from flight: the first leg's foot moves), then
+        the leg swap. With ``dp = 0`` this is :meth:`impact`."""
+        t = self.tree
+        n = self.nq
+        fl = self.floating(q, dqe[2 : 2 + n])
+        E = self.swing_foot_jacobian(q)
+        Ee = ca.horzcat(ca.DM.eye(2), E)
+        Y = ca.solve(fl.De, Ee.T)
+        F = ca.solve(Ee @ Y, -(Ee @ dqe))
+        dqe_plus = dqe + Y @ F
+        R = ca.DM(np.asarray(t.relabel, dtype=float))
+        return SymbolicImpact(
+            dq_plus=R @ dqe_plus[2 : 2 + n],
+            impulse=F,
+            swing_foot_velocity=dqe_plus[0:2],
         )
 
     def impact(self, q, dq) -> SymbolicImpact:
