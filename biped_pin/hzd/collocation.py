@@ -1,0 +1,471 @@
+"""Full-order direct collocation of a periodic hybrid gait (Hermite-Simpson), as a CasADi
+program with exact sparse derivatives for IPOPT.
+
+A gait is a cycle of domains (:class:`Domain`): single support (the first leg's foot pinned,
+coordinates ``q``) and flight (no contact, extended coordinates ``qe = [p, q]`` with ``p`` the
+first leg's foot [m]). Each domain has ``2 N + 1`` collocation points (N intervals: nodes and
+midpoints), at every point the state, the accelerations and the inputs, and a free duration.
+At every point:
+
+- the dynamics hold: ``D a + h = B u`` in stance (the ground reaction is then ``W a + w``),
+  ``De [ap; a] + he = [0; B u]`` in flight (:class:`~biped_pin.robot.symbolic.SymbolicTree`);
+- the virtual constraints ``y = H0 q - h(s)`` (Bezier outputs) converge as
+  ``ddy + 2 r dy + r^2 y = 0`` (r = :data:`OUTPUT_RATE`), with ``y = dy = 0`` at the domain's
+  first point, so ``y = 0`` along the exact solution: the closed loop of feedback
+  linearization, which is also what the dense re-integration integrates. In stance the phase is
+  ``s = (theta(q) - theta_0) / (theta_1 - theta_0)`` between the domain's ends; in flight it is
+  time, ``s = t / T`` (the running papers' choice: the flight's only clock);
+- Hermite-Simpson defects join the points (separated form, accelerations at the midpoints).
+
+Guards end the domains (touchdown: the swing foot on the ground; lift-off: the stance normal
+force zero) and resets join them (continuity at lift-off, the rigid impact with the leg swap at
+touchdown, :meth:`~biped_pin.robot.symbolic.SymbolicTree.impact_from`); the last reset returns
+to the first domain's first point: the gait is periodic.
+
+Every row of the constraint vector is an :class:`~biped_pin.hzd.transcription.NLPRow`, so the
+worst violation is reported in words.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from ..robot.planar_tree import planar_tree
+from ..robot.symbolic import SymbolicTree
+from .transcription import NLPRow
+
+__all__ = ["DOMAIN_KINDS", "OUTPUT_RATE", "Domain", "HybridCollocation", "bezier_terms"]
+
+#: The contact sets a domain may have: the first leg's foot pinned, or none.
+DOMAIN_KINDS = ("stance", "flight")
+#: The virtual constraints converge at this rate, ``ddy + 2 r dy + r^2 y = 0`` [1/s] (FROST's
+#: default; on the exact solution y stays zero, so the rate shapes only the discretization).
+OUTPUT_RATE = 10.0
+#: Scales of the rows [their unit]: dynamics [N m], defects of q [rad] and dq [rad/s].
+DYNAMICS_SCALE = 10.0
+DEFECT_SCALE = 1.0
+#: What "no clearance asked" is inside the scuff band: a bound this far below ground [m].
+NO_CLEARANCE = 1.0
+
+
+@dataclass(frozen=True)
+class Domain:
+    """One domain of a hybrid gait.
+
+    Attributes:
+        name: what the domain is called (``"stance"``, ``"flight"``).
+        kind: its contact set, one of :data:`DOMAIN_KINDS`.
+        intervals: Hermite-Simpson intervals (points: ``2 intervals + 1``).
+        order: Bezier order of its virtual constraints (>= 3).
+        guard: what ends it: ``"touchdown"`` (the swing foot reaches the ground) or
+            ``"liftoff"`` (the stance foot's normal force reaches zero).
+    """
+
+    name: str
+    kind: str
+    intervals: int
+    order: int
+    guard: str
+
+    @property
+    def points(self) -> int:
+        """Collocation points (nodes and midpoints)."""
+        return 2 * self.intervals + 1
+
+
+def bezier_terms(alpha, s, order: int):
+    """``h(s), h'(s), h''(s)`` of Bezier coefficients ``alpha`` (m x (M+1), CasADi or numbers)
+    at one phase ``s`` (CasADi or number)."""
+    h, dh, ddh = 0.0, 0.0, 0.0
+    M = order
+    for k in range(M + 1):
+        b = math.comb(M, k) * s**k * (1 - s) ** (M - k)
+        h = h + alpha[:, k] * b
+    for k in range(M):
+        b = math.comb(M - 1, k) * s**k * (1 - s) ** (M - 1 - k)
+        dh = dh + M * (alpha[:, k + 1] - alpha[:, k]) * b
+    for k in range(M - 1):
+        b = math.comb(M - 2, k) * s**k * (1 - s) ** (M - 2 - k)
+        ddh = ddh + M * (M - 1) * (alpha[:, k + 2] - 2 * alpha[:, k + 1] + alpha[:, k]) * b
+    return h, dh, ddh
+
+
+class _Variables:
+    """The decision vector, allocated block by block with bounds and a start."""
+
+    def __init__(self) -> None:
+        self.blocks: list[ca.MX] = []
+        self.lower: list[np.ndarray] = []
+        self.upper: list[np.ndarray] = []
+        self.names: dict[str, tuple[int, int, tuple[int, int]]] = {}
+        self.size = 0
+
+    def add(self, name: str, rows: int, cols: int, lower=-math.inf, upper=math.inf) -> ca.MX:
+        x = ca.MX.sym(name, rows * cols)
+        self.blocks.append(x)
+        for side, value in ((self.lower, lower), (self.upper, upper)):
+            box = np.broadcast_to(np.asarray(value, dtype=float), (rows, cols))
+            side.append(box.ravel(order="F"))
+        self.names[name] = (self.size, self.size + rows * cols, (rows, cols))
+        self.size += rows * cols
+        return ca.reshape(x, rows, cols)
+
+    def vector(self) -> ca.MX:
+        return ca.vertcat(*self.blocks)
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        return np.concatenate(self.lower), np.concatenate(self.upper)
+
+    def get(self, X: np.ndarray, name: str) -> np.ndarray:
+        """The block ``name`` of a decision vector, shaped (rows, cols) column-major."""
+        start, stop, (rows, cols) = self.names[name]
+        return np.asarray(X[start:stop], dtype=float).reshape(cols, rows).T
+
+    def put(self, X: np.ndarray, name: str, value) -> None:
+        start, stop, (rows, cols) = self.names[name]
+        X[start:stop] = np.broadcast_to(np.asarray(value, dtype=float), (rows, cols)).T.ravel()
+
+
+class HybridCollocation:
+    """The collocation program of a cycle of domains for a resolved gait design.
+
+    Args:
+        design: the :class:`~biped_pin.hzd.problem.GaitDesign` whose limits (friction, normal
+            force, torques, joints, clearance, touchdown speeds, target speed) apply.
+        domains: the cycle, first domain first; a walking gait is ``(stance,)`` ending at
+            touchdown, a running gait ``(stance, flight)`` (lift-off, then touchdown).
+        min_flight_time: the shortest flight [s] (flight domains only).
+        touchdown_clearance: the trailing foot's height when the leading one lands [m] (flight
+            domains only: the landing must be a single-foot impact).
+        output_rate: :data:`OUTPUT_RATE` [1/s].
+
+    Attributes:
+        X, g, cost: the program's variables, constraints and objective (CasADi MX).
+        rows: the :class:`NLPRow` blocks of ``g``.
+        figures: a function of X with the period [s], step length [m], speed [m/s], cost.
+    """
+
+    def __init__(
+        self,
+        design,
+        domains: tuple[Domain, ...],
+        min_flight_time: float = 0.0,
+        touchdown_clearance: float = 0.0,
+        output_rate: float = OUTPUT_RATE,
+    ) -> None:
+        self.design = design
+        self.domains = domains
+        self.biped = biped = design.biped
+        self.tree = tree = SymbolicTree(planar_tree(biped))
+        p = design.problem
+        self.omap = omap = design.omap
+        self.n, self.m, self.nu = n, m, nu = design.n, design.m, biped.nu
+        self.rate = output_rate
+        self.var = var = _Variables()
+        self.rows: list[NLPRow] = []
+        self._lbg: list[np.ndarray] = []
+        self._ubg: list[np.ndarray] = []
+        self._g: list[ca.MX] = []
+        inf = math.inf
+        force_scale = biped.total_mass * biped.gravity
+        u_max = np.asarray(design.u_max, dtype=float)
+        motor = ca.DM(design.motor_matrix)
+        states = []  # per domain: dict of its point matrices
+        for d in domains:
+            K = d.points
+            T = var.add(f"{d.name}.T", 1, 1, 1e-3, 5.0)
+            alpha = var.add(f"{d.name}.alpha", m, d.order + 1)
+            q = var.add(f"{d.name}.q", n, K)
+            dq = var.add(f"{d.name}.dq", n, K)
+            a = var.add(f"{d.name}.a", n, K)
+            u = var.add(f"{d.name}.u", nu, K)
+            st = {"T": T, "alpha": alpha, "q": q, "dq": dq, "a": a, "u": u}
+            if d.kind == "flight":
+                st["p"] = var.add(f"{d.name}.p", 2, K)
+                st["dp"] = var.add(f"{d.name}.dp", 2, K)
+                st["ap"] = var.add(f"{d.name}.ap", 2, K)
+            states.append(st)
+        self.states = states
+        h_cost = 0.0
+        period = 0.0
+        for d, st in zip(domains, states, strict=True):
+            K, N = d.points, d.intervals
+            T = st["T"]
+            period = period + T
+            step = T / N
+            if d.kind == "stance":
+                theta0 = _theta(omap, st["q"][:, 0])
+                theta1 = _theta(omap, st["q"][:, K - 1])
+                fn = self._stance_point(d.order)
+                out = fn.map(K)(
+                    st["q"], st["dq"], st["a"], st["u"], ca.repmat(ca.vec(st["alpha"]), 1, K),
+                    ca.repmat(ca.vertcat(theta0, theta1), 1, K),
+                )
+                dyn, vc, y, dy, grf, foot, theta, dtheta, s = out
+                x = ca.vertcat(st["q"], st["dq"])
+                f = ca.vertcat(st["dq"], st["a"])
+                st.update(grf=grf, foot=foot, s=s, theta=theta)
+                self._add(f"{d.name}.dynamics", f"{d.name} dynamics", dyn, 0.0, 0.0,
+                          DYNAMICS_SCALE, "N m")
+                fn_n, ft = grf[1, :], grf[0, :]
+                self._add(f"{d.name}.friction", f"{d.name} stance friction",
+                          ca.vertcat(p.mu * fn_n - ft, p.mu * fn_n + ft), 0.0, inf,
+                          force_scale, "N")
+                min_fn = p.min_normal_force if d.guard == "touchdown" else 0.0
+                self._add(f"{d.name}.normal_force", f"{d.name} min stance normal force", fn_n,
+                          min_fn, inf, force_scale, "N")
+                # The phase advances (no stall): dtheta^2 above the problem's bound.
+                self._add(f"{d.name}.stall", f"{d.name} min dtheta (no stall)",
+                          design.direction_sign * dtheta, math.sqrt(p.min_speed_squared), inf,
+                          1.0, "rad/s")
+                # Kinematic limits on the domain's virtual-constraint surface at the problem's
+                # phases (the reduced-order program's: the clearance peaks at a phase, which
+                # the points, spaced in time, need not hit) and at the points.
+                self._surface_limits(d, st, theta0, theta1, touchdown_clearance)
+                need = self._clearance_need(s[:, 1 : K - 1], d, touchdown_clearance)
+                self._add(f"{d.name}.clearance", f"{d.name} swing-foot clearance",
+                          foot[1, 1 : K - 1] - need, 0.0, inf, 0.01, "m")
+            else:
+                fn = self._flight_point(d.order)
+                s_fixed = ca.DM(np.linspace(0.0, 1.0, K)[None, :])
+                out = fn.map(K)(
+                    st["q"], st["dq"], st["a"], st["u"], st["ap"],
+                    ca.repmat(ca.vec(st["alpha"]), 1, K), s_fixed, ca.repmat(T, 1, K),
+                )
+                dyn, vc, y, dy, foot = out
+                x = ca.vertcat(st["p"], st["q"], st["dp"], st["dq"])
+                f = ca.vertcat(st["dp"], st["dq"], st["ap"], st["a"])
+                st.update(foot=foot)
+                self._add(f"{d.name}.dynamics", f"{d.name} dynamics", dyn, 0.0, 0.0,
+                          DYNAMICS_SCALE, "N m")
+                # Both feet above the ground in the air (the world heights).
+                lead = st["p"][1, :] + foot[1, :]
+                self._add(f"{d.name}.lead_height", f"{d.name} leading foot height",
+                          lead[:, 1 : K - 1], 0.0, inf, 0.01, "m")
+                self._add(f"{d.name}.trail_height", f"{d.name} trailing foot height",
+                          st["p"][1, 1:K], 0.0, inf, 0.01, "m")
+                self._add(f"{d.name}.trail_touchdown", f"{d.name} trailing foot at touchdown",
+                          st["p"][1, K - 1], touchdown_clearance, inf, 0.01, "m")
+                self._add(f"{d.name}.duration", f"{d.name} duration", T, min_flight_time, inf,
+                          0.1, "s")
+            self._add(f"{d.name}.outputs", f"{d.name} virtual constraints", vc, 0.0, 0.0,
+                      1.0, "rad/s^2")
+            self._add(f"{d.name}.outputs_start", f"{d.name} outputs at its start",
+                      ca.vertcat(y[:, 0], dy[:, 0]), 0.0, 0.0, 1.0, "rad")
+            # Hermite-Simpson, separated form.
+            nodes = list(range(0, K, 2))
+            mids = list(range(1, K, 2))
+            x0, x1, xm = x[:, nodes[:-1]], x[:, nodes[1:]], x[:, mids]
+            f0, f1, fm = f[:, nodes[:-1]], f[:, nodes[1:]], f[:, mids]
+            self._add(f"{d.name}.midpoint", f"{d.name} Hermite midpoints",
+                      xm - (x0 + x1) / 2 - step / 8 * (f0 - f1), 0.0, 0.0, DEFECT_SCALE, "-")
+            self._add(f"{d.name}.simpson", f"{d.name} Simpson defects",
+                      x1 - x0 - step / 6 * (f0 + 4 * fm + f1), 0.0, 0.0, DEFECT_SCALE, "-")
+            # Limits at every point.
+            tau = motor @ st["u"]
+            for j, name in enumerate(design.motor_names):
+                self._add(f"torque:{name}", f"motor {name} torque ({d.name})", tau[j, :],
+                          -u_max[j], u_max[j], float(u_max[j]), "N m")
+            generic = design.generic_matrix
+            offset = design.generic_offset
+            gnames = biped.description.generic_names
+            for kk, lo, hi in design.joint_limits:
+                self._add(f"joint:{gnames[kk]}", f"{gnames[kk]} within [{lo:g}, {hi:g}] rad",
+                          ca.DM(generic[kk][None, :]) @ st["q"] - offset[kk], lo, hi, 1.0,
+                          "rad")
+            weights = np.zeros(K)
+            weights[0:K - 1:2] += 1.0
+            weights[2:K:2] += 1.0
+            weights[1:K:2] += 4.0
+            h_cost = h_cost + (step / 6) * (ca.sum1(st["u"] ** 2) @ ca.DM(weights))
+        # Guards and resets.
+        for i, (d, st) in enumerate(zip(domains, states, strict=True)):
+            nxt_d, nxt = domains[(i + 1) % len(domains)], states[(i + 1) % len(domains)]
+            K = d.points
+            qN, dqN = st["q"][:, K - 1], st["dq"][:, K - 1]
+            if d.guard == "liftoff":
+                if d.kind != "stance" or nxt_d.kind != "flight":
+                    raise ValueError("a lift-off leads from stance to flight")
+                self._add(f"{d.name}.liftoff", f"{d.name} normal force at lift-off",
+                          st["grf"][1, K - 1], 0.0, 0.0, force_scale, "N")
+                self._add(f"{d.name}.continuity", f"{d.name} -> {nxt_d.name} continuity",
+                          ca.vertcat(nxt["q"][:, 0] - qN, nxt["dq"][:, 0] - dqN,
+                                     nxt["p"][:, 0], nxt["dp"][:, 0]), 0.0, 0.0, 1.0, "-")
+                continue
+            # Touchdown of the swing foot, the impact and the leg swap.
+            if d.kind == "stance":
+                pN = ca.DM.zeros(2, 1)
+                dpN = ca.DM.zeros(2, 1)
+            else:
+                pN, dpN = st["p"][:, K - 1], st["dp"][:, K - 1]
+            foot = tree.swing_foot(qN)
+            foot_v = dpN + tree.swing_foot_jacobian(qN) @ dqN
+            self._add(f"{d.name}.touchdown", "touchdown height", pN[1] + foot[1], 0.0, 0.0,
+                      0.1, "m")
+            hi = inf if p.max_touchdown_speed is None else p.max_touchdown_speed
+            self._add("touchdown_speed", "swing foot touchdown speed (downward)", -foot_v[1],
+                      p.min_touchdown_speed, hi, 1.0, "m/s")
+            if p.max_touchdown_swing_speed is not None and d.kind == "stance":
+                v = p.max_touchdown_swing_speed
+                self._add("touchdown_swing", "swing foot horizontal speed at touchdown",
+                          foot_v[0], -v, v, 1.0, "m/s")
+            imp = tree.impact_from(qN, ca.vertcat(dpN, dqN))
+            self._add("impact_normal", "impact normal impulse", imp.impulse[1], 0.0, inf,
+                      10.0, "N s")
+            self._add("impact_friction", "impact friction",
+                      ca.vertcat(p.mu * imp.impulse[1] - imp.impulse[0],
+                                 p.mu * imp.impulse[1] + imp.impulse[0]), 0.0, inf, 10.0, "N s")
+            self._add("liftoff", "new swing foot lift-off velocity", imp.swing_foot_velocity[1],
+                      0.0, inf, 1.0, "m/s")
+            self._add(f"{d.name}.periodic", f"{d.name} -> {nxt_d.name} impact and leg swap",
+                      ca.vertcat(nxt["q"][:, 0] - tree.relabel_position(qN),
+                                 nxt["dq"][:, 0] - imp.dq_plus), 0.0, 0.0, 1.0, "-")
+            step_length = pN[0] + foot[0]
+        self._add("step_length", "step length", step_length, 0.0, inf, 0.1, "m")
+        speed = step_length / period
+        if p.target_speed is not None:
+            tol = p.speed_tolerance
+            self._add("speed", "speed", speed, p.target_speed - tol, p.target_speed + tol,
+                      1.0, "m/s")
+        self.X = var.vector()
+        self.g = ca.vertcat(*self._g)
+        self.cost = h_cost / step_length
+        self.figures = ca.Function(
+            "figures", [self.X], [self.cost, period, step_length, speed],
+            ["X"], ["cost", "period", "step_length", "speed"],
+        )
+
+    # ------------------------------------------------------------------------------ rows
+    def _add(self, key, name, expr, lo, hi, scale, unit) -> None:
+        expr = ca.vec(expr)
+        start = sum(e.shape[0] for e in self._g)
+        self._g.append(expr / scale)
+        self.rows.append(NLPRow(key, name, start, start + expr.shape[0], scale, unit))
+        size = expr.shape[0]
+        self._lbg.append(np.full(size, lo / scale))
+        self._ubg.append(np.full(size, hi / scale))
+
+    def constraint_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """``lbg, ubg`` of :attr:`g` (scaled rows)."""
+        return np.concatenate(self._lbg), np.concatenate(self._ubg)
+
+    def row(self, index: int) -> NLPRow:
+        """The row block holding constraint row ``index``."""
+        for r in self.rows:
+            if r.start <= index < r.stop:
+                return r
+        raise IndexError(index)
+
+    # ----------------------------------------------------------------------- point functions
+    def _surface_limits(self, d: Domain, st: dict, theta0, theta1, floor: float) -> None:
+        """Clearance and joint limits at fixed phases of a stance domain's surface
+        ``q(s) = H^-1 [theta(s) - c0; h(s)]``."""
+        design, omap = self.design, self.omap
+        Hi = ca.DM(np.asarray(omap.Hinv, dtype=float))
+        s_clear = np.asarray(design.clearance_phases(), dtype=float)
+        s_lim = np.asarray(design.limit_phases(), dtype=float)
+        alpha = st["alpha"]
+
+        def surface(phases):
+            cols = []
+            for v in phases:
+                h, _, _ = bezier_terms(alpha, float(v), d.order)
+                theta = theta0 + (theta1 - theta0) * float(v) - omap.phase_offset
+                cols.append(Hi @ ca.vertcat(theta, h))
+            return ca.horzcat(*cols)
+
+        q_clear = surface(s_clear)
+        heights = ca.horzcat(*[self.tree.swing_foot(q_clear[:, k])[1] for k in range(len(s_clear))])
+        if d.guard == "liftoff":
+            need = np.full(len(s_clear), floor)
+        else:
+            need = np.asarray(design.required_clearance(s_clear), dtype=float)
+        self.surface_phases = {"clearance": s_clear, "limits": s_lim}
+        self._add(f"{d.name}.clearance_phases", f"{d.name} swing-foot clearance on the surface",
+                  heights - ca.DM(need[None, :]), 0.0, math.inf, 0.01, "m")
+        q_lim = surface(s_lim)
+        generic = design.generic_matrix
+        offset = design.generic_offset
+        gnames = self.biped.description.generic_names
+        for kk, lo, hi in design.joint_limits:
+            self._add(f"joint:{gnames[kk]}", f"{gnames[kk]} within [{lo:g}, {hi:g}] rad (surface)",
+                      ca.DM(generic[kk][None, :]) @ q_lim - offset[kk], lo, hi, 1.0, "rad")
+
+    def _clearance_need(self, s, d: Domain, floor: float):
+        """The required swing-foot height at the stance phases ``s`` [m]: the problem's ramp
+        outside its scuff band, nothing inside it or at the ends (walking), and in running
+        the ramp's peak held over the whole stance but its start."""
+        design = self.design
+        if d.guard == "liftoff":
+            # Running: the swing foot is in the air from touchdown to lift-off.
+            return ca.DM.ones(1, s.shape[1]) * floor
+        lo, hi = design.scuff_band
+        # required_clearance's ramp (1 at the band, 0 at the ends), nothing inside the band.
+        up = s / lo if lo > 0 else 1.0
+        down = (1 - s) / (1 - hi) if hi < 1 else 1.0
+        ramp = ca.fmin(ca.fmax(ca.if_else(s <= lo, up, down), 0.0), 1.0)
+        inside = (s > lo) * (s < hi)
+        return ca.if_else(inside, -NO_CLEARANCE, design.min_clearance * ramp)
+
+    def _stance_point(self, order: int) -> ca.Function:
+        """One stance point's terms as a CasADi function (built once, mapped over points)."""
+        n, m, nu = self.n, self.m, self.nu
+        tree, omap = self.tree, self.omap
+        q, dq, a = ca.SX.sym("q", n), ca.SX.sym("dq", n), ca.SX.sym("a", n)
+        u = ca.SX.sym("u", nu)
+        alpha = ca.reshape(ca.SX.sym("alpha", m * (order + 1)), m, order + 1)
+        ends = ca.SX.sym("ends", 2)
+        st = tree.stance(q, dq)
+        B = ca.DM(np.asarray(self.biped.input_matrix, dtype=float))
+        dyn = st.D @ a + st.h - B @ u
+        grf = st.W @ a + st.w
+        c = ca.DM(np.asarray(omap.c, dtype=float))
+        theta = ca.dot(c, q) + omap.phase_offset
+        delta = ends[1] - ends[0]
+        s = (theta - ends[0]) / delta
+        ds, dds = ca.dot(c, dq) / delta, ca.dot(c, a) / delta
+        hs, dh, ddh = bezier_terms(alpha, s, order)
+        H0 = ca.DM(np.asarray(omap.H0, dtype=float))
+        y = H0 @ q - hs
+        dy = H0 @ dq - dh * ds
+        ddy = H0 @ a - ddh * ds**2 - dh * dds
+        r = self.rate
+        vc = ddy + 2 * r * dy + r**2 * y
+        foot = tree.swing_foot(q)
+        return ca.Function(
+            "stance_point",
+            [q, dq, a, u, ca.vec(alpha), ends],
+            [dyn, vc, y, dy, grf, foot, theta, ca.dot(c, dq), s],
+        )
+
+    def _flight_point(self, order: int) -> ca.Function:
+        """One flight point's terms (time-phased outputs) as a CasADi function."""
+        n, m, nu = self.n, self.m, self.nu
+        tree, omap = self.tree, self.omap
+        q, dq, a = ca.SX.sym("q", n), ca.SX.sym("dq", n), ca.SX.sym("a", n)
+        u, ap = ca.SX.sym("u", nu), ca.SX.sym("ap", 2)
+        alpha = ca.reshape(ca.SX.sym("alpha", m * (order + 1)), m, order + 1)
+        s, T = ca.SX.sym("s"), ca.SX.sym("T")
+        fl = tree.floating(q, dq)
+        B = ca.DM(np.asarray(self.biped.input_matrix, dtype=float))
+        dyn = fl.De @ ca.vertcat(ap, a) + fl.he - ca.vertcat(0.0, 0.0, B @ u)
+        hs, dh, ddh = bezier_terms(alpha, s, order)
+        H0 = ca.DM(np.asarray(omap.H0, dtype=float))
+        y = H0 @ q - hs
+        dy = H0 @ dq - dh / T
+        ddy = H0 @ a - ddh / T**2
+        r = self.rate
+        vc = ddy + 2 * r * dy + r**2 * y
+        foot = tree.swing_foot(q)
+        return ca.Function(
+            "flight_point", [q, dq, a, u, ap, ca.vec(alpha), s, T], [dyn, vc, y, dy, foot]
+        )
+
+
+def _theta(omap, q):
+    """The phase variable ``c . q + c0`` [rad] of a (symbolic) configuration."""
+    return ca.dot(ca.DM(np.asarray(omap.c, dtype=float)), q) + omap.phase_offset

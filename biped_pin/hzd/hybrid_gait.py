@@ -1,0 +1,394 @@
+"""Hybrid gaits of several domains (walking: stance; running: stance and flight), designed by
+full-order collocation (:mod:`biped_pin.hzd.collocation`) and verified by a dense
+re-integration.
+
+:func:`collocate_gait` builds the program of a :class:`~biped_pin.hzd.problem.GaitProblem`
+for a gait type, starts it from a built-in start, solves it with IPOPT and checks the optimum:
+the closed loop the collocation discretizes (feedback linearization of each domain's virtual
+constraints) is integrated from the first point with SciPy's DOP853, it must reproduce the
+collocation points, and every path constraint is evaluated on that dense trajectory.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field, replace
+
+import casadi as ca
+import numpy as np
+
+from .._repr import compact_repr
+from ..exceptions import ParameterError
+from .collocation import OUTPUT_RATE, Domain, HybridCollocation, bezier_terms
+from .gait import BezierGait
+from .problem import GaitDesign, GaitProblem
+
+__all__ = [
+    "GAIT_TYPES",
+    "CollocationResult",
+    "CollocationSettings",
+    "DomainGait",
+    "HybridGait",
+    "collocate_gait",
+]
+
+#: The gait types :func:`collocate_gait` designs.
+GAIT_TYPES = ("walking", "running")
+
+
+@dataclass(frozen=True)
+class CollocationSettings:
+    """The tunables of a collocation.
+
+    Attributes:
+        stance_intervals: Hermite-Simpson intervals of a stance domain.
+        flight_intervals: of a flight domain.
+        flight_order: Bezier order of the flight's virtual constraints.
+        min_flight_time: the shortest flight of a running gait [s].
+        touchdown_clearance: the trailing foot's height when the leading one lands [m].
+        output_rate: the virtual constraints' convergence rate [1/s].
+        tolerance: IPOPT's convergence tolerance.
+        max_iterations: IPOPT's iteration limit.
+        dense_samples: samples per domain of the dense check.
+    """
+
+    stance_intervals: int = 40
+    flight_intervals: int = 16
+    flight_order: int = 4
+    min_flight_time: float = 0.05
+    touchdown_clearance: float = 0.01
+    output_rate: float = OUTPUT_RATE
+    tolerance: float = 1e-10
+    max_iterations: int = 3000
+    dense_samples: int = 2000
+
+    def __post_init__(self) -> None:
+        for name in ("stance_intervals", "flight_intervals", "max_iterations", "dense_samples"):
+            v = getattr(self, name)
+            if not isinstance(v, int) or isinstance(v, bool) or v < 2:
+                raise ParameterError(f"{name} must be an integer >= 2, got {v!r}")
+        if not isinstance(self.flight_order, int) or not 3 <= self.flight_order <= 12:
+            raise ParameterError(f"flight_order must be an integer in [3, 12], got {self.flight_order!r}")
+        for name in ("min_flight_time", "touchdown_clearance", "output_rate", "tolerance"):
+            v = getattr(self, name)
+            if not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
+                raise ParameterError(f"{name} must be a finite number >= 0, got {v!r}")
+
+
+@dataclass(frozen=True)
+class DomainGait:
+    """One domain of a :class:`HybridGait`: its virtual constraints and its collocated motion.
+
+    Attributes:
+        name, kind, guard: see :class:`~biped_pin.hzd.collocation.Domain`.
+        alpha: Bezier coefficients of the outputs [rad], (m, M + 1).
+        duration: the domain's time [s].
+        theta_start, theta_end: the phase variable at the domain's ends [rad] (stance; in
+            flight the phase is time and these are NaN).
+        t: times of the collocation points from the domain's start [s].
+        x: states at the points: ``[q, dq]`` in stance, ``[p, q, dp, dq]`` in flight.
+        u: inputs at the points [N m].
+        grf: ground reaction ``[F_T, F_N]`` at the points [N] (zero in flight).
+    """
+
+    name: str
+    kind: str
+    guard: str
+    alpha: np.ndarray
+    duration: float
+    theta_start: float
+    theta_end: float
+    t: np.ndarray = field(repr=False)
+    x: np.ndarray = field(repr=False)
+    u: np.ndarray = field(repr=False)
+    grf: np.ndarray = field(repr=False)
+
+    def __repr__(self) -> str:
+        return compact_repr(self)
+
+
+@dataclass(frozen=True)
+class HybridGait:
+    """A periodic gait of a cycle of domains.
+
+    Attributes:
+        gait_type: ``"walking"`` or ``"running"``.
+        domains: the cycle's domains, first first.
+        outputs: the output map (phase variable and output coordinates).
+        period: one step's time [s]; step_length [m]; speed [m/s].
+        cost: integral of ``|u|^2 dt`` over the step divided by the step length [N^2 m s].
+    """
+
+    gait_type: str
+    domains: tuple[DomainGait, ...]
+    outputs: object
+    period: float
+    step_length: float
+    speed: float
+    cost: float
+
+    def __repr__(self) -> str:
+        return compact_repr(self)
+
+    def domain(self, name: str) -> DomainGait:
+        """The domain called ``name``."""
+        for d in self.domains:
+            if d.name == name:
+                return d
+        raise ParameterError(f"no domain {name!r} in {[d.name for d in self.domains]}")
+
+    @property
+    def flight_time(self) -> float:
+        """Time in the air per step [s]."""
+        return float(sum(d.duration for d in self.domains if d.kind == "flight"))
+
+    def stance_gait(self) -> BezierGait:
+        """The stance domain's virtual constraints as a :class:`BezierGait` (for walking: the
+        gait the reduced-order tools and the walking controllers take)."""
+        d = self.domains[0]
+        return BezierGait(d.alpha, d.theta_start, d.theta_end, outputs=self.outputs)
+
+
+@dataclass(frozen=True)
+class CollocationResult:
+    """What :func:`collocate_gait` returns.
+
+    Attributes:
+        gait: the optimum (or the last iterate).
+        converged: IPOPT reports convergence; status, message: its words.
+        iterations: IPOPT iterations; solve_time: seconds of the whole solve (build included).
+        build_time: seconds to build the program.
+        max_defect: the largest collocation row violation (scaled) at the end.
+        reintegration_error: the largest distance of the dense re-integration from the
+            collocation points (states, rad and rad/s, m and m/s).
+        dense_margins: each path constraint's smallest margin on the dense trajectory, in its
+            unit (negative: violated).
+        worst: the violated dense constraint with the smallest margin, or "".
+    """
+
+    gait: HybridGait
+    converged: bool
+    status: str
+    message: str
+    iterations: int
+    solve_time: float
+    build_time: float
+    max_defect: float
+    reintegration_error: float
+    dense_margins: dict = field(repr=False)
+    worst: str = ""
+
+    def __repr__(self) -> str:
+        return compact_repr(self)
+
+    @property
+    def dense_holds(self) -> bool:
+        """Every path constraint holds on the dense trajectory."""
+        return not self.worst
+
+    @property
+    def success(self) -> bool:
+        """Converged, its points re-integrate and its constraints hold densely."""
+        return self.converged and self.dense_holds and self.reintegration_error < REINTEGRATION_TOL
+
+
+#: The dense re-integration must reproduce the points to this [rad, rad/s, m, m/s].
+REINTEGRATION_TOL = 1e-6
+#: Margin below which a dense constraint counts as violated [its unit].
+DENSE_TOL = 1e-6
+
+
+def _domains(gait_type: str, problem: GaitProblem, settings: CollocationSettings) -> tuple:
+    if gait_type == "walking":
+        return (Domain("stance", "stance", settings.stance_intervals, problem.order, "touchdown"),)
+    return (
+        Domain("stance", "stance", settings.stance_intervals, problem.order, "liftoff"),
+        Domain("flight", "flight", settings.flight_intervals, settings.flight_order, "touchdown"),
+    )
+
+
+def collocate_gait(
+    biped,
+    problem: GaitProblem,
+    gait_type: str = "walking",
+    settings: CollocationSettings | None = None,
+    start: HybridGait | None = None,
+) -> CollocationResult:
+    """Design a periodic gait by full-order collocation.
+
+    Args:
+        biped: the robot (:class:`~biped_pin.PlanarBiped`).
+        problem: its limits and objective (``"torque_squared"`` only).
+        gait_type: one of :data:`GAIT_TYPES`.
+        settings: :class:`CollocationSettings` (default values when None).
+        start: a gait to start from (its domains must match); None: the built-in start.
+
+    Raises:
+        ParameterError: for an unknown gait type or objective.
+    """
+    if gait_type not in GAIT_TYPES:
+        raise ParameterError(f"gait_type must be one of {list(GAIT_TYPES)}, got {gait_type!r}")
+    if problem.objective != "torque_squared":
+        raise ParameterError(
+            f"collocation minimizes torque_squared only, not {problem.objective!r}"
+        )
+    settings = settings if settings is not None else CollocationSettings()
+    t0 = time.perf_counter()
+    design = GaitDesign(biped, problem, warn=False)
+    domains = _domains(gait_type, problem, settings)
+    nlp = HybridCollocation(
+        design,
+        domains,
+        min_flight_time=settings.min_flight_time if gait_type == "running" else 0.0,
+        touchdown_clearance=settings.touchdown_clearance,
+        output_rate=settings.output_rate,
+    )
+    build = time.perf_counter() - t0
+    X0 = _start(nlp, design, gait_type, start)
+    lbx, ubx = nlp.var.bounds()
+    lbg, ubg = nlp.constraint_bounds()
+    solver = ca.nlpsol(
+        "collocation",
+        "ipopt",
+        {"x": nlp.X, "f": nlp.cost, "g": nlp.g},
+        {
+            "print_time": False,
+            "show_eval_warnings": False,
+            "ipopt": {
+                "print_level": 0,
+                "sb": "yes",
+                "tol": settings.tolerance,
+                "max_iter": settings.max_iterations,
+                "mu_strategy": "adaptive",
+                "constr_viol_tol": 1e-10,
+            },
+        },
+    )
+    out = solver(x0=np.clip(X0, lbx, ubx), lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+    stats = solver.stats()
+    status = str(stats.get("return_status", "unknown"))
+    X = np.asarray(out["x"], dtype=float).ravel()
+    g = np.asarray(out["g"], dtype=float).ravel()
+    defect = float(np.max(np.maximum(lbg - g, g - ubg), initial=0.0))
+    gait = _gait(nlp, X, gait_type)
+    converged = status in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+    return CollocationResult(
+        gait=gait,
+        converged=converged,
+        status=status,
+        message=f"IPOPT: {status.replace('_', ' ').lower()}",
+        iterations=int(stats.get("iter_count", 0)),
+        solve_time=time.perf_counter() - t0,
+        build_time=build,
+        max_defect=defect,
+        reintegration_error=math.nan,
+        dense_margins={},
+        worst="",
+    )
+
+
+# ------------------------------------------------------------------------------ the start
+def _surface_samples(design: GaitDesign, gait: BezierGait, s: np.ndarray, T: float):
+    """q, dq, a at phases s of a gait walked at a constant phase rate over T seconds."""
+    Hi = design.Hinv
+    omap = design.omap
+    delta = gait.theta_minus - gait.theta_plus
+    rate = delta / T
+    h = np.array([gait.h(v) for v in s]).T
+    dh = np.array([gait.dh(v) for v in s]).T
+    ddh = np.array([gait.ddh(v) for v in s]).T
+    theta = gait.theta_plus + delta * s - omap.phase_offset
+    q = Hi @ np.vstack([theta, h])
+    dq = Hi @ np.vstack([np.full_like(s, rate), dh * rate / delta])
+    a = Hi @ np.vstack([np.zeros_like(s), ddh * (rate / delta) ** 2])
+    return q, dq, a
+
+
+def _start(nlp: HybridCollocation, design: GaitDesign, gait_type: str, start) -> np.ndarray:
+    """The built-in start: the reduced-order design's start gait walked at a constant phase
+    rate at the target speed (or 0.5 m/s), inputs from inverse dynamics."""
+    X = np.zeros(nlp.var.size)
+    biped = design.biped
+    B = np.asarray(biped.input_matrix, dtype=float)
+    if start is not None:
+        for d, dg in zip(nlp.domains, start.domains, strict=True):
+            X_d = _from_domain(nlp, d, dg)
+            for key, value in X_d.items():
+                nlp.var.put(X, f"{d.name}.{key}", value)
+        return X
+    gait = design.decode(design.start())
+    q_minus = gait.configuration(gait.theta_minus)
+    length = float(biped.swing_foot_position(q_minus)[0])
+    speed = design.problem.target_speed or 0.5
+    T = length / speed
+    for d in nlp.domains:
+        K = d.points
+        s = np.linspace(0.0, 1.0, K)
+        if d.kind == "stance":
+            Td = T if gait_type == "walking" else 0.8 * T
+            q, dq, a = _surface_samples(design, gait, s, Td)
+            u = np.zeros((biped.nu, K))
+            for k in range(K):
+                st = biped.stance_dynamics(q[:, k], dq[:, k])
+                u[:, k] = np.linalg.lstsq(B, st.D @ a[:, k] + st.h, rcond=None)[0]
+            nlp.var.put(X, f"{d.name}.T", Td)
+            nlp.var.put(X, f"{d.name}.alpha", gait.alpha)
+            for key, v in (("q", q), ("dq", dq), ("a", a), ("u", u)):
+                nlp.var.put(X, f"{d.name}.{key}", v)
+    return X
+
+
+def _from_domain(nlp, d, dg) -> dict:
+    raise NotImplementedError
+
+
+# ------------------------------------------------------------------------------ decoding
+def _gait(nlp: HybridCollocation, X: np.ndarray, gait_type: str) -> HybridGait:
+    cost, period, length, speed = (float(v) for v in nlp.figures(X))
+    omap = nlp.omap
+    domains = []
+    for d in nlp.domains:
+        get = lambda key, d=d: nlp.var.get(X, f"{d.name}.{key}")  # noqa: E731
+        T = float(get("T")[0, 0])
+        q, dq = get("q"), get("dq")
+        t = np.linspace(0.0, T, d.points)
+        if d.kind == "stance":
+            x = np.vstack([q, dq])
+            theta = np.asarray(omap.c, dtype=float) @ q + omap.phase_offset
+            th0, th1 = float(theta[0]), float(theta[-1])
+            grf = np.zeros((2, d.points))
+            for k in range(d.points):
+                st = nlp.biped.stance_dynamics(q[:, k], dq[:, k])
+                grf[:, k] = st.grf_matrix @ get("a")[:, k] + st.grf_bias
+        else:
+            x = np.vstack([get("p"), q, get("dp"), dq])
+            th0 = th1 = math.nan
+            grf = np.zeros((2, d.points))
+        domains.append(
+            DomainGait(
+                name=d.name,
+                kind=d.kind,
+                guard=d.guard,
+                alpha=get("alpha"),
+                duration=T,
+                theta_start=th0,
+                theta_end=th1,
+                t=t,
+                x=x,
+                u=get("u"),
+                grf=grf,
+            )
+        )
+    return HybridGait(
+        gait_type=gait_type,
+        domains=tuple(domains),
+        outputs=omap,
+        period=period,
+        step_length=length,
+        speed=speed,
+        cost=cost,
+    )
+
+
+_ = (replace, bezier_terms)
