@@ -40,6 +40,7 @@ ORDER = [
     "robot.terrain",
     "robot.writers",
     "robot.model",
+    "robot.flight",
     "robot.planar_tree",
     "robot.symbolic",
     "robot.robots",

@@ -591,6 +591,35 @@ class PlanarBiped:
         ``g`` [rad]."""
         return self._config(as_vector(g, self.nq, "g"))
 
+    def pinocchio_torque(self, u: object) -> np.ndarray:
+        """Generalized force of the inputs u [N m] on the floating model (length ``model.nv``)
+        [N m]: zero on the planar base, the motor torques on their joints' rows; by virtual
+        work ``tau . v = (B u) . dq`` for every floating velocity v with joint rates dq.
+        """
+        tau = np.zeros(self.model.nv)
+        tau[self._vsel] = self._vsign * (self._P.T @ (self._B @ as_vector(u, self.nu, "u")))
+        return tau
+
+    def model_rates(self, v: object) -> np.ndarray:
+        """The model's rates dq [rad/s] of a velocity v of the floating model (length
+        ``model.nv``), or its accelerations [rad/s^2] of an acceleration; the base translation's
+        rows (the whole robot moving) do not enter.
+        """
+        vv = as_vector(v, self.model.nv, "v")
+        return np.array(self._chart_rate(vv[self._vsel] * self._vsign), dtype=float)
+
+    def model_configuration(self, q_pin: object) -> np.ndarray:
+        """The model's coordinates q [rad] of a configuration of the floating model (length
+        ``model.nq``); the base translation does not enter. A continuous joint's angle comes
+        back in (-pi, pi] (its ``(cos, sin)`` pair holds no turn count).
+        """
+        qf = as_vector(q_pin, self.model.nq, "q_pin")
+        g = np.zeros(self.nq)
+        g[self._lin_g] = qf[self._lin_q] * self._lin_sign
+        if self._cont_g.size:
+            g[self._cont_g] = np.arctan2(qf[self._cont_q + 1], qf[self._cont_q])
+        return np.array(self._chart(g), dtype=float)
+
     def motor_torques(self, u: object) -> np.ndarray:
         """Torques of the actuated joints [N m] (in ``description.actuated`` order) for inputs u."""
         return self._K @ as_vector(u, self.nu, "u")
