@@ -35,6 +35,8 @@ __all__ = [
 
 #: The gait types :func:`collocate_gait` designs.
 GAIT_TYPES = ("walking", "running")
+#: The built-in running start spends this share of the step in stance [-].
+STANCE_SHARE = 0.75
 
 
 @dataclass(frozen=True)
@@ -322,11 +324,12 @@ def _start(nlp: HybridCollocation, design: GaitDesign, gait_type: str, start) ->
     length = float(biped.swing_foot_position(q_minus)[0])
     speed = design.problem.target_speed or 0.5
     T = length / speed
+    g0 = biped.gravity
     for d in nlp.domains:
         K = d.points
         s = np.linspace(0.0, 1.0, K)
         if d.kind == "stance":
-            Td = T if gait_type == "walking" else 0.8 * T
+            Td = T if gait_type == "walking" else STANCE_SHARE * T
             q, dq, a = _surface_samples(design, gait, s, Td)
             u = np.zeros((biped.nu, K))
             for k in range(K):
@@ -334,8 +337,30 @@ def _start(nlp: HybridCollocation, design: GaitDesign, gait_type: str, start) ->
                 u[:, k] = np.linalg.lstsq(B, st.D @ a[:, k] + st.h, rcond=None)[0]
             nlp.var.put(X, f"{d.name}.T", Td)
             nlp.var.put(X, f"{d.name}.alpha", gait.alpha)
-            for key, v in (("q", q), ("dq", dq), ("a", a), ("u", u)):
+            stance_end = (q[:, -1], dq[:, -1])
+        else:
+            # A ballistic hop: the foot rises and falls over the flight while the joints move
+            # linearly from the stance's end to the posture that lands on the next stance's start.
+            Td = (1.0 - STANCE_SHARE) * T
+            q_end = biped.relabel(np.r_[gait.configuration(gait.theta_plus), np.zeros(design.n)])
+            q_td = q_end[: design.n]
+            q = np.outer(stance_end[0], 1 - s) + np.outer(q_td, s)
+            dq = np.repeat(((q_td - stance_end[0]) / Td)[:, None], K, axis=1)
+            a = np.zeros_like(q)
+            vz = g0 * Td / 2
+            t = s * Td
+            p_ = np.vstack([speed * t, vz * t - g0 * t**2 / 2])
+            dp = np.vstack([np.full(K, speed), vz - g0 * t])
+            ap = np.vstack([np.zeros(K), np.full(K, -g0)])
+            u = np.zeros((biped.nu, K))
+            alpha = np.outer(design.H0 @ stance_end[0], np.ones(d.order + 1))
+            alpha += np.outer(design.H0 @ (q_td - stance_end[0]), np.linspace(0, 1, d.order + 1))
+            nlp.var.put(X, f"{d.name}.T", Td)
+            nlp.var.put(X, f"{d.name}.alpha", alpha)
+            for key, v in (("p", p_), ("dp", dp), ("ap", ap)):
                 nlp.var.put(X, f"{d.name}.{key}", v)
+        for key, v in (("q", q), ("dq", dq), ("a", a), ("u", u)):
+            nlp.var.put(X, f"{d.name}.{key}", v)
     return X
 
 
