@@ -48,8 +48,6 @@ OUTPUT_RATE = 10.0
 #: Scales of the rows [their unit]: dynamics [N m], defects of q [rad] and dq [rad/s].
 DYNAMICS_SCALE = 10.0
 DEFECT_SCALE = 1.0
-#: What "no clearance asked" is inside the scuff band: a bound this far below ground [m].
-NO_CLEARANCE = 1.0
 
 
 @dataclass(frozen=True)
@@ -142,6 +140,9 @@ class HybridCollocation:
         touchdown_clearance: the trailing foot's height when the leading one lands [m] (flight
             domains only: the landing must be a single-foot impact).
         output_rate: :data:`OUTPUT_RATE` [1/s].
+        extra_phases: stance phases [-] where the kinematic limits (clearance, joints) are
+            imposed besides the problem's (a refinement's: where a dense check found them
+            violated).
 
     Attributes:
         X, g, cost: the program's variables, constraints and objective (CasADi MX).
@@ -156,6 +157,7 @@ class HybridCollocation:
         min_flight_time: float = 0.0,
         touchdown_clearance: float = 0.0,
         output_rate: float = OUTPUT_RATE,
+        extra_phases: tuple[float, ...] = (),
     ) -> None:
         self.design = design
         self.domains = domains
@@ -202,83 +204,169 @@ class HybridCollocation:
                 theta1 = _theta(omap, st["q"][:, K - 1])
                 fn = self._stance_point(d.order)
                 out = fn.map(K)(
-                    st["q"], st["dq"], st["a"], st["u"], ca.repmat(ca.vec(st["alpha"]), 1, K),
+                    st["q"],
+                    st["dq"],
+                    st["a"],
+                    st["u"],
+                    ca.repmat(ca.vec(st["alpha"]), 1, K),
                     ca.repmat(ca.vertcat(theta0, theta1), 1, K),
                 )
                 dyn, vc, y, dy, grf, foot, theta, dtheta, s = out
                 x = ca.vertcat(st["q"], st["dq"])
                 f = ca.vertcat(st["dq"], st["a"])
                 st.update(grf=grf, foot=foot, s=s, theta=theta)
-                self._add(f"{d.name}.dynamics", f"{d.name} dynamics", dyn, 0.0, 0.0,
-                          DYNAMICS_SCALE, "N m")
+                self._add(
+                    f"{d.name}.dynamics", f"{d.name} dynamics", dyn, 0.0, 0.0, DYNAMICS_SCALE, "N m"
+                )
                 fn_n, ft = grf[1, :], grf[0, :]
-                self._add(f"{d.name}.friction", f"{d.name} stance friction",
-                          ca.vertcat(p.mu * fn_n - ft, p.mu * fn_n + ft), 0.0, inf,
-                          force_scale, "N")
+                self._add(
+                    f"{d.name}.friction",
+                    f"{d.name} stance friction",
+                    ca.vertcat(p.mu * fn_n - ft, p.mu * fn_n + ft),
+                    0.0,
+                    inf,
+                    force_scale,
+                    "N",
+                )
                 min_fn = p.min_normal_force if d.guard == "touchdown" else 0.0
-                self._add(f"{d.name}.normal_force", f"{d.name} min stance normal force", fn_n,
-                          min_fn, inf, force_scale, "N")
+                self._add(
+                    f"{d.name}.normal_force",
+                    f"{d.name} min stance normal force",
+                    fn_n,
+                    min_fn,
+                    inf,
+                    force_scale,
+                    "N",
+                )
                 # The phase advances (no stall): dtheta^2 above the problem's bound.
-                self._add(f"{d.name}.stall", f"{d.name} min dtheta (no stall)",
-                          design.direction_sign * dtheta, math.sqrt(p.min_speed_squared), inf,
-                          1.0, "rad/s")
+                self._add(
+                    f"{d.name}.stall",
+                    f"{d.name} min dtheta (no stall)",
+                    design.direction_sign * dtheta,
+                    math.sqrt(p.min_speed_squared),
+                    inf,
+                    1.0,
+                    "rad/s",
+                )
                 # Kinematic limits on the domain's virtual-constraint surface at the problem's
                 # phases (the reduced-order program's: the clearance peaks at a phase, which
                 # the points, spaced in time, need not hit) and at the points.
-                self._surface_limits(d, st, theta0, theta1, touchdown_clearance)
-                need = self._clearance_need(s[:, 1 : K - 1], d, touchdown_clearance)
-                self._add(f"{d.name}.clearance", f"{d.name} swing-foot clearance",
-                          foot[1, 1 : K - 1] - need, 0.0, inf, 0.01, "m")
+                self._surface_limits(d, st, theta0, theta1, touchdown_clearance, extra_phases)
             else:
                 fn = self._flight_point(d.order)
                 s_fixed = ca.DM(np.linspace(0.0, 1.0, K)[None, :])
                 out = fn.map(K)(
-                    st["q"], st["dq"], st["a"], st["u"], st["ap"],
-                    ca.repmat(ca.vec(st["alpha"]), 1, K), s_fixed, ca.repmat(T, 1, K),
+                    st["q"],
+                    st["dq"],
+                    st["a"],
+                    st["u"],
+                    st["ap"],
+                    ca.repmat(ca.vec(st["alpha"]), 1, K),
+                    s_fixed,
+                    ca.repmat(T, 1, K),
                 )
                 dyn, vc, y, dy, foot = out
                 x = ca.vertcat(st["p"], st["q"], st["dp"], st["dq"])
                 f = ca.vertcat(st["dp"], st["dq"], st["ap"], st["a"])
                 st.update(foot=foot)
-                self._add(f"{d.name}.dynamics", f"{d.name} dynamics", dyn, 0.0, 0.0,
-                          DYNAMICS_SCALE, "N m")
+                self._add(
+                    f"{d.name}.dynamics", f"{d.name} dynamics", dyn, 0.0, 0.0, DYNAMICS_SCALE, "N m"
+                )
                 # Both feet above the ground in the air (the world heights).
                 lead = st["p"][1, :] + foot[1, :]
-                self._add(f"{d.name}.lead_height", f"{d.name} leading foot height",
-                          lead[:, 1 : K - 1], 0.0, inf, 0.01, "m")
-                self._add(f"{d.name}.trail_height", f"{d.name} trailing foot height",
-                          st["p"][1, 1:K], 0.0, inf, 0.01, "m")
-                self._add(f"{d.name}.trail_touchdown", f"{d.name} trailing foot at touchdown",
-                          st["p"][1, K - 1], touchdown_clearance, inf, 0.01, "m")
-                self._add(f"{d.name}.duration", f"{d.name} duration", T, min_flight_time, inf,
-                          0.1, "s")
-            self._add(f"{d.name}.outputs", f"{d.name} virtual constraints", vc, 0.0, 0.0,
-                      1.0, "rad/s^2")
-            self._add(f"{d.name}.outputs_start", f"{d.name} outputs at its start",
-                      ca.vertcat(y[:, 0], dy[:, 0]), 0.0, 0.0, 1.0, "rad")
+                self._add(
+                    f"{d.name}.lead_height",
+                    f"{d.name} leading foot height",
+                    lead[:, 1 : K - 1],
+                    0.0,
+                    inf,
+                    0.01,
+                    "m",
+                )
+                self._add(
+                    f"{d.name}.trail_height",
+                    f"{d.name} trailing foot height",
+                    st["p"][1, 1:K],
+                    0.0,
+                    inf,
+                    0.01,
+                    "m",
+                )
+                self._add(
+                    f"{d.name}.trail_touchdown",
+                    f"{d.name} trailing foot at touchdown",
+                    st["p"][1, K - 1],
+                    touchdown_clearance,
+                    inf,
+                    0.01,
+                    "m",
+                )
+                self._add(
+                    f"{d.name}.duration", f"{d.name} duration", T, min_flight_time, inf, 0.1, "s"
+                )
+            self._add(
+                f"{d.name}.outputs", f"{d.name} virtual constraints", vc, 0.0, 0.0, 1.0, "rad/s^2"
+            )
+            self._add(
+                f"{d.name}.outputs_start",
+                f"{d.name} outputs at its start",
+                ca.vertcat(y[:, 0], dy[:, 0]),
+                0.0,
+                0.0,
+                1.0,
+                "rad",
+            )
             # Hermite-Simpson, separated form.
             nodes = list(range(0, K, 2))
             mids = list(range(1, K, 2))
             x0, x1, xm = x[:, nodes[:-1]], x[:, nodes[1:]], x[:, mids]
             f0, f1, fm = f[:, nodes[:-1]], f[:, nodes[1:]], f[:, mids]
-            self._add(f"{d.name}.midpoint", f"{d.name} Hermite midpoints",
-                      xm - (x0 + x1) / 2 - step / 8 * (f0 - f1), 0.0, 0.0, DEFECT_SCALE, "-")
-            self._add(f"{d.name}.simpson", f"{d.name} Simpson defects",
-                      x1 - x0 - step / 6 * (f0 + 4 * fm + f1), 0.0, 0.0, DEFECT_SCALE, "-")
+            self._add(
+                f"{d.name}.midpoint",
+                f"{d.name} Hermite midpoints",
+                xm - (x0 + x1) / 2 - step / 8 * (f0 - f1),
+                0.0,
+                0.0,
+                DEFECT_SCALE,
+                "-",
+            )
+            self._add(
+                f"{d.name}.simpson",
+                f"{d.name} Simpson defects",
+                x1 - x0 - step / 6 * (f0 + 4 * fm + f1),
+                0.0,
+                0.0,
+                DEFECT_SCALE,
+                "-",
+            )
             # Limits at every point.
             tau = motor @ st["u"]
             for j, name in enumerate(design.motor_names):
-                self._add(f"torque:{name}", f"motor {name} torque ({d.name})", tau[j, :],
-                          -u_max[j], u_max[j], float(u_max[j]), "N m")
-            generic = design.generic_matrix
-            offset = design.generic_offset
-            gnames = biped.description.generic_names
-            for kk, lo, hi in design.joint_limits:
-                self._add(f"joint:{gnames[kk]}", f"{gnames[kk]} within [{lo:g}, {hi:g}] rad",
-                          ca.DM(generic[kk][None, :]) @ st["q"] - offset[kk], lo, hi, 1.0,
-                          "rad")
+                self._add(
+                    f"torque:{name}",
+                    f"motor {name} torque ({d.name})",
+                    tau[j, :],
+                    -u_max[j],
+                    u_max[j],
+                    float(u_max[j]),
+                    "N m",
+                )
+            if d.kind == "flight":  # (stance: on its surface, above)
+                generic = design.generic_matrix
+                offset = design.generic_offset
+                gnames = biped.description.generic_names
+                for kk, lo, hi in design.joint_limits:
+                    self._add(
+                        f"joint:{gnames[kk]}",
+                        f"{gnames[kk]} within [{lo:g}, {hi:g}] rad",
+                        ca.DM(generic[kk][None, :]) @ st["q"] - offset[kk],
+                        lo,
+                        hi,
+                        1.0,
+                        "rad",
+                    )
             weights = np.zeros(K)
-            weights[0:K - 1:2] += 1.0
+            weights[0 : K - 1 : 2] += 1.0
             weights[2:K:2] += 1.0
             weights[1:K:2] += 4.0
             h_cost = h_cost + (step / 6) * (ca.sum1(st["u"] ** 2) @ ca.DM(weights))
@@ -290,11 +378,26 @@ class HybridCollocation:
             if d.guard == "liftoff":
                 if d.kind != "stance" or nxt_d.kind != "flight":
                     raise ValueError("a lift-off leads from stance to flight")
-                self._add(f"{d.name}.liftoff", f"{d.name} normal force at lift-off",
-                          st["grf"][1, K - 1], 0.0, 0.0, force_scale, "N")
-                self._add(f"{d.name}.continuity", f"{d.name} -> {nxt_d.name} continuity",
-                          ca.vertcat(nxt["q"][:, 0] - qN, nxt["dq"][:, 0] - dqN,
-                                     nxt["p"][:, 0], nxt["dp"][:, 0]), 0.0, 0.0, 1.0, "-")
+                self._add(
+                    f"{d.name}.liftoff",
+                    f"{d.name} normal force at lift-off",
+                    st["grf"][1, K - 1],
+                    0.0,
+                    0.0,
+                    force_scale,
+                    "N",
+                )
+                self._add(
+                    f"{d.name}.continuity",
+                    f"{d.name} -> {nxt_d.name} continuity",
+                    ca.vertcat(
+                        nxt["q"][:, 0] - qN, nxt["dq"][:, 0] - dqN, nxt["p"][:, 0], nxt["dp"][:, 0]
+                    ),
+                    0.0,
+                    0.0,
+                    1.0,
+                    "-",
+                )
                 continue
             # Touchdown of the swing foot, the impact and the leg swap.
             if d.kind == "stance":
@@ -304,39 +407,82 @@ class HybridCollocation:
                 pN, dpN = st["p"][:, K - 1], st["dp"][:, K - 1]
             foot = tree.swing_foot(qN)
             foot_v = dpN + tree.swing_foot_jacobian(qN) @ dqN
-            self._add(f"{d.name}.touchdown", "touchdown height", pN[1] + foot[1], 0.0, 0.0,
-                      0.1, "m")
+            self._add(
+                f"{d.name}.touchdown", "touchdown height", pN[1] + foot[1], 0.0, 0.0, 0.1, "m"
+            )
             hi = inf if p.max_touchdown_speed is None else p.max_touchdown_speed
-            self._add("touchdown_speed", "swing foot touchdown speed (downward)", -foot_v[1],
-                      p.min_touchdown_speed, hi, 1.0, "m/s")
+            self._add(
+                "touchdown_speed",
+                "swing foot touchdown speed (downward)",
+                -foot_v[1],
+                p.min_touchdown_speed,
+                hi,
+                1.0,
+                "m/s",
+            )
             if p.max_touchdown_swing_speed is not None and d.kind == "stance":
                 v = p.max_touchdown_swing_speed
-                self._add("touchdown_swing", "swing foot horizontal speed at touchdown",
-                          foot_v[0], -v, v, 1.0, "m/s")
+                self._add(
+                    "touchdown_swing",
+                    "swing foot horizontal speed at touchdown",
+                    foot_v[0],
+                    -v,
+                    v,
+                    1.0,
+                    "m/s",
+                )
             imp = tree.impact_from(qN, ca.vertcat(dpN, dqN))
-            self._add("impact_normal", "impact normal impulse", imp.impulse[1], 0.0, inf,
-                      10.0, "N s")
-            self._add("impact_friction", "impact friction",
-                      ca.vertcat(p.mu * imp.impulse[1] - imp.impulse[0],
-                                 p.mu * imp.impulse[1] + imp.impulse[0]), 0.0, inf, 10.0, "N s")
-            self._add("liftoff", "new swing foot lift-off velocity", imp.swing_foot_velocity[1],
-                      0.0, inf, 1.0, "m/s")
-            self._add(f"{d.name}.periodic", f"{d.name} -> {nxt_d.name} impact and leg swap",
-                      ca.vertcat(nxt["q"][:, 0] - tree.relabel_position(qN),
-                                 nxt["dq"][:, 0] - imp.dq_plus), 0.0, 0.0, 1.0, "-")
+            self._add(
+                "impact_normal", "impact normal impulse", imp.impulse[1], 0.0, inf, 10.0, "N s"
+            )
+            self._add(
+                "impact_friction",
+                "impact friction",
+                ca.vertcat(
+                    p.mu * imp.impulse[1] - imp.impulse[0], p.mu * imp.impulse[1] + imp.impulse[0]
+                ),
+                0.0,
+                inf,
+                10.0,
+                "N s",
+            )
+            self._add(
+                "liftoff",
+                "new swing foot lift-off velocity",
+                imp.swing_foot_velocity[1],
+                0.0,
+                inf,
+                1.0,
+                "m/s",
+            )
+            self._add(
+                f"{d.name}.periodic",
+                f"{d.name} -> {nxt_d.name} impact and leg swap",
+                ca.vertcat(
+                    nxt["q"][:, 0] - tree.relabel_position(qN), nxt["dq"][:, 0] - imp.dq_plus
+                ),
+                0.0,
+                0.0,
+                1.0,
+                "-",
+            )
             step_length = pN[0] + foot[0]
         self._add("step_length", "step length", step_length, 0.0, inf, 0.1, "m")
         speed = step_length / period
         if p.target_speed is not None:
             tol = p.speed_tolerance
-            self._add("speed", "speed", speed, p.target_speed - tol, p.target_speed + tol,
-                      1.0, "m/s")
+            self._add(
+                "speed", "speed", speed, p.target_speed - tol, p.target_speed + tol, 1.0, "m/s"
+            )
         self.X = var.vector()
         self.g = ca.vertcat(*self._g)
         self.cost = h_cost / step_length
         self.figures = ca.Function(
-            "figures", [self.X], [self.cost, period, step_length, speed],
-            ["X"], ["cost", "period", "step_length", "speed"],
+            "figures",
+            [self.X],
+            [self.cost, period, step_length, speed],
+            ["X"],
+            ["cost", "period", "step_length", "speed"],
         )
 
     # ------------------------------------------------------------------------------ rows
@@ -361,13 +507,16 @@ class HybridCollocation:
         raise IndexError(index)
 
     # ----------------------------------------------------------------------- point functions
-    def _surface_limits(self, d: Domain, st: dict, theta0, theta1, floor: float) -> None:
+    def _surface_limits(self, d: Domain, st: dict, theta0, theta1, floor: float, extra) -> None:
         """Clearance and joint limits at fixed phases of a stance domain's surface
-        ``q(s) = H^-1 [theta(s) - c0; h(s)]``."""
+        ``q(s) = H^-1 [theta(s) - c0; h(s)]``: the problem's phases and ``extra``."""
         design, omap = self.design, self.omap
         Hi = ca.DM(np.asarray(omap.Hinv, dtype=float))
-        s_clear = np.asarray(design.clearance_phases(), dtype=float)
-        s_lim = np.asarray(design.limit_phases(), dtype=float)
+        extra = np.asarray(extra, dtype=float)
+        lo, hi = design.scuff_band
+        inner = extra[(extra > 0) & (extra < 1)]
+        s_clear = np.union1d(design.clearance_phases(), inner[(inner <= lo) | (inner >= hi)])
+        s_lim = np.union1d(design.limit_phases(), inner)
         alpha = st["alpha"]
 
         def surface(phases):
@@ -385,31 +534,29 @@ class HybridCollocation:
         else:
             need = np.asarray(design.required_clearance(s_clear), dtype=float)
         self.surface_phases = {"clearance": s_clear, "limits": s_lim}
-        self._add(f"{d.name}.clearance_phases", f"{d.name} swing-foot clearance on the surface",
-                  heights - ca.DM(need[None, :]), 0.0, math.inf, 0.01, "m")
+        self._add(
+            f"{d.name}.clearance_phases",
+            f"{d.name} swing-foot clearance on the surface",
+            heights - ca.DM(need[None, :]),
+            0.0,
+            math.inf,
+            0.01,
+            "m",
+        )
         q_lim = surface(s_lim)
         generic = design.generic_matrix
         offset = design.generic_offset
         gnames = self.biped.description.generic_names
         for kk, lo, hi in design.joint_limits:
-            self._add(f"joint:{gnames[kk]}", f"{gnames[kk]} within [{lo:g}, {hi:g}] rad (surface)",
-                      ca.DM(generic[kk][None, :]) @ q_lim - offset[kk], lo, hi, 1.0, "rad")
-
-    def _clearance_need(self, s, d: Domain, floor: float):
-        """The required swing-foot height at the stance phases ``s`` [m]: the problem's ramp
-        outside its scuff band, nothing inside it or at the ends (walking), and in running
-        the ramp's peak held over the whole stance but its start."""
-        design = self.design
-        if d.guard == "liftoff":
-            # Running: the swing foot is in the air from touchdown to lift-off.
-            return ca.DM.ones(1, s.shape[1]) * floor
-        lo, hi = design.scuff_band
-        # required_clearance's ramp (1 at the band, 0 at the ends), nothing inside the band.
-        up = s / lo if lo > 0 else 1.0
-        down = (1 - s) / (1 - hi) if hi < 1 else 1.0
-        ramp = ca.fmin(ca.fmax(ca.if_else(s <= lo, up, down), 0.0), 1.0)
-        inside = (s > lo) * (s < hi)
-        return ca.if_else(inside, -NO_CLEARANCE, design.min_clearance * ramp)
+            self._add(
+                f"joint:{gnames[kk]}",
+                f"{gnames[kk]} within [{lo:g}, {hi:g}] rad (surface)",
+                ca.DM(generic[kk][None, :]) @ q_lim - offset[kk],
+                lo,
+                hi,
+                1.0,
+                "rad",
+            )
 
     def _stance_point(self, order: int) -> ca.Function:
         """One stance point's terms as a CasADi function (built once, mapped over points)."""

@@ -22,6 +22,7 @@ from .._repr import compact_repr
 from ..exceptions import ParameterError
 from .collocation import OUTPUT_RATE, Domain, HybridCollocation, bezier_terms
 from .gait import BezierGait
+from .hybrid_check import dense_margins, reintegrate, violated_phases
 from .problem import GaitDesign, GaitProblem
 
 __all__ = [
@@ -53,6 +54,8 @@ class CollocationSettings:
         tolerance: IPOPT's convergence tolerance.
         max_iterations: IPOPT's iteration limit.
         dense_samples: samples per domain of the dense check.
+        max_refinements: solves again with the phases where the dense check found a kinematic
+            limit violated (like the reduced-order optimizer's refinement, without tightening).
     """
 
     stance_intervals: int = 40
@@ -64,14 +67,21 @@ class CollocationSettings:
     tolerance: float = 1e-10
     max_iterations: int = 3000
     dense_samples: int = 2000
+    max_refinements: int = 4
 
     def __post_init__(self) -> None:
+        if not isinstance(self.max_refinements, int) or self.max_refinements < 0:
+            raise ParameterError(
+                f"max_refinements must be an integer >= 0, got {self.max_refinements!r}"
+            )
         for name in ("stance_intervals", "flight_intervals", "max_iterations", "dense_samples"):
             v = getattr(self, name)
             if not isinstance(v, int) or isinstance(v, bool) or v < 2:
                 raise ParameterError(f"{name} must be an integer >= 2, got {v!r}")
         if not isinstance(self.flight_order, int) or not 3 <= self.flight_order <= 12:
-            raise ParameterError(f"flight_order must be an integer in [3, 12], got {self.flight_order!r}")
+            raise ParameterError(
+                f"flight_order must be an integer in [3, 12], got {self.flight_order!r}"
+            )
         for name in ("min_flight_time", "touchdown_clearance", "output_rate", "tolerance"):
             v = getattr(self, name)
             if not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
@@ -167,6 +177,8 @@ class CollocationResult:
         dense_margins: each path constraint's smallest margin on the dense trajectory, in its
             unit (negative: violated).
         worst: the violated dense constraint with the smallest margin, or "".
+        extra_phases: the stance phases [-] refinements added to the kinematic limits.
+        refinements: how many times the program was solved again with them.
     """
 
     gait: HybridGait
@@ -180,6 +192,8 @@ class CollocationResult:
     reintegration_error: float
     dense_margins: dict = field(repr=False)
     worst: str = ""
+    extra_phases: tuple[float, ...] = ()
+    refinements: int = 0
 
     def __repr__(self) -> str:
         return compact_repr(self)
@@ -199,6 +213,8 @@ class CollocationResult:
 REINTEGRATION_TOL = 1e-6
 #: Margin below which a dense constraint counts as violated [its unit].
 DENSE_TOL = 1e-6
+#: IPOPT's constraint violation tolerance [scaled rows].
+CONSTRAINT_TOL = 1e-10
 
 
 def _domains(gait_type: str, problem: GaitProblem, settings: CollocationSettings) -> tuple:
@@ -239,18 +255,64 @@ def collocate_gait(
     t0 = time.perf_counter()
     design = GaitDesign(biped, problem, warn=False)
     domains = _domains(gait_type, problem, settings)
-    nlp = HybridCollocation(
-        design,
-        domains,
-        min_flight_time=settings.min_flight_time if gait_type == "running" else 0.0,
-        touchdown_clearance=settings.touchdown_clearance,
-        output_rate=settings.output_rate,
+    extra: tuple[float, ...] = ()
+    X = None
+    iterations = 0
+    build = 0.0
+    for refinement in range(settings.max_refinements + 1):
+        tb = time.perf_counter()
+        nlp = HybridCollocation(
+            design,
+            domains,
+            min_flight_time=settings.min_flight_time if gait_type == "running" else 0.0,
+            touchdown_clearance=settings.touchdown_clearance,
+            output_rate=settings.output_rate,
+            extra_phases=extra,
+        )
+        solver = _solver(nlp, settings)
+        build += time.perf_counter() - tb
+        X0 = _start(nlp, design, gait_type, start) if X is None else X
+        lbx, ubx = nlp.var.bounds()
+        lbg, ubg = nlp.constraint_bounds()
+        out = solver(x0=np.clip(X0, lbx, ubx), lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+        stats = solver.stats()
+        iterations += int(stats.get("iter_count", 0))
+        status = str(stats.get("return_status", "unknown"))
+        X = np.asarray(out["x"], dtype=float).ravel()
+        g = np.asarray(out["g"], dtype=float).ravel()
+        gait = _gait(nlp, X, gait_type)
+        converged = status in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+        if not converged:
+            break
+        dense = reintegrate(nlp, gait, settings.dense_samples)
+        more = violated_phases(nlp, gait, dense, DENSE_TOL)
+        if not more:
+            break
+        extra = tuple(sorted(set(extra) | set(more)))
+    defect = float(np.max(np.maximum(lbg - g, g - ubg), initial=0.0))
+    margins = dense_margins(nlp, gait, dense) if converged else {}
+    violated = {k: v for k, v in margins.items() if v < -DENSE_TOL}
+    worst = min(violated, key=violated.get) if violated else ""
+    return CollocationResult(
+        gait=gait,
+        converged=converged,
+        status=status,
+        message=f"IPOPT: {status.replace('_', ' ').lower()}"
+        + (f"; dense check: {worst} violated by {-violated[worst]:.3g}" if worst else ""),
+        iterations=iterations,
+        solve_time=time.perf_counter() - t0,
+        build_time=build,
+        max_defect=defect,
+        reintegration_error=dense.error if converged else math.nan,
+        dense_margins=margins,
+        worst=worst,
+        extra_phases=extra,
+        refinements=refinement,
     )
-    build = time.perf_counter() - t0
-    X0 = _start(nlp, design, gait_type, start)
-    lbx, ubx = nlp.var.bounds()
-    lbg, ubg = nlp.constraint_bounds()
-    solver = ca.nlpsol(
+
+
+def _solver(nlp: HybridCollocation, settings: CollocationSettings) -> ca.Function:
+    return ca.nlpsol(
         "collocation",
         "ipopt",
         {"x": nlp.X, "f": nlp.cost, "g": nlp.g},
@@ -263,30 +325,9 @@ def collocate_gait(
                 "tol": settings.tolerance,
                 "max_iter": settings.max_iterations,
                 "mu_strategy": "adaptive",
-                "constr_viol_tol": 1e-10,
+                "constr_viol_tol": CONSTRAINT_TOL,
             },
         },
-    )
-    out = solver(x0=np.clip(X0, lbx, ubx), lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
-    stats = solver.stats()
-    status = str(stats.get("return_status", "unknown"))
-    X = np.asarray(out["x"], dtype=float).ravel()
-    g = np.asarray(out["g"], dtype=float).ravel()
-    defect = float(np.max(np.maximum(lbg - g, g - ubg), initial=0.0))
-    gait = _gait(nlp, X, gait_type)
-    converged = status in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
-    return CollocationResult(
-        gait=gait,
-        converged=converged,
-        status=status,
-        message=f"IPOPT: {status.replace('_', ' ').lower()}",
-        iterations=int(stats.get("iter_count", 0)),
-        solve_time=time.perf_counter() - t0,
-        build_time=build,
-        max_defect=defect,
-        reintegration_error=math.nan,
-        dense_margins={},
-        worst="",
     )
 
 
