@@ -38,7 +38,15 @@ from ..robot.planar_tree import planar_tree
 from ..robot.symbolic import SymbolicTree
 from .transcription import NLPRow
 
-__all__ = ["DOMAIN_KINDS", "OUTPUT_RATE", "Domain", "HybridCollocation", "bezier_terms"]
+__all__ = [
+    "DOMAIN_KINDS",
+    "OUTPUT_RATE",
+    "SCHEMES",
+    "Domain",
+    "HybridCollocation",
+    "bezier_terms",
+    "radau_matrices",
+]
 
 #: The contact sets a domain may have: the first leg's foot pinned, or none.
 DOMAIN_KINDS = ("stance", "flight")
@@ -50,6 +58,31 @@ DYNAMICS_SCALE = 10.0
 DEFECT_SCALE = 1.0
 
 
+#: The collocation schemes: Hermite-Simpson (separated form: nodes and midpoints, fourth
+#: order) and Legendre-Gauss-Radau (Radau IIA of a degree per interval, order 2 degree - 1).
+SCHEMES = ("radau", "hermite-simpson")
+
+
+def radau_matrices(degree: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The Radau IIA collocation of ``degree`` on [0, 1]: the points ``tau`` (0 first, then
+    the ``degree`` Radau points, 1 last), the derivative matrix ``C`` ((degree, degree + 1):
+    ``x'(tau_j) = sum_r C[j-1, r] x(tau_r)`` at the Radau points) and the quadrature weights
+    ``w`` (degree) of ``int_0^1 f = sum_j w_j f(tau_j)``."""
+    tau = np.r_[0.0, np.asarray(ca.collocation_points(degree, "radau"), dtype=float)]
+    C = np.zeros((degree, degree + 1))
+    w = np.zeros(degree)
+    for r in range(degree + 1):
+        basis = np.poly1d([1.0])
+        for k in range(degree + 1):
+            if k != r:
+                basis *= np.poly1d([1.0, -tau[k]]) / (tau[r] - tau[k])
+        deriv = np.polyder(basis)
+        C[:, r] = deriv(tau[1:])
+        if r > 0:
+            w[r - 1] = np.polyint(basis)(1.0)
+    return tau, C, w
+
+
 @dataclass(frozen=True)
 class Domain:
     """One domain of a hybrid gait.
@@ -57,10 +90,12 @@ class Domain:
     Attributes:
         name: what the domain is called (``"stance"``, ``"flight"``).
         kind: its contact set, one of :data:`DOMAIN_KINDS`.
-        intervals: Hermite-Simpson intervals (points: ``2 intervals + 1``).
+        intervals: collocation intervals.
         order: Bezier order of its virtual constraints (>= 3).
         guard: what ends it: ``"touchdown"`` (the swing foot reaches the ground) or
             ``"liftoff"`` (the stance foot's normal force reaches zero).
+        scheme: one of :data:`SCHEMES`.
+        degree: the Radau degree (collocation points per interval).
     """
 
     name: str
@@ -68,11 +103,42 @@ class Domain:
     intervals: int
     order: int
     guard: str
+    scheme: str = "radau"
+    degree: int = 4
+
+    @property
+    def per_interval(self) -> int:
+        """Points per interval after its first: 2 (Hermite-Simpson), the degree (Radau)."""
+        return 2 if self.scheme == "hermite-simpson" else self.degree
 
     @property
     def points(self) -> int:
-        """Collocation points (nodes and midpoints)."""
-        return 2 * self.intervals + 1
+        """Points of the domain, its ends included."""
+        return self.per_interval * self.intervals + 1
+
+    @property
+    def fractions(self) -> np.ndarray:
+        """The points' times as fractions of the domain's duration [-]."""
+        if self.scheme == "hermite-simpson":
+            return np.linspace(0.0, 1.0, self.points)
+        tau = radau_matrices(self.degree)[0]
+        starts = np.arange(self.intervals)[:, None]
+        inner = ((starts + tau[None, 1:]) / self.intervals).ravel()
+        return np.r_[0.0, inner]
+
+    def quadrature(self) -> np.ndarray:
+        """Weights of ``int_0^1 f dt/T = sum_k w_k f(t_k)`` over the points [-]."""
+        K, N = self.points, self.intervals
+        w = np.zeros(K)
+        if self.scheme == "hermite-simpson":
+            w[0 : K - 1 : 2] += 1.0
+            w[2:K:2] += 1.0
+            w[1:K:2] += 4.0
+            return w / (6 * N)
+        rw = radau_matrices(self.degree)[2]
+        for i in range(N):
+            w[1 + i * self.degree : 1 + (i + 1) * self.degree] += rw / N
+        return w
 
 
 def bezier_terms(alpha, s, order: int):
@@ -254,7 +320,7 @@ class HybridCollocation:
                 self._surface_limits(d, st, theta0, theta1, touchdown_clearance, extra_phases)
             else:
                 fn = self._flight_point(d.order)
-                s_fixed = ca.DM(np.linspace(0.0, 1.0, K)[None, :])
+                s_fixed = ca.DM(d.fractions[None, :])
                 out = fn.map(K)(
                     st["q"],
                     st["dq"],
@@ -316,29 +382,7 @@ class HybridCollocation:
                 1.0,
                 "rad",
             )
-            # Hermite-Simpson, separated form.
-            nodes = list(range(0, K, 2))
-            mids = list(range(1, K, 2))
-            x0, x1, xm = x[:, nodes[:-1]], x[:, nodes[1:]], x[:, mids]
-            f0, f1, fm = f[:, nodes[:-1]], f[:, nodes[1:]], f[:, mids]
-            self._add(
-                f"{d.name}.midpoint",
-                f"{d.name} Hermite midpoints",
-                xm - (x0 + x1) / 2 - step / 8 * (f0 - f1),
-                0.0,
-                0.0,
-                DEFECT_SCALE,
-                "-",
-            )
-            self._add(
-                f"{d.name}.simpson",
-                f"{d.name} Simpson defects",
-                x1 - x0 - step / 6 * (f0 + 4 * fm + f1),
-                0.0,
-                0.0,
-                DEFECT_SCALE,
-                "-",
-            )
+            self._defects(d, x, f, step)
             # Limits at every point.
             tau = motor @ st["u"]
             for j, name in enumerate(design.motor_names):
@@ -365,11 +409,7 @@ class HybridCollocation:
                         1.0,
                         "rad",
                     )
-            weights = np.zeros(K)
-            weights[0 : K - 1 : 2] += 1.0
-            weights[2:K:2] += 1.0
-            weights[1:K:2] += 4.0
-            h_cost = h_cost + (step / 6) * (ca.sum1(st["u"] ** 2) @ ca.DM(weights))
+            h_cost = h_cost + T * (ca.sum1(st["u"] ** 2) @ ca.DM(d.quadrature()))
         # Guards and resets.
         for i, (d, st) in enumerate(zip(domains, states, strict=True)):
             nxt_d, nxt = domains[(i + 1) % len(domains)], states[(i + 1) % len(domains)]
@@ -405,8 +445,9 @@ class HybridCollocation:
                 dpN = ca.DM.zeros(2, 1)
             else:
                 pN, dpN = st["p"][:, K - 1], st["dp"][:, K - 1]
-            foot = tree.swing_foot(qN)
-            foot_v = dpN + tree.swing_foot_jacobian(qN) @ dqN
+            foot, foot_v, dq_plus, impulse, new_swing = self._touchdown_function()(
+                qN, ca.vertcat(dpN, dqN)
+            )
             self._add(
                 f"{d.name}.touchdown", "touchdown height", pN[1] + foot[1], 0.0, 0.0, 0.1, "m"
             )
@@ -431,16 +472,11 @@ class HybridCollocation:
                     1.0,
                     "m/s",
                 )
-            imp = tree.impact_from(qN, ca.vertcat(dpN, dqN))
-            self._add(
-                "impact_normal", "impact normal impulse", imp.impulse[1], 0.0, inf, 10.0, "N s"
-            )
+            self._add("impact_normal", "impact normal impulse", impulse[1], 0.0, inf, 10.0, "N s")
             self._add(
                 "impact_friction",
                 "impact friction",
-                ca.vertcat(
-                    p.mu * imp.impulse[1] - imp.impulse[0], p.mu * imp.impulse[1] + imp.impulse[0]
-                ),
+                ca.vertcat(p.mu * impulse[1] - impulse[0], p.mu * impulse[1] + impulse[0]),
                 0.0,
                 inf,
                 10.0,
@@ -449,7 +485,7 @@ class HybridCollocation:
             self._add(
                 "liftoff",
                 "new swing foot lift-off velocity",
-                imp.swing_foot_velocity[1],
+                new_swing[1],
                 0.0,
                 inf,
                 1.0,
@@ -458,9 +494,7 @@ class HybridCollocation:
             self._add(
                 f"{d.name}.periodic",
                 f"{d.name} -> {nxt_d.name} impact and leg swap",
-                ca.vertcat(
-                    nxt["q"][:, 0] - tree.relabel_position(qN), nxt["dq"][:, 0] - imp.dq_plus
-                ),
+                ca.vertcat(nxt["q"][:, 0] - tree.relabel_position(qN), nxt["dq"][:, 0] - dq_plus),
                 0.0,
                 0.0,
                 1.0,
@@ -483,6 +517,50 @@ class HybridCollocation:
             [self.cost, period, step_length, speed],
             ["X"],
             ["cost", "period", "step_length", "speed"],
+        )
+
+    def _defects(self, d: Domain, x, f, step) -> None:
+        """The collocation equations of a domain: states ``x`` and their rates ``f`` at its
+        points, ``step`` the interval's time [s]."""
+        K = d.points
+        if d.scheme == "hermite-simpson":
+            nodes = list(range(0, K, 2))
+            mids = list(range(1, K, 2))
+            x0, x1, xm = x[:, nodes[:-1]], x[:, nodes[1:]], x[:, mids]
+            f0, f1, fm = f[:, nodes[:-1]], f[:, nodes[1:]], f[:, mids]
+            self._add(
+                f"{d.name}.midpoint",
+                f"{d.name} Hermite midpoints",
+                xm - (x0 + x1) / 2 - step / 8 * (f0 - f1),
+                0.0,
+                0.0,
+                DEFECT_SCALE,
+                "-",
+            )
+            self._add(
+                f"{d.name}.simpson",
+                f"{d.name} Simpson defects",
+                x1 - x0 - step / 6 * (f0 + 4 * fm + f1),
+                0.0,
+                0.0,
+                DEFECT_SCALE,
+                "-",
+            )
+            return
+        _, C, _ = radau_matrices(d.degree)
+        Cm = ca.DM(C.T)  # (degree + 1, degree)
+        rows = []
+        for i in range(d.intervals):
+            cols = list(range(i * d.degree, (i + 1) * d.degree + 1))
+            rows.append(x[:, cols] @ Cm - step * f[:, cols[1:]])
+        self._add(
+            f"{d.name}.radau",
+            f"{d.name} Radau collocation",
+            ca.horzcat(*rows),
+            0.0,
+            0.0,
+            DEFECT_SCALE,
+            "-",
         )
 
     # ------------------------------------------------------------------------------ rows
@@ -517,18 +595,14 @@ class HybridCollocation:
         inner = extra[(extra > 0) & (extra < 1)]
         s_clear = np.union1d(design.clearance_phases(), inner[(inner <= lo) | (inner >= hi)])
         s_lim = np.union1d(design.limit_phases(), inner)
-        alpha = st["alpha"]
+        point = self._surface_function(d.order)
+        args = (ca.vec(st["alpha"]), theta0, theta1)
 
         def surface(phases):
-            cols = []
-            for v in phases:
-                h, _, _ = bezier_terms(alpha, float(v), d.order)
-                theta = theta0 + (theta1 - theta0) * float(v) - omap.phase_offset
-                cols.append(Hi @ ca.vertcat(theta, h))
-            return ca.horzcat(*cols)
+            q, height = point.map(len(phases))(*args, ca.DM(np.asarray(phases)[None, :]))
+            return q, height
 
-        q_clear = surface(s_clear)
-        heights = ca.horzcat(*[self.tree.swing_foot(q_clear[:, k])[1] for k in range(len(s_clear))])
+        q_clear, heights = surface(s_clear)
         if d.guard == "liftoff":
             need = np.full(len(s_clear), floor)
         else:
@@ -543,7 +617,7 @@ class HybridCollocation:
             0.01,
             "m",
         )
-        q_lim = surface(s_lim)
+        q_lim, _ = surface(s_lim)
         generic = design.generic_matrix
         offset = design.generic_offset
         gnames = self.biped.description.generic_names
@@ -557,6 +631,36 @@ class HybridCollocation:
                 1.0,
                 "rad",
             )
+
+    def _surface_function(self, order: int) -> ca.Function:
+        """``(alpha, theta_0, theta_1, s) -> (q, swing-foot height)`` on a stance surface."""
+        omap, m = self.omap, self.m
+        alpha = ca.SX.sym("alpha", m * (order + 1))
+        th0, th1, s = ca.SX.sym("theta0"), ca.SX.sym("theta1"), ca.SX.sym("s")
+        h, _, _ = bezier_terms(ca.reshape(alpha, m, order + 1), s, order)
+        Hi = ca.DM(np.asarray(omap.Hinv, dtype=float))
+        q = Hi @ ca.vertcat(th0 + (th1 - th0) * s - omap.phase_offset, h)
+        return ca.Function("surface", [alpha, th0, th1, s], [q, self.tree.swing_foot(q)[1]])
+
+    def _touchdown_function(self) -> ca.Function:
+        """``(q, dqe) -> (swing foot [m], its velocity [m/s], dq+ [rad/s], impulse [N s], the
+        new swing foot's velocity [m/s])`` of a touchdown, as an SX function (the impact's
+        linear solves then expand into the program's SX graph)."""
+        n, tree = self.n, self.tree
+        q, dqe = ca.SX.sym("q", n), ca.SX.sym("dqe", n + 2)
+        J = tree.swing_foot_jacobian(q)
+        imp = tree.impact_from(q, dqe)
+        return ca.Function(
+            "touchdown",
+            [q, dqe],
+            [
+                tree.swing_foot(q),
+                dqe[0:2] + J @ dqe[2:],
+                imp.dq_plus,
+                imp.impulse,
+                imp.swing_foot_velocity,
+            ],
+        )
 
     def _stance_point(self, order: int) -> ca.Function:
         """One stance point's terms as a CasADi function (built once, mapped over points)."""

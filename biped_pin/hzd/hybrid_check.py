@@ -41,8 +41,8 @@ class DenseTrajectory:
         t: per domain, times from its start [s].
         x: per domain, states (stance ``[q, dq]``, flight ``[p, q, dp, dq]``), (dims, samples).
         u: per domain, inputs [N m]; grf: per domain, ``[F_T, F_N]`` [N] (zero in flight).
-        error: the largest distance of the integration from the collocation points, over every
-            state entry [rad, rad/s, m, m/s].
+        error: the largest distance of the integration from the collocation's mesh nodes (the
+            intervals' ends), over every state entry [rad, rad/s, m, m/s].
     """
 
     t: tuple = field(repr=False)
@@ -146,8 +146,11 @@ def reintegrate(nlp, gait, samples: int) -> DenseTrajectory:
         X = sol.y
         if X.shape[1] != t_dense.size:  # the integration stopped early
             return DenseTrajectory(tuple(ts), tuple(xs), tuple(us), tuple(grfs), math.inf)
-        at_points = np.searchsorted(t_dense, dg.t)
-        error = max(error, float(np.max(np.abs(X[:, at_points] - dg.x))))
+        # The mesh nodes (interval ends): where a collocation's states are accurate to its
+        # order (Radau's interior points to a lower one).
+        nodes = np.arange(0, d.points, d.per_interval)
+        at_nodes = np.searchsorted(t_dense, dg.t[nodes])
+        error = max(error, float(np.max(np.abs(X[:, at_nodes] - dg.x[:, nodes]))))
         U = np.zeros((B.shape[1], t_dense.size))
         F = np.zeros((2, t_dense.size))
         for k in range(t_dense.size):

@@ -45,8 +45,10 @@ class CollocationSettings:
     """The tunables of a collocation.
 
     Attributes:
-        stance_intervals: Hermite-Simpson intervals of a stance domain.
+        stance_intervals: collocation intervals of a stance domain.
         flight_intervals: of a flight domain.
+        scheme: ``"radau"`` (Legendre-Gauss-Radau, the default) or ``"hermite-simpson"``.
+        degree: Radau points per interval.
         flight_order: Bezier order of the flight's virtual constraints.
         min_flight_time: the shortest flight of a running gait [s].
         touchdown_clearance: the trailing foot's height when the leading one lands [m].
@@ -58,8 +60,10 @@ class CollocationSettings:
             limit violated (like the reduced-order optimizer's refinement, without tightening).
     """
 
-    stance_intervals: int = 40
-    flight_intervals: int = 16
+    stance_intervals: int = 12
+    flight_intervals: int = 3
+    scheme: str = "radau"
+    degree: int = 5
     flight_order: int = 4
     min_flight_time: float = 0.05
     touchdown_clearance: float = 0.01
@@ -218,11 +222,23 @@ CONSTRAINT_TOL = 1e-10
 
 
 def _domains(gait_type: str, problem: GaitProblem, settings: CollocationSettings) -> tuple:
+    scheme = {"scheme": settings.scheme, "degree": settings.degree}
     if gait_type == "walking":
-        return (Domain("stance", "stance", settings.stance_intervals, problem.order, "touchdown"),)
+        return (
+            Domain(
+                "stance", "stance", settings.stance_intervals, problem.order, "touchdown", **scheme
+            ),
+        )
     return (
-        Domain("stance", "stance", settings.stance_intervals, problem.order, "liftoff"),
-        Domain("flight", "flight", settings.flight_intervals, settings.flight_order, "touchdown"),
+        Domain("stance", "stance", settings.stance_intervals, problem.order, "liftoff", **scheme),
+        Domain(
+            "flight",
+            "flight",
+            settings.flight_intervals,
+            settings.flight_order,
+            "touchdown",
+            **scheme,
+        ),
     )
 
 
@@ -368,7 +384,7 @@ def _start(nlp: HybridCollocation, design: GaitDesign, gait_type: str, start) ->
     g0 = biped.gravity
     for d in nlp.domains:
         K = d.points
-        s = np.linspace(0.0, 1.0, K)
+        s = d.fractions
         if d.kind == "stance":
             Td = T if gait_type == "walking" else STANCE_SHARE * T
             q, dq, a = _surface_samples(design, gait, s, Td)
@@ -418,7 +434,7 @@ def _gait(nlp: HybridCollocation, X: np.ndarray, gait_type: str) -> HybridGait:
         get = lambda key, d=d: nlp.var.get(X, f"{d.name}.{key}")  # noqa: E731
         T = float(get("T")[0, 0])
         q, dq = get("q"), get("dq")
-        t = np.linspace(0.0, T, d.points)
+        t = T * d.fractions
         if d.kind == "stance":
             x = np.vstack([q, dq])
             theta = np.asarray(omap.c, dtype=float) @ q + omap.phase_offset
