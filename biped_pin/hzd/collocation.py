@@ -70,16 +70,20 @@ def radau_matrices(degree: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     ``w`` (degree) of ``int_0^1 f = sum_j w_j f(tau_j)``."""
     tau = np.r_[0.0, np.asarray(ca.collocation_points(degree, "radau"), dtype=float)]
     C = np.zeros((degree, degree + 1))
-    w = np.zeros(degree)
     for r in range(degree + 1):
         basis = np.poly1d([1.0])
         for k in range(degree + 1):
             if k != r:
                 basis *= np.poly1d([1.0, -tau[k]]) / (tau[r] - tau[k])
-        deriv = np.polyder(basis)
-        C[:, r] = deriv(tau[1:])
-        if r > 0:
-            w[r - 1] = np.polyint(basis)(1.0)
+        C[:, r] = np.polyder(basis)(tau[1:])
+    # The quadrature interpolates at the Radau points alone (exact to degree 2 degree - 2).
+    w = np.zeros(degree)
+    for r in range(degree):
+        basis = np.poly1d([1.0])
+        for k in range(degree):
+            if k != r:
+                basis *= np.poly1d([1.0, -tau[1 + k]]) / (tau[1 + r] - tau[1 + k])
+        w[r] = np.polyint(basis)(1.0)
     return tau, C, w
 
 
@@ -588,8 +592,7 @@ class HybridCollocation:
     def _surface_limits(self, d: Domain, st: dict, theta0, theta1, floor: float, extra) -> None:
         """Clearance and joint limits at fixed phases of a stance domain's surface
         ``q(s) = H^-1 [theta(s) - c0; h(s)]``: the problem's phases and ``extra``."""
-        design, omap = self.design, self.omap
-        Hi = ca.DM(np.asarray(omap.Hinv, dtype=float))
+        design = self.design
         extra = np.asarray(extra, dtype=float)
         lo, hi = design.scuff_band
         inner = extra[(extra > 0) & (extra < 1)]
@@ -602,7 +605,7 @@ class HybridCollocation:
             q, height = point.map(len(phases))(*args, ca.DM(np.asarray(phases)[None, :]))
             return q, height
 
-        q_clear, heights = surface(s_clear)
+        _, heights = surface(s_clear)
         if d.guard == "liftoff":
             need = np.full(len(s_clear), floor)
         else:

@@ -24,6 +24,7 @@ __all__ = [
     "DenseTrajectory",
     "closed_loop_function",
     "dense_margins",
+    "margin_scales",
     "reintegrate",
     "violated_phases",
 ]
@@ -206,10 +207,21 @@ def violated_phases(nlp, gait, dense: DenseTrajectory, tol: float) -> tuple[floa
     return tuple(sorted(set(round(v, 12) for v in found)))
 
 
+def margin_scales(nlp) -> dict[str, float]:
+    """The scale of each dense margin's unit (what a tolerance is relative to): the robot's
+    weight [N] for forces, the limit [N m] for torques, 1 rad for joints, 1 m for heights."""
+    weight = nlp.biped.total_mass * nlp.biped.gravity
+    u_max = np.asarray(nlp.design.u_max, dtype=float)
+    scales = {f"torque:{m}": float(u) for m, u in zip(nlp.design.motor_names, u_max, strict=True)}
+    for d in nlp.domains:
+        scales[f"{d.name}.friction"] = scales[f"{d.name}.normal_force"] = weight
+    return scales
+
+
 def dense_margins(nlp, gait, dense: DenseTrajectory) -> dict[str, float]:
     """Each path constraint's smallest margin on the dense trajectory, in its unit (negative:
     violated), keyed like the program's rows (``"stance.friction"``, ``"torque:<motor>"``,
-    ``"joint:<joint>"``, ...)."""
+    ``"joint:<joint>"``, ...); :func:`margin_scales` gives each one's scale."""
     design = nlp.design
     p = design.problem
     tree = nlp.tree
@@ -225,9 +237,7 @@ def dense_margins(nlp, gait, dense: DenseTrajectory) -> dict[str, float]:
     generic = design.generic_matrix
     offset = design.generic_offset
     gnames = nlp.biped.description.generic_names
-    for d, dg, t, X, U, F in zip(
-        nlp.domains, gait.domains, dense.t, dense.x, dense.u, dense.grf, strict=True
-    ):
+    for d, dg, X, U, F in zip(nlp.domains, gait.domains, dense.x, dense.u, dense.grf, strict=True):
         tau = np.asarray(design.motor_matrix) @ U
         for j, name in enumerate(design.motor_names):
             note(f"torque:{name}", u_max[j] - np.abs(tau[j]))

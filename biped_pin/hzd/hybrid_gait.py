@@ -13,16 +13,16 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
 
 from .._repr import compact_repr
 from ..exceptions import ParameterError
-from .collocation import OUTPUT_RATE, Domain, HybridCollocation, bezier_terms
+from .collocation import OUTPUT_RATE, SCHEMES, Domain, HybridCollocation
 from .gait import BezierGait
-from .hybrid_check import dense_margins, reintegrate, violated_phases
+from .hybrid_check import dense_margins, margin_scales, reintegrate, violated_phases
 from .problem import GaitDesign, GaitProblem
 
 __all__ = [
@@ -74,6 +74,14 @@ class CollocationSettings:
     max_refinements: int = 4
 
     def __post_init__(self) -> None:
+        if self.scheme not in SCHEMES:
+            raise ParameterError(f"scheme must be one of {list(SCHEMES)}, got {self.scheme!r}")
+        if (
+            not isinstance(self.degree, int)
+            or isinstance(self.degree, bool)
+            or not 1 <= self.degree <= 9
+        ):
+            raise ParameterError(f"degree must be an integer in [1, 9], got {self.degree!r}")
         if not isinstance(self.max_refinements, int) or self.max_refinements < 0:
             raise ParameterError(
                 f"max_refinements must be an integer >= 0, got {self.max_refinements!r}"
@@ -215,7 +223,9 @@ class CollocationResult:
 
 #: The dense re-integration must reproduce the points to this [rad, rad/s, m, m/s].
 REINTEGRATION_TOL = 1e-6
-#: Margin below which a dense constraint counts as violated [its unit].
+#: A dense constraint is violated when its margin is below -DENSE_TOL times its scale
+#: (:func:`~biped_pin.hzd.hybrid_check.margin_scales`: the weight for forces, the limit for
+#: torques, 1 rad, 1 m) [-].
 DENSE_TOL = 1e-6
 #: IPOPT's constraint violation tolerance [scaled rows].
 CONSTRAINT_TOL = 1e-10
@@ -275,7 +285,8 @@ def collocate_gait(
     X = None
     iterations = 0
     build = 0.0
-    for refinement in range(settings.max_refinements + 1):
+    refinements = 0
+    for _ in range(settings.max_refinements + 1):
         tb = time.perf_counter()
         nlp = HybridCollocation(
             design,
@@ -305,9 +316,11 @@ def collocate_gait(
         if not more:
             break
         extra = tuple(sorted(set(extra) | set(more)))
+        refinements += 1
     defect = float(np.max(np.maximum(lbg - g, g - ubg), initial=0.0))
     margins = dense_margins(nlp, gait, dense) if converged else {}
-    violated = {k: v for k, v in margins.items() if v < -DENSE_TOL}
+    scales = margin_scales(nlp)
+    violated = {k: v for k, v in margins.items() if v < -DENSE_TOL * scales.get(k, 1.0)}
     worst = min(violated, key=violated.get) if violated else ""
     return CollocationResult(
         gait=gait,
@@ -323,7 +336,7 @@ def collocate_gait(
         dense_margins=margins,
         worst=worst,
         extra_phases=extra,
-        refinements=refinement,
+        refinements=refinements,
     )
 
 
@@ -471,6 +484,3 @@ def _gait(nlp: HybridCollocation, X: np.ndarray, gait_type: str) -> HybridGait:
         speed=speed,
         cost=cost,
     )
-
-
-_ = (replace, bezier_terms)
