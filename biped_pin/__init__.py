@@ -51,6 +51,19 @@ _lazy_all, __getattr__ = lazy_exports(
             "save_gait",
             "shipped_gait",
         ),
+        ".hzd.hybrid_gait": (
+            "GAIT_TYPES",
+            "CollocationResult",
+            "CollocationSettings",
+            "DomainGait",
+            "HybridGait",
+            "collocate_gait",
+        ),
+        ".hzd.hybrid_io": (
+            "load_any_gait",
+            "load_hybrid_gait",
+            "save_hybrid_gait",
+        ),
         ".hzd.optimization": (
             "ConstraintValue",
             "GaitDesign",
@@ -71,6 +84,12 @@ _lazy_all, __getattr__ = lazy_exports(
             "Leg",
             "PhaseVariable",
             "RobotDescription",
+        ),
+        ".robot.flight": (
+            "angular_momentum",
+            "com_state",
+            "flight_acceleration",
+            "flight_impact",
         ),
         ".robot.impact": ("ImpactResult",),
         ".robot.model": (

@@ -182,6 +182,11 @@ class _Variables:
         self.size += rows * cols
         return ca.reshape(x, rows, cols)
 
+    @staticmethod
+    def _shape(value, rows: int, cols: int) -> np.ndarray:
+        a = np.asarray(value, dtype=float)
+        return a.reshape(rows, cols) if a.size == rows * cols else np.broadcast_to(a, (rows, cols))
+
     def vector(self) -> ca.MX:
         return ca.vertcat(*self.blocks)
 
@@ -195,7 +200,7 @@ class _Variables:
 
     def put(self, X: np.ndarray, name: str, value) -> None:
         start, stop, (rows, cols) = self.names[name]
-        X[start:stop] = np.broadcast_to(np.asarray(value, dtype=float), (rows, cols)).T.ravel()
+        X[start:stop] = self._shape(value, rows, cols).T.ravel()
 
 
 class HybridCollocation:
@@ -449,8 +454,16 @@ class HybridCollocation:
                 dpN = ca.DM.zeros(2, 1)
             else:
                 pN, dpN = st["p"][:, K - 1], st["dp"][:, K - 1]
-            foot, foot_v, dq_plus, impulse, new_swing = self._touchdown_function()(
-                qN, ca.vertcat(dpN, dqN)
+            # The impact as implicit equations in its own variables (no symbolic solve):
+            # De (dqe+ - dqe-) = Ee^T F, Ee dqe+ = 0, with Ee the landing foot's Jacobian.
+            impulse = var.add(f"{d.name}.impulse", 2, 1)
+            dqe_plus = var.add(f"{d.name}.dqe_plus", n + 2, 1)
+            foot, foot_v, impact_rows, dq_plus = self._touchdown_function()(
+                qN, ca.vertcat(dpN, dqN), dqe_plus, impulse
+            )
+            new_swing = dqe_plus[0:2]
+            self._add(
+                f"{d.name}.impact", f"{d.name} impact equations", impact_rows, 0.0, 0.0, 1.0, "N s"
             )
             self._add(
                 f"{d.name}.touchdown", "touchdown height", pN[1] + foot[1], 0.0, 0.0, 0.1, "m"
@@ -646,23 +659,20 @@ class HybridCollocation:
         return ca.Function("surface", [alpha, th0, th1, s], [q, self.tree.swing_foot(q)[1]])
 
     def _touchdown_function(self) -> ca.Function:
-        """``(q, dqe) -> (swing foot [m], its velocity [m/s], dq+ [rad/s], impulse [N s], the
-        new swing foot's velocity [m/s])`` of a touchdown, as an SX function (the impact's
-        linear solves then expand into the program's SX graph)."""
+        """``(q, dqe-, dqe+, F) -> (swing foot [m], its velocity [m/s], the impact's equations
+        [N s, m/s], dq+ after the leg swap [rad/s])`` of a touchdown, as an SX function."""
         n, tree = self.n, self.tree
         q, dqe = ca.SX.sym("q", n), ca.SX.sym("dqe", n + 2)
+        plus, F = ca.SX.sym("dqe_plus", n + 2), ca.SX.sym("F", 2)
         J = tree.swing_foot_jacobian(q)
-        imp = tree.impact_from(q, dqe)
+        De = tree.floating(q, dqe[2:]).De
+        Ee = ca.horzcat(ca.DM.eye(2), J)
+        rows = ca.vertcat(De @ (plus - dqe) - Ee.T @ F, Ee @ plus)
+        R = ca.DM(np.asarray(tree.tree.relabel, dtype=float))
         return ca.Function(
             "touchdown",
-            [q, dqe],
-            [
-                tree.swing_foot(q),
-                dqe[0:2] + J @ dqe[2:],
-                imp.dq_plus,
-                imp.impulse,
-                imp.swing_foot_velocity,
-            ],
+            [q, dqe, plus, F],
+            [tree.swing_foot(q), dqe[0:2] + J @ dqe[2:], rows, R @ plus[2:]],
         )
 
     def _stance_point(self, order: int) -> ca.Function:

@@ -51,6 +51,8 @@ FORMAT_NAME = "biped-pin gait"
 FORMAT_VERSION = 2
 #: Versions this release reads (version 1: the 3-link biped's files of biped-pin 0.1).
 READABLE_VERSIONS = (1, 2)
+#: Version 3 holds a hybrid gait of several domains (:mod:`biped_pin.hzd.hybrid_io`).
+HYBRID_VERSION = 3
 DEFAULT_GAIT_NAME = "default_gait.json"
 RABBIT_GAIT_NAME = "rabbit_gait.json"
 CONVENTION = {
@@ -336,6 +338,11 @@ def gait_from_document(doc: Any, where: str = "gait document") -> BezierGait:
         raise GaitError(f"{where}: the top level must be a JSON object")
     _expect(doc, "format", str, FORMAT_NAME, where)
     version = _require(doc, "format_version", int, where)
+    if version == HYBRID_VERSION:
+        raise GaitError(
+            f"{where}: format_version {version} is a hybrid gait of several domains (running); "
+            "read it with biped_pin.load_hybrid_gait (or load_any_gait)"
+        )
     if version not in READABLE_VERSIONS:
         raise GaitError(
             f"{where}: format_version {version} is not supported (this biped-pin reads versions "

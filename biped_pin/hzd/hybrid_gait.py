@@ -20,6 +20,7 @@ import numpy as np
 
 from .._repr import compact_repr
 from ..exceptions import ParameterError
+from ..robot.flight import flight_impact
 from .collocation import OUTPUT_RATE, SCHEMES, Domain, HybridCollocation
 from .gait import BezierGait
 from .hybrid_check import dense_margins, margin_scales, reintegrate, violated_phases
@@ -142,6 +143,8 @@ class HybridGait:
         outputs: the output map (phase variable and output coordinates).
         period: one step's time [s]; step_length [m]; speed [m/s].
         cost: integral of ``|u|^2 dt`` over the step divided by the step length [N^2 m s].
+        metadata: what designed it (problem, settings, verification figures); carried to and
+            from gait files, used by no computation.
     """
 
     gait_type: str
@@ -151,9 +154,15 @@ class HybridGait:
     step_length: float
     speed: float
     cost: float
+    metadata: dict = field(default_factory=dict, repr=False, compare=False)
 
     def __repr__(self) -> str:
         return compact_repr(self)
+
+    @property
+    def initial_state(self) -> np.ndarray:
+        """The orbit's post-impact state ``[q, dq]`` (the first domain's first point)."""
+        return np.array(self.domains[0].x[:, 0], dtype=float)
 
     def domain(self, name: str) -> DomainGait:
         """The domain called ``name``."""
@@ -348,6 +357,9 @@ def _solver(nlp: HybridCollocation, settings: CollocationSettings) -> ca.Functio
         {
             "print_time": False,
             "show_eval_warnings": False,
+            # One SX graph (every piece is an SX function without linear solves): its
+            # derivatives evaluate several times faster than the MX graph's.
+            "expand": True,
             "ipopt": {
                 "print_level": 0,
                 "sb": "yes",
@@ -388,6 +400,8 @@ def _start(nlp: HybridCollocation, design: GaitDesign, gait_type: str, start) ->
             X_d = _from_domain(nlp, d, dg)
             for key, value in X_d.items():
                 nlp.var.put(X, f"{d.name}.{key}", value)
+            if d.guard == "touchdown":
+                _start_impact(nlp, X, d)
         return X
     gait = design.decode(design.start())
     q_minus = gait.configuration(gait.theta_minus)
@@ -431,7 +445,23 @@ def _start(nlp: HybridCollocation, design: GaitDesign, gait_type: str, start) ->
                 nlp.var.put(X, f"{d.name}.{key}", v)
         for key, v in (("q", q), ("dq", dq), ("a", a), ("u", u)):
             nlp.var.put(X, f"{d.name}.{key}", v)
+        if d.guard == "touchdown":
+            _start_impact(nlp, X, d)
     return X
+
+
+def _start_impact(nlp: HybridCollocation, X: np.ndarray, d: Domain) -> None:
+    """The impact variables of a start: the rigid impact of its last point (Pinocchio)."""
+    n = nlp.n
+    x = nlp.var.get(X, f"{d.name}.q")[:, -1], nlp.var.get(X, f"{d.name}.dq")[:, -1]
+    if d.kind == "stance":
+        impact = nlp.biped.impact_map(np.concatenate(x))
+    else:
+        p = nlp.var.get(X, f"{d.name}.p")[:, -1]
+        dp = nlp.var.get(X, f"{d.name}.dp")[:, -1]
+        impact = flight_impact(nlp.biped, np.r_[p, x[0]], np.r_[dp, x[1]])
+    nlp.var.put(X, f"{d.name}.impulse", impact.impulse)
+    nlp.var.put(X, f"{d.name}.dqe_plus", impact.dqe_plus[: n + 2])
 
 
 def _from_domain(nlp, d, dg) -> dict:

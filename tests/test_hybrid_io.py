@@ -1,0 +1,106 @@
+"""Gait files of hybrid gaits (format version 3): round trip, old files, bad fields."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+import biped_pin as bp
+from biped_pin.exceptions import GaitError
+from biped_pin.hzd.gait import OutputMap
+from biped_pin.hzd.hybrid_gait import DomainGait, HybridGait
+from biped_pin.hzd.hybrid_io import (
+    hybrid_gait_document,
+    load_any_gait,
+    load_hybrid_gait,
+    save_hybrid_gait,
+)
+
+
+def _gait(robot) -> HybridGait:
+    """A running gait's shape with arbitrary numbers (the file format does not judge them)."""
+    rng = np.random.default_rng(3)
+    omap = OutputMap.of_robot(robot)
+    n, m, nu = robot.nq, len(omap.outputs), robot.nu
+    stance = DomainGait(
+        "stance", "stance", "liftoff", rng.normal(size=(m, 6)), 0.4, -0.2, 0.3,
+        np.linspace(0, 0.4, 7), rng.normal(size=(2 * n, 7)), rng.normal(size=(nu, 7)),
+        rng.normal(size=(2, 7)),
+    )  # fmt: skip
+    flight = DomainGait(
+        "flight", "flight", "touchdown", rng.normal(size=(m, 5)), 0.06, math.nan, math.nan,
+        np.linspace(0, 0.06, 4), rng.normal(size=(2 * n + 4, 4)), rng.normal(size=(nu, 4)),
+        np.zeros((2, 4)),
+    )  # fmt: skip
+    return HybridGait("running", (stance, flight), omap, 0.46, 0.5, 1.087, 1300.0, {"a": 1})
+
+
+def test_round_trip_keeps_every_field(tmp_path):
+    robot = bp.rabbit()
+    gait = _gait(robot)
+    path = save_hybrid_gait(tmp_path / "run.json", gait, robot)
+    back = load_hybrid_gait(path)
+    assert back.gait_type == "running"
+    assert (back.period, back.step_length, back.speed, back.cost) == (0.46, 0.5, 1.087, 1300.0)
+    assert back.flight_time == pytest.approx(0.06)
+    assert back.outputs == gait.outputs
+    for a, b in zip(gait.domains, back.domains, strict=True):
+        assert (a.name, a.kind, a.guard, a.duration) == (b.name, b.kind, b.guard, b.duration)
+        for key in ("alpha", "t", "x", "u", "grf"):
+            assert np.array_equal(getattr(a, key), getattr(b, key))
+    assert math.isnan(back.domains[1].theta_start)
+    assert back.metadata["a"] == 1
+    assert back.metadata["model"]["name"] == "rabbit"
+    assert np.array_equal(back.initial_state, gait.domains[0].x[:, 0])
+    assert isinstance(load_any_gait(path), HybridGait)
+
+
+def test_old_files_still_load_and_the_bezier_reader_names_the_hybrid_one(tmp_path):
+    assert isinstance(load_any_gait(bp.default_gait_path()), bp.BezierGait)
+    assert load_any_gait(bp.default_gait_path()).alpha.shape == bp.default_gait().alpha.shape
+    robot = bp.rabbit()
+    path = save_hybrid_gait(tmp_path / "run.json", _gait(robot), robot)
+    with pytest.raises(GaitError, match="load_hybrid_gait"):
+        bp.load_gait(path)
+    with pytest.raises(GaitError, match="load_gait"):
+        load_hybrid_gait(bp.default_gait_path())
+
+
+@pytest.mark.parametrize(
+    ("change", "match"),
+    [
+        (lambda d: d.pop("domains"), "'domains' is missing"),
+        (lambda d: d.update(gait_type="hopping"), "gait_type"),
+        (lambda d: d["domains"][0].update(kind="double"), "kind"),
+        (lambda d: d["domains"][1].update(guard="never"), "guard"),
+        (lambda d: d["domains"][0].update(duration=-1.0), "duration"),
+        (lambda d: d["domains"][0].update(bezier_order=3), "bezier_order"),
+        (lambda d: d["domains"][0]["points"].update(x=[[1.0]]), "points"),
+        (lambda d: d["domains"][0]["points"]["t"].pop(), "same number of columns"),
+        (lambda d: d["orbit"].update(period="long"), "period"),
+        (lambda d: d["phase"]["coefficients"].update(knee=1.0), "unknown coordinates"),
+    ],
+)
+def test_a_bad_field_is_named(tmp_path, change, match):
+    robot = bp.rabbit()
+    doc = json.loads(json.dumps(hybrid_gait_document(_gait(robot), robot), allow_nan=True))
+    change(doc)
+    path = tmp_path / "bad.json"
+    path.write_text(json.dumps(doc))
+    with pytest.raises(GaitError, match=match):
+        load_hybrid_gait(path)
+
+
+def test_missing_and_broken_files(tmp_path):
+    with pytest.raises(GaitError, match="not found"):
+        load_hybrid_gait(tmp_path / "none.json")
+    (tmp_path / "x.json").write_text("{")
+    with pytest.raises(GaitError, match="not valid JSON"):
+        load_any_gait(tmp_path / "x.json")
+    with pytest.raises(GaitError, match="HybridGait"):
+        save_hybrid_gait(tmp_path / "y.json", bp.default_gait(), bp.rabbit())
+    with pytest.raises(GaitError, match="folder"):
+        save_hybrid_gait(tmp_path / "no" / "y.json", _gait(bp.rabbit()), bp.rabbit())
