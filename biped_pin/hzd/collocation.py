@@ -53,6 +53,11 @@ DOMAIN_KINDS = ("stance", "flight")
 #: The virtual constraints converge at this rate, ``ddy + 2 r dy + r^2 y = 0`` [1/s] (FROST's
 #: default; on the exact solution y stays zero, so the rate shapes only the discretization).
 OUTPUT_RATE = 10.0
+#: Typical sizes of the variables [their unit]: durations [s], rates [rad/s], accelerations
+#: [rad/s^2], inputs [N m], foot position [m], velocity [m/s], acceleration [m/s^2] and the
+#: impulse [N s]; the program's variables are the values over these.
+SCALES = {"T": 0.5, "dq": 2.0, "a": 20.0, "u": 20.0, "p": 0.1, "dp": 1.0, "ap": 10.0,
+          "impulse": 10.0}  # fmt: skip
 #: Scales of the rows [their unit]: dynamics [N m], defects of q [rad] and dq [rad/s].
 DYNAMICS_SCALE = 10.0
 DEFECT_SCALE = 1.0
@@ -163,24 +168,28 @@ def bezier_terms(alpha, s, order: int):
 
 
 class _Variables:
-    """The decision vector, allocated block by block with bounds and a start."""
+    """The decision vector, allocated block by block with bounds, a start and a scale: the
+    program's variables are ``value / scale`` (IPOPT scales constraints, not variables; with
+    every variable near 1 its steps are balanced)."""
 
     def __init__(self) -> None:
         self.blocks: list[ca.MX] = []
         self.lower: list[np.ndarray] = []
         self.upper: list[np.ndarray] = []
-        self.names: dict[str, tuple[int, int, tuple[int, int]]] = {}
+        self.names: dict[str, tuple[int, int, tuple[int, int], float]] = {}
         self.size = 0
 
-    def add(self, name: str, rows: int, cols: int, lower=-math.inf, upper=math.inf) -> ca.MX:
-        x = ca.MX.sym(name, rows * cols)
-        self.blocks.append(x)
+    def add(
+        self, name: str, rows: int, cols: int, lower=-math.inf, upper=math.inf, scale=1.0
+    ) -> ca.MX:
+        z = ca.MX.sym(name, rows * cols)
+        self.blocks.append(z)
         for side, value in ((self.lower, lower), (self.upper, upper)):
-            box = np.broadcast_to(np.asarray(value, dtype=float), (rows, cols))
+            box = np.broadcast_to(np.asarray(value, dtype=float), (rows, cols)) / scale
             side.append(box.ravel(order="F"))
-        self.names[name] = (self.size, self.size + rows * cols, (rows, cols))
+        self.names[name] = (self.size, self.size + rows * cols, (rows, cols), float(scale))
         self.size += rows * cols
-        return ca.reshape(x, rows, cols)
+        return scale * ca.reshape(z, rows, cols)
 
     @staticmethod
     def _shape(value, rows: int, cols: int) -> np.ndarray:
@@ -194,13 +203,13 @@ class _Variables:
         return np.concatenate(self.lower), np.concatenate(self.upper)
 
     def get(self, X: np.ndarray, name: str) -> np.ndarray:
-        """The block ``name`` of a decision vector, shaped (rows, cols) column-major."""
-        start, stop, (rows, cols) = self.names[name]
-        return np.asarray(X[start:stop], dtype=float).reshape(cols, rows).T
+        """The block ``name`` of a decision vector (in its unit), shaped (rows, cols)."""
+        start, stop, (rows, cols), scale = self.names[name]
+        return scale * np.asarray(X[start:stop], dtype=float).reshape(cols, rows).T
 
     def put(self, X: np.ndarray, name: str, value) -> None:
-        start, stop, (rows, cols) = self.names[name]
-        X[start:stop] = self._shape(value, rows, cols).T.ravel()
+        start, stop, (rows, cols), scale = self.names[name]
+        X[start:stop] = self._shape(value, rows, cols).T.ravel() / scale
 
 
 class HybridCollocation:
@@ -254,17 +263,17 @@ class HybridCollocation:
         states = []  # per domain: dict of its point matrices
         for d in domains:
             K = d.points
-            T = var.add(f"{d.name}.T", 1, 1, 1e-3, 5.0)
+            T = var.add(f"{d.name}.T", 1, 1, 1e-3, 5.0, SCALES["T"])
             alpha = var.add(f"{d.name}.alpha", m, d.order + 1)
             q = var.add(f"{d.name}.q", n, K)
-            dq = var.add(f"{d.name}.dq", n, K)
-            a = var.add(f"{d.name}.a", n, K)
-            u = var.add(f"{d.name}.u", nu, K)
+            dq = var.add(f"{d.name}.dq", n, K, scale=SCALES["dq"])
+            a = var.add(f"{d.name}.a", n, K, scale=SCALES["a"])
+            u = var.add(f"{d.name}.u", nu, K, scale=SCALES["u"])
             st = {"T": T, "alpha": alpha, "q": q, "dq": dq, "a": a, "u": u}
             if d.kind == "flight":
-                st["p"] = var.add(f"{d.name}.p", 2, K)
-                st["dp"] = var.add(f"{d.name}.dp", 2, K)
-                st["ap"] = var.add(f"{d.name}.ap", 2, K)
+                st["p"] = var.add(f"{d.name}.p", 2, K, scale=SCALES["p"])
+                st["dp"] = var.add(f"{d.name}.dp", 2, K, scale=SCALES["dp"])
+                st["ap"] = var.add(f"{d.name}.ap", 2, K, scale=SCALES["ap"])
             states.append(st)
         self.states = states
         h_cost = 0.0
@@ -456,8 +465,8 @@ class HybridCollocation:
                 pN, dpN = st["p"][:, K - 1], st["dp"][:, K - 1]
             # The impact as implicit equations in its own variables (no symbolic solve):
             # De (dqe+ - dqe-) = Ee^T F, Ee dqe+ = 0, with Ee the landing foot's Jacobian.
-            impulse = var.add(f"{d.name}.impulse", 2, 1)
-            dqe_plus = var.add(f"{d.name}.dqe_plus", n + 2, 1)
+            impulse = var.add(f"{d.name}.impulse", 2, 1, scale=SCALES["impulse"])
+            dqe_plus = var.add(f"{d.name}.dqe_plus", n + 2, 1, scale=SCALES["dq"])
             foot, foot_v, impact_rows, dq_plus = self._touchdown_function()(
                 qN, ca.vertcat(dpN, dqN), dqe_plus, impulse
             )

@@ -359,7 +359,7 @@ def _solver(nlp: HybridCollocation, settings: CollocationSettings) -> ca.Functio
             "show_eval_warnings": False,
             # One SX graph (every piece is an SX function without linear solves): its
             # derivatives evaluate several times faster than the MX graph's.
-            "expand": True,
+            "expand": False,
             "ipopt": {
                 "print_level": 0,
                 "sb": "yes",
