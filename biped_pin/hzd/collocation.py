@@ -58,6 +58,10 @@ OUTPUT_RATE = 10.0
 #: impulse [N s]; the program's variables are the values over these.
 SCALES = {"T": 0.5, "dq": 2.0, "a": 20.0, "u": 20.0, "p": 0.1, "dp": 1.0, "ap": 10.0,
           "impulse": 10.0}  # fmt: skip
+#: Stance phases a program imposes its kinematic limits at besides the problem's, set per solve.
+SLOTS = 8
+#: What "no clearance asked" is inside a scuff band: a bound this far below the ground [m].
+NO_CLEARANCE = 1.0
 #: Scales of the rows [their unit]: dynamics [N m], defects of q [rad] and dq [rad/s].
 DYNAMICS_SCALE = 10.0
 DEFECT_SCALE = 1.0
@@ -224,9 +228,9 @@ class HybridCollocation:
         touchdown_clearance: the trailing foot's height when the leading one lands [m] (flight
             domains only: the landing must be a single-foot impact).
         output_rate: :data:`OUTPUT_RATE` [1/s].
-        extra_phases: stance phases [-] where the kinematic limits (clearance, joints) are
-            imposed besides the problem's (a refinement's: where a dense check found them
-            violated).
+        slots: how many stance phases, parameters of the program (:attr:`P`), where the
+            kinematic limits (clearance, joints) are imposed besides the problem's phases (a
+            refinement's: where a dense check found them violated).
 
     Attributes:
         X, g, cost: the program's variables, constraints and objective (CasADi MX).
@@ -241,7 +245,7 @@ class HybridCollocation:
         min_flight_time: float = 0.0,
         touchdown_clearance: float = 0.0,
         output_rate: float = OUTPUT_RATE,
-        extra_phases: tuple[float, ...] = (),
+        slots: int = SLOTS,
     ) -> None:
         self.design = design
         self.domains = domains
@@ -252,6 +256,8 @@ class HybridCollocation:
         self.n, self.m, self.nu = n, m, nu = design.n, design.m, biped.nu
         self.rate = output_rate
         self.var = var = _Variables()
+        self.n_slots = slots
+        self.P = ca.MX.sym("P", slots)
         self.rows: list[NLPRow] = []
         self._lbg: list[np.ndarray] = []
         self._ubg: list[np.ndarray] = []
@@ -335,7 +341,7 @@ class HybridCollocation:
                 # Kinematic limits on the domain's virtual-constraint surface at the problem's
                 # phases (the reduced-order program's: the clearance peaks at a phase, which
                 # the points, spaced in time, need not hit) and at the points.
-                self._surface_limits(d, st, theta0, theta1, touchdown_clearance, extra_phases)
+                self._surface_limits(d, st, theta0, theta1, touchdown_clearance)
             else:
                 fn = self._flight_point(d.order)
                 s_fixed = ca.DM(d.fractions[None, :])
@@ -477,7 +483,10 @@ class HybridCollocation:
             self._add(
                 f"{d.name}.touchdown", "touchdown height", pN[1] + foot[1], 0.0, 0.0, 0.1, "m"
             )
-            hi = inf if p.max_touchdown_speed is None else p.max_touchdown_speed
+            # The walking swing foot's touchdown limits; a landing from flight keeps only the
+            # least downward speed (its impulse is limited by the friction cone below).
+            walking = d.kind == "stance"
+            hi = inf if p.max_touchdown_speed is None or not walking else p.max_touchdown_speed
             self._add(
                 "touchdown_speed",
                 "swing foot touchdown speed (downward)",
@@ -596,12 +605,18 @@ class HybridCollocation:
         self._g.append(expr / scale)
         self.rows.append(NLPRow(key, name, start, start + expr.shape[0], scale, unit))
         size = expr.shape[0]
-        self._lbg.append(np.full(size, lo / scale))
-        self._ubg.append(np.full(size, hi / scale))
+        self._lbg.append(np.broadcast_to(np.asarray(lo, dtype=float) / scale, (size,)).copy())
+        self._ubg.append(np.broadcast_to(np.asarray(hi, dtype=float) / scale, (size,)).copy())
 
-    def constraint_bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """``lbg, ubg`` of :attr:`g` (scaled rows)."""
-        return np.concatenate(self._lbg), np.concatenate(self._ubg)
+    def constraint_bounds(self, slots: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """``lbg, ubg`` of :attr:`g` (scaled rows) with the slots at ``slots`` (default
+        :meth:`slot_phases`): the clearance asked for there depends on the phase."""
+        slots = self.slot_phases() if slots is None else np.asarray(slots, dtype=float)
+        lbg = np.concatenate(self._lbg)
+        for row in self.rows:
+            if row.key == "clearance_slots":
+                lbg[row.stop - self.n_slots : row.stop] = self._need(slots) / row.scale
+        return lbg, np.concatenate(self._ubg)
 
     def row(self, index: int) -> NLPRow:
         """The row block holding constraint row ``index``."""
@@ -611,38 +626,32 @@ class HybridCollocation:
         raise IndexError(index)
 
     # ----------------------------------------------------------------------- point functions
-    def _surface_limits(self, d: Domain, st: dict, theta0, theta1, floor: float, extra) -> None:
-        """Clearance and joint limits at fixed phases of a stance domain's surface
-        ``q(s) = H^-1 [theta(s) - c0; h(s)]``: the problem's phases and ``extra``."""
+    def _surface_limits(self, d: Domain, st: dict, theta0, theta1, floor: float) -> None:
+        """Clearance and joint limits on a stance domain's surface
+        ``q(s) = H^-1 [theta(s) - c0; h(s)]`` at the problem's phases and at the program's
+        slots (the parameters :attr:`P`: where a refinement found them violated)."""
         design = self.design
-        extra = np.asarray(extra, dtype=float)
-        lo, hi = design.scuff_band
-        inner = extra[(extra > 0) & (extra < 1)]
-        s_clear = np.union1d(design.clearance_phases(), inner[(inner <= lo) | (inner >= hi)])
-        s_lim = np.union1d(design.limit_phases(), inner)
         point = self._surface_function(d.order)
         args = (ca.vec(st["alpha"]), theta0, theta1)
+        fixed_clear = np.asarray(design.clearance_phases(), dtype=float)
+        fixed_lim = np.asarray(design.limit_phases(), dtype=float)
+        slots = ca.transpose(self.P)
 
         def surface(phases):
-            q, height = point.map(len(phases))(*args, ca.DM(np.asarray(phases)[None, :]))
-            return q, height
+            return point.map(phases.shape[1])(*args, phases)
 
-        _, heights = surface(s_clear)
-        if d.guard == "liftoff":
-            need = np.full(len(s_clear), floor)
-        else:
-            need = np.asarray(design.required_clearance(s_clear), dtype=float)
-        self.surface_phases = {"clearance": s_clear, "limits": s_lim}
+        _, heights = surface(ca.horzcat(ca.DM(fixed_clear[None, :]), slots))
+        self._floor = floor if d.guard == "liftoff" else None
         self._add(
-            f"{d.name}.clearance_phases",
+            "clearance_slots",
             f"{d.name} swing-foot clearance on the surface",
-            heights - ca.DM(need[None, :]),
-            0.0,
+            heights,
+            np.r_[self._need(fixed_clear), np.zeros(self.n_slots)],
             math.inf,
             0.01,
             "m",
         )
-        q_lim, _ = surface(s_lim)
+        q_lim, _ = surface(ca.horzcat(ca.DM(fixed_lim[None, :]), slots))
         generic = design.generic_matrix
         offset = design.generic_offset
         gnames = self.biped.description.generic_names
@@ -656,6 +665,23 @@ class HybridCollocation:
                 1.0,
                 "rad",
             )
+
+    def _need(self, s: np.ndarray) -> np.ndarray:
+        """The clearance asked for at stance phases ``s`` [m]: the problem's ramp outside the
+        scuff band (nothing inside it) for walking, the floor for running."""
+        if self._floor is not None:
+            return np.full(s.shape, self._floor)
+        lo, hi = self.design.scuff_band
+        need = np.asarray(self.design.required_clearance(s), dtype=float)
+        return np.where((s > lo) & (s < hi), -NO_CLEARANCE, need)
+
+    def slot_phases(self, phases: tuple[float, ...] = ()) -> np.ndarray:
+        """The slots' phases [-]: the first :attr:`n_slots` distinct ``phases``, the rest
+        spread over the step (each slot a distinct constraint)."""
+        given = list(dict.fromkeys(float(v) for v in phases))[: self.n_slots]
+        fill = [(j + 0.5) / self.n_slots for j in range(self.n_slots)]
+        rest = [f for f in fill if all(abs(f - g) > 1e-6 for g in given)]
+        return np.array(given + rest[: self.n_slots - len(given)], dtype=float)
 
     def _surface_function(self, order: int) -> ca.Function:
         """``(alpha, theta_0, theta_1, s) -> (q, swing-foot height)`` on a stance surface."""

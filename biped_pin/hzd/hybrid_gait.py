@@ -11,13 +11,17 @@ collocation points, and every path constraint is evaluated on that dense traject
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
 
 import casadi as ca
 import numpy as np
 
+from .._io import parse_toml
 from .._repr import compact_repr
 from ..exceptions import ParameterError
 from ..robot.flight import flight_impact
@@ -33,6 +37,7 @@ __all__ = [
     "DomainGait",
     "HybridGait",
     "collocate_gait",
+    "shipped_collocation",
 ]
 
 #: The gait types :func:`collocate_gait` designs.
@@ -61,8 +66,8 @@ class CollocationSettings:
             limit violated (like the reduced-order optimizer's refinement, without tightening).
     """
 
-    stance_intervals: int = 12
-    flight_intervals: int = 3
+    stance_intervals: int = 16
+    flight_intervals: int = 4
     scheme: str = "radau"
     degree: int = 5
     flight_order: int = 4
@@ -73,6 +78,26 @@ class CollocationSettings:
     max_iterations: int = 3000
     dense_samples: int = 2000
     max_refinements: int = 4
+
+    @classmethod
+    def from_mapping(cls, table: object, source: str = "<mapping>") -> CollocationSettings:
+        """Settings from a table of their fields (a TOML file's ``[collocation]``).
+
+        Raises:
+            ParameterError: for unknown fields or bad values (naming ``source``).
+        """
+        if not isinstance(table, dict):
+            raise ParameterError(f"{source}: [collocation] must be a table of settings")
+        known = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(table) - known)
+        if unknown:
+            raise ParameterError(
+                f"{source}: unknown collocation settings {unknown}; they are {sorted(known)}"
+            )
+        try:
+            return cls(**table)
+        except ParameterError as exc:
+            raise ParameterError(f"{source}: {exc}") from exc
 
     def __post_init__(self) -> None:
         if self.scheme not in SCHEMES:
@@ -198,7 +223,8 @@ class CollocationResult:
         dense_margins: each path constraint's smallest margin on the dense trajectory, in its
             unit (negative: violated).
         worst: the violated dense constraint with the smallest margin, or "".
-        extra_phases: the stance phases [-] refinements added to the kinematic limits.
+        extra_phases: the stance phases [-] where the kinematic limits were imposed besides the
+            problem's (the program's slots: the refinements' phases, then spread ones).
         refinements: how many times the program was solved again with them.
     """
 
@@ -238,6 +264,38 @@ REINTEGRATION_TOL = 1e-6
 DENSE_TOL = 1e-6
 #: IPOPT's constraint violation tolerance [scaled rows].
 CONSTRAINT_TOL = 1e-10
+#: A refinement starts from the previous optimum and its multipliers with a small barrier.
+WARM_OPTIONS = {
+    "warm_start_init_point": "yes",
+    "mu_init": 1e-6,
+    "warm_start_bound_push": 1e-9,
+    "warm_start_mult_bound_push": 1e-9,
+}
+
+
+def shipped_collocation(
+    robot: str, gait_type: str = "walking"
+) -> tuple[GaitProblem, CollocationSettings]:
+    """The problem and settings of a shipped robot's collocated gait of ``gait_type``: the
+    package's ``data/<robot>_gait_problem.toml`` (walking) or
+    ``data/<robot>_running_problem.toml`` (running), its ``[problem]`` and ``[collocation]``.
+
+    Raises:
+        ParameterError: for a robot or gait type without a shipped problem.
+    """
+    if gait_type not in GAIT_TYPES:
+        raise ParameterError(f"gait_type must be one of {list(GAIT_TYPES)}, got {gait_type!r}")
+    name = (
+        f"{robot}_gait_problem.toml" if gait_type == "walking" else f"{robot}_running_problem.toml"
+    )
+    path = resources.files("biped_pin").joinpath("data", name)
+    if not isinstance(robot, str) or not path.is_file():
+        raise ParameterError(f"no shipped {gait_type} problem for robot {robot!r}")
+    file = Path(str(path))
+    problem = GaitProblem.from_toml(file)
+    table = parse_toml(file.read_text(encoding="utf-8"), name, ParameterError)
+    settings = CollocationSettings.from_mapping(table.get("collocation", {}), name)
+    return problem, settings
 
 
 def _domains(gait_type: str, problem: GaitProblem, settings: CollocationSettings) -> tuple:
@@ -290,27 +348,31 @@ def collocate_gait(
     t0 = time.perf_counter()
     design = GaitDesign(biped, problem, warn=False)
     domains = _domains(gait_type, problem, settings)
+    tb = time.perf_counter()
+    nlp = HybridCollocation(
+        design,
+        domains,
+        min_flight_time=settings.min_flight_time if gait_type == "running" else 0.0,
+        touchdown_clearance=settings.touchdown_clearance,
+        output_rate=settings.output_rate,
+    )
+    solvers = {mode: _solver(nlp, settings, mode) for mode in ("cold",)}
+    build = time.perf_counter() - tb
+    lbx, ubx = nlp.var.bounds()
+    args = {"x0": np.clip(_start(nlp, design, gait_type, start), lbx, ubx), "lbx": lbx, "ubx": ubx}
     extra: tuple[float, ...] = ()
-    X = None
     iterations = 0
-    build = 0.0
     refinements = 0
+    mode = "cold"
     for _ in range(settings.max_refinements + 1):
-        tb = time.perf_counter()
-        nlp = HybridCollocation(
-            design,
-            domains,
-            min_flight_time=settings.min_flight_time if gait_type == "running" else 0.0,
-            touchdown_clearance=settings.touchdown_clearance,
-            output_rate=settings.output_rate,
-            extra_phases=extra,
-        )
-        solver = _solver(nlp, settings)
-        build += time.perf_counter() - tb
-        X0 = _start(nlp, design, gait_type, start) if X is None else X
-        lbx, ubx = nlp.var.bounds()
-        lbg, ubg = nlp.constraint_bounds()
-        out = solver(x0=np.clip(X0, lbx, ubx), lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+        slots = nlp.slot_phases(extra)
+        lbg, ubg = nlp.constraint_bounds(slots)
+        if mode not in solvers:
+            tb = time.perf_counter()
+            solvers[mode] = _solver(nlp, settings, mode)
+            build += time.perf_counter() - tb
+        solver = solvers[mode]
+        out = solver(**args, p=slots, lbg=lbg, ubg=ubg)
         stats = solver.stats()
         iterations += int(stats.get("iter_count", 0))
         status = str(stats.get("return_status", "unknown"))
@@ -322,10 +384,15 @@ def collocate_gait(
             break
         dense = reintegrate(nlp, gait, settings.dense_samples)
         more = violated_phases(nlp, gait, dense, DENSE_TOL)
-        if not more:
+        if not more or len(extra) >= nlp.n_slots:
             break
+        # Again from the optimum, its multipliers and a small barrier: a few iterations.
         extra = tuple(sorted(set(extra) | set(more)))
         refinements += 1
+        mode = "warm"
+        args.update(
+            x0=X, lam_g0=np.asarray(out["lam_g"]).ravel(), lam_x0=np.asarray(out["lam_x"]).ravel()
+        )
     defect = float(np.max(np.maximum(lbg - g, g - ubg), initial=0.0))
     margins = dense_margins(nlp, gait, dense) if converged else {}
     scales = margin_scales(nlp)
@@ -344,16 +411,18 @@ def collocate_gait(
         reintegration_error=dense.error if converged else math.nan,
         dense_margins=margins,
         worst=worst,
-        extra_phases=extra,
+        extra_phases=tuple(float(v) for v in slots),
         refinements=refinements,
     )
 
 
-def _solver(nlp: HybridCollocation, settings: CollocationSettings) -> ca.Function:
+def _solver(nlp: HybridCollocation, settings: CollocationSettings, mode: str) -> ca.Function:
+    """IPOPT on the program: a cold start, or a warm start from a neighbouring optimum."""
+    warm = WARM_OPTIONS if mode == "warm" else {}
     return ca.nlpsol(
         "collocation",
         "ipopt",
-        {"x": nlp.X, "f": nlp.cost, "g": nlp.g},
+        {"x": nlp.X, "p": nlp.P, "f": nlp.cost, "g": nlp.g},
         {
             "print_time": False,
             "show_eval_warnings": False,
@@ -367,6 +436,7 @@ def _solver(nlp: HybridCollocation, settings: CollocationSettings) -> ca.Functio
                 "max_iter": settings.max_iterations,
                 "mu_strategy": "adaptive",
                 "constr_viol_tol": CONSTRAINT_TOL,
+                **warm,
             },
         },
     )
