@@ -308,3 +308,20 @@ def test_perturbed_start_ends_with_a_status(biped, gait, rate):
     assert result.status != "completed"
     assert result.message
     assert len(result.steps) < 5
+
+
+def test_flight_outputs_hold_the_touchdown_posture_after_the_flight(biped):
+    """Past the flight's duration the reference is h(1) = the last coefficients, at rest."""
+    fake = _fake_gait(biped)
+    alpha = np.arange(20.0).reshape(4, 5) / 10
+    ctrl = RunningController(biped, fake, flight_alpha=alpha)
+    q, dq = np.full(biped.nq, 0.3), np.full(biped.nq, -0.2)
+    H0 = np.array(fake.outputs.H0)
+    T = fake.domains[1].duration
+    y, dy, ddh = ctrl.flight_outputs(q, dq, 1.5 * T)
+    np.testing.assert_allclose(y, H0 @ q - alpha[:, -1], atol=1e-15)
+    np.testing.assert_allclose(dy, H0 @ dq, atol=1e-15)
+    assert np.all(ddh == 0.0)
+    y_end, _, _ = ctrl.flight_outputs(q, dq, T)  # continuous at the end
+    np.testing.assert_allclose(y_end, y, atol=1e-12)
+    assert ctrl.with_flight_alpha(alpha * 0).flight_alpha.sum() == 0.0
