@@ -417,13 +417,16 @@ class _StopError(Exception):
 class _Runner:
     """One controller, one set of options: integrates steps."""
 
-    def __init__(self, controller, mu, min_hip, max_stance, max_flight, rtol, atol) -> None:
+    def __init__(
+        self, controller, mu, min_hip, max_stance, max_flight, rtol, atol, sample_step=None
+    ) -> None:
         self.ctrl = controller
         self.biped = controller.biped
         self.n = self.biped.nq
         self.mu, self.min_hip = mu, min_hip
         self.max_stance, self.max_flight = max_stance, max_flight
         self.rtol, self.atol = rtol, atol
+        self.sample_step = sample_step
         self._key = None
         self._val = None
 
@@ -487,7 +490,7 @@ class _Runner:
         return [touchdown, wrong_foot, fell]
 
     # -------------------------------------------------------------- one step
-    def _solve(self, rhs, y0, t_max, events):
+    def _solve(self, rhs, y0, t_max, events, dense=False):
         sol = solve_ivp(
             rhs,
             (0.0, t_max),
@@ -496,6 +499,7 @@ class _Runner:
             rtol=self.rtol,
             atol=self.atol,
             events=events,
+            dense_output=dense,
         )
         if sol.status == -1:
             raise _StopError("integration failed", f"the integrator failed: {sol.message}")
@@ -513,7 +517,8 @@ class _Runner:
             )
         if abs(grf0[0]) > mu * grf0[1]:
             raise _StopError("slipped", f"|F_T| > mu F_N at the stance's start ({grf0})")
-        sol = self._solve(self.stance_rhs, x, self.max_stance, self.stance_events())
+        dense = record is not None and self.sample_step is not None
+        sol = self._solve(self.stance_rhs, x, self.max_stance, self.stance_events(), dense)
         floor = SLIP_FORCE_SHARE * self.biped.total_mass * self.biped.gravity
         for t_slip, x_slip in zip(sol.t_events[3], sol.y_events[3], strict=True):
             if self._stance_eval(np.array(x_slip))[2][1] > floor:
@@ -532,11 +537,11 @@ class _Runner:
         f_lo = float(self._stance_eval(x_lo)[2][1])
         f_before = float(self._stance_eval(np.array(sol.y[:, -2]))[2][1])
         if record is not None:
-            self._record_stance(record, t0, foot_x, sol.t[:-1], sol.y[:, :-1])
+            self._record_stance(record, t0, foot_x, *self._grid(sol, t_hit))
             self._record_stance(record, t0, foot_x, [t_hit], x_lo[:, None])
         # Flight from the lift-off state: the foot at the origin, at rest.
         z0 = np.concatenate([[0.0, 0.0], x_lo[:n], [0.0, 0.0], x_lo[n:]])
-        fsol = self._solve(self.flight_rhs, z0, self.max_flight, self.flight_events())
+        fsol = self._solve(self.flight_rhs, z0, self.max_flight, self.flight_events(), dense)
         hits = [(float(te[0]), i) for i, te in enumerate(fsol.t_events) if len(te)]
         if not hits:
             raise _StopError("no touchdown", f"no touchdown within {self.max_flight:g} s of flight")
@@ -548,7 +553,7 @@ class _Runner:
         z_td = np.array(fsol.y_events[0][0])
         if record is not None:
             t1 = t0 + t_hit
-            self._record_flight(record, t1, foot_x, fsol.t[:-1], fsol.y[:, :-1])
+            self._record_flight(record, t1, foot_x, *self._grid(fsol, t_fl))
             self._record_flight(record, t1, foot_x, [t_fl], z_td[:, None])
         qe, dqe = z_td[:m], z_td[m:]
         imp = flight_impact(self.biped, qe, dqe)
@@ -580,6 +585,14 @@ class _Runner:
         return step, foot_x + length
 
     # -------------------------------------------------------------- samples
+    def _grid(self, sol, t_end):
+        """Sample times and states before the event: the integrator's steps, or a uniform
+        grid of :attr:`sample_step` on the dense output."""
+        if self.sample_step is None:
+            return sol.t[:-1], sol.y[:, :-1]
+        ts = np.arange(0.0, t_end, self.sample_step)
+        return ts, sol.sol(ts)
+
     def _record_stance(self, record, t0, foot_x, ts, xs) -> None:
         n = self.n
         zero = np.zeros(2)
@@ -651,6 +664,7 @@ def simulate_running(
     rtol: float = SIM_RTOL,
     atol: float = SIM_ATOL,
     record: bool = True,
+    sample_step: float | None = None,
 ) -> RunResult:
     """Run a biped through stance, lift-off, flight, touchdown and impact, step after step.
 
@@ -677,6 +691,8 @@ def simulate_running(
         max_stance_time: longest stance [s]; max_flight_time: longest flight [s].
         rtol, atol: DOP853's tolerances [-, state units].
         record: keep the dense :class:`RunSamples`.
+        sample_step: their spacing [s] in each domain (on the integrator's dense output; the
+            events are always sampled); None: the integrator's accepted steps.
 
     Returns:
         The :class:`RunResult`.
@@ -698,8 +714,9 @@ def simulate_running(
     ctrl, mu, min_hip, t_st, t_fl = _options(
         biped, controller, gait, mu, min_hip_height, x, max_stance_time, max_flight_time
     )
+    dt = None if sample_step is None else positive(sample_step, "sample_step", "s")
     runner = _Runner(
-        ctrl, mu, min_hip, t_st, t_fl, positive(rtol, "rtol", "-"), positive(atol, "atol", "-")
+        ctrl, mu, min_hip, t_st, t_fl, positive(rtol, "rtol", "-"), positive(atol, "atol", "-"), dt
     )
     samples: list | None = [] if record else None
     done: list[RunStep] = []
