@@ -30,9 +30,10 @@ from biped_pin.walking.running import (
     simulate_running,
 )
 
-#: The collocation's accuracy (Hermite-Simpson, 30 stance intervals), measured: the closed
+#: The collocation's accuracy, measured: with Hermite-Simpson (30 stance intervals) the closed
 #: loop from the gait's post-impact state lifts off 5e-6 s early with |dq| 1.2e-3 rad/s and
-#: |q| 8e-6 rad from the collocation's last stance point [s, rad, rad/s, m, m/s].
+#: |q| 8e-6 rad from the collocation's last stance point; with Radau (degree 5, the default
+#: since) 4e-12 s, 9e-10 rad/s, 2e-11 rad. The bounds hold for both [s, rad, rad/s, m, m/s].
 TIME_TOL = 5e-5
 POSITION_TOL = 1e-4
 RATE_TOL = 5e-3
