@@ -78,6 +78,7 @@ ORDER = [
     "walking.reports",
     "walking.batch",
     "walking.poincare",
+    "walking.running",
     "walking.distributed",
     "walking.robustness",
     "walking.studies",
