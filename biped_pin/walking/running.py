@@ -23,7 +23,6 @@ Newton's method and linearizes the step map there by central differences.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -147,7 +146,7 @@ class RunningController:
         kd = 2 * OUTPUT_RATE if self.kd is None else positive(self.kd, "kd", "1/s")
         object.__setattr__(self, "kp", kp)
         object.__setattr__(self, "kd", kd)
-        stance, flight = self.gait.domains
+        flight = self.gait.domains[1]
         alpha = flight.alpha if self.flight_alpha is None else self.flight_alpha
         alpha = np.array(alpha, dtype=float)
         if alpha.shape != flight.alpha.shape or not np.isfinite(alpha).all():
@@ -395,7 +394,7 @@ class RunResult:
 
 
 # ------------------------------------------------------------------------------ the simulator
-class _Stop(Exception):
+class _StopError(Exception):
     """A run ends (status, message) inside a step."""
 
     def __init__(self, status: str, message: str) -> None:
@@ -488,34 +487,36 @@ class _Runner:
             events=events,
         )
         if sol.status == -1:
-            raise _Stop("integration failed", f"the integrator failed: {sol.message}")
+            raise _StopError("integration failed", f"the integrator failed: {sol.message}")
         return sol
 
     def step(self, x: np.ndarray, record: list | None, t0: float, foot_x: float):
-        """One step from the stance state x: ``(RunStep, new foot x)`` or :class:`_Stop`."""
+        """One step from the stance state x: ``(RunStep, new foot x)`` or :class:`_StopError`."""
         n, m, mu = self.n, self.n + 2, self.mu
         _, _, grf0 = self._stance_eval(x)
         if not grf0[1] > 0.0:
-            raise _Stop(
+            raise _StopError(
                 "stance foot pulled",
                 f"the stance foot's normal force is {grf0[1]:.4g} N at the stance's start: the "
                 "ground would have to pull it",
             )
         if abs(grf0[0]) > mu * grf0[1]:
-            raise _Stop("slipped", f"|F_T| > mu F_N at the stance's start ({grf0})")
+            raise _StopError("slipped", f"|F_T| > mu F_N at the stance's start ({grf0})")
         sol = self._solve(self.stance_rhs, x, self.max_stance, self.stance_events())
         floor = SLIP_FORCE_SHARE * self.biped.total_mass * self.biped.gravity
         for t_slip, x_slip in zip(sol.t_events[3], sol.y_events[3], strict=True):
             if self._stance_eval(np.array(x_slip))[2][1] > floor:
-                raise _Stop("slipped", f"|F_T| > {mu:g} F_N in stance at t = {t0 + t_slip:.4f} s")
+                raise _StopError(
+                    "slipped", f"|F_T| > {mu:g} F_N in stance at t = {t0 + t_slip:.4f} s"
+                )
         hits = [(float(sol.t_events[i][0]), i) for i in range(3) if len(sol.t_events[i])]
         if not hits:
-            raise _Stop("no lift-off", f"no lift-off within {self.max_stance:g} s of stance")
+            raise _StopError("no lift-off", f"no lift-off within {self.max_stance:g} s of stance")
         t_hit, which = min(hits)
         if which == 1:
-            raise _Stop("fell", f"the hip fell below {self.min_hip:.3g} m in stance")
+            raise _StopError("fell", f"the hip fell below {self.min_hip:.3g} m in stance")
         if which == 2:
-            raise _Stop("swing foot scuffed", "the swing foot touched the ground in stance")
+            raise _StopError("swing foot scuffed", "the swing foot touched the ground in stance")
         x_lo = np.array(sol.y_events[0][0])
         f_lo = float(self._stance_eval(x_lo)[2][1])
         f_before = float(self._stance_eval(np.array(sol.y[:, -2]))[2][1])
@@ -527,12 +528,12 @@ class _Runner:
         fsol = self._solve(self.flight_rhs, z0, self.max_flight, self.flight_events())
         hits = [(float(te[0]), i) for i, te in enumerate(fsol.t_events) if len(te)]
         if not hits:
-            raise _Stop("no touchdown", f"no touchdown within {self.max_flight:g} s of flight")
+            raise _StopError("no touchdown", f"no touchdown within {self.max_flight:g} s of flight")
         t_fl, which = min(hits)
         if which == 1:
-            raise _Stop("wrong foot touchdown", "the lift-off foot came down first in flight")
+            raise _StopError("wrong foot touchdown", "the lift-off foot came down first in flight")
         if which == 2:
-            raise _Stop("fell", f"the hip fell below {self.min_hip:.3g} m in flight")
+            raise _StopError("fell", f"the hip fell below {self.min_hip:.3g} m in flight")
         z_td = np.array(fsol.y_events[0][0])
         if record is not None:
             t1 = t0 + t_hit
@@ -542,11 +543,11 @@ class _Runner:
         imp = flight_impact(self.biped, qe, dqe)
         i_t, i_n = imp.impulse
         if not i_n > 0.0:
-            raise _Stop(
+            raise _StopError(
                 "impact invalid", f"the touchdown impulse pulls the foot (F_N {i_n:.4g} N s)"
             )
         if abs(i_t) > mu * i_n:
-            raise _Stop(
+            raise _StopError(
                 "impact invalid", f"the touchdown impulse slips: |{i_t:.4g}| > {mu:g} {i_n:.4g}"
             )
         length = float(qe[0] + self.biped.swing_foot_position(qe[2:])[0])
@@ -690,7 +691,7 @@ def simulate_running(
     for _ in range(int(steps)):
         try:
             step, foot_x = runner.step(x, samples, t, foot_x)
-        except _Stop as stop:
+        except _StopError as stop:
             status, message = stop.status, f"step {len(done) + 1}: {stop.message}"
             break
         except (np.linalg.LinAlgError, ValueError) as exc:
@@ -857,7 +858,7 @@ def running_poincare(
     def step(z: np.ndarray) -> RunStep:
         try:
             return runner.step(z, None, 0.0, 0.0)[0]
-        except _Stop as stop:
+        except _StopError as stop:
             raise ParameterError(f"the Poincare map is undefined here: {stop.message}") from stop
 
     def jacobian(z: np.ndarray) -> np.ndarray:
