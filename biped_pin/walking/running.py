@@ -33,7 +33,13 @@ from .._validation import as_vector, finite, positive
 from ..exceptions import GaitError, ParameterError
 from ..hzd.collocation import OUTPUT_RATE, bezier_terms
 from ..hzd.hybrid_gait import HybridGait
-from ..robot.flight import com_state, flight_acceleration, flight_impact, foot_points
+from ..robot.flight import (
+    angular_momentum,
+    com_state,
+    flight_acceleration,
+    flight_impact,
+    foot_points,
+)
 from ..robot.model import PlanarBiped
 
 __all__ = [
@@ -322,6 +328,9 @@ class RunSamples:
         swing_foot: the step's second-leg foot [m], (K, 2).
         grf: ``[F_T, F_N]`` on the stance foot [N] (zero in flight), (K, 2).
         u: inputs [N m], (K, nu).
+        com_velocity: the centre of mass's ``[vx, vz]`` [m/s], (K, 2).
+        angular_momentum: about the centre of mass, world y [kg m^2/s]
+            (:func:`~biped_pin.robot.flight.angular_momentum`), (K,).
     """
 
     t: np.ndarray
@@ -331,6 +340,8 @@ class RunSamples:
     swing_foot: np.ndarray
     grf: np.ndarray
     u: np.ndarray
+    com_velocity: np.ndarray
+    angular_momentum: np.ndarray
 
     def __repr__(self) -> str:
         return compact_repr(self)
@@ -570,33 +581,39 @@ class _Runner:
 
     # -------------------------------------------------------------- samples
     def _record_stance(self, record, t0, foot_x, ts, xs) -> None:
-        b, n = self.biped, self.n
-        base = np.array([foot_x, 0.0])
+        n = self.n
+        zero = np.zeros(2)
         for t, x in zip(ts, xs.T, strict=True):
-            q = x[:n]
-            _, u, grf = self._stance_eval(np.ascontiguousarray(x))
-            record.append(
-                (t0 + t, 0, base + b.com_position(q), base, base + b.swing_foot_position(q), grf, u)
-            )
+            x = np.ascontiguousarray(x)
+            _, u, grf = self._stance_eval(x)
+            qe, dqe = np.concatenate([zero, x[:n]]), np.concatenate([zero, x[n:]])
+            self._append(record, t0 + t, 0, foot_x, qe, dqe, grf, u)
 
     def _record_flight(self, record, t0, foot_x, ts, zs) -> None:
         m = self.n + 2
-        base = np.array([foot_x, 0.0])
         for t, z in zip(ts, zs.T, strict=True):
             qe, dqe = z[:m], z[m:]
             _, u = self.ctrl.flight_closed_loop(qe, dqe, t)
-            feet = foot_points(self.biped, qe, dqe)
-            record.append(
-                (
-                    t0 + t,
-                    1,
-                    base + com_state(self.biped, qe, dqe).position,
-                    base + feet.stance_position,
-                    base + feet.swing_position,
-                    np.zeros(2),
-                    u,
-                )
+            self._append(record, t0 + t, 1, foot_x, qe, dqe, np.zeros(2), u)
+
+    def _append(self, record, t, domain, foot_x, qe, dqe, grf, u) -> None:
+        b = self.biped
+        base = np.array([foot_x, 0.0])
+        feet = foot_points(b, qe, dqe)
+        com = com_state(b, qe, dqe)
+        record.append(
+            (
+                t,
+                domain,
+                base + com.position,
+                base + feet.stance_position,
+                base + feet.swing_position,
+                np.array(grf, dtype=float),
+                np.array(u, dtype=float),
+                com.velocity,
+                angular_momentum(b, qe, dqe),
             )
+        )
 
 
 def _options(biped, controller, gait, mu, min_hip_height, x0, max_stance_time, max_flight_time):
@@ -716,7 +733,9 @@ def _samples(rows: list | None, nu: int) -> RunSamples | None:
         return None
     if not rows:
         e = np.zeros((0, 2))
-        return RunSamples(np.zeros(0), np.zeros(0, dtype=int), e, e, e, e, np.zeros((0, nu)))
+        return RunSamples(
+            np.zeros(0), np.zeros(0, dtype=int), e, e, e, e, np.zeros((0, nu)), e, np.zeros(0)
+        )
     cols = list(zip(*rows, strict=True))
     return RunSamples(
         t=np.array(cols[0], dtype=float),
@@ -726,6 +745,8 @@ def _samples(rows: list | None, nu: int) -> RunSamples | None:
         swing_foot=np.array(cols[4], dtype=float),
         grf=np.array(cols[5], dtype=float),
         u=np.array(cols[6], dtype=float),
+        com_velocity=np.array(cols[7], dtype=float),
+        angular_momentum=np.array(cols[8], dtype=float),
     )
 
 
