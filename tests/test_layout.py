@@ -59,6 +59,7 @@ ORDER = [
     "hzd.solvers",
     "hzd.optimization",
     "hzd.collocation",
+    "hzd.hybrid_check",
     "hzd.hybrid_gait",
     "hzd",
     "walking.controller",
