@@ -93,6 +93,7 @@ ORDER = [
     "views",
     "mujoco.model",
     "mujoco.walk",
+    "mujoco.run",
     "mujoco.sweep",
     "mujoco",
     "cli.base",

@@ -7,6 +7,8 @@ using this layer without MuJoCo raises :class:`~biped_pin.DependencyError`.
   (:func:`mjcf`), checked against the package's Pinocchio model at load.
 - :func:`mujoco_walk`: the package's controller at every physics tick, touchdown from the
   contacts, the leg swap; a :class:`MujocoWalk` of :class:`MujocoStep` records.
+- :func:`mujoco_run`: a running gait's stance and flight laws at every tick, lift-off and
+  touchdown from the contacts; a :class:`MujocoRun` of :class:`MujocoRunStep` records.
 - :func:`crosscheck`: MuJoCo against the rigid-impact prediction, step by step and over a sweep
   of contact time constants.
 
@@ -44,6 +46,14 @@ __all__, __getattr__ = lazy_exports(
             "MujocoStep",
             "MujocoWalk",
             "mujoco_walk",
+        ),
+        ".run": (
+            "RUN_CONTACT_DAMPRATIO",
+            "MujocoRun",
+            "MujocoRunSamples",
+            "MujocoRunStep",
+            "mujoco_run",
+            "running_options",
         ),
     },
 )
