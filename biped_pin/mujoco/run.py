@@ -29,12 +29,12 @@ Domains and events, all from MuJoCo's contacts:
 A run that falls ends with a status (never an exception), the statuses of
 :data:`~biped_pin.walking.running.RUN_STATUSES`: ``"fell"`` (the hip below ``min_hip_height``
 of its standing height, the torso leaning past ``max_torso_lean``), ``"slipped"`` (the stance
-foot slid further than ``max_slip`` in a stance), ``"no lift-off"`` (the stance foot lifted
-before the arming phase for longer than ``max_lift_time``, or no lift-off within
-``max_stance_time``), ``"no touchdown"`` (none within ``max_flight_time``), ``"wrong foot
-touchdown"`` (the lift-off foot landed first), ``"swing foot scuffed"`` (the swing foot touched
-the ground in stance), ``"integration failed"`` (MuJoCo's accelerations blew up or the control
-law was singular).
+foot slid further than ``max_slip`` in a stance), ``"impact invalid"`` (the stance foot
+rebounded: it lifted before the arming phase for longer than ``max_lift_time``), ``"no
+lift-off"`` (none within ``max_stance_time``), ``"no touchdown"`` (none within
+``max_flight_time``), ``"wrong foot touchdown"`` (the lift-off foot landed first), ``"swing
+foot scuffed"`` (the swing foot touched the ground in stance), ``"integration failed"``
+(MuJoCo's accelerations blew up or the control law was singular).
 
 MuJoCo's positional data (sites, contacts, centre of mass) after ``mj_step`` belong to the state
 before the step; events and samples are stamped with that tick's start time.
@@ -647,8 +647,8 @@ class _Runner:
                             rec.lifted += dt
                             if held > o.max_lift_time:
                                 raise _StopError(
-                                    "no lift-off",
-                                    "the stance foot lifted early in stance (phase "
+                                    "impact invalid",
+                                    "the stance foot rebounded: it lifted early in stance (phase "
                                     f"{self.phase(x):.3f}) for more than "
                                     f"{1e3 * o.max_lift_time:g} ms",
                                 )
