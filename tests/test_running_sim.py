@@ -30,9 +30,10 @@ from biped_pin.walking.running import (
     simulate_running,
 )
 
-#: The collocation's accuracy (Hermite-Simpson, 30 stance intervals), measured: the closed
+#: The collocation's accuracy, measured: with Hermite-Simpson (30 stance intervals) the closed
 #: loop from the gait's post-impact state lifts off 5e-6 s early with |dq| 1.2e-3 rad/s and
-#: |q| 8e-6 rad from the collocation's last stance point [s, rad, rad/s, m, m/s].
+#: |q| 8e-6 rad from the collocation's last stance point; with Radau (degree 5, the default
+#: since) 4e-12 s, 9e-10 rad/s, 2e-11 rad. The bounds hold for both [s, rad, rad/s, m, m/s].
 TIME_TOL = 5e-5
 POSITION_TOL = 1e-4
 RATE_TOL = 5e-3
@@ -308,3 +309,20 @@ def test_perturbed_start_ends_with_a_status(biped, gait, rate):
     assert result.status != "completed"
     assert result.message
     assert len(result.steps) < 5
+
+
+def test_flight_outputs_hold_the_touchdown_posture_after_the_flight(biped):
+    """Past the flight's duration the reference is h(1) = the last coefficients, at rest."""
+    fake = _fake_gait(biped)
+    alpha = np.arange(20.0).reshape(4, 5) / 10
+    ctrl = RunningController(biped, fake, flight_alpha=alpha)
+    q, dq = np.full(biped.nq, 0.3), np.full(biped.nq, -0.2)
+    H0 = np.array(fake.outputs.H0)
+    T = fake.domains[1].duration
+    y, dy, ddh = ctrl.flight_outputs(q, dq, 1.5 * T)
+    np.testing.assert_allclose(y, H0 @ q - alpha[:, -1], atol=1e-15)
+    np.testing.assert_allclose(dy, H0 @ dq, atol=1e-15)
+    assert np.all(ddh == 0.0)
+    y_end, _, _ = ctrl.flight_outputs(q, dq, T)  # continuous at the end
+    np.testing.assert_allclose(y_end, y, atol=1e-12)
+    assert ctrl.with_flight_alpha(alpha * 0).flight_alpha.sum() == 0.0
