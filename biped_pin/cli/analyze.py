@@ -18,6 +18,12 @@ def analyze_cmd(args: argparse.Namespace) -> int:
     """``biped-pin analyze``: :func:`~biped_pin.analyze`, its figures, its summary or JSON."""
     from ..views.plots import save_analysis_figures
     from ..walking.robustness import MAX_STUDY_WALKS
+    from .run import is_hybrid_gait_file
+
+    if is_hybrid_gait_file(args.gait):
+        from .run import analyze_run_cmd
+
+        return analyze_run_cmd(args)
 
     if args.basin_points**2 > MAX_STUDY_WALKS:  # before any walk
         raise UsageError(

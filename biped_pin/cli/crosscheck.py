@@ -11,6 +11,7 @@ from typing import Any
 from .._io import all_or_nothing
 from .._log import PROGRESS_LOG
 from ..mujoco.sweep import DEFAULT_TIME_CONSTANTS
+from ..walking.results import SimulationOptions
 from .base import EXIT_FAILED, EXIT_OK, UsageError, output_folder
 from .common import emit, make_controller, robot_and_gait, vector
 
@@ -38,13 +39,19 @@ def _impedance(text: str) -> tuple[float, float, float]:
 def crosscheck_cmd(args: argparse.Namespace) -> int:
     """``biped-pin crosscheck``: walk the gait in MuJoCo beside the rigid prediction."""
     from ..mujoco import MujocoOptions, crosscheck, export_crosscheck_html, plot_crosscheck
+    from .run import is_hybrid_gait_file
+
+    if is_hybrid_gait_file(args.gait):
+        from .run import crosscheck_run_cmd
+
+        return crosscheck_run_cmd(args)
 
     out = output_folder(args.out)  # before any work; made only when something is written
     biped, gait = robot_and_gait(args)  # inputs first: a bad one leaves nothing behind
     controller = make_controller(args, biped, gait)
     fields: dict[str, Any] = {
         "timestep": args.timestep,
-        "mu": args.mu,
+        "mu": args.mu if args.mu is not None else SimulationOptions.mu,
         "retraction_band": _band(args.retraction_band),
     }
     if args.impedance is not None:

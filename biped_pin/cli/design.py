@@ -36,6 +36,10 @@ __all__ = ["library_cmd", "optimize_cmd", "speed_range"]
 
 def optimize_cmd(args: argparse.Namespace) -> int:
     """``biped-pin optimize``: design a gait, print its constraints, write the gait file."""
+    if args.gait_type == "running":
+        from .run import optimize_run_cmd
+
+        return optimize_run_cmd(args)
     biped = any_robot(args)
     problem = load_problem(args)
     robot_warnings(biped, problem)

@@ -317,7 +317,14 @@ def _optimize(p: argparse.ArgumentParser) -> None:
     """The options of ``optimize``."""
     add_common(p, gait=False, control=False, any_robot=True)
     add_problem_options(p)
-    p.add_argument("--target-speed", type=SPEED, help="walking speed [m/s]")
+    p.add_argument("--target-speed", type=SPEED, help="walking (or running) speed [m/s]")
+    p.add_argument(
+        "--gait-type",
+        choices=("walking", "running"),
+        default="walking",
+        help="walking (the reduced-order design, the default) or running (stance and flight, "
+        "by full-order collocation; the shipped robots' running problem unless --config)",
+    )
     p.add_argument("--out", default="gait.json", help="gait file to write (default gait.json)")
 
 
@@ -424,8 +431,8 @@ def _crosscheck(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--mu",
         type=FRICTION,
-        default=SimulationOptions.mu,
-        help=f"friction coefficient (default {SimulationOptions.mu:g})",
+        default=None,
+        help=f"friction coefficient (default {SimulationOptions.mu:g}; a running gait's: 0.7)",
     )
     p.add_argument(
         "--dampratio",

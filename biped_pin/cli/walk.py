@@ -27,6 +27,12 @@ __all__ = ["view_cmd", "walk_cmd"]
 
 def walk_cmd(args: argparse.Namespace) -> int:
     """``biped-pin walk``: simulate, write the figures and the HTML replay."""
+    from .run import is_hybrid_gait_file
+
+    if is_hybrid_gait_file(args.gait):
+        from .run import walk_run_cmd
+
+        return walk_run_cmd(args)
     out = output_folder(args.out)  # before any work; nothing is made until written
     biped, gait = robot_and_gait(args)  # inputs first: a bad one leaves nothing behind
     controller = make_controller(args, biped, gait)

@@ -228,6 +228,9 @@ class HybridCollocation:
         touchdown_clearance: the trailing foot's height when the leading one lands [m] (flight
             domains only: the landing must be a single-foot impact).
         output_rate: :data:`OUTPUT_RATE` [1/s].
+        max_landing_speed: the landing foot's largest downward speed at a touchdown from
+            flight [m/s] (None: no limit; a walking touchdown takes the problem's).
+        max_landing_swing_speed: its largest horizontal speed there [m/s] (None: no limit).
         slots: how many stance phases, parameters of the program (:attr:`P`), where the
             kinematic limits (clearance, joints) are imposed besides the problem's phases (a
             refinement's: where a dense check found them violated).
@@ -246,6 +249,8 @@ class HybridCollocation:
         touchdown_clearance: float = 0.0,
         output_rate: float = OUTPUT_RATE,
         slots: int = SLOTS,
+        max_landing_speed: float | None = None,
+        max_landing_swing_speed: float | None = None,
     ) -> None:
         self.design = design
         self.domains = domains
@@ -483,10 +488,11 @@ class HybridCollocation:
             self._add(
                 f"{d.name}.touchdown", "touchdown height", pN[1] + foot[1], 0.0, 0.0, 0.1, "m"
             )
-            # The walking swing foot's touchdown limits; a landing from flight keeps only the
-            # least downward speed (its impulse is limited by the friction cone below).
+            # The walking swing foot's limits are the problem's; a landing from flight has its
+            # own (the collocation's settings).
             walking = d.kind == "stance"
-            hi = inf if p.max_touchdown_speed is None or not walking else p.max_touchdown_speed
+            fastest = p.max_touchdown_speed if walking else max_landing_speed
+            hi = inf if fastest is None else fastest
             self._add(
                 "touchdown_speed",
                 "swing foot touchdown speed (downward)",
@@ -496,8 +502,8 @@ class HybridCollocation:
                 1.0,
                 "m/s",
             )
-            if p.max_touchdown_swing_speed is not None and d.kind == "stance":
-                v = p.max_touchdown_swing_speed
+            v = p.max_touchdown_swing_speed if walking else max_landing_swing_speed
+            if v is not None:
                 self._add(
                     "touchdown_swing",
                     "swing foot horizontal speed at touchdown",

@@ -23,6 +23,7 @@ import numpy as np
 
 from .._io import parse_toml
 from .._repr import compact_repr
+from ..codec import to_json
 from ..exceptions import ParameterError
 from ..robot.flight import flight_impact
 from .collocation import OUTPUT_RATE, SCHEMES, Domain, HybridCollocation
@@ -62,6 +63,10 @@ class CollocationSettings:
         tolerance: IPOPT's convergence tolerance.
         max_iterations: IPOPT's iteration limit.
         dense_samples: samples per domain of the dense check.
+        max_landing_speed: the landing foot's largest downward speed at a touchdown from
+            flight [m/s] (None: no limit; the problem's ``max_touchdown_speed`` and
+            ``max_touchdown_swing_speed`` are the walking swing foot's).
+        max_landing_swing_speed: its largest horizontal speed there [m/s] (None: no limit).
         max_refinements: solves again with the phases where the dense check found a kinematic
             limit violated (like the reduced-order optimizer's refinement, without tightening).
     """
@@ -78,6 +83,8 @@ class CollocationSettings:
     max_iterations: int = 3000
     dense_samples: int = 2000
     max_refinements: int = 4
+    max_landing_speed: float | None = None
+    max_landing_swing_speed: float | None = None
 
     @classmethod
     def from_mapping(cls, table: object, source: str = "<mapping>") -> CollocationSettings:
@@ -120,6 +127,10 @@ class CollocationSettings:
             raise ParameterError(
                 f"flight_order must be an integer in [3, 12], got {self.flight_order!r}"
             )
+        for name in ("max_landing_speed", "max_landing_swing_speed"):
+            v = getattr(self, name)
+            if v is not None and (not isinstance(v, (int, float)) or not 0 < v < math.inf):
+                raise ParameterError(f"{name} must be a number > 0 m/s or None, got {v!r}")
         for name in ("min_flight_time", "touchdown_clearance", "output_rate", "tolerance"):
             v = getattr(self, name)
             if not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
@@ -245,6 +256,33 @@ class CollocationResult:
     def __repr__(self) -> str:
         return compact_repr(self)
 
+    def to_dict(self) -> dict:
+        """The figures as JSON-ready values (the gait's coefficients are in its file)."""
+        g = self.gait
+        return to_json(
+            {
+                "success": self.success,
+                "converged": self.converged,
+                "status": self.status,
+                "message": self.message,
+                "gait_type": g.gait_type,
+                "cost": g.cost,
+                "period": g.period,
+                "step_length": g.step_length,
+                "speed": g.speed,
+                "flight_time": g.flight_time,
+                "durations": {d.name: d.duration for d in g.domains},
+                "iterations": self.iterations,
+                "refinements": self.refinements,
+                "solve_time": self.solve_time,
+                "build_time": self.build_time,
+                "max_defect": self.max_defect,
+                "reintegration_error": self.reintegration_error,
+                "dense_margins": self.dense_margins,
+                "worst": self.worst,
+            }
+        )
+
     @property
     def dense_holds(self) -> bool:
         """Every path constraint holds on the dense trajectory."""
@@ -355,6 +393,8 @@ def collocate_gait(
         min_flight_time=settings.min_flight_time if gait_type == "running" else 0.0,
         touchdown_clearance=settings.touchdown_clearance,
         output_rate=settings.output_rate,
+        max_landing_speed=settings.max_landing_speed,
+        max_landing_swing_speed=settings.max_landing_swing_speed,
     )
     solvers = {mode: _solver(nlp, settings, mode) for mode in ("cold",)}
     build = time.perf_counter() - tb

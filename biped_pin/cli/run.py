@@ -1,0 +1,206 @@
+"""The CLI of hybrid (running) gaits: ``optimize --gait-type running`` and ``walk``,
+``analyze`` and ``crosscheck`` of a version-3 gait file (stance and flight domains).
+
+Each command wraps one API call: :func:`~biped_pin.collocate_gait`,
+:func:`~biped_pin.walking.running.simulate_running`,
+:func:`~biped_pin.walking.running.running_poincare` and
+:func:`~biped_pin.mujoco.run.mujoco_run`; ``--json`` prints its result's ``to_dict()``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from .._io import all_or_nothing
+from .._log import PROGRESS_LOG
+from ..exceptions import ParameterError
+from .base import EXIT_FAILED, EXIT_OK, UsageError, output_file, output_folder
+from .common import any_robot, emit, load_problem
+
+__all__ = [
+    "analyze_run_cmd",
+    "crosscheck_run_cmd",
+    "is_hybrid_gait_file",
+    "optimize_run_cmd",
+    "walk_run_cmd",
+]
+
+
+def is_hybrid_gait_file(path: str | None) -> bool:
+    """Whether ``path`` names a readable version-3 (hybrid) gait file; anything else is left to
+    the Bezier gait reader, whose errors name what is wrong."""
+    if path is None:
+        return False
+    from ..hzd.hybrid_io import HYBRID_FORMAT_VERSION
+
+    try:
+        doc = json.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError, RecursionError):
+        return False
+    return isinstance(doc, dict) and doc.get("format_version") == HYBRID_FORMAT_VERSION
+
+
+def _robot_and_gait(args: argparse.Namespace):
+    """The robot (the one named, else the shipped robot the file records) and the gait."""
+    from ..hzd.gait_io import urdf_digest
+    from ..hzd.hybrid_io import load_hybrid_gait
+    from ..robot.robots import shipped_robot
+
+    gait = load_hybrid_gait(args.gait)
+    model = gait.metadata.get("model") or {}
+    named = any(getattr(args, k, None) is not None for k in ("robot", "urdf", "description"))
+    if named:
+        biped = any_robot(args)
+    else:
+        name = model.get("name")
+        try:
+            biped = shipped_robot(name)
+        except ParameterError as exc:  # not a shipped robot's name
+            raise UsageError(
+                f"the gait was designed for a robot of your own (named {name!r}): give its "
+                "--urdf and --description"
+            ) from exc
+        if model.get("urdf_sha256") not in (None, urdf_digest(biped)):
+            raise UsageError(
+                f"the gait was designed for another {name!r} URDF (sha256 differs): give its "
+                "--urdf and --description"
+            )
+    gait.outputs.check_robot(biped, "the gait file")
+    return biped, gait
+
+
+def optimize_run_cmd(args: argparse.Namespace) -> int:
+    """``biped-pin optimize --gait-type running``: collocate, verify, write the gait file."""
+    from ..hzd.hybrid_gait import CollocationSettings, collocate_gait, shipped_collocation
+    from ..hzd.hybrid_io import save_hybrid_gait
+
+    biped = any_robot(args)
+    out = output_file(args.out)  # before any work
+    name = getattr(args, "robot", None)
+    if args.config is None and name is not None:
+        problem, settings = shipped_collocation(name, "running")
+        if args.target_speed is not None:
+            from dataclasses import replace
+
+            problem = replace(problem, target_speed=args.target_speed)
+    else:
+        if args.config is None:
+            raise UsageError("give --config PROBLEM.toml for the running gait of your robot")
+        problem = load_problem(args)
+        settings = CollocationSettings()
+    PROGRESS_LOG.info("optimize: running gait by collocation (about 10-30 s)")
+    result = collocate_gait(biped, problem, "running", settings)
+    if result.success:
+        save_hybrid_gait(out, result.gait, biped)
+    if args.json:
+        emit({**result.to_dict(), "gait_file": str(out) if result.success else None})
+        return EXIT_OK if result.success else EXIT_FAILED
+    g = result.gait
+    print(result.message)
+    print(
+        f"{'success' if result.success else 'FAILED'}; cost {g.cost:.6g} N^2 m s; speed "
+        f"{g.speed:.4f} m/s, period {g.period:.4f} s (stance {g.domains[0].duration:.4f} s, "
+        f"flight {g.flight_time:.4f} s), step {g.step_length:.4f} m; {result.iterations} "
+        f"iterations, {result.solve_time:.1f} s"
+    )
+    print(
+        f"collocation defects {result.max_defect:.1e}; dense re-integration off the nodes by "
+        f"{result.reintegration_error:.1e}"
+    )
+    print(f"wrote {out}" if result.success else "no gait written (not verified)")
+    return EXIT_OK if result.success else EXIT_FAILED
+
+
+def walk_run_cmd(args: argparse.Namespace) -> int:
+    """``biped-pin walk --gait running.json``: run it on Pinocchio, write figures and replay."""
+    from ..walking.running import simulate_running
+
+    out = output_folder(args.out)
+    biped, gait = _robot_and_gait(args)
+    PROGRESS_LOG.info("walk: %d running steps on Pinocchio", args.steps)
+    run = simulate_running(biped, gait, steps=args.steps)
+    files: dict[str, str] = {}
+    if not args.json:
+        print(run.summary() if hasattr(run, "summary") else run.message, flush=True)
+    writes = not (args.no_figures and args.no_html)
+    if writes and run.samples is not None:
+        with all_or_nothing(out, UsageError) as stage:
+            _write_run_files(args, biped, gait, run, stage, files)
+            files = {k: str(out / Path(v).relative_to(stage)) for k, v in files.items()}
+    if args.json:
+        emit({**run.to_dict(), "files": files})
+    else:
+        for name, path in files.items():
+            print(f"wrote {name}: {path}")
+    return EXIT_OK if run.completed else EXIT_FAILED
+
+
+def _write_run_files(args, biped, gait, run, stage: Path, files: dict) -> None:
+    """The run's figures and replay into ``stage``; their paths into ``files``."""
+    if not args.no_figures:
+        from ..views.running_plots import save_running_figures
+
+        PROGRESS_LOG.info("walk: the figures")
+        for i, path in enumerate(save_running_figures(stage, run, gait=gait)):
+            files[f"figure {i + 1}"] = str(path)
+    if not args.no_html:
+        from ..views.visualization import export_run_html
+
+        PROGRESS_LOG.info("walk: the replay")
+        files["replay"] = str(export_run_html(biped, run, stage / "run.html"))
+
+
+def analyze_run_cmd(args: argparse.Namespace) -> int:
+    """``biped-pin analyze --gait running.json``: the full-order Poincare map of the run."""
+    from ..walking.running import running_poincare
+
+    biped, gait = _robot_and_gait(args)
+    PROGRESS_LOG.info("analyze: the running orbit's Poincare map (about 30 s)")
+    result = running_poincare(biped, gait)
+    if args.json:
+        emit(result.to_dict())
+    else:
+        moduli = ", ".join(f"{abs(v):.4f}" for v in result.eigenvalues[:4])
+        print(
+            f"{'stable' if result.stable else 'UNSTABLE'}: largest |eigenvalue| "
+            f"{result.spectral_radius:.4f} (the first: {moduli}); fixed point found to "
+            f"{result.residual:.1e} in {result.iterations} Newton iterations, "
+            f"{result.start_residual:.1e} from the gait's own state"
+        )
+        print(
+            f"orbit: period {result.period:.6f} s (stance {result.stance_time:.6f} s, flight "
+            f"{result.flight_time:.6f} s), speed {result.speed:.4f} m/s"
+        )
+    return EXIT_OK if result.stable else EXIT_FAILED
+
+
+def crosscheck_run_cmd(args: argparse.Namespace) -> int:
+    """``biped-pin crosscheck --gait running.json``: the run in MuJoCo against the gait."""
+    from ..mujoco.run import mujoco_run, running_options
+
+    biped, gait = _robot_and_gait(args)
+    changes = {"timestep": args.timestep}
+    if args.mu is not None:
+        changes["mu"] = args.mu
+    if args.contact_timeconst:
+        if len(args.contact_timeconst) != 1:
+            raise UsageError("a running cross-check takes one --contact-timeconst")
+        changes["contact_timeconst"] = args.contact_timeconst[0]
+    if args.dampratio is not None:
+        changes["contact_dampratio"] = args.dampratio
+    options = running_options(**changes)
+    PROGRESS_LOG.info("crosscheck: %d running steps in MuJoCo", args.steps)
+    run = mujoco_run(biped, gait, steps=args.steps, options=options)
+    if args.json:
+        emit(run.to_dict())
+    else:
+        print(run.summary())
+    within = run.completed and run.max_period_deviation <= PERIOD_BAND
+    return EXIT_OK if within else EXIT_FAILED
+
+
+#: The running cross-check passes when every MuJoCo step's period is within this fraction of
+#: the gait's [-].
+PERIOD_BAND = 0.05
