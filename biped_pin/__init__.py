@@ -63,6 +63,7 @@ _lazy_all, __getattr__ = lazy_exports(
             "load_any_gait",
             "load_hybrid_gait",
             "save_hybrid_gait",
+            "shipped_hybrid_gait",
         ),
         ".hzd.optimization": (
             "ConstraintValue",
@@ -186,6 +187,17 @@ _lazy_all, __getattr__ = lazy_exports(
             "basin_of_attraction",
             "kick_study",
             "mismatch_study",
+        ),
+        ".walking.run_design": (
+            "RunningDesign",
+            "optimize_running_gait",
+        ),
+        ".walking.running": (
+            "RunResult",
+            "RunningController",
+            "RunningPoincare",
+            "running_poincare",
+            "simulate_running",
         ),
         ".walking.seed": (
             "ReportWalk",

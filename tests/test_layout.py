@@ -79,6 +79,7 @@ ORDER = [
     "walking.batch",
     "walking.poincare",
     "walking.running",
+    "walking.run_design",
     "walking.distributed",
     "walking.robustness",
     "walking.studies",

@@ -35,6 +35,8 @@ __all__ = [
     "load_any_gait",
     "load_hybrid_gait",
     "save_hybrid_gait",
+    "shipped_hybrid_gait",
+    "shipped_hybrid_gait_path",
 ]
 
 HYBRID_FORMAT_VERSION = 3
@@ -279,6 +281,33 @@ def load_hybrid_gait(path: str | os.PathLike) -> HybridGait:
     """
     doc, where = _document(path)
     return hybrid_gait_from_document(doc, where)
+
+
+def shipped_hybrid_gait_path(robot: str, gait_type: str = "running") -> Path:
+    """The path of a shipped robot's shipped hybrid gait file (``data/<robot>_<type>_gait.json``).
+
+    Raises:
+        GaitError: when the package ships no such gait.
+    """
+    from importlib import resources
+
+    name = f"{robot}_{gait_type}_gait.json"
+    path = resources.files("biped_pin").joinpath("data", name)
+    if not isinstance(robot, str) or not isinstance(gait_type, str):
+        raise GaitError(f"no shipped {gait_type!r} gait for robot {robot!r}")
+    return Path(str(path))
+
+
+def shipped_hybrid_gait(robot: str, gait_type: str = "running") -> HybridGait:
+    """A shipped robot's shipped hybrid gait (RABBIT's running gait: ``"rabbit"``).
+
+    Raises:
+        GaitError: when the package ships no such gait.
+    """
+    path = shipped_hybrid_gait_path(robot, gait_type)
+    if not path.is_file():
+        raise GaitError(f"no shipped {gait_type} gait for robot {robot!r}")
+    return load_hybrid_gait(path)
 
 
 def load_any_gait(path: str | os.PathLike) -> BezierGait | HybridGait:

@@ -1,0 +1,96 @@
+"""Running gaits designed and verified: full-order collocation, then a run on Pinocchio.
+
+:func:`optimize_running_gait` is to running what :func:`~biped_pin.optimize_gait` is to walking:
+the gait is a success only when the collocation converged, its closed loop re-integrates onto
+its nodes, every path constraint holds on the dense trajectory, and the hybrid simulator on
+Pinocchio (:func:`~biped_pin.walking.running.simulate_running`, an implementation independent of
+the collocation's CasADi model) runs its steps from the gait's own state without a fall.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from .._repr import compact_repr
+from ..codec import to_json
+from ..exceptions import ParameterError
+from ..hzd.hybrid_gait import CollocationResult, CollocationSettings, collocate_gait
+from ..hzd.problem import GaitProblem
+from .running import RunResult, simulate_running
+
+__all__ = ["RunningDesign", "optimize_running_gait"]
+
+#: Steps the verifying run takes.
+VERIFY_STEPS = 10
+
+
+@dataclass(frozen=True)
+class RunningDesign:
+    """A collocated running gait and the run that verifies it.
+
+    Attributes:
+        collocation: the :class:`~biped_pin.hzd.hybrid_gait.CollocationResult`.
+        run: the verifying :class:`~biped_pin.walking.running.RunResult` (None when the
+            collocation failed and nothing was run).
+    """
+
+    collocation: CollocationResult
+    run: RunResult | None = field(default=None, repr=False)
+
+    def __repr__(self) -> str:
+        return compact_repr(self)
+
+    @property
+    def gait(self):
+        """The designed :class:`~biped_pin.hzd.hybrid_gait.HybridGait`."""
+        return self.collocation.gait
+
+    @property
+    def success(self) -> bool:
+        """The collocation is verified and the run completed every step."""
+        return self.collocation.success and self.run is not None and self.run.completed
+
+    @property
+    def message(self) -> str:
+        """What happened, in words."""
+        ran = "not run" if self.run is None else self.run.message
+        return f"{self.collocation.message}; run: {ran}"
+
+    def to_dict(self) -> dict:
+        """The figures as JSON-ready values."""
+        return to_json(
+            {
+                **self.collocation.to_dict(),
+                "success": self.success,
+                "message": self.message,
+                "run": None if self.run is None else self.run.to_dict(),
+            }
+        )
+
+
+def optimize_running_gait(
+    biped,
+    problem: GaitProblem,
+    settings: CollocationSettings | None = None,
+    steps: int = VERIFY_STEPS,
+) -> RunningDesign:
+    """Design a running gait by collocation and verify it on Pinocchio.
+
+    Args:
+        biped: the robot.
+        problem: its limits and objective (see :func:`~biped_pin.collocate_gait`).
+        settings: the collocation's (None: :class:`CollocationSettings`' defaults).
+        steps: steps of the verifying run (>= 1).
+
+    Raises:
+        ParameterError: for bad arguments (see :func:`~biped_pin.collocate_gait`).
+    """
+    if not isinstance(problem, GaitProblem):
+        raise ParameterError(f"problem must be a GaitProblem, got {type(problem).__name__}")
+    if not isinstance(steps, int) or isinstance(steps, bool) or steps < 1:
+        raise ParameterError(f"steps must be a positive integer, got {steps!r}")
+    result = collocate_gait(biped, problem, "running", settings)
+    if not result.converged:
+        return RunningDesign(result)
+    run = simulate_running(biped, result.gait, steps=steps, mu=problem.mu)
+    return RunningDesign(result, run)
