@@ -73,8 +73,9 @@ def _robot_and_gait(args: argparse.Namespace):
 
 def optimize_run_cmd(args: argparse.Namespace) -> int:
     """``biped-pin optimize --gait-type running``: collocate, verify, write the gait file."""
-    from ..hzd.hybrid_gait import CollocationSettings, collocate_gait, shipped_collocation
+    from ..hzd.hybrid_gait import CollocationSettings, shipped_collocation
     from ..hzd.hybrid_io import save_hybrid_gait
+    from ..walking.run_design import optimize_running_gait
 
     biped = any_robot(args)
     out = output_file(args.out)  # before any work
@@ -91,16 +92,17 @@ def optimize_run_cmd(args: argparse.Namespace) -> int:
         problem = load_problem(args)
         settings = CollocationSettings()
     PROGRESS_LOG.info("optimize: running gait by collocation (about 10-30 s)")
-    result = collocate_gait(biped, problem, "running", settings)
-    if result.success:
-        save_hybrid_gait(out, result.gait, biped)
+    design = optimize_running_gait(biped, problem, settings)
+    result = design.collocation
+    if design.success:
+        save_hybrid_gait(out, design.gait, biped)
     if args.json:
-        emit({**result.to_dict(), "gait_file": str(out) if result.success else None})
-        return EXIT_OK if result.success else EXIT_FAILED
-    g = result.gait
-    print(result.message)
+        emit({**design.to_dict(), "gait_file": str(out) if design.success else None})
+        return EXIT_OK if design.success else EXIT_FAILED
+    g = design.gait
+    print(design.message)
     print(
-        f"{'success' if result.success else 'FAILED'}; cost {g.cost:.6g} N^2 m s; speed "
+        f"{'success' if design.success else 'FAILED'}; cost {g.cost:.6g} N^2 m s; speed "
         f"{g.speed:.4f} m/s, period {g.period:.4f} s (stance {g.domains[0].duration:.4f} s, "
         f"flight {g.flight_time:.4f} s), step {g.step_length:.4f} m; {result.iterations} "
         f"iterations, {result.solve_time:.1f} s"
@@ -109,8 +111,8 @@ def optimize_run_cmd(args: argparse.Namespace) -> int:
         f"collocation defects {result.max_defect:.1e}; dense re-integration off the nodes by "
         f"{result.reintegration_error:.1e}"
     )
-    print(f"wrote {out}" if result.success else "no gait written (not verified)")
-    return EXIT_OK if result.success else EXIT_FAILED
+    print(f"wrote {out}" if design.success else "no gait written (not verified)")
+    return EXIT_OK if design.success else EXIT_FAILED
 
 
 def walk_run_cmd(args: argparse.Namespace) -> int:
@@ -123,7 +125,7 @@ def walk_run_cmd(args: argparse.Namespace) -> int:
     run = simulate_running(biped, gait, steps=args.steps)
     files: dict[str, str] = {}
     if not args.json:
-        print(run.summary() if hasattr(run, "summary") else run.message, flush=True)
+        print(run.summary(), flush=True)
     writes = not (args.no_figures and args.no_html)
     if writes and run.samples is not None:
         with all_or_nothing(out, UsageError) as stage:

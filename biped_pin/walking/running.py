@@ -391,6 +391,18 @@ class RunResult:
         """Each step's average speed [m/s]."""
         return np.array([s.speed for s in self.steps])
 
+    def summary(self) -> str:
+        """A table of the steps and the outcome, for printing."""
+        lines = [f"{'step':>4s} {'stance':>9s} {'flight':>9s} {'period':>9s} {'length':>8s} "
+                 f"{'speed':>7s}   (s, s, s, m, m/s)"]  # fmt: skip
+        for k, st in enumerate(self.steps):
+            lines.append(
+                f"{k:4d} {st.stance_time:9.5f} {st.flight_time:9.5f} {st.period:9.5f} "
+                f"{st.step_length:8.4f} {st.speed:7.4f}"
+            )
+        lines.append(f"{self.status}: {self.message}")
+        return "\n".join(lines)
+
     def to_dict(self) -> dict:
         """The run as JSON-ready numbers and lists."""
         return {
