@@ -277,7 +277,12 @@ def save_gait(path: str | os.PathLike, gait: BezierGait, biped: PlanarBiped | No
             JSON serialisable.
     """
     if not isinstance(gait, BezierGait):
-        raise GaitError(f"gait must be a BezierGait, got {type(gait).__name__}")
+        hint = (
+            " (save a HybridGait with save_hybrid_gait)"
+            if type(gait).__name__ == "HybridGait"
+            else ""
+        )
+        raise GaitError(f"gait must be a BezierGait, got {type(gait).__name__}{hint}")
     dest = as_path(path, "path")
     if biped is None:
         biped = _design_model(gait)

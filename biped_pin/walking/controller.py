@@ -106,7 +106,13 @@ class Controller(abc.ABC):
         if not isinstance(biped, PlanarBiped):
             raise ParameterError(f"biped must be a PlanarBiped, got {type(biped).__name__}")
         if not isinstance(gait, BezierGait):
-            raise GaitError(f"gait must be a BezierGait, got {type(gait).__name__}")
+            hint = (
+                " (a running gait runs with simulate_running and its RunningController; "
+                "gait.stance_gait() is its stance domain as a BezierGait)"
+                if type(gait).__name__ == "HybridGait"
+                else ""
+            )
+            raise GaitError(f"gait must be a BezierGait, got {type(gait).__name__}{hint}")
         gait.outputs.check_robot(biped, type(self).__name__)
         self.biped = biped
         self.gait = gait
