@@ -269,7 +269,8 @@ def _ragged_alpha(doc):
 
 MALFORMED = {
     "wrong-format": (_set(("format",), "other gait"), ["'format'"]),
-    "format-version-3": (_set(("format_version",), 3), ["format_version", "not supported"]),
+    "format-version-4": (_set(("format_version",), 4), ["format_version", "not supported"]),
+    "format-version-3": (_set(("format_version",), 3), ["format_version", "load_hybrid_gait"]),
     "format-version-string": (_set(("format_version",), "1"), ["'format_version'", "int"]),
     "format-version-bool": (_set(("format_version",), True), ["'format_version'"]),
     "format-version-float": (_set(("format_version",), 1.0), ["'format_version'"]),
