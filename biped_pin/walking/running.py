@@ -318,13 +318,24 @@ class RunStep:
 
 @dataclass(frozen=True)
 class RunSamples:
-    """Dense samples of a run (the integrator's accepted steps and the events), for figures.
+    """Dense samples of a run (the integrator's accepted steps and the events), for figures
+    and replays.
+
+    Every event is a sample of both domains it joins: lift-off ends the stance and starts the
+    flight at the same time and state; touchdown ends the flight (before the impact, in the
+    step's legs) and the next stance starts there (after the impact and the leg swap).
 
     Attributes:
         t: time [s] from the run's start, (K,).
         domain: 0 in stance, 1 in flight, (K,).
+        step: index of the step each sample belongs to, from 0, (K,).
+        q: the configuration in the model's coordinates [rad], (K, nq): the first-leg slots
+            hold the step's stance (lift-off) leg.
+        mirrored: True where the model's first-leg slots hold the other physical leg than at
+            the run's start (the odd steps: every impact swaps the legs), (K,).
         com: the centre of mass ``[x, z]`` in the world [m], (K, 2).
-        stance_foot: the step's first-leg foot ``[x, z]`` in the world [m], (K, 2).
+        stance_foot: the step's first-leg foot ``[x, z]`` in the world [m], (K, 2): on the
+            ground in stance, moving in flight.
         swing_foot: the step's second-leg foot [m], (K, 2).
         grf: ``[F_T, F_N]`` on the stance foot [N] (zero in flight), (K, 2).
         u: inputs [N m], (K, nu).
@@ -335,6 +346,9 @@ class RunSamples:
 
     t: np.ndarray
     domain: np.ndarray
+    step: np.ndarray
+    q: np.ndarray
+    mirrored: np.ndarray
     com: np.ndarray
     stance_foot: np.ndarray
     swing_foot: np.ndarray
@@ -505,8 +519,9 @@ class _Runner:
             raise _StopError("integration failed", f"the integrator failed: {sol.message}")
         return sol
 
-    def step(self, x: np.ndarray, record: list | None, t0: float, foot_x: float):
-        """One step from the stance state x: ``(RunStep, new foot x)`` or :class:`_StopError`."""
+    def step(self, x: np.ndarray, record: list | None, t0: float, foot_x: float, index: int = 0):
+        """One step (number ``index`` of the run) from the stance state x: ``(RunStep, new foot
+        x)`` or :class:`_StopError`."""
         n, m, mu = self.n, self.n + 2, self.mu
         _, _, grf0 = self._stance_eval(x)
         if not grf0[1] > 0.0:
@@ -537,8 +552,8 @@ class _Runner:
         f_lo = float(self._stance_eval(x_lo)[2][1])
         f_before = float(self._stance_eval(np.array(sol.y[:, -2]))[2][1])
         if record is not None:
-            self._record_stance(record, t0, foot_x, *self._grid(sol, t_hit))
-            self._record_stance(record, t0, foot_x, [t_hit], x_lo[:, None])
+            self._record_stance(record, index, t0, foot_x, *self._grid(sol, t_hit))
+            self._record_stance(record, index, t0, foot_x, [t_hit], x_lo[:, None])
         # Flight from the lift-off state: the foot at the origin, at rest.
         z0 = np.concatenate([[0.0, 0.0], x_lo[:n], [0.0, 0.0], x_lo[n:]])
         fsol = self._solve(self.flight_rhs, z0, self.max_flight, self.flight_events(), dense)
@@ -553,8 +568,8 @@ class _Runner:
         z_td = np.array(fsol.y_events[0][0])
         if record is not None:
             t1 = t0 + t_hit
-            self._record_flight(record, t1, foot_x, *self._grid(fsol, t_fl))
-            self._record_flight(record, t1, foot_x, [t_fl], z_td[:, None])
+            self._record_flight(record, index, t1, foot_x, *self._grid(fsol, t_fl))
+            self._record_flight(record, index, t1, foot_x, [t_fl], z_td[:, None])
         qe, dqe = z_td[:m], z_td[m:]
         imp = flight_impact(self.biped, qe, dqe)
         i_t, i_n = imp.impulse
@@ -593,23 +608,23 @@ class _Runner:
         ts = np.arange(0.0, t_end, self.sample_step)
         return ts, sol.sol(ts)
 
-    def _record_stance(self, record, t0, foot_x, ts, xs) -> None:
+    def _record_stance(self, record, index, t0, foot_x, ts, xs) -> None:
         n = self.n
         zero = np.zeros(2)
         for t, x in zip(ts, xs.T, strict=True):
             x = np.ascontiguousarray(x)
             _, u, grf = self._stance_eval(x)
             qe, dqe = np.concatenate([zero, x[:n]]), np.concatenate([zero, x[n:]])
-            self._append(record, t0 + t, 0, foot_x, qe, dqe, grf, u)
+            self._append(record, t0 + t, 0, index, foot_x, qe, dqe, grf, u)
 
-    def _record_flight(self, record, t0, foot_x, ts, zs) -> None:
+    def _record_flight(self, record, index, t0, foot_x, ts, zs) -> None:
         m = self.n + 2
         for t, z in zip(ts, zs.T, strict=True):
             qe, dqe = z[:m], z[m:]
             _, u = self.ctrl.flight_closed_loop(qe, dqe, t)
-            self._append(record, t0 + t, 1, foot_x, qe, dqe, np.zeros(2), u)
+            self._append(record, t0 + t, 1, index, foot_x, qe, dqe, np.zeros(2), u)
 
-    def _append(self, record, t, domain, foot_x, qe, dqe, grf, u) -> None:
+    def _append(self, record, t, domain, index, foot_x, qe, dqe, grf, u) -> None:
         b = self.biped
         base = np.array([foot_x, 0.0])
         feet = foot_points(b, qe, dqe)
@@ -618,6 +633,9 @@ class _Runner:
             (
                 t,
                 domain,
+                index,
+                np.array(qe[2:], dtype=float),
+                index % 2 == 1,
                 base + com.position,
                 base + feet.stance_position,
                 base + feet.swing_position,
@@ -724,7 +742,7 @@ def simulate_running(
     t, foot_x, start = 0.0, 0.0, x.copy()
     for _ in range(int(steps)):
         try:
-            step, foot_x = runner.step(x, samples, t, foot_x)
+            step, foot_x = runner.step(x, samples, t, foot_x, len(done))
         except _StopError as stop:
             status, message = stop.status, f"step {len(done) + 1}: {stop.message}"
             break
@@ -740,30 +758,45 @@ def simulate_running(
         steps=tuple(done),
         x0=start,
         final_state=np.array(x),
-        samples=_samples(samples, biped.nu),
+        samples=_samples(samples, biped.nq, biped.nu),
         duration=float(samples[-1][0]) if samples else t,
     )
 
 
-def _samples(rows: list | None, nu: int) -> RunSamples | None:
+def _samples(rows: list | None, nq: int, nu: int) -> RunSamples | None:
     if rows is None:
         return None
     if not rows:
         e = np.zeros((0, 2))
+        none = np.zeros(0, dtype=int)
         return RunSamples(
-            np.zeros(0), np.zeros(0, dtype=int), e, e, e, e, np.zeros((0, nu)), e, np.zeros(0)
+            np.zeros(0),
+            none,
+            none,
+            np.zeros((0, nq)),
+            np.zeros(0, dtype=bool),
+            e,
+            e,
+            e,
+            e,
+            np.zeros((0, nu)),
+            e,
+            np.zeros(0),
         )
     cols = list(zip(*rows, strict=True))
     return RunSamples(
         t=np.array(cols[0], dtype=float),
         domain=np.array(cols[1], dtype=int),
-        com=np.array(cols[2], dtype=float),
-        stance_foot=np.array(cols[3], dtype=float),
-        swing_foot=np.array(cols[4], dtype=float),
-        grf=np.array(cols[5], dtype=float),
-        u=np.array(cols[6], dtype=float),
-        com_velocity=np.array(cols[7], dtype=float),
-        angular_momentum=np.array(cols[8], dtype=float),
+        step=np.array(cols[2], dtype=int),
+        q=np.array(cols[3], dtype=float),
+        mirrored=np.array(cols[4], dtype=bool),
+        com=np.array(cols[5], dtype=float),
+        stance_foot=np.array(cols[6], dtype=float),
+        swing_foot=np.array(cols[7], dtype=float),
+        grf=np.array(cols[8], dtype=float),
+        u=np.array(cols[9], dtype=float),
+        com_velocity=np.array(cols[10], dtype=float),
+        angular_momentum=np.array(cols[11], dtype=float),
     )
 
 
