@@ -88,6 +88,7 @@ ORDER = [
     "walking",
     "",
     "views.plots",
+    "views.running_plots",
     "views._meshcat_server",
     "views.visualization",
     "views.notebook",

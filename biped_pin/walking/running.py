@@ -23,6 +23,7 @@ Newton's method and linearizes the step map there by central differences.
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -359,6 +360,17 @@ class RunSamples:
 
     def __repr__(self) -> str:
         return compact_repr(self)
+
+    def segments(self) -> tuple[tuple[int, int, int, int], ...]:
+        """``(first, stop, step, domain)`` of each stretch of samples in one step's one domain
+        (the samples ``first:stop``), in time order."""
+        key = self.step * 2 + self.domain
+        cuts = np.flatnonzero(np.diff(key) != 0) + 1
+        bounds = np.concatenate([[0], cuts, [len(key)]]) if len(key) else np.zeros(0, dtype=int)
+        return tuple(
+            (int(a), int(b), int(self.step[a]), int(self.domain[a]))
+            for a, b in itertools.pairwise(bounds)
+        )
 
     def to_dict(self) -> dict:
         """The samples as JSON-ready lists."""
