@@ -8,7 +8,10 @@ colour for the whole walk. The stance foot advances along the ground from step t
 every footprint is drawn in the colour of the leg that made it.
 
 :func:`export_walk_html` writes the animation as one self-contained HTML file (meshcat's viewer
-and the scene inline) that plays from ``file://`` without a server.
+and the scene inline) that plays from ``file://`` without a server. :func:`export_run_html` does
+the same for a run (:func:`~biped_pin.walking.running.simulate_running`): in stance the stance
+foot is pinned to the ground, in flight no foot is: the robot is placed from the world position
+of the step's first-leg foot, which moves.
 :func:`export_side_by_side_html` sets such replays side by side on one page, played on one clock.
 """
 
@@ -40,18 +43,22 @@ from ..robot.writers import COLORS
 
 if TYPE_CHECKING:
     from ..robot.model import PlanarBiped
+    from ..walking.running import RunResult
     from ..walking.simulation import WalkResult
 
 __all__ = [
     "DEFAULT_FPS",
     "ReplayFrames",
+    "animate_run",
     "animate_walk",
     "close_visualizer",
     "create_visualizer",
     "export_pose_html",
+    "export_run_html",
     "export_side_by_side_html",
     "export_walk_html",
     "replay_frames",
+    "run_replay_frames",
     "save_screenshot",
     "show_configuration",
     "view_walk",
@@ -92,6 +99,10 @@ class ReplayFrames:
         terrain: the ground the walk was on (drawn: a slab, tilted for a slope, one per level).
         step: index of the walk's step each frame shows (a touchdown frame ends its step).
         step_ends: time at which each step of the walk ends [s].
+        domain: a run's domain each frame shows, 0 stance, 1 flight (a lift-off frame ends its
+            stance, a touchdown frame its flight); empty for a walk.
+        domain_ends: time at which each of a run's domains ends [s], in time order: a stance's,
+            a flight's, ... (empty for a walk).
     """
 
     t: np.ndarray
@@ -102,6 +113,8 @@ class ReplayFrames:
     step: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
     step_ends: np.ndarray = field(default_factory=lambda: np.zeros(0))
     terrain: Terrain = field(default_factory=Flat)
+    domain: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
+    domain_ends: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     def __repr__(self) -> str:
         return compact_repr(self)
@@ -163,6 +176,101 @@ def replay_frames(biped: PlanarBiped, walk: WalkResult, fps: int = DEFAULT_FPS) 
         terrain=walk.options.terrain,
         step=np.array([walk.steps[k].index for k in which], dtype=int),
         step_ends=ends,
+    )
+
+
+def _frame_times(start: float, ends: np.ndarray, fps: int) -> np.ndarray:
+    """A uniform grid at ``fps`` from ``start`` to the last of ``ends``, with every end in it."""
+    count = int(np.floor((ends[-1] - start) * fps + _SAME_FRAME_S)) + 1
+    times = np.union1d(start + np.arange(count) / fps, ends)
+    return times[np.concatenate([[True], np.diff(times) > _SAME_FRAME_S])]
+
+
+def run_replay_frames(biped: PlanarBiped, run: RunResult, fps: int = DEFAULT_FPS) -> ReplayFrames:
+    """Resample a run at ``fps`` and express each frame as the physical pose.
+
+    The frames lie on one uniform grid over the run's time plus every lift-off and touchdown
+    (and the last sample of a run that failed). Each frame interpolates linearly, inside one
+    step's one domain, the configuration q and the world position of the step's first-leg foot
+    (:class:`~biped_pin.walking.running.RunSamples`), and places the floating model from that
+    foot (:meth:`~biped_pin.robot.model.PlanarBiped.floating_configuration`, mirrored on the
+    odd steps): in stance the foot is where it stands, in flight where it flies. A lift-off
+    frame shows the end of the stance, a touchdown frame the end of the flight (the impact
+    changes no position). The samples between the integrator's steps are straight lines: for a
+    smooth replay simulate with ``sample_step`` at most ``1 / fps``.
+
+    Args:
+        biped: the robot that ran.
+        run: the run, recorded (``record=True``).
+        fps: frames per second of the uniform grid.
+
+    Returns:
+        The :class:`ReplayFrames`, with the run's domains.
+
+    Raises:
+        ParameterError: for a robot that is not a PlanarBiped, a run that is not a RunResult or
+            has no samples, or an fps that is not a positive integer.
+        StateError: for samples of another robot (q of another length).
+    """
+    from ..robot.model import PlanarBiped
+    from ..walking.running import RunResult
+
+    if isinstance(fps, bool) or not isinstance(fps, int) or fps < 1:
+        raise ParameterError(f"fps must be a positive integer, got {fps!r}")
+    if not isinstance(biped, PlanarBiped):
+        raise ParameterError(f"biped must be a PlanarBiped, got {type(biped).__name__}")
+    if not isinstance(run, RunResult):
+        raise ParameterError(f"run must be a RunResult, got {type(run).__name__}")
+    samples = run.samples
+    if samples is None:
+        raise ParameterError(
+            "the run was simulated with record=False, which keeps no trajectory to replay: "
+            "simulate it with record=True"
+        )
+    if len(samples.t) == 0:
+        raise ParameterError("the run has no samples to replay")
+    segments = samples.segments()
+    seg_ends = np.array([samples.t[b - 1] for _, b, _, _ in segments])
+    times = _frame_times(float(samples.t[0]), seg_ends, fps)
+    # A frame belongs to the first stretch whose end it does not pass.
+    which = np.minimum(np.searchsorted(seg_ends + _SAME_FRAME_S, times), len(segments) - 1)
+    configs, parity, steps, domains = [], [], [], []
+    for t, k in zip(times, which, strict=True):
+        a, b, step, domain = segments[k]
+        ts = samples.t[a:b]
+        tk = min(max(t, ts[0]), ts[-1])
+        q = np.array([np.interp(tk, ts, col) for col in samples.q[a:b].T])
+        foot = [float(np.interp(tk, ts, col)) for col in samples.stance_foot[a:b].T]
+        mirrored = bool(samples.mirrored[a])
+        configs.append(biped.floating_configuration(q, foot_at=foot, mirrored=mirrored))
+        parity.append(not mirrored)
+        steps.append(step)
+        domains.append(domain)
+    footprints = [
+        (float(samples.stance_foot[a, 0]), step % 2)
+        for a, _, step, domain in segments
+        if domain == 0
+    ]
+    last_step = int(samples.step[-1])
+    if last_step < len(run.steps) and samples.domain[-1] == 1:  # the final touchdown's print
+        footprints.append((float(samples.swing_foot[-1, 0]), (last_step + 1) % 2))
+    step_ends = np.array(
+        [
+            seg_ends[i]
+            for i in range(len(segments))
+            if i + 1 == len(segments) or segments[i + 1][2] != segments[i][2]
+        ]
+    )
+    return ReplayFrames(
+        t=times,
+        configurations=np.array(configs),
+        first_leg_stance=np.array(parity),
+        footprints=footprints,
+        fps=fps,
+        step=np.array(steps, dtype=int),
+        step_ends=step_ends,
+        domain=np.array(domains, dtype=int),
+        domain_ends=seg_ends,
     )
 
 
@@ -362,9 +470,30 @@ def animate_walk(
     Returns:
         The :class:`ReplayFrames` shown.
     """
+    frames = replay_frames(biped, walk, fps)
+    _animate(viz, biped, frames, repetitions)
+    return frames
+
+
+def animate_run(
+    viz, biped: PlanarBiped, run: RunResult, fps: int = DEFAULT_FPS, repetitions: int = 1
+):
+    """Set a run as the viewer's animation (:func:`run_replay_frames`; meshcat's time slider
+    plays it).
+
+    Returns:
+        The :class:`ReplayFrames` shown.
+    """
+    frames = run_replay_frames(biped, run, fps)
+    _animate(viz, biped, frames, repetitions)
+    return frames
+
+
+def _animate(viz, biped: PlanarBiped, frames: ReplayFrames, repetitions: int) -> None:
+    """The scene, the frames as meshcat's clip (on the motion's clock) and the first pose."""
     import meshcat.animation as ma
 
-    frames = replay_frames(biped, walk, fps)
+    fps = frames.fps
     _scene(viz, biped, frames)
     anim = ma.Animation(default_framerate=fps)
     for t, configuration in zip(frames.t, frames.configurations, strict=True):
@@ -376,7 +505,6 @@ def animate_walk(
     for name, T in _placements(viz, frames.configurations[0]):
         viz.viewer[name].set_transform(T)
     viz.viewer.set_animation(anim, play=True, repetitions=repetitions)
-    return frames
 
 
 @contextlib.contextmanager
@@ -427,6 +555,7 @@ _HUD_SCRIPT = """
   const clock = hud.querySelector(".clock"), step = hud.querySelector(".step");
   const status = hud.querySelector(".status"), loop = hud.querySelector(".loop");
   const speed = hud.querySelector(".speed"), play = hud.querySelector(".play");
+  const domain = hud.querySelector(".domain");
   const a = viewer.animator;
   const at = () => a.actions.reduce((m, x) => Math.max(m, x.time), 0);
   const finished = () => a.actions.length > 0 && a.actions.every((x) => x.paused);
@@ -455,7 +584,12 @@ _HUD_SCRIPT = """
     // 0-based, as the walk's messages count steps
     step.textContent = "step " + index + " (" + data.ends.length + " in all)";
     const over = t >= data.duration - 1e-6;
-    status.textContent = over ? data.outcome : "walking";
+    if (data.domains) {  // a run: the domain shown, stance or flight
+      const j = data.domains.findIndex((d) => t <= d[0] + 1e-9);
+      domain.textContent = data.domains[j < 0 ? data.domains.length - 1 : j][1];
+      hud.dataset.domain = domain.textContent;
+    }
+    status.textContent = over ? data.outcome : data.motion || "walking";
     hud.className = over ? (data.completed ? "completed" : "failed") : "";
     play.textContent = a.playing ? "pause" : "play";
     requestAnimationFrame(draw);
@@ -475,8 +609,9 @@ _CONTROLS = (
 )
 
 
-def _hud(biped: PlanarBiped, walk: WalkResult, frames: ReplayFrames) -> str:
-    """The HTML of the replay's heads-up display, its data and its script."""
+def _hud(biped: PlanarBiped, walk: WalkResult | RunResult, frames: ReplayFrames) -> str:
+    """The HTML of the replay's heads-up display, its data and its script (a run's also shows
+    the domain, stance or flight)."""
     import html
     import json
 
@@ -487,13 +622,22 @@ def _hud(biped: PlanarBiped, walk: WalkResult, frames: ReplayFrames) -> str:
         "completed": walk.completed,
         "outcome": walk.message if not walk.completed else f"completed: {walk.message}",
     }
+    run = len(frames.domain_ends) > 0
+    if run:
+        names = ("stance", "flight")
+        data["motion"] = "running"
+        # Every step is a stance, then a flight: the domains alternate from a stance.
+        data["domains"] = [
+            [float(end - t0), names[i % 2]] for i, end in enumerate(frames.domain_ends)
+        ]
     blob = json.dumps(data).replace("</", "<\\/")  # nothing in it may close the script element
     name = html.escape(_robot_label(biped))
+    domain = ' &middot; <span class="domain"></span>' if run else ""
     return (
         f"<style>{_HUD_STYLE}</style>"
         '<div id="biped-pin-hud">'
         f'<div class="title">{name}</div>'
-        '<div><span class="clock"></span> &middot; <span class="step"></span></div>'
+        f'<div><span class="clock"></span> &middot; <span class="step"></span>{domain}</div>'
         '<div class="status"></div>'
         f"<div>{_CONTROLS}</div>"
         "</div>"
@@ -564,6 +708,44 @@ def export_walk_html(
         "animation",
         title,
         lambda frames: _hud(biped, walk, frames),
+    )
+
+
+def export_run_html(
+    biped: PlanarBiped, run: RunResult, path: str | os.PathLike, fps: int = DEFAULT_FPS
+) -> Path:
+    """Write a run as a self-contained HTML animation (plays from ``file://``).
+
+    As :func:`export_walk_html`, from :func:`run_replay_frames`: in stance the stance foot is
+    pinned to the ground, in flight the robot flies, placed from its first-leg foot's world
+    position. The heads-up display shows the time, the step, the domain (stance or flight)
+    and at the end how the run ended.
+
+    Args:
+        biped: the robot that ran.
+        run: the run (:func:`~biped_pin.walking.running.simulate_running` with
+            ``record=True``).
+        path: the HTML file to write (atomically).
+        fps: frames per second of the replay (each lift-off and touchdown is a frame too).
+
+    Returns:
+        The path written.
+
+    Raises:
+        ParameterError: for a robot that is not a PlanarBiped, a run that is not a RunResult or
+            has no samples, or a bad fps.
+        VisualizationError: when meshcat fails or the file cannot be written.
+    """
+    run_replay_frames(biped, run, fps)  # the arguments checked before any server starts
+    n = len(run.steps)
+    title = f"{_robot_label(biped)} run, {n} step{'s' if n != 1 else ''}, {run.status}"
+    return _export_html(
+        biped,
+        path,
+        lambda viz: animate_run(viz, biped, run, fps),
+        "animation",
+        title,
+        lambda frames: _hud(biped, run, frames),
     )
 
 
