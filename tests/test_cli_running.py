@@ -4,6 +4,7 @@ a version-3 gait file; each prints what its API result holds."""
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
 
@@ -88,7 +89,7 @@ def test_bad_running_input_is_one_line_and_exit_2(capsys, tmp_path):
     )  # fmt: skip
     assert code == 2 and len(err.strip().splitlines()) == 1 and "running" in err
     broken = tmp_path / "broken.json"
-    doc = json.loads(open(SHIPPED).read())
+    doc = json.loads(Path(SHIPPED).read_text(encoding="utf-8"))
     doc["domains"][0]["guard"] = "never"
     broken.write_text(json.dumps(doc))
     code, _, err = run(capsys, "walk", "--gait", str(broken), "--no-html", "--no-figures")

@@ -102,6 +102,7 @@ ORDER = [
     "cli.base",
     "cli.common",
     "cli.info",
+    "cli.run",
     "cli.walk",
     "cli.design",
     "cli.analyze",
