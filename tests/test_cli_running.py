@@ -70,7 +70,7 @@ def test_walk_a_running_gait_prints_its_steps(capsys, tmp_path):
 def test_analyze_a_running_gait(capsys):
     code, text, err = run(capsys, "analyze", "--gait", SHIPPED)
     assert code == 0, err
-    assert text.startswith("stable: largest |eigenvalue| 0.6")
+    assert text.startswith("stable: largest |eigenvalue| 0.82")
 
 
 @pytest.mark.slow

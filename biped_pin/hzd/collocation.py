@@ -231,6 +231,8 @@ class HybridCollocation:
         max_landing_speed: the landing foot's largest downward speed at a touchdown from
             flight [m/s] (None: no limit; a walking touchdown takes the problem's).
         max_landing_swing_speed: its largest horizontal speed there [m/s] (None: no limit).
+        min_liftoff_rise: the centre of mass's least upward speed at lift-off [m/s] (a push-off
+            into a rising flight; None: no limit, the flight may start falling).
         slots: how many stance phases, parameters of the program (:attr:`P`), where the
             kinematic limits (clearance, joints) are imposed besides the problem's phases (a
             refinement's: where a dense check found them violated).
@@ -251,6 +253,7 @@ class HybridCollocation:
         slots: int = SLOTS,
         max_landing_speed: float | None = None,
         max_landing_swing_speed: float | None = None,
+        min_liftoff_rise: float | None = None,
     ) -> None:
         self.design = design
         self.domains = domains
@@ -306,10 +309,10 @@ class HybridCollocation:
                     ca.repmat(ca.vec(st["alpha"]), 1, K),
                     ca.repmat(ca.vertcat(theta0, theta1), 1, K),
                 )
-                dyn, vc, y, dy, grf, foot, theta, dtheta, s = out
+                dyn, vc, y, dy, grf, foot, theta, dtheta, s, com_rate = out
                 x = ca.vertcat(st["q"], st["dq"])
                 f = ca.vertcat(st["dq"], st["a"])
-                st.update(grf=grf, foot=foot, s=s, theta=theta)
+                st.update(grf=grf, foot=foot, s=s, theta=theta, com_rate=com_rate)
                 self._add(
                     f"{d.name}.dynamics", f"{d.name} dynamics", dyn, 0.0, 0.0, DYNAMICS_SCALE, "N m"
                 )
@@ -456,6 +459,16 @@ class HybridCollocation:
                     force_scale,
                     "N",
                 )
+                if min_liftoff_rise is not None:
+                    self._add(
+                        f"{d.name}.liftoff_rise",
+                        f"{d.name} centre of mass's upward speed at lift-off",
+                        st["com_rate"][1, K - 1],
+                        min_liftoff_rise,
+                        inf,
+                        1.0,
+                        "m/s",
+                    )
                 self._add(
                     f"{d.name}.continuity",
                     f"{d.name} -> {nxt_d.name} continuity",
@@ -744,7 +757,7 @@ class HybridCollocation:
         return ca.Function(
             "stance_point",
             [q, dq, a, u, ca.vec(alpha), ends],
-            [dyn, vc, y, dy, grf, foot, theta, ca.dot(c, dq), s],
+            [dyn, vc, y, dy, grf, foot, theta, ca.dot(c, dq), s, st.W @ dq / self.biped.total_mass],
         )
 
     def _flight_point(self, order: int) -> ca.Function:

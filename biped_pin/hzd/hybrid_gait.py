@@ -67,6 +67,9 @@ class CollocationSettings:
             flight [m/s] (None: no limit; the problem's ``max_touchdown_speed`` and
             ``max_touchdown_swing_speed`` are the walking swing foot's).
         max_landing_swing_speed: its largest horizontal speed there [m/s] (None: no limit).
+        min_liftoff_rise: the centre of mass's least upward speed at lift-off [m/s]: a push-off
+            into a rising flight, the apex in the air (None: no limit; the flight may start
+            with the centre of mass already falling).
         max_refinements: solves again with the phases where the dense check found a kinematic
             limit violated (like the reduced-order optimizer's refinement, without tightening).
     """
@@ -85,6 +88,7 @@ class CollocationSettings:
     max_refinements: int = 4
     max_landing_speed: float | None = None
     max_landing_swing_speed: float | None = None
+    min_liftoff_rise: float | None = None
 
     @classmethod
     def from_mapping(cls, table: object, source: str = "<mapping>") -> CollocationSettings:
@@ -126,6 +130,13 @@ class CollocationSettings:
         if not isinstance(self.flight_order, int) or not 3 <= self.flight_order <= 12:
             raise ParameterError(
                 f"flight_order must be an integer in [3, 12], got {self.flight_order!r}"
+            )
+        if self.min_liftoff_rise is not None and not (
+            isinstance(self.min_liftoff_rise, (int, float)) and math.isfinite(self.min_liftoff_rise)
+        ):
+            raise ParameterError(
+                f"min_liftoff_rise must be a finite number [m/s] or None, got "
+                f"{self.min_liftoff_rise!r}"
             )
         for name in ("max_landing_speed", "max_landing_swing_speed"):
             v = getattr(self, name)
@@ -395,6 +406,7 @@ def collocate_gait(
         output_rate=settings.output_rate,
         max_landing_speed=settings.max_landing_speed,
         max_landing_swing_speed=settings.max_landing_swing_speed,
+        min_liftoff_rise=settings.min_liftoff_rise,
     )
     solvers = {mode: _solver(nlp, settings, mode) for mode in ("cold",)}
     build = time.perf_counter() - tb
