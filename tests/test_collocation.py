@@ -128,3 +128,42 @@ def test_collocated_walking_walks_on_pinocchio(walking):
     assert walk.completed, walk.message
     periods = np.array([s.period for s in walk.steps])
     assert np.max(np.abs(periods - gait.period)) < 1e-6
+
+
+_REAL_CTRL_C = """
+import logging, os, signal, threading
+import biped_pin
+from biped_pin._log import PROGRESS_LOG
+from biped_pin.hzd.hybrid_gait import shipped_collocation
+seen = []
+class Signal(logging.Handler):
+    def emit(self, record):
+        seen.append(record.getMessage())
+        if len(seen) == 1:  # IPOPT is running: the signal arrives while it is in C++
+            threading.Timer(0.02, os.kill, (os.getpid(), signal.SIGINT)).start()
+PROGRESS_LOG.addHandler(Signal())
+PROGRESS_LOG.setLevel(logging.INFO)
+problem, settings = shipped_collocation("rabbit", "running")
+try:
+    result = biped_pin.collocate_gait(biped_pin.rabbit(), problem, "running", settings)
+    print("returned", result.iterations)
+except KeyboardInterrupt:
+    print("interrupted", len(seen))
+"""
+
+
+@pytest.mark.slow
+def test_a_real_ctrl_c_during_the_collocation_is_raised():
+    """A real SIGINT while IPOPT runs the collocation stops it within an iteration or two and
+    raises KeyboardInterrupt (CasADi would otherwise swallow it and IPOPT go on)."""
+    import subprocess
+    import sys
+
+    out = subprocess.run(
+        [sys.executable, "-c", _REAL_CTRL_C],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    ).stdout.split()
+    assert out[:2] == ["interrupted", "1"], out

@@ -22,6 +22,7 @@ import casadi as ca
 import numpy as np
 
 from .._io import parse_toml
+from .._log import PROGRESS_LOG
 from .._repr import compact_repr
 from ..codec import to_json
 from ..exceptions import ParameterError
@@ -30,6 +31,7 @@ from .collocation import OUTPUT_RATE, SCHEMES, Domain, HybridCollocation
 from .gait import BezierGait
 from .hybrid_check import dense_margins, margin_scales, reintegrate, violated_phases
 from .problem import GaitDesign, GaitProblem
+from .solvers.ipopt import IterationCallback, interrupts_noted
 
 __all__ = [
     "GAIT_TYPES",
@@ -311,6 +313,8 @@ REINTEGRATION_TOL = 1e-6
 #: (:func:`~biped_pin.hzd.hybrid_check.margin_scales`: the weight for forces, the limit for
 #: torques, 1 rad, 1 m) [-].
 DENSE_TOL = 1e-6
+#: A progress line every this many IPOPT iterations.
+PROGRESS_EVERY = 10
 #: IPOPT's constraint violation tolerance [scaled rows].
 CONSTRAINT_TOL = 1e-10
 #: A refinement starts from the previous optimum and its multipliers with a small barrier.
@@ -408,7 +412,16 @@ def collocate_gait(
         max_landing_swing_speed=settings.max_landing_swing_speed,
         min_liftoff_rise=settings.min_liftoff_rise,
     )
-    solvers = {mode: _solver(nlp, settings, mode) for mode in ("cold",)}
+    callback = IterationCallback(nlp.X.shape[0], nlp.g.shape[0], nlp.P.shape[0])
+    count = [0]
+
+    def report(cost: float, _g: np.ndarray) -> None:
+        count[0] += 1
+        if count[0] % PROGRESS_EVERY == 0:
+            PROGRESS_LOG.info("collocation: iteration %d, cost %.6g", count[0], cost)
+
+    callback.report = report
+    solvers = {mode: _solver(nlp, settings, mode, callback) for mode in ("cold",)}
     build = time.perf_counter() - tb
     lbx, ubx = nlp.var.bounds()
     args = {"x0": np.clip(_start(nlp, design, gait_type, start), lbx, ubx), "lbx": lbx, "ubx": ubx}
@@ -421,10 +434,14 @@ def collocate_gait(
         lbg, ubg = nlp.constraint_bounds(slots)
         if mode not in solvers:
             tb = time.perf_counter()
-            solvers[mode] = _solver(nlp, settings, mode)
+            solvers[mode] = _solver(nlp, settings, mode, callback)
             build += time.perf_counter() - tb
         solver = solvers[mode]
-        out = solver(**args, p=slots, lbg=lbg, ubg=ubg)
+        # Ctrl+C (or SIGTERM) while IPOPT runs stops it and raises here, as the reduced-order
+        # optimizer's solves do; otherwise CasADi would swallow it.
+        with interrupts_noted(callback):
+            out = solver(**args, p=slots, lbg=lbg, ubg=ubg)
+        callback.raise_if_interrupted()
         stats = solver.stats()
         iterations += int(stats.get("iter_count", 0))
         status = str(stats.get("return_status", "unknown"))
@@ -468,7 +485,9 @@ def collocate_gait(
     )
 
 
-def _solver(nlp: HybridCollocation, settings: CollocationSettings, mode: str) -> ca.Function:
+def _solver(
+    nlp: HybridCollocation, settings: CollocationSettings, mode: str, callback
+) -> ca.Function:
     """IPOPT on the program: a cold start, or a warm start from a neighbouring optimum."""
     warm = WARM_OPTIONS if mode == "warm" else {}
     return ca.nlpsol(
@@ -478,6 +497,7 @@ def _solver(nlp: HybridCollocation, settings: CollocationSettings, mode: str) ->
         {
             "print_time": False,
             "show_eval_warnings": False,
+            "iteration_callback": callback,
             # One SX graph (every piece is an SX function without linear solves): its
             # derivatives evaluate several times faster than the MX graph's.
             "expand": False,

@@ -34,7 +34,13 @@ from ..transcription import ReducedOrderNLP
 from ..zero_dynamics import ZeroDynamics
 from .base import IterationReport, SolverOutcome
 
-__all__ = ["DEFAULT_TOLERANCE", "IpoptWarmStart", "solve"]
+__all__ = [
+    "DEFAULT_TOLERANCE",
+    "IpoptWarmStart",
+    "IterationCallback",
+    "interrupts_noted",
+    "solve",
+]
 
 #: IPOPT's convergence tolerance on the scaled problem when the problem gives none [-].
 DEFAULT_TOLERANCE = 1e-9
@@ -106,12 +112,17 @@ class IpoptWarmStart:
         return np.array([known.get(label, 0.0) for label in labels])
 
 
-class _Progress(ca.Callback):
-    """IPOPT's per-iteration callback: the cost and the tightest constraint, to a reporter."""
+class IterationCallback(ca.Callback):
+    """IPOPT's per-iteration callback (CasADi's ``iteration_callback``): hands the cost and the
+    constraint values to :attr:`report`, and stops IPOPT on an interrupt noted during the solve
+    (see :func:`interrupts_noted`). The package's internal API for every IPOPT solve.
 
-    def __init__(self, nlp: ReducedOrderNLP, n_x: int, n_g: int, n_p: int) -> None:
+    Args:
+        n_x, n_g, n_p: sizes of the program's variables, constraints and parameters.
+    """
+
+    def __init__(self, n_x: int, n_g: int, n_p: int) -> None:
         ca.Callback.__init__(self)
-        self.nlp = nlp
         self.n_x, self.n_g, self.n_p = n_x, n_g, n_p
         self.report: Callable[[float, np.ndarray], None] | None = None
         self.interrupted = False
@@ -161,12 +172,12 @@ _NOTED_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
 @contextlib.contextmanager
-def _interrupts_noted(progress: _Progress):
+def interrupts_noted(progress: IterationCallback):
     """While IPOPT runs, a Ctrl+C (or a SIGTERM that a Python handler would turn into one)
     only sets ``progress.interrupted``: raised inside CasADi's callback machinery, the
     KeyboardInterrupt would be caught there and IPOPT would go on. The iteration callback then
-    stops IPOPT, and :meth:`_Progress.raise_if_interrupted` raises it once IPOPT has returned.
-    Only a Python handler is replaced (a signal left to the system keeps its default)."""
+    stops IPOPT, and :meth:`IterationCallback.raise_if_interrupted` raises it once IPOPT has
+    returned. Only a Python handler is replaced (a signal left to the system keeps its default)."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
@@ -194,7 +205,7 @@ class _Program:
     def __init__(self, design: GaitDesign) -> None:
         self.nlp = nlp = ReducedOrderNLP(design)
         n_x, n_g = nlp.X.shape[0], nlp.g.shape[0]
-        self.progress = _Progress(nlp, n_x, n_g, nlp.P.shape[0])
+        self.progress = IterationCallback(n_x, n_g, nlp.P.shape[0])
         self.options = {
             "print_level": 0,
             "sb": "yes",
@@ -411,7 +422,7 @@ def solve(
 
     program.progress.report = on_iteration if report is not None else None
     try:
-        with _interrupts_noted(program.progress):
+        with interrupts_noted(program.progress):
             result = solver(**args)
             program.progress.raise_if_interrupted()
             stats = dict(solver.stats())
