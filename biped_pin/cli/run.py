@@ -122,7 +122,8 @@ def walk_run_cmd(args: argparse.Namespace) -> int:
     out = output_folder(args.out)
     biped, gait = _robot_and_gait(args)
     PROGRESS_LOG.info("walk: %d running steps on Pinocchio", args.steps)
-    run = simulate_running(biped, gait, steps=args.steps)
+    # Samples on a grid finer than the replay's frames, so that the replay is smooth.
+    run = simulate_running(biped, gait, steps=args.steps, sample_step=REPLAY_SAMPLE_STEP)
     files: dict[str, str] = {}
     if not args.json:
         print(run.summary(), flush=True)
@@ -145,8 +146,8 @@ def _write_run_files(args, biped, gait, run, stage: Path, files: dict) -> None:
         from ..views.running_plots import save_running_figures
 
         PROGRESS_LOG.info("walk: the figures")
-        for i, path in enumerate(save_running_figures(stage, run, gait=gait)):
-            files[f"figure {i + 1}"] = str(path)
+        for path in save_running_figures(stage, run, gait=gait):
+            files[Path(path).stem.replace("_", " ")] = str(path)
     if not args.no_html:
         from ..views.visualization import export_run_html
 
@@ -203,6 +204,9 @@ def crosscheck_run_cmd(args: argparse.Namespace) -> int:
     return EXIT_OK if within else EXIT_FAILED
 
 
+#: The time between the samples of a run the CLI plots and replays [s] (the replay's frames are
+#: 1/30 s apart).
+REPLAY_SAMPLE_STEP = 1 / 240
 #: The running cross-check passes when every MuJoCo step's period is within this fraction of
 #: the gait's [-].
 PERIOD_BAND = 0.05

@@ -51,7 +51,7 @@ import numpy as np
 
 from .._repr import compact_repr
 from .._validation import as_vector, positive
-from ..exceptions import ParameterError
+from ..exceptions import BipedError, ParameterError
 from ..hzd.hybrid_gait import HybridGait
 from ..robot.model import PlanarBiped
 from ..walking.results import MAX_STEPS
@@ -410,12 +410,13 @@ def mujoco_run(
     return _Runner(biped, controller, model, o, t_stance, t_flight).run(x_start, steps)
 
 
-class _StopError(Exception):
-    """The run ends at this tick (internal)."""
+class _StopError(BipedError):
+    """The run ends at this tick (internal: caught by the runner, reported as a status)."""
 
     def __init__(self, status: str, reason: str) -> None:
         super().__init__(reason)
-        assert status in RUN_STATUSES
+        if status not in RUN_STATUSES:
+            raise ValueError(f"unknown run status {status!r}")
         self.status, self.reason = status, reason
 
 
