@@ -31,7 +31,7 @@ from scipy.integrate import solve_ivp
 
 from .._repr import compact_repr
 from .._validation import as_vector, finite, positive
-from ..exceptions import GaitError, ParameterError
+from ..exceptions import BipedError, GaitError, ParameterError
 from ..hzd.collocation import OUTPUT_RATE, bezier_terms
 from ..hzd.hybrid_gait import HybridGait
 from ..robot.flight import (
@@ -443,7 +443,7 @@ class RunResult:
 
 
 # ------------------------------------------------------------------------------ the simulator
-class _StopError(Exception):
+class _StopError(BipedError):
     """A run ends (status, message) inside a step."""
 
     def __init__(self, status: str, message: str) -> None:
