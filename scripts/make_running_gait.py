@@ -46,24 +46,15 @@ def main(argv: list[str] | None = None) -> int:
         )
         print(f"largest coefficient difference from the shipped gait: {diff:.3e} rad")
         return 0 if diff <= COEFFICIENT_TOLERANCE else 1
-    poincare = biped_pin.running_poincare(robot, gait)
-    c = design.collocation
-    metadata = {
-        "source": "biped_pin.optimize_running_gait",
-        "problem": dataclasses.asdict(problem),
-        "settings": dataclasses.asdict(settings),
-        "verification": {
-            "iterations": c.iterations,
-            "max_defect": c.max_defect,
-            "reintegration_error": c.reintegration_error,
-            "dense_margins": c.dense_margins,
-            "run": design.run.message,
-            "poincare": {
-                "stable": poincare.stable,
-                "spectral_radius": poincare.spectral_radius,
-                "eigenvalue_moduli": [float(abs(v)) for v in poincare.eigenvalues],
-                "period": poincare.period,
-            },
+    poincare = biped_pin.running_poincare(robot, gait, mu=problem.mu)
+    metadata = dict(gait.metadata)  # what optimize_running_gait records, and the analysis
+    metadata["verification"] = {
+        **metadata["verification"],
+        "poincare": {
+            "stable": poincare.stable,
+            "spectral_radius": poincare.spectral_radius,
+            "eigenvalue_moduli": [float(abs(v)) for v in poincare.eigenvalues],
+            "period": poincare.period,
         },
     }
     save_hybrid_gait(path, dataclasses.replace(gait, metadata=metadata), robot)

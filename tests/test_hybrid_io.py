@@ -82,6 +82,15 @@ def test_old_files_still_load_and_the_bezier_reader_names_the_hybrid_one(tmp_pat
         (lambda d: d["domains"][0]["points"]["t"].pop(), "same number of columns"),
         (lambda d: d["orbit"].update(period="long"), "period"),
         (lambda d: d["phase"]["coefficients"].update(knee=1.0), "unknown coordinates"),
+        (lambda d: d["domains"][0].update(bezier_order=0), "bezier_order must be from"),
+        (lambda d: d["domains"][0]["phase"].update(theta_end=-0.2), "must differ"),
+        (lambda d: d["domains"][0]["points"]["t"].reverse(), "increase from 0"),
+        (lambda d: d["domains"][0]["points"]["t"].__setitem__(1, "x"), "matrix of numbers"),
+        (lambda d: d["domains"][0]["points"]["u"].pop(), "rows"),
+        (lambda d: d.update(model="rabbit"), "'model' must be dict"),
+        (lambda d: d["model"].pop("urdf_sha256"), "urdf_sha256"),
+        (lambda d: d["domains"].reverse(), "domains are"),
+        (lambda d: d.update(gait_type="walking"), "domains are"),
     ],
 )
 def test_a_bad_field_is_named(tmp_path, change, match):

@@ -1,20 +1,14 @@
 """A running gait in MuJoCo (biped_pin.mujoco.run): the collocated RABBIT running gait run with
 soft contact (time constant 0.002 s) under the package's running controller at every tick.
 
-The gait comes from a module-scoped fixture that collocates it (1 m/s; about a minute, so the
-tests using it are slow). A developer may point the environment variable
-``BIPED_PIN_RUNNING_GAIT`` at a pickled :class:`~biped_pin.hzd.hybrid_gait.HybridGait` of the
-same problem to skip the collocation.
+The gait is the shipped running gait (biped_pin.shipped_hybrid_gait("rabbit", "running")).
 """
 
 from __future__ import annotations
 
-import dataclasses
 import itertools
 import json
 import math
-import os
-import pickle
 
 import numpy as np
 import pytest
@@ -49,23 +43,8 @@ def biped():
 
 @pytest.fixture(scope="module")
 def gait(biped):
-    path = os.environ.get("BIPED_PIN_RUNNING_GAIT")
-    if path:
-        with open(path, "rb") as fh:
-            return pickle.load(fh)
-    from biped_pin.hzd.hybrid_gait import collocate_gait
-    from biped_pin.hzd.problem import shipped_problem
-
-    problem = dataclasses.replace(
-        shipped_problem("rabbit"),
-        target_speed=1.0,
-        max_touchdown_speed=None,
-        max_touchdown_swing_speed=None,
-        mu=0.7,
-    )
-    result = collocate_gait(biped, problem, "running")
-    assert result.converged, f"the running collocation did not converge: {result.message}"
-    return result.gait
+    """The shipped running gait: the one the guide's MuJoCo figures are about."""
+    return biped_pin.shipped_hybrid_gait("rabbit", "running")
 
 
 @pytest.fixture(scope="module")

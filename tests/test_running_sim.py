@@ -1,18 +1,14 @@
 """Running on Pinocchio: the running controller, the hybrid simulation and the Poincare map
 (biped_pin.walking.running) against the collocated RABBIT running gait.
 
-The gait comes from a module-scoped fixture that collocates it (1 m/s, 30 stance and 12 flight
-intervals; minutes, so the tests using it are slow). A developer may point the environment
-variable ``BIPED_PIN_RUNNING_GAIT`` at a pickled :class:`~biped_pin.hzd.hybrid_gait.HybridGait`
-of the same problem to skip the collocation.
+The gait comes from a module-scoped fixture that collocates the shipped running problem (about
+15 s, so the tests using it are slow).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-import os
-import pickle
 
 import numpy as np
 import pytest
@@ -60,24 +56,13 @@ def biped():
 
 @pytest.fixture(scope="module")
 def gait(biped):
-    path = os.environ.get("BIPED_PIN_RUNNING_GAIT")
-    if path:
-        with open(path, "rb") as fh:
-            return pickle.load(fh)
-    from biped_pin.hzd.hybrid_gait import CollocationSettings, collocate_gait
-    from biped_pin.hzd.problem import shipped_problem
+    """The shipped running problem collocated afresh (its points are what the simulator is
+    compared with), verified."""
+    from biped_pin.hzd.hybrid_gait import collocate_gait, shipped_collocation
 
-    problem = dataclasses.replace(
-        shipped_problem("rabbit"),
-        target_speed=1.0,
-        max_touchdown_speed=None,
-        max_touchdown_swing_speed=None,
-        mu=0.7,
-    )
-    result = collocate_gait(
-        biped, problem, "running", CollocationSettings(stance_intervals=30, flight_intervals=12)
-    )
-    assert result.converged, f"the running collocation did not converge: {result.message}"
+    problem, settings = shipped_collocation("rabbit", "running")
+    result = collocate_gait(biped, problem, "running", settings)
+    assert result.success, f"the running collocation is not verified: {result.message}"
     return result.gait
 
 

@@ -1,10 +1,8 @@
 """Views of a run: the running figures (biped_pin.views.running_plots) and the browser replay
 with flight (biped_pin.views.visualization.export_run_html).
 
-The gait is RABBIT's shipped running problem (``shipped_collocation("rabbit", "running")``),
-collocated once per module (about 30 s, so the tests using it are slow). A developer may point
-the environment variable ``BIPED_PIN_RUNNING_GAIT`` at a pickled
-:class:`~biped_pin.hzd.hybrid_gait.HybridGait` to skip the collocation. The replay's feet are
+The gait is RABBIT's shipped running gait (``shipped_hybrid_gait("rabbit", "running")``). The
+replay's feet are
 checked with Pinocchio's own forward kinematics of the exported configurations (the URDF's foot
 links and the description's foot offsets), not with the package's numbers.
 """
@@ -13,8 +11,6 @@ from __future__ import annotations
 
 import io
 import json
-import os
-import pickle
 import re
 
 import numpy as np
@@ -53,16 +49,7 @@ def rabbit():
 
 @pytest.fixture(scope="module")
 def gait(rabbit):
-    path = os.environ.get("BIPED_PIN_RUNNING_GAIT")
-    if path:
-        with open(path, "rb") as fh:
-            return pickle.load(fh)
-    from biped_pin.hzd.hybrid_gait import collocate_gait, shipped_collocation
-
-    problem, settings = shipped_collocation("rabbit", "running")
-    result = collocate_gait(rabbit, problem, "running", settings)
-    assert result.converged, f"the running collocation did not converge: {result.message}"
-    return result.gait
+    return biped_pin.shipped_hybrid_gait("rabbit", "running")
 
 
 @pytest.fixture(scope="module")

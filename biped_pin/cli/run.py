@@ -15,7 +15,7 @@ from pathlib import Path
 
 from .._io import all_or_nothing
 from .._log import PROGRESS_LOG
-from ..exceptions import ParameterError
+from ..exceptions import GaitError
 from .base import EXIT_FAILED, EXIT_OK, UsageError, output_file, output_folder
 from .common import any_robot, emit, load_problem
 
@@ -29,68 +29,115 @@ __all__ = [
 
 
 def is_hybrid_gait_file(path: str | None) -> bool:
-    """Whether ``path`` names a readable version-3 (hybrid) gait file; anything else is left to
-    the Bezier gait reader, whose errors name what is wrong."""
+    """Whether ``path`` names a version-3 (hybrid) gait file; anything else (a missing file, a
+    FIFO, a file too large to be a gait, bad JSON) is left to the Bezier gait reader, whose
+    errors name what is wrong."""
     if path is None:
         return False
     from ..hzd.hybrid_io import HYBRID_FORMAT_VERSION
 
+    file = Path(path)
     try:
-        doc = json.loads(Path(path).read_text(encoding="utf-8"))
+        if not file.is_file() or file.stat().st_size > MAX_GAIT_FILE_BYTES:
+            return False
+        doc = json.loads(file.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, ValueError, RecursionError):
         return False
     return isinstance(doc, dict) and doc.get("format_version") == HYBRID_FORMAT_VERSION
 
 
 def _robot_and_gait(args: argparse.Namespace):
-    """The robot (the one named, else the shipped robot the file records) and the gait."""
-    from ..hzd.gait_io import urdf_digest
+    """The robot (the one named, else the shipped robot the file records, with its motors if
+    it records them) and the gait; never silently another robot."""
+    from ..hzd.gait_io import robot_mismatch
     from ..hzd.hybrid_io import load_hybrid_gait
-    from ..robot.robots import shipped_robot
+    from ..robot.robots import ROBOTS, shipped_robot
 
     gait = load_hybrid_gait(args.gait)
-    model = gait.metadata.get("model") or {}
+    model = gait.metadata["model"]  # the reader checks it records name and URDF digest
     named = any(getattr(args, k, None) is not None for k in ("robot", "urdf", "description"))
     if named:
         biped = any_robot(args)
+        mismatch = robot_mismatch(gait, biped)
+        if mismatch is not None:
+            raise UsageError(mismatch)
     else:
-        name = model.get("name")
-        try:
-            biped = shipped_robot(name)
-        except ParameterError as exc:  # not a shipped robot's name
+        motors = True if model.get("motors") else None
+        found = [
+            robot
+            for robot in (shipped_robot(name, motors=motors) for name in ROBOTS)
+            if robot_mismatch(gait, robot) is None
+        ]
+        if not found:
             raise UsageError(
-                f"the gait was designed for a robot of your own (named {name!r}): give its "
-                "--urdf and --description"
-            ) from exc
-        if model.get("urdf_sha256") not in (None, urdf_digest(biped)):
-            raise UsageError(
-                f"the gait was designed for another {name!r} URDF (sha256 differs): give its "
-                "--urdf and --description"
+                f"the gait was designed for a robot of your own (named {model['name']!r}, URDF "
+                f"sha256 {model['urdf_sha256'][:12]}...): give its --urdf and --description"
             )
+        biped = found[0]
     gait.outputs.check_robot(biped, "the gait file")
+    _refuse_walking_options(args)
     return biped, gait
+
+
+#: Options of walk, analyze and crosscheck that a running gait does not take, and the value
+#: each has when not given.
+_WALKING_ONLY = (
+    ("perturb", None),
+    ("kick", None),
+    ("u_max", None),
+    ("controller", "fl"),
+    ("backend", None),
+    ("guard", None),
+)
+
+
+def _refuse_walking_options(args: argparse.Namespace) -> None:
+    """A running gait runs on its own simulator and controller: the walking options are refused
+    by name rather than silently ignored."""
+    from ..walking.backends import DEFAULT_BACKEND
+    from ..walking.results import SimulationOptions
+
+    given = []
+    for name, default in _WALKING_ONLY:
+        default = SimulationOptions().guard if name == "guard" else default
+        value = getattr(args, name, default)
+        if name == "backend" and value in (None, DEFAULT_BACKEND):
+            continue
+        if value not in (default, [], ()):
+            given.append("--" + name.replace("_", "-"))
+    terrain = getattr(args, "terrain", None)
+    if terrain not in (None, "flat"):
+        given.append("--terrain")
+    if given:
+        raise UsageError(
+            f"{', '.join(given)}: a running gait runs on flat ground with its own simulator and "
+            "feedback-linearizing controller; these options are the walking gaits'"
+        )
+
+
+def _gait_mu(gait) -> float | None:
+    """The friction coefficient the gait was designed (and verified) with, if it records it."""
+    mu = (gait.metadata.get("problem") or {}).get("mu")
+    return float(mu) if isinstance(mu, (int, float)) and not isinstance(mu, bool) else None
 
 
 def optimize_run_cmd(args: argparse.Namespace) -> int:
     """``biped-pin optimize --gait-type running``: collocate, verify, write the gait file."""
-    from ..hzd.hybrid_gait import CollocationSettings, shipped_collocation
+    from ..hzd.hybrid_gait import collocation_settings_from_toml, shipped_collocation_path
     from ..hzd.hybrid_io import save_hybrid_gait
     from ..walking.run_design import optimize_running_gait
 
     biped = any_robot(args)
     out = output_file(args.out)  # before any work
     name = getattr(args, "robot", None)
-    if args.config is None and name is not None:
-        problem, settings = shipped_collocation(name, "running")
-        if args.target_speed is not None:
-            from dataclasses import replace
-
-            problem = replace(problem, target_speed=args.target_speed)
-    else:
-        if args.config is None:
+    config = args.config
+    if config is None:
+        if name is None:
             raise UsageError("give --config PROBLEM.toml for the running gait of your robot")
-        problem = load_problem(args)
-        settings = CollocationSettings()
+        config = str(shipped_collocation_path(name, "running"))
+    # The file's [problem] with the command line's options on top, and its [collocation].
+    problem = load_problem(argparse.Namespace(**{**vars(args), "config": config}))
+    settings = collocation_settings_from_toml(config)
     PROGRESS_LOG.info("optimize: running gait by collocation (about 10-30 s)")
     design = optimize_running_gait(biped, problem, settings)
     result = design.collocation
@@ -123,7 +170,10 @@ def walk_run_cmd(args: argparse.Namespace) -> int:
     biped, gait = _robot_and_gait(args)
     PROGRESS_LOG.info("walk: %d running steps on Pinocchio", args.steps)
     # Samples on a grid finer than the replay's frames, so that the replay is smooth.
-    run = simulate_running(biped, gait, steps=args.steps, sample_step=REPLAY_SAMPLE_STEP)
+    mu = _gait_mu(gait)
+    run = simulate_running(
+        biped, gait, steps=args.steps, sample_step=REPLAY_SAMPLE_STEP, **({"mu": mu} if mu else {})
+    )
     files: dict[str, str] = {}
     if not args.json:
         print(run.summary(), flush=True)
@@ -161,7 +211,15 @@ def analyze_run_cmd(args: argparse.Namespace) -> int:
 
     biped, gait = _robot_and_gait(args)
     PROGRESS_LOG.info("analyze: the running orbit's Poincare map (about 30 s)")
-    result = running_poincare(biped, gait)
+    mu = _gait_mu(gait)
+    try:
+        result = running_poincare(biped, gait, **({"mu": mu} if mu else {}))
+    except GaitError as exc:  # the analysis failed (a step fell, Newton did not converge)
+        if args.json:
+            emit({"stable": False, "message": str(exc)})
+        else:
+            print(f"FAILED: {exc}")
+        return EXIT_FAILED
     if args.json:
         emit(result.to_dict())
     else:
@@ -185,8 +243,9 @@ def crosscheck_run_cmd(args: argparse.Namespace) -> int:
 
     biped, gait = _robot_and_gait(args)
     changes = {"timestep": args.timestep}
-    if args.mu is not None:
-        changes["mu"] = args.mu
+    mu = args.mu if args.mu is not None else _gait_mu(gait)
+    if mu is not None:
+        changes["mu"] = mu
     if args.contact_timeconst:
         if len(args.contact_timeconst) != 1:
             raise UsageError("a running cross-check takes one --contact-timeconst")
@@ -204,6 +263,8 @@ def crosscheck_run_cmd(args: argparse.Namespace) -> int:
     return EXIT_OK if within else EXIT_FAILED
 
 
+#: A gait file larger than this is not read to find its format version [bytes].
+MAX_GAIT_FILE_BYTES = 64 * 2**20
 #: The time between the samples of a run the CLI plots and replays [s] (the replay's frames are
 #: 1/30 s apart).
 REPLAY_SAMPLE_STEP = 1 / 240

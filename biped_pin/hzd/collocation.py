@@ -1,11 +1,12 @@
-"""Full-order direct collocation of a periodic hybrid gait (Hermite-Simpson), as a CasADi
-program with exact sparse derivatives for IPOPT.
+"""Full-order direct collocation of a periodic hybrid gait (Legendre-Gauss-Radau by default,
+or Hermite-Simpson), as a CasADi program with exact sparse derivatives for IPOPT.
 
 A gait is a cycle of domains (:class:`Domain`): single support (the first leg's foot pinned,
 coordinates ``q``) and flight (no contact, extended coordinates ``qe = [p, q]`` with ``p`` the
-first leg's foot [m]). Each domain has ``2 N + 1`` collocation points (N intervals: nodes and
-midpoints), at every point the state, the accelerations and the inputs, and a free duration.
-At every point:
+first leg's foot [m]). Each domain has N intervals and ``d N + 1`` points (Radau of degree d:
+each interval's start and its d Radau points; Hermite-Simpson: nodes and midpoints, d = 2),
+at every point the state, the accelerations and the inputs, and a free duration. At every
+point:
 
 - the dynamics hold: ``D a + h = B u`` in stance (the ground reaction is then ``W a + w``),
   ``De [ap; a] + he = [0; B u]`` in flight (:class:`~biped_pin.robot.symbolic.SymbolicTree`);
@@ -15,7 +16,7 @@ At every point:
   linearization, which is also what the dense re-integration integrates. In stance the phase is
   ``s = (theta(q) - theta_0) / (theta_1 - theta_0)`` between the domain's ends; in flight it is
   time, ``s = t / T`` (the running papers' choice: the flight's only clock);
-- Hermite-Simpson defects join the points (separated form, accelerations at the midpoints).
+- the collocation equations of the scheme (:data:`SCHEMES`) join the points.
 
 Guards end the domains (touchdown: the swing foot on the ground; lift-off: the stance normal
 force zero) and resets join them (continuity at lift-off, the rigid impact with the leg swap at
@@ -265,6 +266,8 @@ class HybridCollocation:
         self.rate = output_rate
         self.var = var = _Variables()
         self.n_slots = slots
+        #: A running stance's swing foot stays this high from touchdown to lift-off [m].
+        self.clearance_floor = touchdown_clearance
         self.P = ca.MX.sym("P", slots)
         self.rows: list[NLPRow] = []
         self._lbg: list[np.ndarray] = []
@@ -496,8 +499,13 @@ class HybridCollocation:
             )
             new_swing = dqe_plus[0:2]
             self._add(
-                f"{d.name}.impact", f"{d.name} impact equations", impact_rows, 0.0, 0.0, 1.0, "N s"
-            )
+                f"{d.name}.impact", f"{d.name} impact momentum", impact_rows[: n + 2], 0.0, 0.0,
+                1.0, "N s",
+            )  # fmt: skip
+            self._add(
+                f"{d.name}.impact_contact", f"{d.name} landing foot at rest after the impact",
+                impact_rows[n + 2 :], 0.0, 0.0, 1.0, "m/s",
+            )  # fmt: skip
             self._add(
                 f"{d.name}.touchdown", "touchdown height", pN[1] + foot[1], 0.0, 0.0, 0.1, "m"
             )

@@ -200,6 +200,8 @@ def violated_phases(nlp, gait, dense: DenseTrajectory, tol: float) -> tuple[floa
             lo, hi = design.scuff_band
             need = np.where((s <= lo) | (s >= hi), design.required_clearance(s), -np.inf)
             curves.append(height - need)
+        else:  # running: the swing foot stays above the floor from touchdown to lift-off
+            curves.append(height - nlp.clearance_floor)
         for c in curves:
             interior = np.arange(1, c.size - 1)
             minima = interior[(c[interior] <= c[interior - 1]) & (c[interior] <= c[interior + 1])]
@@ -262,7 +264,7 @@ def dense_margins(nlp, gait, dense: DenseTrajectory) -> dict[str, float]:
                 if need.size:
                     note(f"{d.name}.clearance", feet[1, outside] - need)
             elif inner.any():
-                note(f"{d.name}.clearance", feet[1, inner])
+                note(f"{d.name}.clearance", feet[1, inner] - nlp.clearance_floor)
         else:
             lead = X[1] + feet[1]
             note(f"{d.name}.lead_height", lead[1:-1])

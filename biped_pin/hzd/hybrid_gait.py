@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 import time
 from dataclasses import dataclass, field
 from importlib import resources
@@ -25,7 +26,7 @@ from .._io import parse_toml
 from .._log import PROGRESS_LOG
 from .._repr import compact_repr
 from ..codec import to_json
-from ..exceptions import ParameterError
+from ..exceptions import GaitError, ParameterError
 from ..robot.flight import flight_impact
 from .collocation import OUTPUT_RATE, SCHEMES, Domain, HybridCollocation
 from .gait import BezierGait
@@ -40,7 +41,9 @@ __all__ = [
     "DomainGait",
     "HybridGait",
     "collocate_gait",
+    "collocation_settings_from_toml",
     "shipped_collocation",
+    "shipped_collocation_path",
 ]
 
 #: The gait types :func:`collocate_gait` designs.
@@ -121,7 +124,11 @@ class CollocationSettings:
             or not 1 <= self.degree <= 9
         ):
             raise ParameterError(f"degree must be an integer in [1, 9], got {self.degree!r}")
-        if not isinstance(self.max_refinements, int) or self.max_refinements < 0:
+        if (
+            not isinstance(self.max_refinements, int)
+            or isinstance(self.max_refinements, bool)
+            or self.max_refinements < 0
+        ):
             raise ParameterError(
                 f"max_refinements must be an integer >= 0, got {self.max_refinements!r}"
             )
@@ -146,8 +153,10 @@ class CollocationSettings:
                 raise ParameterError(f"{name} must be a number > 0 m/s or None, got {v!r}")
         for name in ("min_flight_time", "touchdown_clearance", "output_rate", "tolerance"):
             v = getattr(self, name)
-            if not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
-                raise ParameterError(f"{name} must be a finite number >= 0, got {v!r}")
+            bad = isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v)
+            if bad or v < 0 or (name == "tolerance" and v == 0):
+                least = "> 0" if name == "tolerance" else ">= 0"
+                raise ParameterError(f"{name} must be a finite number {least}, got {v!r}")
 
 
 @dataclass(frozen=True)
@@ -250,6 +259,7 @@ class CollocationResult:
         extra_phases: the stance phases [-] where the kinematic limits were imposed besides the
             problem's (the program's slots: the refinements' phases, then spread ones).
         refinements: how many times the program was solved again with them.
+        settings: the settings it was solved with.
     """
 
     gait: HybridGait
@@ -265,6 +275,7 @@ class CollocationResult:
     worst: str = ""
     extra_phases: tuple[float, ...] = ()
     refinements: int = 0
+    settings: CollocationSettings | None = field(default=None, repr=False)
 
     def __repr__(self) -> str:
         return compact_repr(self)
@@ -336,19 +347,44 @@ def shipped_collocation(
     Raises:
         ParameterError: for a robot or gait type without a shipped problem.
     """
+    file = shipped_collocation_path(robot, gait_type)
+    return GaitProblem.from_toml(file), collocation_settings_from_toml(file)
+
+
+def shipped_collocation_path(robot: str, gait_type: str = "walking") -> Path:
+    """The path of :func:`shipped_collocation`'s problem file.
+
+    Raises:
+        ParameterError: for a robot or gait type without a shipped problem.
+    """
     if gait_type not in GAIT_TYPES:
         raise ParameterError(f"gait_type must be one of {list(GAIT_TYPES)}, got {gait_type!r}")
-    name = (
-        f"{robot}_gait_problem.toml" if gait_type == "walking" else f"{robot}_running_problem.toml"
-    )
-    path = resources.files("biped_pin").joinpath("data", name)
-    if not isinstance(robot, str) or not path.is_file():
+    if not isinstance(robot, str):
         raise ParameterError(f"no shipped {gait_type} problem for robot {robot!r}")
-    file = Path(str(path))
-    problem = GaitProblem.from_toml(file)
-    table = parse_toml(file.read_text(encoding="utf-8"), name, ParameterError)
-    settings = CollocationSettings.from_mapping(table.get("collocation", {}), name)
-    return problem, settings
+    kind = "gait" if gait_type == "walking" else "running"
+    path = resources.files("biped_pin").joinpath("data", f"{robot}_{kind}_problem.toml")
+    if not path.is_file():
+        raise ParameterError(f"no shipped {gait_type} problem for robot {robot!r}")
+    return Path(str(path))
+
+
+def collocation_settings_from_toml(path: str | os.PathLike) -> CollocationSettings:
+    """The :class:`CollocationSettings` of a problem file's ``[collocation]`` table (the
+    defaults when it has none).
+
+    Raises:
+        ParameterError: for a missing or unreadable file, bad TOML, unknown settings or bad
+            values.
+    """
+    file = Path(path)
+    if not file.is_file():
+        raise ParameterError(f"problem file not found: {file}")
+    try:
+        text = file.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ParameterError(f"problem file {file} is not valid TOML: {exc}") from exc
+    table = parse_toml(text, f"problem file {file}", ParameterError)
+    return CollocationSettings.from_mapping(table.get("collocation", {}), str(file))
 
 
 def _domains(gait_type: str, problem: GaitProblem, settings: CollocationSettings) -> tuple:
@@ -377,7 +413,6 @@ def collocate_gait(
     problem: GaitProblem,
     gait_type: str = "walking",
     settings: CollocationSettings | None = None,
-    start: HybridGait | None = None,
 ) -> CollocationResult:
     """Design a periodic gait by full-order collocation.
 
@@ -386,7 +421,6 @@ def collocate_gait(
         problem: its limits and objective (``"torque_squared"`` only).
         gait_type: one of :data:`GAIT_TYPES`.
         settings: :class:`CollocationSettings` (default values when None).
-        start: a gait to start from (its domains must match); None: the built-in start.
 
     Raises:
         ParameterError: for an unknown gait type or objective.
@@ -424,7 +458,7 @@ def collocate_gait(
     solvers = {mode: _solver(nlp, settings, mode, callback) for mode in ("cold",)}
     build = time.perf_counter() - tb
     lbx, ubx = nlp.var.bounds()
-    args = {"x0": np.clip(_start(nlp, design, gait_type, start), lbx, ubx), "lbx": lbx, "ubx": ubx}
+    args = {"x0": np.clip(_start(nlp, design, gait_type), lbx, ubx), "lbx": lbx, "ubx": ubx}
     extra: tuple[float, ...] = ()
     iterations = 0
     refinements = 0
@@ -439,8 +473,11 @@ def collocate_gait(
         solver = solvers[mode]
         # Ctrl+C (or SIGTERM) while IPOPT runs stops it and raises here, as the reduced-order
         # optimizer's solves do; otherwise CasADi would swallow it.
-        with interrupts_noted(callback):
-            out = solver(**args, p=slots, lbg=lbg, ubg=ubg)
+        try:
+            with interrupts_noted(callback):
+                out = solver(**args, p=slots, lbg=lbg, ubg=ubg)
+        except RuntimeError as exc:  # CasADi's report of an IPOPT or evaluation failure
+            raise GaitError(f"the collocation's solver failed: {exc}") from exc
         callback.raise_if_interrupted()
         stats = solver.stats()
         iterations += int(stats.get("iter_count", 0))
@@ -453,7 +490,7 @@ def collocate_gait(
             break
         dense = reintegrate(nlp, gait, settings.dense_samples)
         more = violated_phases(nlp, gait, dense, DENSE_TOL)
-        if not more or len(extra) >= nlp.n_slots:
+        if not more or len(extra) >= nlp.n_slots or refinements == settings.max_refinements:
             break
         # Again from the optimum, its multipliers and a small barrier: a few iterations.
         extra = tuple(sorted(set(extra) | set(more)))
@@ -482,6 +519,7 @@ def collocate_gait(
         worst=worst,
         extra_phases=tuple(float(v) for v in slots),
         refinements=refinements,
+        settings=settings,
     )
 
 
@@ -531,20 +569,12 @@ def _surface_samples(design: GaitDesign, gait: BezierGait, s: np.ndarray, T: flo
     return q, dq, a
 
 
-def _start(nlp: HybridCollocation, design: GaitDesign, gait_type: str, start) -> np.ndarray:
+def _start(nlp: HybridCollocation, design: GaitDesign, gait_type: str) -> np.ndarray:
     """The built-in start: the reduced-order design's start gait walked at a constant phase
     rate at the target speed (or 0.5 m/s), inputs from inverse dynamics."""
     X = np.zeros(nlp.var.size)
     biped = design.biped
     B = np.asarray(biped.input_matrix, dtype=float)
-    if start is not None:
-        for d, dg in zip(nlp.domains, start.domains, strict=True):
-            X_d = _from_domain(nlp, d, dg)
-            for key, value in X_d.items():
-                nlp.var.put(X, f"{d.name}.{key}", value)
-            if d.guard == "touchdown":
-                _start_impact(nlp, X, d)
-        return X
     gait = design.decode(design.start())
     q_minus = gait.configuration(gait.theta_minus)
     length = float(biped.swing_foot_position(q_minus)[0])
@@ -604,10 +634,6 @@ def _start_impact(nlp: HybridCollocation, X: np.ndarray, d: Domain) -> None:
         impact = flight_impact(nlp.biped, np.r_[p, x[0]], np.r_[dp, x[1]])
     nlp.var.put(X, f"{d.name}.impulse", impact.impulse)
     nlp.var.put(X, f"{d.name}.dqe_plus", impact.dqe_plus[: n + 2])
-
-
-def _from_domain(nlp, d, dg) -> dict:
-    raise NotImplementedError
 
 
 # ------------------------------------------------------------------------------ decoding

@@ -24,7 +24,7 @@ from .._validation import as_path
 from ..codec import dumps, to_json
 from ..exceptions import GaitError
 from .collocation import DOMAIN_KINDS
-from .gait import BezierGait, OutputMap
+from .gait import MAX_BEZIER_ORDER, MIN_BEZIER_ORDER, BezierGait, OutputMap
 from .gait_io import CONVENTION, FORMAT_NAME, gait_from_document, robot_record
 from .hybrid_gait import GAIT_TYPES, DomainGait, HybridGait
 
@@ -41,6 +41,13 @@ __all__ = [
 
 HYBRID_FORMAT_VERSION = 3
 GUARDS = ("touchdown", "liftoff")
+#: The cycle of (kind, guard) each gait type has.
+CYCLES = {
+    "walking": (("stance", "touchdown"),),
+    "running": (("stance", "liftoff"), ("flight", "touchdown")),
+}
+#: A domain's points must start at 0 and end at its duration to this [s].
+TIME_TOLERANCE = 1e-9
 HYBRID_CONVENTION = {
     **CONVENTION,
     "phase": "stance domains: s = (theta(q) - theta_start) / (theta_end - theta_start), theta(q) "
@@ -209,6 +216,11 @@ def hybrid_gait_from_document(doc: Any, where: str = "gait document") -> HybridG
             raise GaitError(f"{at}: guard must be one of {list(GUARDS)}, got {guard!r}")
         alpha = _matrix(item, "alpha", m, at)
         order = _field(item, "bezier_order", int, at)
+        if not MIN_BEZIER_ORDER <= order <= MAX_BEZIER_ORDER:
+            raise GaitError(
+                f"{at}: bezier_order must be from {MIN_BEZIER_ORDER} to {MAX_BEZIER_ORDER}, got "
+                f"{order}"
+            )
         if alpha.shape[1] != order + 1:
             raise GaitError(f"{at}: alpha has {alpha.shape[1]} columns for bezier_order {order}")
         duration = _finite(item, "duration", at)
@@ -218,16 +230,21 @@ def hybrid_gait_from_document(doc: Any, where: str = "gait document") -> HybridG
         if kind == "stance":
             t0 = _finite(ph, "theta_start", f"{at}: phase")
             t1 = _finite(ph, "theta_end", f"{at}: phase")
+            if t0 == t1:
+                raise GaitError(f"{at}: phase theta_start and theta_end must differ (both {t0})")
         else:
             t0 = t1 = math.nan
         pts = _field(item, "points", dict, at)
         dims = 2 * n if kind == "stance" else 2 * n + 4
-        t = np.asarray(_field(pts, "t", list, f"{at}: points"), dtype=float)
+        t = _matrix({"t": [_field(pts, "t", list, f"{at}: points")]}, "t", 1, f"{at}: points")[0]
         x = _matrix(pts, "x", dims, f"{at}: points")
-        u = _matrix(pts, "u", None, f"{at}: points")
+        u = _matrix(pts, "u", m, f"{at}: points")
         grf = _matrix(pts, "grf", 2, f"{at}: points")
-        if not (t.ndim == 1 and x.shape[1] == u.shape[1] == grf.shape[1] == t.size > 1):
+        if not (x.shape[1] == u.shape[1] == grf.shape[1] == t.size > 1):
             raise GaitError(f"{at}: points t, x, u and grf must have the same number of columns")
+        ends = abs(t[0]) <= TIME_TOLERANCE and abs(t[-1] - duration) <= TIME_TOLERANCE
+        if not (ends and np.all(np.diff(t) > 0)):
+            raise GaitError(f"{at}: points t must increase from 0 to the duration {duration} s")
         domains.append(
             DomainGait(
                 name=_field(item, "name", str, at),
@@ -243,6 +260,15 @@ def hybrid_gait_from_document(doc: Any, where: str = "gait document") -> HybridG
                 grf=grf,
             )
         )
+    cycle = tuple((d.kind, d.guard) for d in domains)
+    if cycle != CYCLES[gait_type]:
+        raise GaitError(
+            f"{where}: a {gait_type} gait's domains are {list(CYCLES[gait_type])} (kind, guard), "
+            f"got {list(cycle)}"
+        )
+    model = _field(doc, "model", dict, where)
+    if not isinstance(model.get("urdf_sha256"), str) or not isinstance(model.get("name"), str):
+        raise GaitError(f"{where}: field 'model' must record the robot's name and urdf_sha256")
     orbit = _field(doc, "orbit", dict, where)
     metadata = doc.get("metadata", {})
     if not isinstance(metadata, dict):
@@ -255,7 +281,7 @@ def hybrid_gait_from_document(doc: Any, where: str = "gait document") -> HybridG
         step_length=_finite(orbit, "step_length", f"{where}: orbit"),
         speed=_finite(orbit, "speed", f"{where}: orbit"),
         cost=_finite(orbit, "cost", f"{where}: orbit"),
-        metadata={**metadata, "model": doc.get("model")},
+        metadata={**metadata, "model": model},
     )
 
 

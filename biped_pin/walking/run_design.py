@@ -9,6 +9,8 @@ the collocation's CasADi model) runs its steps from the gait's own state without
 
 from __future__ import annotations
 
+import dataclasses
+import math
 from dataclasses import dataclass, field
 
 from .._repr import compact_repr
@@ -22,6 +24,9 @@ __all__ = ["RunningDesign", "optimize_running_gait"]
 
 #: Steps the verifying run takes.
 VERIFY_STEPS = 10
+#: The verifying run's steps must repeat the collocated period to this [s] (the shipped gait:
+#: 1e-8 s; the collocation and the simulator are independent implementations of one model).
+PERIOD_TOLERANCE = 1e-6
 
 
 @dataclass(frozen=True)
@@ -42,19 +47,33 @@ class RunningDesign:
 
     @property
     def gait(self):
-        """The designed :class:`~biped_pin.hzd.hybrid_gait.HybridGait`."""
+        """The designed :class:`~biped_pin.hzd.hybrid_gait.HybridGait`, its metadata saying
+        what designed it and how it was verified (what its gait file records)."""
         return self.collocation.gait
 
     @property
+    def period_error(self) -> float:
+        """The verifying run's largest distance of a step's period from the gait's [s]."""
+        if self.run is None or not self.run.steps:
+            return math.inf
+        return float(max(abs(s.period - self.gait.period) for s in self.run.steps))
+
+    @property
     def success(self) -> bool:
-        """The collocation is verified and the run completed every step."""
-        return self.collocation.success and self.run is not None and self.run.completed
+        """The collocation is verified, and the run completed every step with the collocated
+        period."""
+        ran = self.run is not None and self.run.completed
+        return self.collocation.success and ran and self.period_error <= PERIOD_TOLERANCE
 
     @property
     def message(self) -> str:
         """What happened, in words."""
-        ran = "not run" if self.run is None else self.run.message
-        return f"{self.collocation.message}; run: {ran}"
+        if self.run is None:
+            return f"{self.collocation.message}; run: not run"
+        return (
+            f"{self.collocation.message}; run: {self.run.message}, periods within "
+            f"{self.period_error:.1e} s of the gait's"
+        )
 
     def to_dict(self) -> dict:
         """The figures as JSON-ready values."""
@@ -63,6 +82,7 @@ class RunningDesign:
                 **self.collocation.to_dict(),
                 "success": self.success,
                 "message": self.message,
+                "period_error": self.period_error,
                 "run": None if self.run is None else self.run.to_dict(),
             }
         )
@@ -92,5 +112,21 @@ def optimize_running_gait(
     result = collocate_gait(biped, problem, "running", settings)
     if not result.converged:
         return RunningDesign(result)
-    run = simulate_running(biped, result.gait, steps=steps, mu=problem.mu)
-    return RunningDesign(result, run)
+    run = simulate_running(biped, result.gait, steps=steps, mu=problem.mu, record=False)
+    design = RunningDesign(result, run)
+    metadata = {
+        "source": "biped_pin.optimize_running_gait",
+        "problem": dataclasses.asdict(problem),
+        "settings": dataclasses.asdict(result.settings) if result.settings else None,
+        "verification": {
+            "success": design.success,
+            "iterations": result.iterations,
+            "max_defect": result.max_defect,
+            "reintegration_error": result.reintegration_error,
+            "dense_margins": result.dense_margins,
+            "run": run.message,
+            "period_error": design.period_error,
+        },
+    }
+    gait = dataclasses.replace(result.gait, metadata={**result.gait.metadata, **metadata})
+    return RunningDesign(dataclasses.replace(result, gait=gait), run)

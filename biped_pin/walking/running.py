@@ -927,9 +927,10 @@ def running_poincare(
         The :class:`RunningPoincare`.
 
     Raises:
-        ParameterError: for bad arguments, or when a step of the map fails (the status says
-            how) or Newton's method does not converge.
-        GaitError: for a gait that is not a running gait of this robot.
+        ParameterError: for bad arguments.
+        GaitError: for a gait that is not a running gait of this robot, or when the analysis
+            fails: a step of the map falls (the message says how), Newton's method does not
+            converge or its step is singular.
         StateError: for an x0 of the wrong length or with a non-finite entry.
     """
     biped, gait = _check_running(biped, gait, "running_poincare")
@@ -954,7 +955,7 @@ def running_poincare(
         try:
             return runner.step(z, None, 0.0, 0.0)[0]
         except _StopError as stop:
-            raise ParameterError(f"the Poincare map is undefined here: {stop.message}") from stop
+            raise GaitError(f"the Poincare map is undefined here: {stop.message}") from stop
 
     def jacobian(z: np.ndarray) -> np.ndarray:
         J = np.empty((n2, n2))
@@ -970,12 +971,15 @@ def running_poincare(
     J = None
     while residual > tol:
         if iterations >= max_iterations:
-            raise ParameterError(
+            raise GaitError(
                 f"Newton's method on the running orbit did not converge in {max_iterations} "
                 f"iterations (residual {residual:.3g})"
             )
         J = jacobian(x)
-        x = x - np.linalg.solve(J - np.eye(n2), current.touchdown_plus - x)
+        try:
+            x = x - np.linalg.solve(J - np.eye(n2), current.touchdown_plus - x)
+        except np.linalg.LinAlgError as exc:  # an eigenvalue at 1: no isolated fixed point
+            raise GaitError(f"the running orbit's Newton step is singular: {exc}") from exc
         current = step(x)
         residual = float(np.abs(current.touchdown_plus - x).max())
         iterations += 1
