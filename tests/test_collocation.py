@@ -16,7 +16,7 @@ import biped_pin as bp
 from biped_pin.exceptions import ParameterError
 from biped_pin.hzd.bezier import bezier, bezier_derivative, bezier_second_derivative
 from biped_pin.hzd.collocation import Domain, bezier_terms, radau_matrices
-from biped_pin.hzd.hybrid_gait import CollocationSettings, collocate_gait
+from biped_pin.hzd.hybrid_gait import CollocationSettings, collocate_gait, shipped_collocation
 from biped_pin.hzd.problem import shipped_problem
 
 
@@ -67,8 +67,8 @@ def test_bad_input_is_the_package_error():
 @pytest.fixture(scope="module")
 def walking():
     robot = bp.rabbit()
-    problem = shipped_problem("rabbit")
-    return robot, problem, collocate_gait(robot, problem, "walking")
+    problem, settings = shipped_collocation("rabbit", "walking")
+    return robot, problem, collocate_gait(robot, problem, "walking", settings)
 
 
 @pytest.mark.slow

@@ -175,22 +175,24 @@ def reintegrate(nlp, gait, samples: int) -> DenseTrajectory:
     return DenseTrajectory(tuple(ts), tuple(xs), tuple(us), tuple(grfs), error)
 
 
-def violated_phases(nlp, gait, dense: DenseTrajectory, tol: float) -> tuple[float, ...]:
+def violated_phases(nlp, gait, samples: int, tol: float) -> tuple[float, ...]:
     """The stance phases [-] where a kinematic limit (joint, clearance) is violated by more
-    than ``tol`` on the dense trajectory: the local minima of each violated margin (what a
-    refinement adds to the program's surface phases)."""
+    than ``tol`` on the domain's virtual-constraint surface ``q(s) = H^-1 [theta(s) - c0;
+    h(s)]`` at ``samples`` phases (the motion lies on it): the local minima of each violated
+    margin, what a refinement adds to the program's slots."""
     design = nlp.design
     n = nlp.n
     qs = ca.SX.sym("q", n)
     swing = ca.Function("swing", [qs], [nlp.tree.swing_foot(qs)])
+    Hi = np.asarray(nlp.omap.Hinv, dtype=float)
     found: list[float] = []
-    for d, dg, X in zip(nlp.domains, gait.domains, dense.x, strict=True):
+    for d, dg in zip(nlp.domains, gait.domains, strict=True):
         if d.kind != "stance":
             continue
-        q = X[:n]
-        s = (np.asarray(nlp.omap.c) @ q + nlp.omap.phase_offset - dg.theta_start) / (
-            dg.theta_end - dg.theta_start
-        )
+        s = np.linspace(0.0, 1.0, samples)
+        theta = dg.theta_start + (dg.theta_end - dg.theta_start) * s - nlp.omap.phase_offset
+        h = np.array([np.asarray(bezier_terms(dg.alpha, float(v), d.order)[0]).ravel() for v in s])
+        q = Hi @ np.vstack([theta, h.T])
         curves = []
         for kk, lo, hi in design.joint_limits:
             angle = design.generic_matrix[kk] @ q - design.generic_offset[kk]

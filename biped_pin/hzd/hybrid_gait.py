@@ -324,6 +324,9 @@ REINTEGRATION_TOL = 1e-6
 #: (:func:`~biped_pin.hzd.hybrid_check.margin_scales`: the weight for forces, the limit for
 #: torques, 1 rad, 1 m) [-].
 DENSE_TOL = 1e-6
+#: The solver a refinement restarts with: "warm" (its own IPOPT instance, started from the
+#: multipliers with a small barrier) or "cold" (the first solve's, from the optimum alone).
+WARM_MODE = "cold"
 #: A progress line every this many IPOPT iterations.
 PROGRESS_EVERY = 10
 #: IPOPT's constraint violation tolerance [scaled rows].
@@ -488,17 +491,17 @@ def collocate_gait(
         converged = status in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
         if not converged:
             break
-        dense = reintegrate(nlp, gait, settings.dense_samples)
-        more = violated_phases(nlp, gait, dense, DENSE_TOL)
+        more = violated_phases(nlp, gait, settings.dense_samples, DENSE_TOL)
         if not more or len(extra) >= nlp.n_slots or refinements == settings.max_refinements:
             break
         # Again from the optimum, its multipliers and a small barrier: a few iterations.
         extra = tuple(sorted(set(extra) | set(more)))
         refinements += 1
-        mode = "warm"
+        mode = WARM_MODE
         args.update(
             x0=X, lam_g0=np.asarray(out["lam_g"]).ravel(), lam_x0=np.asarray(out["lam_x"]).ravel()
         )
+    dense = reintegrate(nlp, gait, settings.dense_samples) if converged else None
     defect = float(np.max(np.maximum(lbg - g, g - ubg), initial=0.0))
     margins = dense_margins(nlp, gait, dense) if converged else {}
     scales = margin_scales(nlp)
@@ -514,7 +517,7 @@ def collocate_gait(
         solve_time=time.perf_counter() - t0,
         build_time=build,
         max_defect=defect,
-        reintegration_error=dense.error if converged else math.nan,
+        reintegration_error=dense.error if dense is not None else math.nan,
         dense_margins=margins,
         worst=worst,
         extra_phases=tuple(float(v) for v in slots),
