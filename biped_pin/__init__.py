@@ -189,7 +189,9 @@ _lazy_all, __getattr__ = lazy_exports(
             "mismatch_study",
         ),
         ".walking.run_design": (
+            "RunningAnalysis",
             "RunningDesign",
+            "analyze_running",
             "optimize_running_gait",
         ),
         ".walking.running": (

@@ -15,7 +15,6 @@ from pathlib import Path
 
 from .._io import all_or_nothing
 from .._log import PROGRESS_LOG
-from ..exceptions import GaitError
 from .base import EXIT_FAILED, EXIT_OK, UsageError, output_file, output_folder
 from .common import any_robot, emit, load_problem
 
@@ -207,21 +206,16 @@ def _write_run_files(args, biped, gait, run, stage: Path, files: dict) -> None:
 
 def analyze_run_cmd(args: argparse.Namespace) -> int:
     """``biped-pin analyze --gait running.json``: the full-order Poincare map of the run."""
-    from ..walking.running import running_poincare
+    from ..walking.run_design import analyze_running
 
     biped, gait = _robot_and_gait(args)
     PROGRESS_LOG.info("analyze: the running orbit's Poincare map (about 30 s)")
-    mu = _gait_mu(gait)
-    try:
-        result = running_poincare(biped, gait, **({"mu": mu} if mu else {}))
-    except GaitError as exc:  # the analysis failed (a step fell, Newton did not converge)
-        if args.json:
-            emit({"stable": False, "message": str(exc)})
-        else:
-            print(f"FAILED: {exc}")
-        return EXIT_FAILED
+    analysis = analyze_running(biped, gait)
+    result = analysis.poincare
     if args.json:
-        emit(result.to_dict())
+        emit(analysis.to_dict())
+    elif result is None:
+        print(f"FAILED: {analysis.message}")
     else:
         moduli = ", ".join(f"{abs(v):.4f}" for v in result.eigenvalues[:4])
         print(
@@ -234,7 +228,7 @@ def analyze_run_cmd(args: argparse.Namespace) -> int:
             f"orbit: period {result.period:.6f} s (stance {result.stance_time:.6f} s, flight "
             f"{result.flight_time:.6f} s), speed {result.speed:.4f} m/s"
         )
-    return EXIT_OK if result.stable else EXIT_FAILED
+    return EXIT_OK if analysis.stable else EXIT_FAILED
 
 
 def crosscheck_run_cmd(args: argparse.Namespace) -> int:

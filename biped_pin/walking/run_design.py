@@ -15,12 +15,12 @@ from dataclasses import dataclass, field
 
 from .._repr import compact_repr
 from ..codec import to_json
-from ..exceptions import ParameterError
-from ..hzd.hybrid_gait import CollocationResult, CollocationSettings, collocate_gait
+from ..exceptions import GaitError, ParameterError
+from ..hzd.hybrid_gait import CollocationResult, CollocationSettings, HybridGait, collocate_gait
 from ..hzd.problem import GaitProblem
-from .running import RunResult, simulate_running
+from .running import RunningPoincare, RunResult, running_poincare, simulate_running
 
-__all__ = ["RunningDesign", "optimize_running_gait"]
+__all__ = ["RunningAnalysis", "RunningDesign", "analyze_running", "optimize_running_gait"]
 
 #: Steps the verifying run takes.
 VERIFY_STEPS = 10
@@ -130,3 +130,57 @@ def optimize_running_gait(
     }
     gait = dataclasses.replace(result.gait, metadata={**result.gait.metadata, **metadata})
     return RunningDesign(dataclasses.replace(result, gait=gait), run)
+
+
+@dataclass(frozen=True)
+class RunningAnalysis:
+    """The stability analysis of a running gait: its full-order Poincare map, or why there is
+    none (a step of the map fell, Newton's method did not converge).
+
+    Attributes:
+        poincare: the :class:`~biped_pin.walking.running.RunningPoincare` (None when the
+            analysis failed).
+        message: what was found, in words.
+    """
+
+    poincare: RunningPoincare | None
+    message: str
+
+    def __repr__(self) -> str:
+        return compact_repr(self)
+
+    @property
+    def stable(self) -> bool:
+        """The map exists and every eigenvalue is inside the unit circle."""
+        return self.poincare is not None and self.poincare.stable
+
+    def to_dict(self) -> dict:
+        """The figures as JSON-ready values."""
+        record = {} if self.poincare is None else self.poincare.to_dict()
+        return to_json({**record, "stable": self.stable, "message": self.message})
+
+
+def analyze_running(biped, gait, mu: float | None = None) -> RunningAnalysis:
+    """The full-order Poincare analysis of a running gait, failures reported in the result.
+
+    Args:
+        biped: the robot.
+        gait: the running :class:`~biped_pin.hzd.hybrid_gait.HybridGait`.
+        mu: the friction coefficient of the simulated steps (None: the one the gait records,
+            else the simulator's default).
+
+    Raises:
+        ParameterError: for bad arguments; GaitError: for a gait that is not a running gait of
+            this robot.
+    """
+    if not isinstance(gait, HybridGait) or gait.gait_type != "running":
+        raise GaitError(f"analyze_running takes a running HybridGait, got {gait!r}")
+    gait.outputs.check_robot(biped, "analyze_running")
+    recorded = (gait.metadata.get("problem") or {}).get("mu")
+    mu = mu if mu is not None else recorded
+    try:
+        result = running_poincare(biped, gait, **({"mu": float(mu)} if mu is not None else {}))
+    except GaitError as exc:  # the gait is checked above: this is the analysis failing
+        return RunningAnalysis(None, f"no Poincare map: {exc}")
+    verdict = "stable" if result.stable else "UNSTABLE"
+    return RunningAnalysis(result, f"{verdict}: largest |eigenvalue| {result.spectral_radius:.4f}")
