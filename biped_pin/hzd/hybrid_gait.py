@@ -22,7 +22,6 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from .._io import parse_toml
 from .._log import PROGRESS_LOG
 from .._repr import compact_repr
 from ..codec import to_json
@@ -31,7 +30,7 @@ from ..robot.flight import flight_impact
 from .collocation import OUTPUT_RATE, SCHEMES, Domain, HybridCollocation
 from .gait import BezierGait
 from .hybrid_check import dense_margins, margin_scales, reintegrate, violated_phases
-from .problem import GaitDesign, GaitProblem
+from .problem import GaitDesign, GaitProblem, read_problem_file
 from .solvers.ipopt import IterationCallback, interrupts_noted
 
 __all__ = [
@@ -379,15 +378,8 @@ def collocation_settings_from_toml(path: str | os.PathLike) -> CollocationSettin
         ParameterError: for a missing or unreadable file, bad TOML, unknown settings or bad
             values.
     """
-    file = Path(path)
-    if not file.is_file():
-        raise ParameterError(f"problem file not found: {file}")
-    try:
-        text = file.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ParameterError(f"problem file {file} is not valid TOML: {exc}") from exc
-    table = parse_toml(text, f"problem file {file}", ParameterError)
-    return CollocationSettings.from_mapping(table.get("collocation", {}), str(file))
+    table = read_problem_file(path)
+    return CollocationSettings.from_mapping(table.get("collocation", {}), str(Path(path)))
 
 
 def _domains(gait_type: str, problem: GaitProblem, settings: CollocationSettings) -> tuple:

@@ -41,6 +41,7 @@ __all__ = [
     "GaitDesign",
     "GaitProblem",
     "UnlimitedJointWarning",
+    "read_problem_file",
     "required_clearance",
     "shipped_problem",
 ]
@@ -355,14 +356,7 @@ class GaitProblem:
         Raises:
             ParameterError: for a missing or unreadable file, or bad TOML.
         """
-        file = Path(path)
-        if not file.is_file():
-            raise ParameterError(f"problem file not found: {file}")
-        try:
-            text = file.read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as exc:
-            raise ParameterError(f"problem file {file} is not valid TOML: {exc}") from exc
-        data = parse_toml(text, f"problem file {file}", ParameterError)
+        data = read_problem_file(path)
         return data.get("problem", data)
 
     @classmethod
@@ -379,6 +373,22 @@ class GaitProblem:
         """Number of decision variables for a robot with ``n_outputs`` outputs:
         theta-, ``n_outputs (M - 2)`` interior coefficients, ``n_outputs - 1`` touchdown ones."""
         return 1 + n_outputs * (self.order - 2) + n_outputs - 1
+
+
+def read_problem_file(path: str | os.PathLike) -> dict:
+    """The whole table of a problem file (``[problem]``, ``[collocation]``, ...), not checked.
+
+    Raises:
+        ParameterError: for a missing or unreadable file, or bad TOML.
+    """
+    file = Path(path)
+    if not file.is_file():
+        raise ParameterError(f"problem file not found: {file}")
+    try:
+        text = file.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ParameterError(f"problem file {file} is not valid TOML: {exc}") from exc
+    return parse_toml(text, f"problem file {file}", ParameterError)
 
 
 def shipped_problem(robot: str) -> GaitProblem:
