@@ -8,6 +8,8 @@ Both backends run the same algorithm; they differ in how the dynamics are comput
 algorithms against the planar tree) and so in round-off, which the integrator's error estimate
 amplifies into sample times that differ at about 1e-7 s. Touchdowns are located to 1e-12 s, so
 the states at every touchdown must agree to 1e-9 and the statuses and messages exactly.
+A saturated torque is the exception: its kink lets round-off flip a step's acceptance, and the
+walks then differ by up to the integration error (bounded by that, measured, below).
 """
 
 from __future__ import annotations
@@ -34,6 +36,8 @@ TIME_TOL = 1e-9  # step periods [s]
 # (trapezoid rule): a step-size decision near err = 1 that round-off flips moves the samples,
 # and these figures by the order of the quadrature's own error (~1e-5 relative here).
 REGRID_TOL = 1e-4
+SATURATION = 30.0  # a motor torque bound the walks reach [N m]
+TIGHT = {"rtol": 1e-11, "atol": 1e-12}  # integrator tolerances [-, rad and rad/s]
 
 
 def _start(biped, gait):
@@ -302,7 +306,11 @@ def _cases(biped, gait):
         "phase guard": (fl, x0, {"guard": "phase"}),
         "no contact checks": (fl, x0, {"contact_checks": False, "mu": 0.05}),
         "touchdowns only": (fl, x0, {"record": "touchdowns"}),
-        "saturated": (FeedbackLinearization(biped, gait, u_max=30.0), x0, {}),
+        # The clipped torque's kink makes the error estimate's accept/reject decisions there
+        # flip on round-off, so at the default tolerances the backends agree only to the
+        # integration error itself (test_saturated_walks_agree_to_the_integration_error); at
+        # these tolerances that error is far below STATE_TOL and the 1e-9 bounds apply.
+        "saturated": (FeedbackLinearization(biped, gait, u_max=SATURATION), x0, TIGHT),
         "integration failed": (fl, x0, {"rtol": 1e-14, "atol": 1e-16}),
     }
 
@@ -342,6 +350,33 @@ def test_rabbit_endings_agree(robots):
     for case in ("fell", "slipped", "stalled", "saturated"):
         controller, x0, options = _cases(biped, gait)[case]
         both(biped, controller, x0, steps=3, **options)
+
+
+def _touchdown_gap(a, b) -> float:
+    """The largest difference between two walks' pre-impact states [rad, rad/s]."""
+    pairs = zip(a.steps, b.steps, strict=True)
+    return max(float(np.max(np.abs(s.x_minus - r.x_minus))) for s, r in pairs)
+
+
+@pytest.mark.slow
+def test_saturated_walks_agree_to_the_integration_error(robots):
+    """At the default tolerances a saturated walk is only as exact as its integration: the
+    backends must agree to within the reference's own error, measured against a walk at
+    tolerances 1000 times tighter (about 1.7e-8 for RABBIT; the backends differ by ~1e-9)."""
+    biped, gait = robots["rabbit"]
+    controller = FeedbackLinearization(biped, gait, u_max=SATURATION)
+    x0 = _start(biped, gait)
+    ref = simulate(biped, controller, x0, 3, backend="pinocchio")
+    assert ref.completed
+    torques = np.concatenate([np.abs(s.u).ravel() for s in ref.steps])
+    assert torques.max() == pytest.approx(SATURATION)  # the bound is really reached
+    exact = simulate(biped, controller, x0, 3, backend="pinocchio", rtol=1e-12, atol=1e-13)
+    error = _touchdown_gap(ref, exact)
+    assert 0.0 < error < 1e-6
+    for name in OTHERS:
+        ours = simulate(biped, controller, x0, 3, backend=name)
+        assert ours.status is ref.status
+        assert _touchdown_gap(ours, ref) <= error, name
 
 
 def test_the_reports_gait_fails_the_same_way(biped):
