@@ -90,6 +90,7 @@ _lazy_all, __getattr__ = lazy_exports(
             "angular_momentum",
             "com_state",
             "flight_acceleration",
+            "flight_acceleration_map",
             "flight_impact",
         ),
         ".robot.impact": ("ImpactResult",),

@@ -193,6 +193,14 @@ def test_flight_acceleration_and_touchdown_are_the_symbolic_trees(robot):
         u = rng.uniform(-20.0, 20.0, robot.nu)
         ours = flight.flight_acceleration(robot, qe, dqe, u)
         worst[0] = max(worst[0], _close(ours, acc(q, dqe[FOOT:], u), CROSS_TOL))
+        # The affine form a controller uses, against the same tree: a0 + A u for this u, and
+        # A's columns as the tree's response to each unit input.
+        a0, A = flight.flight_acceleration_map(robot, qe, dqe)
+        _close(a0 + A @ u, acc(q, dqe[FOOT:], u), CROSS_TOL)
+        free = np.asarray(acc(q, dqe[FOOT:], np.zeros(robot.nu)), dtype=float).ravel()
+        for i, e in enumerate(np.eye(robot.nu)):
+            unit = np.asarray(acc(q, dqe[FOOT:], e), dtype=float).ravel() - free
+            _close(A[:, i], unit, CROSS_TOL)
         result = flight.flight_impact(robot, qe, dqe)
         dq_plus, impulse, foot_velocity = impact(q, dqe)
         for a, b in (
@@ -311,6 +319,7 @@ def test_bad_input_is_the_packages_error(robot):
         flight.angular_momentum,
         flight.foot_points,
         flight.flight_impact,
+        flight.flight_acceleration_map,
     ):
         with pytest.raises(StateError, match="non-finite"):
             function(robot, bad, dqe)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 
@@ -9,7 +10,9 @@ import numpy as np
 import pytest
 
 import biped_pin as bp
+from biped_pin import RunningController
 from biped_pin.exceptions import GaitError
+from biped_pin.hzd.collocation import OUTPUT_RATE
 from biped_pin.hzd.gait import OutputMap
 from biped_pin.hzd.hybrid_gait import DomainGait, HybridGait
 from biped_pin.hzd.hybrid_io import (
@@ -58,6 +61,32 @@ def test_round_trip_keeps_every_field(tmp_path):
     assert isinstance(load_any_gait(path), HybridGait)
 
 
+def test_the_output_rate_is_kept_and_sets_the_controllers_gains(tmp_path):
+    """The rate a gait was collocated with travels with it; a file written before the field
+    has it in its collocation settings; the running controller's default gains follow it."""
+    robot = bp.rabbit()
+    gait = dataclasses.replace(_gait(robot), output_rate=20.0)
+    path = save_hybrid_gait(tmp_path / "run.json", gait, robot)
+    assert load_hybrid_gait(path).output_rate == 20.0
+    doc = json.loads(path.read_text())
+    del doc["output_rate"]
+    doc["metadata"]["settings"] = {"output_rate": 15.0}
+    path.write_text(json.dumps(doc))
+    assert load_hybrid_gait(path).output_rate == 15.0
+    del doc["metadata"]["settings"]
+    path.write_text(json.dumps(doc))
+    assert load_hybrid_gait(path).output_rate == OUTPUT_RATE
+    shipped = bp.shipped_hybrid_gait("rabbit", "running")
+    assert shipped.output_rate == shipped.metadata["settings"]["output_rate"] == 10.0
+    fast = dataclasses.replace(shipped, output_rate=20.0)
+    controller = RunningController(robot, fast)
+    assert (controller.kp, controller.kd) == (400.0, 40.0)  # r^2, 2 r
+    assert RunningController(robot, fast, kp=9.0).kp == 9.0
+    for bad in (0.0, -1.0, math.inf, "10", True):
+        with pytest.raises(GaitError, match="output_rate"):
+            dataclasses.replace(shipped, output_rate=bad)
+
+
 def test_old_files_still_load_and_the_bezier_reader_names_the_hybrid_one(tmp_path):
     assert isinstance(load_any_gait(bp.default_gait_path()), bp.BezierGait)
     assert load_any_gait(bp.default_gait_path()).alpha.shape == bp.default_gait().alpha.shape
@@ -91,6 +120,9 @@ def test_old_files_still_load_and_the_bezier_reader_names_the_hybrid_one(tmp_pat
         (lambda d: d["model"].pop("urdf_sha256"), "urdf_sha256"),
         (lambda d: d["domains"].reverse(), "domains are"),
         (lambda d: d.update(gait_type="walking"), "domains are"),
+        (lambda d: d.update(output_rate=-10.0), "'output_rate' must be positive"),
+        (lambda d: d.update(output_rate="fast"), "output_rate"),
+        (lambda d: d.update(output_rate=None), "output_rate"),
     ],
 )
 def test_a_bad_field_is_named(tmp_path, change, match):

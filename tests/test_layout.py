@@ -95,6 +95,7 @@ ORDER = [
     "views.notebook",
     "views",
     "mujoco.model",
+    "mujoco.chart",
     "mujoco.walk",
     "mujoco.run",
     "mujoco.sweep",

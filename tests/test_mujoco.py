@@ -21,6 +21,7 @@ import pytest
 import biped_pin
 from biped_pin.mujoco import (
     MujocoBiped,
+    MujocoChart,
     MujocoOptions,
     crosscheck,
     mjcf,
@@ -182,12 +183,9 @@ def test_the_retraction_band_follows_the_legs(biped, rabbit):
 def test_state_round_trip_in_the_package_coordinates(walker_robot):
     """A state written into MuJoCo and read back in the package's coordinates, with either leg
     in stance, is the same; the stance foot is where the package's model puts it."""
-    robot, gait = walker_robot
-    controller = biped_pin.FeedbackLinearization(robot, gait)
+    robot, _ = walker_robot
     mjb = MujocoBiped(robot)
-    from biped_pin.mujoco.walk import _Walker
-
-    walker = _Walker(robot, controller, mjb, mjb.options)
+    chart = MujocoChart(mjb)
     rng = np.random.default_rng(3)
     x = np.r_[robot.standing_configuration(0.2), rng.uniform(-1, 1, robot.nq)]
     data = mujoco.MjData(mjb.model)
@@ -195,13 +193,47 @@ def test_state_round_trip_in_the_package_coordinates(walker_robot):
         qpos, qvel = mjb.state_of(x, foot_at=(0.3, 0.0), mirrored=bool(stance))
         data.qpos[:], data.qvel[:] = qpos, qvel
         mujoco.mj_forward(mjb.model, data)
-        assert np.allclose(walker.state(data, stance), x, atol=1e-12)
+        assert np.allclose(chart.state(data, stance), x, atol=1e-12)
         foot = data.site_xpos[mjb.foot_sites[stance]]
         assert np.allclose(foot[[0, 2]], (0.3, 0.0), atol=1e-12)
         # The stance foot is still: its velocity from MuJoCo's Jacobian is zero.
         jac = np.zeros((3, mjb.model.nv))
         mujoco.mj_jacSite(mjb.model, data, jac, None, mjb.foot_sites[stance])
         assert np.abs(jac @ data.qvel).max() < 1e-12
+
+
+@pytest.mark.parametrize("name", ["three_link", "rabbit"])
+def test_foot_contact_forces_are_the_constraint_force(name):
+    """The chart's world force on each foot, applied at its contact point through MuJoCo's own
+    Jacobian, is the generalized constraint force MuJoCo solved for (another formulation of the
+    same force: it checks which foot, the sign and the contact frame); the feet carry the
+    weight."""
+    robot = _robot(name)
+    mjb = MujocoBiped(robot)
+    chart = MujocoChart(mjb)
+    m = mjb.model
+    data = mujoco.MjData(m)
+    sink = 0.2 * mjb.options.foot_radius  # both feet pressed into the ground [m]
+    x = np.r_[robot.standing_configuration(0.3), np.zeros(robot.nq)]
+    data.qpos[:], data.qvel[:] = mjb.state_of(x, foot_at=(0.0, -sink))
+    mujoco.mj_forward(m, data)
+    force, touching = np.zeros((2, 2)), [False, False]
+    chart.contacts(data, force, touching)
+    assert touching == [True, True]
+    expected = np.zeros(m.nv)
+    jac = np.zeros((3, m.nv))
+    for i in range(data.ncon):
+        con = data.contact[i]
+        foot = [g for g in (con.geom1, con.geom2) if g in mjb.foot_geoms]
+        assert len(foot) == 1  # the feet touch only the ground
+        leg = mjb.foot_geoms.index(foot[0])
+        mujoco.mj_jac(m, data, jac, None, con.pos, m.geom_bodyid[foot[0]])
+        expected += jac.T @ np.array([force[leg, 0], 0.0, force[leg, 1]])
+    scale = robot.total_mass * robot.gravity
+    assert np.abs(data.qfrc_constraint - expected).max() < 1e-9 * scale
+    assert force[:, 1].min() > 0.0  # pushing up on both feet
+    chart.contacts(mujoco.MjData(m), force, touching)  # no contacts: zeroed
+    assert touching == [False, False] and not force.any()
 
 
 def test_without_mujoco_the_package_imports_and_says_what_to_install():

@@ -202,6 +202,8 @@ class HybridGait:
         cost: integral of ``|u|^2 dt`` over the step divided by the step length [N^2 m s].
         metadata: what designed it (problem, settings, verification figures); carried to and
             from gait files, used by no computation.
+        output_rate: the rate r [1/s] at which the collocated closed loop drives its outputs to
+            zero (``ddy + 2 r dy + r^2 y = 0``): a controller's default gains are this loop's.
     """
 
     gait_type: str
@@ -212,6 +214,15 @@ class HybridGait:
     speed: float
     cost: float
     metadata: dict = field(default_factory=dict, repr=False, compare=False)
+    output_rate: float = OUTPUT_RATE
+
+    def __post_init__(self) -> None:
+        rate = self.output_rate
+        if isinstance(rate, bool) or not isinstance(rate, (int, float)):
+            raise GaitError(f"output_rate must be a number [1/s], got {rate!r}")
+        if not (math.isfinite(rate) and rate > 0):
+            raise GaitError(f"output_rate must be positive and finite [1/s], got {rate!r}")
+        object.__setattr__(self, "output_rate", float(rate))
 
     def __repr__(self) -> str:
         return compact_repr(self)
@@ -676,4 +687,5 @@ def _gait(nlp: HybridCollocation, X: np.ndarray, gait_type: str) -> HybridGait:
         step_length=length,
         speed=speed,
         cost=cost,
+        output_rate=nlp.rate,
     )

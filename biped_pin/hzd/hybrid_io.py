@@ -23,7 +23,7 @@ from .._io import atomic_write_text
 from .._validation import as_path
 from ..codec import dumps, to_json
 from ..exceptions import GaitError
-from .collocation import DOMAIN_KINDS
+from .collocation import DOMAIN_KINDS, OUTPUT_RATE
 from .gait import MAX_BEZIER_ORDER, MIN_BEZIER_ORDER, BezierGait, OutputMap
 from .gait_io import CONVENTION, FORMAT_NAME, gait_from_document, robot_record
 from .hybrid_gait import GAIT_TYPES, DomainGait, HybridGait
@@ -115,6 +115,7 @@ def hybrid_gait_document(gait: HybridGait, biped) -> dict:
             "cost": gait.cost,
             "flight_time": gait.flight_time,
         },
+        "output_rate": gait.output_rate,
         "metadata": to_json(gait.metadata),
     }
 
@@ -273,6 +274,7 @@ def hybrid_gait_from_document(doc: Any, where: str = "gait document") -> HybridG
     metadata = doc.get("metadata", {})
     if not isinstance(metadata, dict):
         raise GaitError(f"{where}: field 'metadata' must be an object")
+    rate = _output_rate(doc, metadata, where)
     return HybridGait(
         gait_type=gait_type,
         domains=tuple(domains),
@@ -281,8 +283,25 @@ def hybrid_gait_from_document(doc: Any, where: str = "gait document") -> HybridG
         step_length=_finite(orbit, "step_length", f"{where}: orbit"),
         speed=_finite(orbit, "speed", f"{where}: orbit"),
         cost=_finite(orbit, "cost", f"{where}: orbit"),
+        output_rate=rate,
         metadata={**metadata, "model": model},
     )
+
+
+def _output_rate(doc: dict, metadata: dict, where: str) -> float:
+    """The file's ``output_rate`` [1/s]; a file written before the field records the rate
+    only with its collocation settings (``metadata.settings.output_rate``)."""
+    settings = metadata.get("settings")
+    if "output_rate" in doc:
+        source, at = doc, where
+    elif isinstance(settings, dict) and "output_rate" in settings:
+        source, at = settings, f"{where}: metadata.settings"
+    else:
+        return OUTPUT_RATE
+    rate = _finite(source, "output_rate", at)
+    if rate <= 0:
+        raise GaitError(f"{at}: field 'output_rate' must be positive [1/s], got {rate!r}")
+    return rate
 
 
 def _document(path: str | os.PathLike) -> tuple[Any, str]:

@@ -5,6 +5,8 @@ using this layer without MuJoCo raises :class:`~biped_pin.DependencyError`.
 
 - :class:`MujocoBiped`: the robot's MuJoCo model generated from its URDF and description
   (:func:`mjcf`), checked against the package's Pinocchio model at load.
+- :class:`MujocoChart`: MuJoCo's state and foot contacts in the package's coordinates, the
+  reading both drivers share.
 - :func:`mujoco_walk`: the package's controller at every physics tick, touchdown from the
   contacts, the leg swap; a :class:`MujocoWalk` of :class:`MujocoStep` records.
 - :func:`mujoco_run`: a running gait's stance and flight laws at every tick, lift-off and
@@ -33,6 +35,7 @@ __all__, __getattr__ = lazy_exports(
             "mjcf",
             "require_mujoco",
         ),
+        ".chart": ("MujocoChart",),
         ".sweep": (
             "DEFAULT_TIME_CONSTANTS",
             "CrossCheck",

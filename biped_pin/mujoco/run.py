@@ -56,6 +56,7 @@ from ..hzd.hybrid_gait import HybridGait
 from ..robot.model import PlanarBiped
 from ..walking.results import MAX_STEPS
 from ..walking.running import DEFAULT_MU, RUN_STATUSES, RunningController
+from .chart import MujocoChart
 from .model import ModelCheck, MujocoBiped, MujocoOptions
 from .walk import IMPACT_END_FRACTION
 
@@ -89,7 +90,6 @@ DEFAULT_MAX_FLIGHT_TIME = 1.0
 #: impact of the gait's design (restitution 0) does not have; at 2 it does not rebound.
 RUN_CONTACT_DAMPRATIO = 2.0
 _STANCE, _FLIGHT = 0, 1
-_FORCE = np.zeros(6)  # mj_contactForce's output buffer (reused)
 
 
 @dataclass(frozen=True)
@@ -484,16 +484,8 @@ class _Runner:
         self.c0 = float(omap.phase_offset)
         self.theta0 = float(d.theta_start)
         self.inv_delta = 1.0 / float(d.theta_end - d.theta_start)
-        # The chart as a matrix: q = P g + p (public maps only), as mujoco_walk.
-        p = biped.from_generic(np.zeros(n))
-        self.P = np.column_stack([biped.from_generic(e) - p for e in np.eye(n)])
-        self.p = p
-        self.G = (self.P.T @ biped.input_matrix) * mjb.generic_sign[:, None]
-        self.K = np.column_stack([biped.motor_torques(e) for e in np.eye(biped.nu)])
-        perm = biped.description.mirror_permutation
-        self.qpos_idx = (mjb.generic_qpos, mjb.generic_qpos[perm])
-        self.dof_idx = (mjb.generic_dof, mjb.generic_dof[perm])
-        self.sign = mjb.generic_sign
+        self.chart = MujocoChart(mjb)
+        self.state, self.contacts = self.chart.state, self.chart.contacts
         self.min_hip = o.min_hip_height * float(
             biped.hip_position(biped.standing_configuration())[1]
         )
@@ -503,12 +495,6 @@ class _Runner:
         self._vel = np.zeros(6)
 
     # -------------------------------------------------------------------- state
-    def state(self, data, stance: int) -> np.ndarray:
-        """The package's ``[q, dq]`` of MuJoCo's state with ``stance`` the first leg."""
-        g = data.qpos[self.qpos_idx[stance]] * self.sign
-        dg = data.qvel[self.dof_idx[stance]] * self.sign
-        return np.concatenate([self.P @ g + self.p, self.P @ dg])
-
     def foot(self, data, leg: int) -> tuple[np.ndarray, np.ndarray]:
         """World position and velocity ``[x, z]`` of a physical leg's foot point [m, m/s]."""
         mj, mjb = self.mj, self.mjb
@@ -524,30 +510,6 @@ class _Runner:
     def phase(self, x: np.ndarray) -> float:
         return (float(self.c @ x[: self.n]) + self.c0 - self.theta0) * self.inv_delta
 
-    def contacts(self, data, force: np.ndarray, touching: list) -> None:
-        """World contact force ``[F_x, F_z]`` on each physical foot [N] into ``force``, and
-        whether each foot touches into ``touching``."""
-        force[:] = 0.0
-        touching[0] = touching[1] = False
-        if data.ncon == 0:
-            return
-        mj, mjb = self.mj, self.mjb
-        feet = mjb.foot_geoms
-        for i in range(data.ncon):
-            con = data.contact[i]
-            g1, g2 = con.geom1, con.geom2
-            if g1 in feet:
-                k, sign = feet.index(g1), -1.0  # MuJoCo's force acts on geom2 along +normal
-            elif g2 in feet:
-                k, sign = feet.index(g2), 1.0
-            else:
-                continue
-            mj.mj_contactForce(mjb.model, data, i, _FORCE)
-            world = sign * (con.frame.reshape(3, 3).T @ _FORCE[:3])
-            force[k, 0] += world[0]
-            force[k, 1] += world[2]
-            touching[k] = True
-
     # -------------------------------------------------------------------- the loop
     def run(self, x0: np.ndarray, steps: int) -> MujocoRun:
         mj, mjb, o, b, ctrl = self.mj, self.mjb, self.o, self.biped, self.ctrl
@@ -561,7 +523,7 @@ class _Runner:
         every = max(1, round(o.record_interval / dt))
         sites = mjb.foot_sites
         site_xpos, qfrc = data.site_xpos, data.qfrc_applied
-        G, K = self.G, self.K
+        G, K = self.chart.input_force, self.chart.motor_map
         force = np.zeros((2, 2))
         touching = [False, False]
         stance, domain = 0, _STANCE
@@ -589,7 +551,7 @@ class _Runner:
                         "integration failed", f"the control law is singular: {exc}"
                     ) from exc
                 qfrc[:] = 0.0
-                qfrc[self.dof_idx[stance]] = G @ u
+                qfrc[self.chart.dof_index[stance]] = G @ u
                 rec.peak = max(rec.peak, float(np.abs(K @ u).max()))
                 mj.mj_step(m, data)
                 ticks += 1

@@ -44,6 +44,7 @@ from ..walking.results import (
     WalkResult,
     WalkStatus,
 )
+from .chart import MujocoChart
 from .model import ModelCheck, MujocoBiped, MujocoOptions
 
 __all__ = ["IMPACT_END_FRACTION", "MujocoStep", "MujocoWalk", "mujoco_walk"]
@@ -53,7 +54,6 @@ __all__ = ["IMPACT_END_FRACTION", "MujocoStep", "MujocoWalk", "mujoco_walk"]
 IMPACT_END_FRACTION = 0.01
 #: Mid-stance: touchdown is armed only past this phase (and past the retraction band) [-].
 MID_STANCE = 0.5
-_FORCE = np.zeros(6)  # mj_contactForce's output buffer (reused)
 
 
 @dataclass(frozen=True)
@@ -435,18 +435,8 @@ class _Walker:
         self.c0 = omap.phase_offset
         self.theta_plus = controller.gait.theta_plus
         self.inv_delta = 1.0 / controller.gait.delta_theta
-        # The chart as a matrix: q = P g + p (public maps only).
-        p = biped.from_generic(np.zeros(n))
-        self.P = np.column_stack([biped.from_generic(e) - p for e in np.eye(n)])
-        self.p = p
-        # Generalized force on the generic coordinates of the inputs u (virtual work), as the
-        # force on MuJoCo's dofs (with the pitch's sign).
-        self.G = (self.P.T @ biped.input_matrix) * mjb.generic_sign[:, None]
-        self.K = np.column_stack([biped.motor_torques(e) for e in np.eye(biped.nu)])
-        perm = biped.description.mirror_permutation
-        # MuJoCo's qpos/qvel entries of the model's generic coordinates, per stance leg.
-        self.qpos_idx = (mjb.generic_qpos, mjb.generic_qpos[perm])
-        self.dof_idx = (mjb.generic_dof, mjb.generic_dof[perm])
+        self.chart = MujocoChart(mjb)
+        self.state, self.contacts = self.chart.state, self.chart.contacts
         band = o.band_for(biped)
         self.band = band
         self.arm_phase = max(MID_STANCE, band[1]) if band is not None else MID_STANCE
@@ -455,7 +445,6 @@ class _Walker:
         )
         m = mjb.model
         self.root_body = self.mj.mj_name2id(m, self.mj.mjtObj.mjOBJ_BODY, biped.urdf.root)
-        self.sign = mjb.generic_sign
 
     def _control_function(self, backend: str):
         """``x -> u`` [N m]: the controller as ``backend`` computes it."""
@@ -472,38 +461,8 @@ class _Walker:
 
         return control
 
-    def state(self, data, stance: int) -> np.ndarray:
-        """The package's ``[q, dq]`` of MuJoCo's state with ``stance`` the stance leg."""
-        g = data.qpos[self.qpos_idx[stance]] * self.sign
-        dg = data.qvel[self.dof_idx[stance]] * self.sign
-        return np.concatenate([self.P @ g + self.p, self.P @ dg])
-
     def phase(self, x: np.ndarray) -> float:
         return (float(self.c @ x[: self.n]) + self.c0 - self.theta_plus) * self.inv_delta
-
-    def contacts(self, data, force: np.ndarray, touching: list) -> None:
-        """World contact force ``[F_x, F_z]`` on each foot [N] into ``force``, and whether each
-        foot touches into ``touching``."""
-        force[:] = 0.0
-        touching[0] = touching[1] = False
-        if data.ncon == 0:
-            return
-        mj, mjb = self.mj, self.mjb
-        feet = mjb.foot_geoms
-        for i in range(data.ncon):
-            con = data.contact[i]
-            g1, g2 = con.geom1, con.geom2
-            if g1 in feet:
-                k, sign = feet.index(g1), -1.0  # MuJoCo's force acts on geom2 along +normal
-            elif g2 in feet:
-                k, sign = feet.index(g2), 1.0
-            else:
-                continue
-            mj.mj_contactForce(mjb.model, data, i, _FORCE)
-            world = sign * (con.frame.reshape(3, 3).T @ _FORCE[:3])
-            force[k, 0] += world[0]
-            force[k, 1] += world[2]
-            touching[k] = True
 
     def run(self, x0: np.ndarray, steps: int) -> MujocoWalk:
         mj, mjb, o, b = self.mj, self.mjb, self.o, self.biped
@@ -522,7 +481,7 @@ class _Walker:
         geoms = mjb.foot_geoms
         band = self.band
         control = self.control
-        G, K, c = self.G, self.K, self.c
+        G, K, c = self.chart.input_force, self.chart.motor_map, self.c
         force = np.zeros((2, 2))
         touching = [False, False]
         stance = 0
@@ -535,7 +494,7 @@ class _Walker:
         status, reason = WalkStatus.COMPLETED, ""
         touchdown_vz = 0.0
         pending: dict | None = None  # the finished step waiting for its impact's end
-        dof_idx = self.dof_idx
+        dof_idx = self.chart.dof_index
         try:
             while True:
                 t_before = float(data.time)

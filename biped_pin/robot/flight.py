@@ -43,6 +43,7 @@ __all__ = [
     "com_state",
     "extended_state",
     "flight_acceleration",
+    "flight_acceleration_map",
     "flight_impact",
     "flight_state",
     "foot_points",
@@ -196,6 +197,46 @@ def flight_acceleration(biped: PlanarBiped, qe: object, dqe: object, u: object) 
     pin.forwardKinematics(model, data, qf, v, a)
     foot = pin.getFrameClassicalAcceleration(model, data, biped.frame_index("stance_foot"), _LWA)
     return np.concatenate([foot.linear[_XZ], biped.model_rates(a)])
+
+
+def flight_acceleration_map(
+    biped: PlanarBiped, qe: object, dqe: object
+) -> tuple[np.ndarray, np.ndarray]:
+    """The flight acceleration as an affine function of the inputs: ``ddqe = a0 + A u``.
+
+    The same dynamics as :func:`flight_acceleration`, from one CRBA and one RNEA: a controller
+    that solves for u needs ``A``, which would otherwise take ``nu + 1`` evaluations. The
+    foot's classical acceleration is affine in the joint accelerations, its linear part the
+    foot's world-aligned Jacobian.
+
+    Args:
+        biped: the robot.
+        qe: ``[p_x, p_z, q]`` [m, rad].
+        dqe: ``[dp_x, dp_z, dq]`` [m/s, rad/s].
+
+    Returns:
+        ``(a0, A)``: the acceleration without inputs [m/s^2, rad/s^2], shape (2 + n,), and its
+        change per unit input [m/s^2 / (N m), rad/s^2 / (N m)], shape (2 + n, nu).
+
+    Raises:
+        StateError: for a qe or dqe of the wrong length or with a non-finite entry.
+    """
+    biped = _check_biped(biped)
+    qe_, dqe_ = _extended(biped, qe, dqe)
+    model, data = biped.model, biped.data
+    qf, v = _floating(biped, qe_, dqe_)
+    M = pin.crba(model, data, qf).copy()
+    M = np.triu(M) + np.triu(M, 1).T  # CRBA fills only the upper triangle
+    nle = pin.rnea(model, data, qf, v, np.zeros(model.nv))
+    T = np.column_stack([biped.pinocchio_torque(e) for e in np.eye(biped.nu)])
+    sol = np.linalg.solve(M, np.column_stack([-nle, T]))
+    a0, Aa = sol[:, 0], sol[:, 1:]
+    pin.forwardKinematics(model, data, qf, v, a0)
+    frame = biped.frame_index("stance_foot")
+    foot0 = pin.getFrameClassicalAcceleration(model, data, frame, _LWA).linear[_XZ]
+    J = pin.computeFrameJacobian(model, data, qf, frame, _LWA)[:3][_XZ]
+    A = np.vstack([J @ Aa, np.column_stack([biped.model_rates(c) for c in Aa.T])])
+    return np.concatenate([foot0, biped.model_rates(a0)]), A
 
 
 def com_state(biped: PlanarBiped, qe: object, dqe: object) -> ComState:

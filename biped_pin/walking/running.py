@@ -11,9 +11,9 @@ rigid impact and the leg swap (:func:`~biped_pin.robot.flight.flight_impact`).
 feedback linearization in both domains, ``ddy = -kd dy - kp y``: in stance on the pinned
 dynamics ``D ddq + h = B u`` with the phase ``s = (theta(q) - theta_start) / (theta_end -
 theta_start)``, in flight on the floating dynamics (:func:`~biped_pin.robot.flight.
-flight_acceleration`) with the phase ``s = t_flight / T_flight``. Its default gains are the
-collocation's (:data:`~biped_pin.hzd.collocation.OUTPUT_RATE` r: kp = r^2, kd = 2 r), so the
-collocated orbit is the closed loop's own.
+flight_acceleration_map`) with the phase ``s = t_flight / T_flight``. Its default gains are the
+collocation's (the gait's :attr:`~biped_pin.hzd.hybrid_gait.HybridGait.output_rate` r: kp =
+r^2, kd = 2 r), so the collocated orbit is the closed loop's own.
 
 :func:`simulate_running` integrates the hybrid closed loop with SciPy's DOP853 and locates the
 events on its dense output; a fall is a :attr:`RunResult.status`, never an exception.
@@ -32,12 +32,12 @@ from scipy.integrate import solve_ivp
 from .._repr import compact_repr
 from .._validation import as_vector, finite, positive
 from ..exceptions import BipedError, GaitError, ParameterError
-from ..hzd.collocation import OUTPUT_RATE, bezier_terms
+from ..hzd.collocation import bezier_terms
 from ..hzd.hybrid_gait import HybridGait
 from ..robot.flight import (
     angular_momentum,
     com_state,
-    flight_acceleration,
+    flight_acceleration_map,
     flight_impact,
     foot_points,
 )
@@ -130,7 +130,8 @@ class RunningController:
     Attributes:
         biped: the robot.
         gait: the running gait (stance, flight).
-        kp: proportional gain [1/s^2] (None: r^2 with r the collocation's output rate).
+        kp: proportional gain [1/s^2] (None: r^2 with r the gait's
+            :attr:`~biped_pin.hzd.hybrid_gait.HybridGait.output_rate`).
         kd: derivative gain [1/s] (None: 2 r).
         flight_alpha: the flight's Bezier coefficients [rad] (None: the gait's), e.g. an
             event-based update of the touchdown posture.
@@ -149,8 +150,9 @@ class RunningController:
 
     def __post_init__(self) -> None:
         _check_running(self.biped, self.gait, "RunningController")
-        kp = OUTPUT_RATE**2 if self.kp is None else positive(self.kp, "kp", "1/s^2")
-        kd = 2 * OUTPUT_RATE if self.kd is None else positive(self.kd, "kd", "1/s")
+        rate = self.gait.output_rate  # the collocated closed loop's, so its orbit is ours
+        kp = rate**2 if self.kp is None else positive(self.kp, "kp", "1/s^2")
+        kd = 2 * rate if self.kd is None else positive(self.kd, "kd", "1/s")
         object.__setattr__(self, "kp", kp)
         object.__setattr__(self, "kd", kd)
         flight = self.gait.domains[1]
@@ -245,14 +247,10 @@ class RunningController:
     ) -> tuple[np.ndarray, np.ndarray]:
         """``(ddqe, u)`` of the flight closed loop [m/s^2, rad/s^2; N m] (not validated).
 
-        The floating acceleration is affine in u: ``ddqe = a0 + A u`` with a0 and A's columns
-        from :func:`~biped_pin.robot.flight.flight_acceleration`; u solves
+        The floating acceleration is affine in u: ``ddqe = a0 + A u``
+        (:func:`~biped_pin.robot.flight.flight_acceleration_map`); u solves
         ``H0 ddq = ddh + v``."""
-        nu = self._B.shape[1]
-        a0 = flight_acceleration(self.biped, qe, dqe, np.zeros(nu))
-        A = np.empty((len(a0), nu))
-        for i in range(nu):
-            A[:, i] = flight_acceleration(self.biped, qe, dqe, np.eye(nu)[i]) - a0
+        a0, A = flight_acceleration_map(self.biped, qe, dqe)
         y, dy, ddh = self.flight_outputs(qe[2:], dqe[2:], t_flight)
         v = -self.kp * y - self.kd * dy
         u = np.linalg.solve(self._H0 @ A[2:], ddh + v - self._H0 @ a0[2:])
