@@ -736,13 +736,18 @@ def export_run_html(
             has no samples, or a bad fps.
         VisualizationError: when meshcat fails or the file cannot be written.
     """
-    run_replay_frames(biped, run, fps)  # the arguments checked before any server starts
+    frames = run_replay_frames(biped, run, fps)  # the arguments checked before any server
     n = len(run.steps)
     title = f"{_robot_label(biped)} run, {n} step{'s' if n != 1 else ''}, {run.status}"
+
+    def build(viz) -> ReplayFrames:
+        _animate(viz, biped, frames, 1)
+        return frames
+
     return _export_html(
         biped,
         path,
-        lambda viz: animate_run(viz, biped, run, fps),
+        build,
         "animation",
         title,
         lambda frames: _hud(biped, run, frames),
