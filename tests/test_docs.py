@@ -66,6 +66,20 @@ def test_the_gait_file_reference_lists_every_field_of_the_shipped_gaits(name):
     assert _flat(doc) - fields == set()
 
 
+def test_the_version_3_reference_lists_every_field_of_the_running_gait():
+    """Every field of the shipped running gait is in the version-3 table or, as the page says,
+    in the version-2 one; every field the version-3 table names is in the file."""
+    page = DOCS / "guide" / "gait-files.md"
+    v3 = set(_table_fields(page, "Version 3: hybrid gaits, field by field"))
+    v2 = set(_table_fields(page, "Field by field"))
+    doc = json.loads((ROOT / "biped_pin" / "data" / "rabbit_running_gait.json").read_text())
+    found = {f for f in _flat(doc) if not f.startswith("phase.coefficients.")}
+    for domain in doc["domains"]:
+        found |= {f"domains[].{k}" for k in domain}
+    assert found - v3 - v2 == set()
+    assert v3 - found == set()
+
+
 def test_the_api_reference_names_every_public_name():
     pages = "\n".join(p.read_text(encoding="utf-8") for p in (DOCS / "api").glob("*.md"))
     documented = set(re.findall(r"^\.\. auto(?:class|function|data):: (\w+)", pages, re.M))
