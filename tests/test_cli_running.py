@@ -70,7 +70,9 @@ def test_walk_a_running_gait_prints_its_steps(capsys, tmp_path):
 def test_analyze_a_running_gait(capsys):
     code, text, err = run(capsys, "analyze", "--gait", SHIPPED)
     assert code == 0, err
-    assert text.startswith("stable: largest |eigenvalue| 0.82")
+    recorded = bp.shipped_hybrid_gait("rabbit").metadata["verification"]["poincare"]
+    assert text.startswith(f"stable: largest |eigenvalue| {recorded['spectral_radius']:.4f}")
+    assert "with the period update: stable: largest |eigenvalue| 0.5" in text
 
 
 @pytest.mark.slow
@@ -80,6 +82,13 @@ def test_crosscheck_a_running_gait_in_mujoco(capsys):
     assert code == 0, err + text
     doc = json.loads(text)
     assert doc["completed"] and doc["max_period_deviation"] < 0.05
+    assert doc["update"]["integral_gain"] > 0  # the period update ran (the default)
+    assert any(s["flight_shift"] != 0.0 for s in doc["steps"])
+
+
+def test_the_period_update_option_is_a_running_gaits(capsys):
+    code, _, err = run(capsys, "crosscheck", "--no-period-update", "--steps", "1")
+    assert code == 2 and len(err.strip().splitlines()) == 1 and "--no-period-update" in err
 
 
 def test_bad_running_input_is_one_line_and_exit_2(capsys, tmp_path):

@@ -27,13 +27,19 @@ from biped_pin.mujoco import (  # noqa: E402  (after the importorskip)
     running_options,
 )
 from biped_pin.mujoco.run import LIFTOFF_HOLD  # noqa: E402
+from biped_pin.walking.run_regulation import design_period_update  # noqa: E402
 from biped_pin.walking.running import RUN_STATUSES  # noqa: E402
 
-#: The acceptance bounds: steps, the shortest flight with both feet off the ground [s] and
-#: every step's period against the gait's [-].
-STEPS = 10
+#: The acceptance bounds: steps (the issue's 10, twice), the shortest flight with both feet
+#: off the ground [s] and every step's period against the gait's [-].
+STEPS = 20
 MIN_AIRBORNE = 0.03
 PERIOD_BOUND = 0.05
+#: With the period update the last half of the run holds the period to this on average [-]
+#: (measured: 0.1 %); without it the soft contact's drift passes this by step 12 [-]
+#: (measured: +4.7 %, and +5.6 % by step 20).
+HELD = 0.005
+DRIFT = 0.03
 
 
 @pytest.fixture(scope="module")
@@ -48,13 +54,37 @@ def gait(biped):
 
 
 @pytest.fixture(scope="module")
-def run(biped, gait):
-    return mujoco_run(biped, gait, steps=STEPS)
+def update(biped, gait):
+    """The event-based period update designed for the gait (proven stable on the rigid
+    model: test_run_regulation.py)."""
+    return design_period_update(biped, gait).update
+
+
+@pytest.fixture(scope="module")
+def run(biped, gait, update):
+    return mujoco_run(biped, gait, steps=STEPS, update=update)
 
 
 # ------------------------------------------------------------------------------ the run
 @pytest.mark.slow
-def test_runs_ten_steps_each_with_a_flight_near_the_gaits_period(run, gait):
+def test_the_period_update_holds_the_period_that_the_soft_contact_drifts_from(
+    biped, gait, run, update
+):
+    """Without the update the soft contact's energy loss lengthens the steps step after step;
+    with it the period returns to the orbit's."""
+    periods = run.periods
+    assert abs(periods[STEPS // 2 :].mean() - update.target_period) < HELD * update.target_period
+    shifts = np.array([s.flight_shift for s in run.finished_steps])
+    assert shifts[0] == 0.0 and np.abs(shifts).max() > 0.0  # the posture moved
+    assert np.abs(shifts).max() < update.max_shift  # within the bound: the linear regime
+    free = mujoco_run(biped, gait, steps=12, model=None)
+    assert free.completed, free.message
+    assert free.periods[-1] - gait.period > DRIFT * gait.period
+    assert all(s.flight_shift == 0.0 for s in free.steps) and free.update is None
+
+
+@pytest.mark.slow
+def test_runs_twenty_steps_each_with_a_flight_near_the_gaits_period(run, gait):
     assert run.options.contact_timeconst == DEFAULT_CONTACT_TIMECONST == 0.002
     assert run.completed, run.message
     steps = run.finished_steps

@@ -8,6 +8,7 @@ The gait comes from a module-scoped fixture that collocates the shipped running 
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 
 import numpy as np
@@ -20,6 +21,7 @@ from biped_pin.hzd.hybrid_gait import DomainGait, HybridGait
 from biped_pin.robot.flight import com_state
 from biped_pin.robot.robots import shipped_robot
 from biped_pin.walking.running import (
+    FLIGHT_PHASE_LIMIT,
     RUN_STATUSES,
     RunningController,
     running_poincare,
@@ -296,18 +298,83 @@ def test_perturbed_start_ends_with_a_status(biped, gait, rate):
     assert len(result.steps) < 5
 
 
-def test_flight_outputs_hold_the_touchdown_posture_after_the_flight(biped):
-    """Past the flight's duration the reference is h(1) = the last coefficients, at rest."""
+def _bernstein(alpha: np.ndarray, s: float) -> np.ndarray:
+    """The Bezier curves at s by de Casteljau's recursion (affine combinations: it extends the
+    polynomial past s = 1 too), written apart from the package's power sums."""
+    points = [alpha[:, k].astype(float) for k in range(alpha.shape[1])]
+    while len(points) > 1:
+        points = [(1 - s) * a + s * b for a, b in itertools.pairwise(points)]
+    return points[0]
+
+
+def test_flight_outputs_continue_the_curves_past_the_flight(biped):
+    """A late touchdown's reference is the flight curves' polynomial continuation, smooth at
+    s = 1 (the reference and its rate as de Casteljau's, the rate the time derivative of the
+    reference); past FLIGHT_PHASE_LIMIT the posture at that phase is held, at rest."""
     fake = _fake_gait(biped)
-    alpha = np.arange(20.0).reshape(4, 5) / 10
+    alpha = np.sin(np.arange(20.0)).reshape(4, 5)
     ctrl = RunningController(biped, fake, flight_alpha=alpha)
-    q, dq = np.full(biped.nq, 0.3), np.full(biped.nq, -0.2)
+    q, dq = np.full(biped.nq, 0.3), np.zeros(biped.nq)
     H0 = np.array(fake.outputs.H0)
     T = fake.domains[1].duration
-    y, dy, ddh = ctrl.flight_outputs(q, dq, 1.5 * T)
-    np.testing.assert_allclose(y, H0 @ q - alpha[:, -1], atol=1e-15)
-    np.testing.assert_allclose(dy, H0 @ dq, atol=1e-15)
-    assert np.all(ddh == 0.0)
-    y_end, _, _ = ctrl.flight_outputs(q, dq, T)  # continuous at the end
-    np.testing.assert_allclose(y_end, y, atol=1e-12)
+    dt = 1e-6 * T
+    for s in (0.5, 1.0, 1.2, FLIGHT_PHASE_LIMIT - 0.01):
+        y, dy, ddh = ctrl.flight_outputs(q, dq, s * T)
+        np.testing.assert_allclose(H0 @ q - y, _bernstein(alpha, s), atol=1e-12)
+        # with dq = 0: dy = -dh/dt; central differences of the reference in time
+        ref = lambda t: H0 @ q - ctrl.flight_outputs(q, dq, t)[0]  # noqa: E731
+        rate = (ref(s * T + dt) - ref(s * T - dt)) / (2 * dt)
+        np.testing.assert_allclose(-dy, rate, rtol=1e-6, atol=1e-6)
+        accel = (ref(s * T + dt) - 2 * ref(s * T) + ref(s * T - dt)) / dt**2
+        np.testing.assert_allclose(ddh, accel, rtol=1e-3, atol=1e-3 * np.abs(ddh).max())
+    y, dy, ddh = ctrl.flight_outputs(q, dq, 3.0 * T)
+    np.testing.assert_allclose(H0 @ q - y, _bernstein(alpha, FLIGHT_PHASE_LIMIT), atol=1e-12)
+    assert np.all(dy == 0.0) and np.all(ddh == 0.0)
     assert ctrl.with_flight_alpha(alpha * 0).flight_alpha.sum() == 0.0
+
+
+@pytest.mark.slow
+def test_the_step_map_is_differentiable_at_its_fixed_point(biped, gait, poincare):
+    """The orbit's touchdown is at the end of the flight's curves, s = 1: the map must be
+    smooth across it for its Jacobian (and so the eigenvalues) to mean anything. Forward and
+    backward differences of a differentiable map agree as the step shrinks, linearly; at a
+    kink (the reference held at s = 1 had one) they differ by O(1) however small the step."""
+
+    def image(x):
+        run = simulate_running(biped, gait, x0=x, steps=1, rtol=1e-12, atol=1e-12)
+        assert run.status == "completed", run.message
+        return run.steps[0].touchdown_plus
+
+    x = poincare.fixed_point
+    center = image(x)
+    gaps = []
+    for h in (1e-5, 2.5e-6):
+        gap = 0.0
+        for i in range(len(x)):
+            e = np.zeros(len(x))
+            e[i] = h
+            forward = (image(x + e) - center) / h
+            backward = (center - image(x - e)) / h
+            gap = max(gap, float(np.abs(forward - backward).max()))
+        gaps.append(gap)
+    scale = float(np.abs(poincare.jacobian).max())
+    assert gaps[0] < 1e-3 * scale
+    assert gaps[1] < 0.5 * gaps[0]  # shrinks with the step (measured: by 4, as h)
+
+
+@pytest.mark.slow
+def test_a_perturbation_decays_at_the_dominant_eigenvalue(biped, gait, poincare):
+    """The linearization against the nonlinear closed loop: a small push along the dominant
+    eigenvector shrinks by the dominant eigenvalue every step once the other modes (|lambda|
+    <= 0.08) have died out."""
+    values, vectors = np.linalg.eig(poincare.jacobian)
+    k = int(np.argmax(np.abs(values)))
+    lam = values[k]
+    assert abs(lam.imag) < 1e-12  # real, with a real eigenvector
+    v = np.real(vectors[:, k])
+    x0 = poincare.fixed_point + 1e-5 * v / np.abs(v).max()
+    run = simulate_running(biped, gait, x0=x0, steps=6, rtol=1e-12, atol=1e-12)
+    assert run.status == "completed", run.message
+    d = [float(v @ (s.touchdown_plus - poincare.fixed_point)) for s in run.steps]
+    ratios = np.array(d[1:]) / np.array(d[:-1])
+    assert ratios[-3:] == pytest.approx(lam.real, rel=1e-3)

@@ -46,6 +46,8 @@ def crosscheck_cmd(args: argparse.Namespace) -> int:
 
         return crosscheck_run_cmd(args)
 
+    if args.no_period_update:
+        raise UsageError("--no-period-update: the option of a running gait's cross-check")
     out = output_folder(args.out)  # before any work; made only when something is written
     biped, gait = robot_and_gait(args)  # inputs first: a bad one leaves nothing behind
     controller = make_controller(args, biped, gait)

@@ -423,6 +423,12 @@ def _crosscheck(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--steps", type=MUJOCO_STEPS, default=10, help="steps of each walk (default 10)")
     p.add_argument(
+        "--no-period-update",
+        action="store_true",
+        help="a running gait: no event-based update of the touchdown posture between steps "
+        "(the soft contact's period drift shows)",
+    )
+    p.add_argument(
         "--timestep",
         type=MUJOCO_TIMESTEP,
         default=DEFAULT_TIMESTEP,

@@ -209,7 +209,7 @@ def analyze_run_cmd(args: argparse.Namespace) -> int:
     from ..walking.run_design import analyze_running
 
     biped, gait = _robot_and_gait(args)
-    PROGRESS_LOG.info("analyze: the running orbit's Poincare map (about 30 s)")
+    PROGRESS_LOG.info("analyze: the running orbit's Poincare map and period update (about 15 s)")
     analysis = analyze_running(biped, gait)
     result = analysis.poincare
     if args.json:
@@ -228,6 +228,15 @@ def analyze_run_cmd(args: argparse.Namespace) -> int:
             f"orbit: period {result.period:.6f} s (stance {result.stance_time:.6f} s, flight "
             f"{result.flight_time:.6f} s), speed {result.speed:.4f} m/s"
         )
+        update = analysis.update
+        if update is not None:
+            moduli = ", ".join(f"{abs(v):.4f}" for v in update.eigenvalues[:4])
+            u = update.update
+            print(
+                f"with the period update: {'stable' if update.stable else 'UNSTABLE'}: largest "
+                f"|eigenvalue| {update.spectral_radius:.4f} (the first: {moduli}); k_i "
+                f"{u.integral_gain:.4g} rad/s, k_p {u.proportional_gain:.4g} rad/s"
+            )
     return EXIT_OK if analysis.stable else EXIT_FAILED
 
 
@@ -247,8 +256,25 @@ def crosscheck_run_cmd(args: argparse.Namespace) -> int:
     if args.dampratio is not None:
         changes["contact_dampratio"] = args.dampratio
     options = running_options(**changes)
+    update = None
+    if not args.no_period_update:
+        from ..walking.run_regulation import design_period_update
+
+        PROGRESS_LOG.info("crosscheck: the period update, from the rigid step map (about 10 s)")
+        design = design_period_update(biped, gait, mu=options.mu)
+        if not design.stable:  # an outcome of the analysis, not bad input
+            if args.json:
+                emit(design.to_dict())
+            else:
+                print(
+                    "FAILED: the period update designed for this gait does not close a stable "
+                    f"loop (largest |eigenvalue| {design.spectral_radius:.4f}); "
+                    "--no-period-update runs without it"
+                )
+            return EXIT_FAILED
+        update = design.update
     PROGRESS_LOG.info("crosscheck: %d running steps in MuJoCo", args.steps)
-    run = mujoco_run(biped, gait, steps=args.steps, options=options)
+    run = mujoco_run(biped, gait, steps=args.steps, options=options, update=update)
     if args.json:
         emit(run.to_dict())
     else:

@@ -55,7 +55,8 @@ from ..exceptions import BipedError, ParameterError
 from ..hzd.hybrid_gait import HybridGait
 from ..robot.model import PlanarBiped
 from ..walking.results import MAX_STEPS
-from ..walking.running import DEFAULT_MU, RUN_STATUSES, RunningController
+from ..walking.run_update import PeriodUpdate
+from ..walking.running import DEFAULT_MU, RUN_STATUSES, RunningController, check_update
 from .chart import MujocoChart
 from .model import ModelCheck, MujocoBiped, MujocoOptions
 from .walk import IMPACT_END_FRACTION
@@ -120,6 +121,8 @@ class MujocoRunStep:
         liftoff_state: the stance state ``[q, dq]`` at lift-off [rad, rad/s] (None without).
         touchdown_state: the flight state ``[p, q, dp, dq]`` at touchdown [m, rad, m/s,
             rad/s] (None without).
+        flight_shift: the touchdown posture's shift the step's flight ran with [rad] (0
+            without a :class:`~biped_pin.walking.run_update.PeriodUpdate`).
     """
 
     index: int
@@ -139,6 +142,7 @@ class MujocoRunStep:
     peak_torque: float = 0.0
     liftoff_state: np.ndarray | None = field(default=None, repr=False)
     touchdown_state: np.ndarray | None = field(default=None, repr=False)
+    flight_shift: float = 0.0
 
     def __repr__(self) -> str:
         return compact_repr(
@@ -211,6 +215,7 @@ class MujocoRun:
         check: the MuJoCo model's check against the package's model.
         samples: :class:`MujocoRunSamples`.
         ticks: physics steps taken; wall_time: wall-clock time of the run [s].
+        update: the :class:`~biped_pin.walking.run_update.PeriodUpdate` the run used, or None.
     """
 
     status: str
@@ -224,6 +229,7 @@ class MujocoRun:
     samples: MujocoRunSamples = field(repr=False)
     ticks: int = 0
     wall_time: float = 0.0
+    update: PeriodUpdate | None = field(default=None, repr=False)
 
     def __repr__(self) -> str:
         return compact_repr(self, "status", "steps", "mean_period", "message")
@@ -280,14 +286,23 @@ class MujocoRun:
         lines = [
             f"{'step':>4} {'leg':>3} {'stance [s]':>10} {'flight [s]':>10} {'air [s]':>8} "
             f"{'period [s]':>10} {'length [m]':>10} {'speed [m/s]':>11} {'slip [mm]':>9}"
+            + (f" {'shift [mrad]':>12}" if self.update is not None else "")
         ]
         for s in self.steps:
             lines.append(
                 f"{s.index:>4} {s.stance_leg:>3} {s.stance_time:>10.4f} {s.flight_time:>10.4f} "
                 f"{s.airborne_time:>8.4f} {s.period:>10.4f} {s.step_length:>10.4f} "
                 f"{s.speed:>11.4f} {1e3 * s.stance_slip:>9.3f}"
+                + (f" {1e3 * s.flight_shift:>12.3f}" if self.update is not None else "")
             )
         lines.append(f"status: {self.status}: {self.message}")
+        if self.update is not None:
+            u = self.update
+            lines.append(
+                f"period update: the touchdown posture shifted between steps (k_i "
+                f"{u.integral_gain:.4g} rad/s, k_p {u.proportional_gain:.4g} rad/s) to hold "
+                f"{u.target_period:.4f} s"
+            )
         lines.append(
             f"mean period {self.mean_period:.4f} s against the gait's {self.gait_period:.4f} s "
             f"({100 * self.period_deviation:+.2f} %); {self.ticks} ticks of "
@@ -313,6 +328,7 @@ class MujocoRun:
             "timestep": self.options.timestep,
             "ticks": self.ticks,
             "wall_time": self.wall_time,
+            "update": None if self.update is None else self.update.to_dict(),
             "samples": self.samples.to_dict(),
         }
 
@@ -352,6 +368,7 @@ def mujoco_run(
     model: MujocoBiped | None = None,
     max_stance_time: float = DEFAULT_MAX_STANCE_TIME,
     max_flight_time: float = DEFAULT_MAX_FLIGHT_TIME,
+    update: PeriodUpdate | None = None,
 ) -> MujocoRun:
     """Run ``steps`` steps of a running gait in MuJoCo (see the module's docstring).
 
@@ -369,6 +386,8 @@ def mujoco_run(
         model: a compiled :class:`MujocoBiped` of ``biped`` with the same options to reuse.
         max_stance_time: longest stance without lift-off [s].
         max_flight_time: longest flight without touchdown [s].
+        update: a :class:`~biped_pin.walking.run_update.PeriodUpdate`: after every step the
+            flight's touchdown posture moves to hold the period (None: fixed).
 
     Returns:
         A :class:`MujocoRun`; falls are reported in its status, never raised.
@@ -407,7 +426,8 @@ def mujoco_run(
         model = MujocoBiped(biped, o)
     elif not isinstance(model, MujocoBiped) or model.biped is not biped or model.options != o:
         raise ParameterError("model must be the MujocoBiped of this biped with these options")
-    return _Runner(biped, controller, model, o, t_stance, t_flight).run(x_start, steps)
+    check_update(update, gait)
+    return _Runner(biped, controller, model, o, t_stance, t_flight, update).run(x_start, steps)
 
 
 class _StopError(BipedError):
@@ -439,6 +459,7 @@ class _Step:
         self.touchdown: float | None = None
         self.touchdown_state: np.ndarray | None = None
         self.length = math.nan
+        self.shift = 0.0
 
     def record(self) -> MujocoRunStep:
         stance = math.nan if self.liftoff is None else self.liftoff - self.t0
@@ -466,14 +487,16 @@ class _Step:
             peak_torque=self.peak,
             liftoff_state=self.liftoff_state,
             touchdown_state=self.touchdown_state,
+            flight_shift=self.shift,
         )
 
 
 class _Runner:
     """The tick loop (internal)."""
 
-    def __init__(self, biped, controller, mjb: MujocoBiped, o: MujocoOptions, t_st, t_fl):
+    def __init__(self, biped, controller, mjb: MujocoBiped, o: MujocoOptions, t_st, t_fl, update):
         self.biped, self.ctrl, self.mjb, self.o = biped, controller, mjb, o
+        self.update = update
         self.max_stance, self.max_flight = t_st, t_fl
         self.mj = mjb.mujoco
         n = biped.nq
@@ -512,7 +535,10 @@ class _Runner:
 
     # -------------------------------------------------------------------- the loop
     def run(self, x0: np.ndarray, steps: int) -> MujocoRun:
-        mj, mjb, o, b, ctrl = self.mj, self.mjb, self.o, self.biped, self.ctrl
+        mj, mjb, o, b, base = self.mj, self.mjb, self.o, self.biped, self.ctrl
+        update = self.update
+        ctrl = base if update is None else base.with_flight_alpha(update.flight_alpha(0.0))
+        integral = 0.0  # the update's
         m = mjb.model
         data = mj.MjData(m)
         qpos, qvel = mjb.state_of(x0)
@@ -647,6 +673,9 @@ class _Runner:
                 touchdown_vz = self.foot(data, swing)[1][1]
                 stance, domain = swing, _STANCE
                 rec = _Step(len(done), stance, t_before, swing_x, impact=True)
+                if update is not None:  # the next flight: the posture the periods ask for
+                    integral, rec.shift = update.after_step(integral, done[-1].period)
+                    ctrl = base.with_flight_alpha(update.flight_alpha(rec.shift))
         except _StopError as stop:
             status, reason = stop.status, stop.reason
             done.append(rec.record())
@@ -667,6 +696,7 @@ class _Runner:
             samples=_samples(rows, b.nu),
             ticks=ticks,
             wall_time=wall,
+            update=update,
         )
 
     def falls(self, data, x: np.ndarray) -> None:

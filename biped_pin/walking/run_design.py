@@ -18,6 +18,7 @@ from ..codec import to_json
 from ..exceptions import GaitError, ParameterError
 from ..hzd.hybrid_gait import CollocationResult, CollocationSettings, HybridGait, collocate_gait
 from ..hzd.problem import GaitProblem
+from .run_regulation import PeriodUpdateDesign, design_period_update
 from .running import RunningPoincare, RunResult, running_poincare, simulate_running
 
 __all__ = ["RunningAnalysis", "RunningDesign", "analyze_running", "optimize_running_gait"]
@@ -141,10 +142,14 @@ class RunningAnalysis:
         poincare: the :class:`~biped_pin.walking.running.RunningPoincare` (None when the
             analysis failed).
         message: what was found, in words.
+        update: the event-based period update and the stability of the loop it closes
+            (:class:`~biped_pin.walking.run_regulation.PeriodUpdateDesign`; None when not
+            asked for or when the map failed).
     """
 
     poincare: RunningPoincare | None
     message: str
+    update: PeriodUpdateDesign | None = None
 
     def __repr__(self) -> str:
         return compact_repr(self)
@@ -157,10 +162,15 @@ class RunningAnalysis:
     def to_dict(self) -> dict:
         """The figures as JSON-ready values."""
         record = {} if self.poincare is None else self.poincare.to_dict()
-        return to_json({**record, "stable": self.stable, "message": self.message})
+        update = None if self.update is None else self.update.to_dict()
+        return to_json(
+            {**record, "stable": self.stable, "message": self.message, "period_update": update}
+        )
 
 
-def analyze_running(biped, gait, mu: float | None = None) -> RunningAnalysis:
+def analyze_running(
+    biped, gait, mu: float | None = None, period_update: bool = True
+) -> RunningAnalysis:
     """The full-order Poincare analysis of a running gait, failures reported in the result.
 
     Args:
@@ -168,6 +178,9 @@ def analyze_running(biped, gait, mu: float | None = None) -> RunningAnalysis:
         gait: the running :class:`~biped_pin.hzd.hybrid_gait.HybridGait`.
         mu: the friction coefficient of the simulated steps (None: the one the gait records,
             else the simulator's default).
+        period_update: also design the event-based period update
+            (:func:`~biped_pin.walking.run_regulation.design_period_update`) and prove the loop
+            it closes stable.
 
     Raises:
         ParameterError: for bad arguments; GaitError: for a gait that is not a running gait of
@@ -183,4 +196,17 @@ def analyze_running(biped, gait, mu: float | None = None) -> RunningAnalysis:
     except GaitError as exc:  # the gait is checked above: this is the analysis failing
         return RunningAnalysis(None, f"no Poincare map: {exc}")
     verdict = "stable" if result.stable else "UNSTABLE"
-    return RunningAnalysis(result, f"{verdict}: largest |eigenvalue| {result.spectral_radius:.4f}")
+    message = f"{verdict}: largest |eigenvalue| {result.spectral_radius:.4f}"
+    if not period_update:
+        return RunningAnalysis(result, message)
+    friction = {"mu": float(mu)} if mu is not None else {}
+    try:
+        update = design_period_update(biped, gait, poincare=result, **friction)
+    except GaitError as exc:
+        return RunningAnalysis(result, f"{message}; no period update: {exc}")
+    verdict = "stable" if update.stable else "UNSTABLE"
+    return RunningAnalysis(
+        result,
+        f"{message}; with the period update {verdict}: {update.spectral_radius:.4f}",
+        update,
+    )

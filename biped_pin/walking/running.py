@@ -23,6 +23,7 @@ Newton's method and linearizes the step map there by central differences.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 from dataclasses import dataclass, field
 
@@ -42,10 +43,12 @@ from ..robot.flight import (
     foot_points,
 )
 from ..robot.model import PlanarBiped
+from .run_update import PeriodUpdate
 
 __all__ = [
     "DEFAULT_MU",
     "FD_STEP",
+    "FLIGHT_PHASE_LIMIT",
     "MAX_FLIGHT_TIME",
     "MAX_STANCE_TIME",
     "NEWTON_TOL",
@@ -57,6 +60,7 @@ __all__ = [
     "RunStep",
     "RunningController",
     "RunningPoincare",
+    "check_update",
     "running_poincare",
     "simulate_running",
 ]
@@ -82,6 +86,10 @@ WRONG_FOOT_DEPTH = 1e-9
 SLIP_FORCE_SHARE = 1e-3
 #: Default fall height: the hip below this share of its height at the start [-].
 FALL_HIP_SHARE = 0.5
+#: A flight longer than the gait's follows the flight curves' continuation up to this phase
+#: (s = t / T_flight) and then holds its posture [-]: far beyond any touchdown a perturbed
+#: orbit reaches, and before the polynomial's growth matters.
+FLIGHT_PHASE_LIMIT = 1.5
 #: Central-difference step of the Poincare map's Jacobian [rad, rad/s].
 FD_STEP = 1e-6
 #: Newton's method on the fixed point stops when the residual is below this [rad, rad/s].
@@ -124,8 +132,10 @@ class RunningController:
     """Feedback linearization of a running gait's virtual constraints in stance and flight.
 
     Both domains' outputs ``y = H0 q - h(s)`` obey ``ddy + kd dy + kp y = 0`` where the
-    inputs can make them. In flight past the domain's duration the outputs hold the touchdown
-    posture ``h(1)`` (zero derivatives).
+    inputs can make them. A flight that lasts longer than the gait's follows the curves'
+    polynomial continuation past ``s = 1`` (smooth: the step map stays differentiable at the
+    orbit, whose touchdown is at ``s = 1``), up to :data:`FLIGHT_PHASE_LIMIT`, and then holds
+    that posture.
 
     Attributes:
         biped: the robot.
@@ -234,11 +244,16 @@ class RunningController:
         T = self.flight_domain.duration
         alpha = self.flight_alpha
         order = alpha.shape[1] - 1
-        if t_flight > T:
-            h, _, _ = bezier_terms(alpha, 1.0, order)
+        s = max(t_flight, 0.0) / T
+        if s > FLIGHT_PHASE_LIMIT:
+            h, _, _ = bezier_terms(alpha, FLIGHT_PHASE_LIMIT, order)
             dh_t = ddh_t = np.zeros(len(h))
         else:
-            h, dh, ddh = bezier_terms(alpha, max(t_flight, 0.0) / T, order)
+            # Past s = 1 the polynomial's own continuation: a hold at s = 1 would make the
+            # reference's rate jump there, where the orbit's touchdown is, and the step map
+            # would have a kink at its fixed point (its one-sided derivatives differ by as
+            # much as they are large), leaving its linearization undefined.
+            h, dh, ddh = bezier_terms(alpha, s, order)
             dh_t, ddh_t = dh / T, ddh / T**2
         return self._H0 @ q - h, self._H0 @ dq - dh_t, ddh_t
 
@@ -288,6 +303,8 @@ class RunStep:
             [m, rad, m/s, rad/s] (p from the lift-off foot's position).
         touchdown_plus: the stance state ``[q, dq]`` after the impact and the leg swap.
         impulse: ``[F_T, F_N]`` [N s] of the impact on the new stance foot.
+        flight_shift: the touchdown posture's shift the step's flight ran with [rad] (0
+            without a :class:`~biped_pin.walking.run_update.PeriodUpdate`).
     """
 
     stance_time: float
@@ -302,6 +319,7 @@ class RunStep:
     touchdown_minus: np.ndarray = field(default=None, repr=False)
     touchdown_plus: np.ndarray = field(default=None, repr=False)
     impulse: np.ndarray = field(default=None, repr=False)
+    flight_shift: float = 0.0
 
     def __repr__(self) -> str:
         return compact_repr(self)
@@ -705,6 +723,7 @@ def simulate_running(
     atol: float = SIM_ATOL,
     record: bool = True,
     sample_step: float | None = None,
+    update: PeriodUpdate | None = None,
 ) -> RunResult:
     """Run a biped through stance, lift-off, flight, touchdown and impact, step after step.
 
@@ -733,13 +752,16 @@ def simulate_running(
         record: keep the dense :class:`RunSamples`.
         sample_step: their spacing [s] in each domain (on the integrator's dense output; the
             events are always sampled); None: the integrator's accepted steps.
+        update: a :class:`~biped_pin.walking.run_update.PeriodUpdate` of the gait's flight:
+            after every step the touchdown posture moves to hold the period (None: fixed).
 
     Returns:
         The :class:`RunResult`.
 
     Raises:
         ParameterError: for a robot that is not a PlanarBiped, a controller of another gait,
-            bad steps, tolerances or limits.
+            bad steps, tolerances or limits, an update that is not a PeriodUpdate of the
+            gait's flight.
         GaitError: for a gait that is not a running gait of this robot.
         StateError: for an x0 of the wrong length or with a non-finite entry.
     """
@@ -755,6 +777,7 @@ def simulate_running(
         biped, controller, gait, mu, min_hip_height, x, max_stance_time, max_flight_time
     )
     dt = None if sample_step is None else positive(sample_step, "sample_step", "s")
+    check_update(update, gait)
     runner = _Runner(
         ctrl, mu, min_hip, t_st, t_fl, positive(rtol, "rtol", "-"), positive(atol, "atol", "-"), dt
     )
@@ -762,7 +785,10 @@ def simulate_running(
     done: list[RunStep] = []
     status, message = "completed", f"{steps} steps run"
     t, foot_x, start = 0.0, 0.0, x.copy()
+    integral = shift = 0.0
     for _ in range(int(steps)):
+        if update is not None:  # the step's flight: the posture the last periods asked for
+            runner.ctrl = ctrl.with_flight_alpha(update.flight_alpha(shift))
         try:
             step, foot_x = runner.step(x, samples, t, foot_x, len(done))
         except _StopError as stop:
@@ -771,6 +797,9 @@ def simulate_running(
         except (np.linalg.LinAlgError, ValueError) as exc:
             status, message = "integration failed", f"step {len(done) + 1}: {exc}"
             break
+        if update is not None:
+            step = dataclasses.replace(step, flight_shift=shift)
+            integral, shift = update.after_step(integral, step.period)
         done.append(step)
         t += step.period
         x = step.touchdown_plus
@@ -783,6 +812,23 @@ def simulate_running(
         samples=_samples(samples, biped.nq, biped.nu),
         duration=float(samples[-1][0]) if samples else t,
     )
+
+
+def check_update(update: object, gait: HybridGait) -> None:
+    """Refuse an ``update`` that is not None or a :class:`PeriodUpdate` of ``gait``'s flight.
+
+    Raises:
+        ParameterError: naming what is wrong.
+    """
+    if update is None:
+        return
+    if not isinstance(update, PeriodUpdate):
+        raise ParameterError(f"update must be a PeriodUpdate, got {type(update).__name__}")
+    if update.base_alpha.shape != gait.domains[1].alpha.shape:
+        raise ParameterError(
+            f"the update's flight coefficients have shape {update.base_alpha.shape}, the "
+            f"gait's {gait.domains[1].alpha.shape}"
+        )
 
 
 def _samples(rows: list | None, nq: int, nu: int) -> RunSamples | None:
