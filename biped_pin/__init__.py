@@ -195,6 +195,11 @@ _lazy_all, __getattr__ = lazy_exports(
             "analyze_running",
             "optimize_running_gait",
         ),
+        ".walking.run_regulation": (
+            "PeriodUpdateDesign",
+            "design_period_update",
+        ),
+        ".walking.run_update": ("PeriodUpdate",),
         ".walking.running": (
             "RunResult",
             "RunningController",

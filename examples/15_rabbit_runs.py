@@ -1,9 +1,10 @@
 """Example 15: RABBIT runs: a stance-flight gait by full-order collocation, run on Pinocchio,
-proven stable by its full-order Poincare map, checked in MuJoCo, plotted and replayed.
+proven stable by its full-order Poincare map, given an event-based period update (proven stable
+too), checked in MuJoCo, plotted and replayed.
 
 Run: ``python examples/15_rabbit_runs.py``. Writes the run's figures and ``rabbit_run.html`` into
 ``example_output/`` (``BIPED_PIN_EXAMPLE_OUT`` overrides the folder). About a minute: the
-collocation 10-20 s, the Poincare map about 30 s.
+collocation 10-20 s, the Poincare map and the period update about 15 s, MuJoCo about 15 s.
 """
 
 import os
@@ -46,13 +47,21 @@ poincare = biped_pin.running_poincare(rabbit, gait)
 moduli = " ".join(f"{abs(v):.4f}" for v in poincare.eigenvalues[:4])
 print(f"stable: {poincare.stable}; largest eigenvalue moduli {moduli}")
 
+# 3b. The period update: between steps the flight's touchdown posture moves to hold the period
+#     (soft ground takes energy the rigid model keeps); the augmented map proves it stable.
+regulation = biped_pin.design_period_update(rabbit, gait, poincare=poincare)
+print(
+    f"period update: stable {regulation.stable}, largest |eigenvalue| "
+    f"{regulation.spectral_radius:.4f} (without it {poincare.spectral_radius:.4f})"
+)
+
 # 4. MuJoCo (soft contact, time constant 0.002 s), when installed.
 try:
     from biped_pin.mujoco import mujoco_run
 except ImportError:
     print("MuJoCo is not installed (pip install 'biped-pin[mujoco]'): no cross-check")
 else:
-    check = mujoco_run(rabbit, gait, steps=10)
+    check = mujoco_run(rabbit, gait, steps=10, update=regulation.update)
     print(
         f"MuJoCo: {check.status}, {len(check.steps)} steps, periods within "
         f"{check.max_period_deviation:.1%} of the gait's"
@@ -67,5 +76,5 @@ short = biped_pin.simulate_running(rabbit, gait, steps=4)
 for path in save_running_figures(OUT, short, gait=gait):
     print(f"wrote {path}")
 print(f"wrote {export_run_html(rabbit, short, OUT / 'rabbit_run.html')}")
-ok = design.success and run.completed and poincare.stable
+ok = design.success and run.completed and poincare.stable and regulation.stable
 sys.exit(0 if ok else 1)

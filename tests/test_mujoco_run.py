@@ -36,8 +36,8 @@ STEPS = 20
 MIN_AIRBORNE = 0.03
 PERIOD_BOUND = 0.05
 #: With the period update the last half of the run holds the period to this on average [-]
-#: (measured: 0.1 %); without it the soft contact's drift passes this by step 12 [-]
-#: (measured: +4.7 %, and +5.6 % by step 20).
+#: (measured: 0.13 %, every step within 2.4 %); without it the soft contact's drift passes
+#: this by step 12 [-] (measured: +5.5 %, and +6.7 % by step 20).
 HELD = 0.005
 DRIFT = 0.03
 
