@@ -360,9 +360,10 @@ def _touchdown_gap(a, b) -> float:
 
 @pytest.mark.slow
 def test_saturated_walks_agree_to_the_integration_error(robots):
-    """At the default tolerances a saturated walk is only as exact as its integration: the
-    backends must agree to within the reference's own error, measured against a walk at
-    tolerances 1000 times tighter (about 1.7e-8 for RABBIT; the backends differ by ~1e-9)."""
+    """At the default tolerances a saturated walk is only as exact as its integration: each
+    backend's walk is within its integration error of the exact one, so two of them are within
+    twice the reference's own error, measured against a walk at tolerances 1000 times tighter
+    (about 1.7e-8 for RABBIT; the backends differ by ~1e-9)."""
     biped, gait = robots["rabbit"]
     controller = FeedbackLinearization(biped, gait, u_max=SATURATION)
     x0 = _start(biped, gait)
@@ -376,7 +377,7 @@ def test_saturated_walks_agree_to_the_integration_error(robots):
     for name in OTHERS:
         ours = simulate(biped, controller, x0, 3, backend=name)
         assert ours.status is ref.status
-        assert _touchdown_gap(ours, ref) <= error, name
+        assert _touchdown_gap(ours, ref) <= 2 * error, name
 
 
 def test_the_reports_gait_fails_the_same_way(biped):

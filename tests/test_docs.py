@@ -80,6 +80,14 @@ def test_the_version_3_reference_lists_every_field_of_the_running_gait():
     assert v3 - found == set()
 
 
+def test_no_page_holds_control_characters():
+    """A backslash escape read by Python (``\\b`` in ``\\beta``) leaves a control character
+    where the LaTeX was: every page and notebook is free of them."""
+    bad = re.compile(r"[\x00-\x08\x0b\x0c\x0e-\x1f]")
+    pages = [*DOCS.rglob("*.md"), *DOCS.rglob("*.ipynb"), ROOT / "README.md", ROOT / "CHANGELOG.md"]
+    assert [str(p) for p in pages if bad.search(p.read_text(encoding="utf-8"))] == []
+
+
 def test_the_api_reference_names_every_public_name():
     pages = "\n".join(p.read_text(encoding="utf-8") for p in (DOCS / "api").glob("*.md"))
     documented = set(re.findall(r"^\.\. auto(?:class|function|data):: (\w+)", pages, re.M))

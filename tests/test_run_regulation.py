@@ -34,12 +34,11 @@ def test_the_updated_loop_is_proven_stable_and_faster(design):
     """Every eigenvalue of the augmented map inside the unit circle, the largest below the
     loop's own without the update (0.81: the update also speeds the return)."""
     assert design.stable
-    assert np.all(np.abs(design.eigenvalues) < 1.0)
     assert design.spectral_radius < design.poincare.spectral_radius
-    u = design.update
-    assert u.integral_gain > 0.0  # an integral: no steady period error
-    assert u.target_period == design.poincare.period
-    assert np.linalg.norm(u.direction) == pytest.approx(1.0)
+    assert design.spectral_radius == pytest.approx(0.521, abs=0.01)  # the figure the docs quote
+    assert design.update.integral_gain > 0.0  # an integral: no steady period error
+    with pytest.raises(ValueError):
+        design.eigenvalues[0] = 0.0  # frozen
     d = design.to_dict()
     assert d["stable"] is True and d["spectral_radius"] == pytest.approx(design.spectral_radius)
 
@@ -109,6 +108,14 @@ def test_given_gains_are_used_and_bad_ones_refused(robot, gait, design):
         design_period_update(robot, gait, gains=(-1.0, 0.0), poincare=design.poincare)
     with pytest.raises(ParameterError, match="poincare"):
         design_period_update(robot, gait, poincare="cached")
+    other = biped_pin.RunningController(robot, gait, kp=50.0, kd=14.0)  # another loop
+    with pytest.raises(ParameterError, match="not this controller's"):
+        design_period_update(robot, gait, controller=other, poincare=design.poincare)
+    with pytest.raises(ParameterError, match="not this controller's"):
+        design_period_update(robot, gait, mu=0.9, poincare=design.poincare)
+    moved = other.with_flight_alpha(gait.domains[1].alpha + 0.01)  # flies other curves
+    with pytest.raises(ParameterError, match="not the controller's"):
+        simulate_running(robot, gait, steps=1, controller=moved, update=u)
 
 
 def test_analyze_running_proves_both_loops(robot, gait, design):

@@ -68,11 +68,23 @@ def test_the_law_is_proportional_integral_on_the_period_error_within_its_bound()
         ({"proportional_gain": math.inf}, "proportional_gain"),
         ({"max_shift": 0.0}, "max_shift"),
         ({"max_shift": True}, "max_shift"),
+        ({"base_alpha": "ab"}, "base_alpha"),
+        ({"base_alpha": [[1.0, 2.0], [3.0]]}, "base_alpha"),
+        ({"direction": "xy"}, "direction"),
     ],
 )
 def test_bad_parameters_are_named(changes, match):
     with pytest.raises(ParameterError, match=match):
         _update(**changes)
+
+
+def test_numpy_numbers_are_numbers_and_the_dict_rebuilds_the_update():
+    u = _update(target_period=np.float32(0.6), integral_gain=np.int64(1))
+    assert u.target_period == pytest.approx(0.6) and u.integral_gain == 1.0
+    again = PeriodUpdate(**u.to_dict())
+    assert np.array_equal(again.base_alpha, u.base_alpha)
+    assert np.array_equal(again.direction, u.direction)
+    assert again.after_step(0.0, 0.7) == u.after_step(0.0, 0.7)
 
 
 def test_a_bad_update_is_refused_by_the_simulator():

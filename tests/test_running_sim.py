@@ -317,16 +317,16 @@ def test_flight_outputs_continue_the_curves_past_the_flight(biped):
     q, dq = np.full(biped.nq, 0.3), np.zeros(biped.nq)
     H0 = np.array(fake.outputs.H0)
     T = fake.domains[1].duration
-    dt = 1e-6 * T
-    for s in (0.5, 1.0, 1.2, FLIGHT_PHASE_LIMIT - 0.01):
+    dt = 1e-4 * T  # the differences' truncation (dt^2 terms) and round-off both ~1e-8
+    ref = lambda t: H0 @ q - ctrl.flight_outputs(q, dq, t)[0]  # noqa: E731
+    for s in (0.5, 1.0, 1.1, FLIGHT_PHASE_LIMIT - 0.01):
         y, dy, ddh = ctrl.flight_outputs(q, dq, s * T)
         np.testing.assert_allclose(H0 @ q - y, _bernstein(alpha, s), atol=1e-12)
         # with dq = 0: dy = -dh/dt; central differences of the reference in time
-        ref = lambda t: H0 @ q - ctrl.flight_outputs(q, dq, t)[0]  # noqa: E731
         rate = (ref(s * T + dt) - ref(s * T - dt)) / (2 * dt)
-        np.testing.assert_allclose(-dy, rate, rtol=1e-6, atol=1e-6)
+        np.testing.assert_allclose(-dy, rate, rtol=1e-6, atol=1e-6 * np.abs(dy).max())
         accel = (ref(s * T + dt) - 2 * ref(s * T) + ref(s * T - dt)) / dt**2
-        np.testing.assert_allclose(ddh, accel, rtol=1e-3, atol=1e-3 * np.abs(ddh).max())
+        np.testing.assert_allclose(ddh, accel, rtol=1e-5, atol=1e-5 * np.abs(ddh).max())
     y, dy, ddh = ctrl.flight_outputs(q, dq, 3.0 * T)
     np.testing.assert_allclose(H0 @ q - y, _bernstein(alpha, FLIGHT_PHASE_LIMIT), atol=1e-12)
     assert np.all(dy == 0.0) and np.all(ddh == 0.0)

@@ -15,6 +15,7 @@ from pathlib import Path
 
 from .._io import all_or_nothing
 from .._log import PROGRESS_LOG
+from ..exceptions import GaitError
 from .base import EXIT_FAILED, EXIT_OK, UsageError, output_file, output_folder
 from .common import any_robot, emit, load_problem
 
@@ -212,9 +213,10 @@ def analyze_run_cmd(args: argparse.Namespace) -> int:
     PROGRESS_LOG.info("analyze: the running orbit's Poincare map and period update (about 15 s)")
     analysis = analyze_running(biped, gait)
     result = analysis.poincare
+    verified = analysis.stable and analysis.update is not None and analysis.update.stable
     if args.json:
         emit(analysis.to_dict())
-    elif result is None:
+    elif result is None or analysis.update is None:
         print(f"FAILED: {analysis.message}")
     else:
         moduli = ", ".join(f"{abs(v):.4f}" for v in result.eigenvalues[:4])
@@ -237,7 +239,7 @@ def analyze_run_cmd(args: argparse.Namespace) -> int:
                 f"|eigenvalue| {update.spectral_radius:.4f} (the first: {moduli}); k_i "
                 f"{u.integral_gain:.4g} rad/s, k_p {u.proportional_gain:.4g} rad/s"
             )
-    return EXIT_OK if analysis.stable else EXIT_FAILED
+    return EXIT_OK if verified else EXIT_FAILED
 
 
 def crosscheck_run_cmd(args: argparse.Namespace) -> int:
@@ -261,7 +263,11 @@ def crosscheck_run_cmd(args: argparse.Namespace) -> int:
         from ..walking.run_regulation import design_period_update
 
         PROGRESS_LOG.info("crosscheck: the period update, from the rigid step map (about 10 s)")
-        design = design_period_update(biped, gait, mu=options.mu)
+        try:
+            design = design_period_update(biped, gait, mu=options.mu)
+        except GaitError as exc:  # the gait was checked: this is the rigid analysis failing
+            print(f"FAILED: no period update ({exc}); --no-period-update runs without it")
+            return EXIT_FAILED
         if not design.stable:  # an outcome of the analysis, not bad input
             if args.json:
                 emit(design.to_dict())

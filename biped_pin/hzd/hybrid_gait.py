@@ -24,6 +24,7 @@ import numpy as np
 
 from .._log import PROGRESS_LOG
 from .._repr import compact_repr
+from .._validation import finite
 from ..codec import to_json
 from ..exceptions import GaitError, ParameterError
 from ..robot.flight import flight_impact
@@ -217,12 +218,10 @@ class HybridGait:
     output_rate: float = OUTPUT_RATE
 
     def __post_init__(self) -> None:
-        rate = self.output_rate
-        if isinstance(rate, bool) or not isinstance(rate, (int, float)):
-            raise GaitError(f"output_rate must be a number [1/s], got {rate!r}")
-        if not (math.isfinite(rate) and rate > 0):
-            raise GaitError(f"output_rate must be positive and finite [1/s], got {rate!r}")
-        object.__setattr__(self, "output_rate", float(rate))
+        rate = finite(self.output_rate, "output_rate", "1/s", GaitError)
+        if not rate > 0:
+            raise GaitError(f"output_rate must be positive [1/s], got {self.output_rate!r}")
+        object.__setattr__(self, "output_rate", rate)
 
     def __repr__(self) -> str:
         return compact_repr(self)

@@ -19,6 +19,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._validation import instance
+from ..exceptions import ParameterError
 from .model import MujocoBiped
 
 __all__ = ["MujocoChart"]
@@ -43,6 +45,7 @@ class MujocoChart:
     """
 
     def __init__(self, model: MujocoBiped) -> None:
+        instance(model, MujocoBiped, "model")
         biped = model.biped
         n = biped.nq
         self.model = model
@@ -71,7 +74,13 @@ class MujocoChart:
 
         Returns:
             ``[q, dq]`` with ``stance`` relabelled as the first leg [rad, rad/s], shape (2 n,).
+
+        Raises:
+            ParameterError: for a stance leg other than 0 or 1 (``data`` is not checked: the
+                drivers call this every tick).
         """
+        if stance not in (0, 1):
+            raise ParameterError(f"stance must be 0 or 1, got {stance!r}")
         g = data.qpos[self.qpos_index[stance]] * self._sign
         dg = data.qvel[self.dof_index[stance]] * self._sign
         return np.concatenate([self._P @ g + self._p, self._P @ dg])

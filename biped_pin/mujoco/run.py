@@ -395,7 +395,8 @@ def mujoco_run(
     Raises:
         DependencyError: when MuJoCo is not installed.
         ParameterError: for a robot that is not a PlanarBiped, bad steps, options, limits, a
-            controller of another gait or a model of another robot or options.
+            controller of another gait, a model of another robot or options, or an update
+            that is not a PeriodUpdate of the controller's flight.
         GaitError: for a gait that is not a running gait of this robot.
         StateError: for a malformed ``x0``.
     """
@@ -409,6 +410,7 @@ def mujoco_run(
         )
     elif controller.biped is not biped or controller.gait is not gait:
         raise ParameterError("the controller must be for this robot and gait")
+    check_update(update, controller)  # before the model is compiled
     steps = _check_steps(steps)
     o = options if options is not None else running_options()
     if not isinstance(o, MujocoOptions):
@@ -426,7 +428,6 @@ def mujoco_run(
         model = MujocoBiped(biped, o)
     elif not isinstance(model, MujocoBiped) or model.biped is not biped or model.options != o:
         raise ParameterError("model must be the MujocoBiped of this biped with these options")
-    check_update(update, gait)
     return _Runner(biped, controller, model, o, t_stance, t_flight, update).run(x_start, steps)
 
 

@@ -188,6 +188,8 @@ def analyze_running(
     """
     if not isinstance(gait, HybridGait) or gait.gait_type != "running":
         raise GaitError(f"analyze_running takes a running HybridGait, got {gait!r}")
+    if not isinstance(period_update, bool):
+        raise ParameterError(f"period_update must be True or False, got {period_update!r}")
     gait.outputs.check_robot(biped, "analyze_running")
     recorded = (gait.metadata.get("problem") or {}).get("mu")
     mu = mu if mu is not None else recorded

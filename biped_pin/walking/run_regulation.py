@@ -71,8 +71,9 @@ class PeriodUpdateDesign:
             [s/rad].
         two_step_sensitivity: ``|G|``, this step's and the next one's [s/rad].
         period_gradient: ``T_x``, the period's change per post-impact state [s per rad, rad/s].
-        shift_response: ``P_beta``, the next post-impact state's change per radian of shift.
-        eigenvalues: the augmented loop's eigenvalues, largest modulus first.
+        shift_response: ``P_beta``, the next post-impact state's change per radian of shift
+            [rad/rad, rad/s per rad].
+        eigenvalues: the augmented loop's eigenvalues [-], largest modulus first.
         spectral_radius: the largest modulus.
         stable: every eigenvalue inside the unit circle.
     """
@@ -86,6 +87,12 @@ class PeriodUpdateDesign:
     eigenvalues: np.ndarray = field(repr=False)
     spectral_radius: float
     stable: bool
+
+    def __post_init__(self) -> None:
+        for name in ("period_gradient", "shift_response", "eigenvalues"):
+            a = np.array(getattr(self, name))
+            a.flags.writeable = False
+            object.__setattr__(self, name, a)
 
     def __repr__(self) -> str:
         return compact_repr(self)
@@ -128,6 +135,18 @@ def augmented_matrix(
     return A
 
 
+def _same_loop(poincare: RunningPoincare, ctrl: RunningController, mu: float) -> bool:
+    other = poincare.controller
+    return (
+        other is not None
+        and other.gait is ctrl.gait
+        and other.biped is ctrl.biped
+        and (other.kp, other.kd) == (ctrl.kp, ctrl.kd)
+        and np.array_equal(other.flight_alpha, ctrl.flight_alpha)
+        and poincare.mu == mu
+    )
+
+
 def design_period_update(
     biped,
     gait: HybridGait,
@@ -157,20 +176,33 @@ def design_period_update(
         The :class:`PeriodUpdateDesign` (``stable`` says whether the proof holds).
 
     Raises:
-        ParameterError: for bad arguments.
-        GaitError: for a gait that is not a running gait of this robot, or when a step of the
-            linearization falls or the period does not depend on the touchdown posture.
+        ParameterError: for bad arguments, or a ``poincare`` of another loop.
+        GaitError: for a gait that is not a running gait of this robot, or when the Poincare
+            map fails, a step of the linearization falls or the period does not depend on the
+            touchdown posture.
     """
     ctrl = RunningController(biped, gait) if controller is None else controller
     if not isinstance(ctrl, RunningController) or ctrl.gait is not gait:
         raise ParameterError("controller must be a RunningController of this gait")
     h = positive(fd_step, "fd_step", "rad, rad/s")
+    mu = positive(mu, "mu", "-")
+    base = ctrl.flight_alpha
+    if gains is not None:  # checked before the differences are paid for
+        if not (isinstance(gains, (tuple, list)) and len(gains) == 2):
+            raise ParameterError(f"gains must be a pair (k_i, k_p) [rad/s], got {gains!r}")
+        PeriodUpdate(base, np.ones(base.shape[0]), 1.0, gains[0], gains[1], max_shift)
+    else:
+        PeriodUpdate(base, np.ones(base.shape[0]), 1.0, 0.0, 0.0, max_shift)
     if poincare is None:
         poincare = running_poincare(biped, gait, ctrl, fd_step=h, mu=mu)
     elif not isinstance(poincare, RunningPoincare):
         raise ParameterError(f"poincare must be a RunningPoincare, got {type(poincare).__name__}")
+    elif not _same_loop(poincare, ctrl, mu):
+        raise ParameterError(
+            "poincare is not this controller's and mu's map (its gains, flight coefficients "
+            "or friction differ): the linearization would be another loop's"
+        )
     x = poincare.fixed_point
-    base = ctrl.flight_alpha
 
     def step(z: np.ndarray, alpha: np.ndarray) -> tuple[np.ndarray, float]:
         run = simulate_running(

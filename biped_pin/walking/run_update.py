@@ -22,12 +22,12 @@ the updated loop stable).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from .._repr import compact_repr
+from .._validation import finite, finite_array
 from ..exceptions import ParameterError
 
 __all__ = ["MAX_FLIGHT_SHIFT", "PeriodUpdate"]
@@ -35,15 +35,6 @@ __all__ = ["MAX_FLIGHT_SHIFT", "PeriodUpdate"]
 #: Default bound of the touchdown posture's shift [rad]: a few degrees, far inside the joint
 #: limits, enough for the soft contact's drift.
 MAX_FLIGHT_SHIFT = 0.1
-
-
-def _number(value: object, name: str, unit: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ParameterError(f"{name} must be a number [{unit}], got {value!r}")
-    v = float(value)
-    if not math.isfinite(v):
-        raise ParameterError(f"{name} must be finite [{unit}], got {value!r}")
-    return v
 
 
 @dataclass(frozen=True)
@@ -72,21 +63,21 @@ class PeriodUpdate:
     max_shift: float = MAX_FLIGHT_SHIFT
 
     def __post_init__(self) -> None:
-        alpha = np.array(self.base_alpha, dtype=float)
-        if alpha.ndim != 2 or alpha.shape[1] < 2 or not np.isfinite(alpha).all():
-            raise ParameterError("base_alpha must be a finite matrix with at least 2 columns")
-        d = np.array(self.direction, dtype=float)
-        if d.shape != (alpha.shape[0],) or not np.isfinite(d).all():
+        alpha = finite_array(self.base_alpha, "base_alpha", ParameterError)
+        if alpha.ndim != 2 or alpha.shape[1] < 2:
             raise ParameterError(
-                f"direction must be finite of length {alpha.shape[0]}, got shape {d.shape}"
+                f"base_alpha must be a matrix with at least 2 columns, got shape {alpha.shape}"
             )
+        d = finite_array(self.direction, "direction", ParameterError)
+        if d.shape != (alpha.shape[0],):
+            raise ParameterError(f"direction must have length {alpha.shape[0]}, got {d.shape}")
         norm = float(np.linalg.norm(d))
         if norm == 0.0:
             raise ParameterError("direction must not be zero")
-        period = _number(self.target_period, "target_period", "s")
-        ki = _number(self.integral_gain, "integral_gain", "rad/s")
-        kp = _number(self.proportional_gain, "proportional_gain", "rad/s")
-        bound = _number(self.max_shift, "max_shift", "rad")
+        period = finite(self.target_period, "target_period", "s")
+        ki = finite(self.integral_gain, "integral_gain", "rad/s")
+        kp = finite(self.proportional_gain, "proportional_gain", "rad/s")
+        bound = finite(self.max_shift, "max_shift", "rad")
         if period <= 0 or ki < 0 or bound <= 0:
             raise ParameterError(
                 "target_period and max_shift must be positive and integral_gain non-negative, "
@@ -105,8 +96,9 @@ class PeriodUpdate:
         return compact_repr(self)
 
     def to_dict(self) -> dict:
-        """The update's parameters as JSON-ready values."""
+        """The update's parameters as JSON-ready values (``PeriodUpdate(**d)`` rebuilds it)."""
         return {
+            "base_alpha": self.base_alpha.tolist(),
             "direction": self.direction.tolist(),
             "target_period": self.target_period,
             "integral_gain": self.integral_gain,
@@ -117,15 +109,15 @@ class PeriodUpdate:
     def flight_alpha(self, shift: float) -> np.ndarray:
         """The flight coefficients with the touchdown posture shifted by ``shift`` [rad]."""
         alpha = np.array(self.base_alpha)
-        alpha[:, -1] += _number(shift, "shift", "rad") * self.direction
+        alpha[:, -1] += finite(shift, "shift", "rad") * self.direction
         return alpha
 
     def after_step(self, integral: float, period: float) -> tuple[float, float]:
         """``(integral, shift)`` [rad] for the next step, after a step of ``period`` [s] with
         the integral ``integral`` [rad] (0 before the first step)."""
-        error = _number(period, "period", "s") - self.target_period
+        error = finite(period, "period", "s") - self.target_period
         bound = self.max_shift
-        z = _number(integral, "integral", "rad") - self.integral_gain * error
+        z = finite(integral, "integral", "rad") - self.integral_gain * error
         z = min(max(z, -bound), bound)  # no wind-up past what the shift may use
         shift = min(max(z - self.proportional_gain * error, -bound), bound)
         return float(z), float(shift)

@@ -87,9 +87,10 @@ SLIP_FORCE_SHARE = 1e-3
 #: Default fall height: the hip below this share of its height at the start [-].
 FALL_HIP_SHARE = 0.5
 #: A flight longer than the gait's follows the flight curves' continuation up to this phase
-#: (s = t / T_flight) and then holds its posture [-]: far beyond any touchdown a perturbed
-#: orbit reaches, and before the polynomial's growth matters.
-FLIGHT_PHASE_LIMIT = 1.5
+#: (s = t / T_flight) and then holds its posture [-]: beyond the touchdowns of perturbed runs
+#: (MuJoCo's reach s = 1.05), where the shipped gait's curves have moved at most 0.2 rad past
+#: their touchdown values.
+FLIGHT_PHASE_LIMIT = 1.2
 #: Central-difference step of the Poincare map's Jacobian [rad, rad/s].
 FD_STEP = 1e-6
 #: Newton's method on the fixed point stops when the residual is below this [rad, rad/s].
@@ -777,7 +778,7 @@ def simulate_running(
         biped, controller, gait, mu, min_hip_height, x, max_stance_time, max_flight_time
     )
     dt = None if sample_step is None else positive(sample_step, "sample_step", "s")
-    check_update(update, gait)
+    check_update(update, ctrl)
     runner = _Runner(
         ctrl, mu, min_hip, t_st, t_fl, positive(rtol, "rtol", "-"), positive(atol, "atol", "-"), dt
     )
@@ -814,8 +815,9 @@ def simulate_running(
     )
 
 
-def check_update(update: object, gait: HybridGait) -> None:
-    """Refuse an ``update`` that is not None or a :class:`PeriodUpdate` of ``gait``'s flight.
+def check_update(update: object, controller: RunningController) -> None:
+    """Refuse an ``update`` that is not None or a :class:`PeriodUpdate` of the controller's
+    flight (its unshifted coefficients must be the ones the controller flies).
 
     Raises:
         ParameterError: naming what is wrong.
@@ -824,10 +826,16 @@ def check_update(update: object, gait: HybridGait) -> None:
         return
     if not isinstance(update, PeriodUpdate):
         raise ParameterError(f"update must be a PeriodUpdate, got {type(update).__name__}")
-    if update.base_alpha.shape != gait.domains[1].alpha.shape:
+    flight = controller.flight_alpha
+    if update.base_alpha.shape != flight.shape:
         raise ParameterError(
             f"the update's flight coefficients have shape {update.base_alpha.shape}, the "
-            f"gait's {gait.domains[1].alpha.shape}"
+            f"controller's {flight.shape}"
+        )
+    if not np.array_equal(update.base_alpha, flight):
+        raise ParameterError(
+            "the update's flight coefficients are not the controller's: design the update "
+            "for this controller (design_period_update)"
         )
 
 
@@ -888,6 +896,8 @@ class RunningPoincare:
         step_length: [m]; speed: [m/s].
         iterations: Newton iterations.
         fd_step: the difference step [rad, rad/s].
+        controller: the closed loop's :class:`RunningController`.
+        mu: the friction coefficient of its steps [-].
     """
 
     fixed_point: np.ndarray = field(repr=False)
@@ -902,6 +912,8 @@ class RunningPoincare:
     speed: float
     iterations: int
     fd_step: float
+    controller: RunningController | None = field(default=None, repr=False, compare=False)
+    mu: float = DEFAULT_MU
 
     def __repr__(self) -> str:
         return compact_repr(self)
@@ -1043,4 +1055,6 @@ def running_poincare(
         speed=current.speed,
         iterations=iterations,
         fd_step=h,
+        controller=ctrl,
+        mu=mu,
     )
