@@ -116,6 +116,18 @@ def all_or_nothing(folder: str | os.PathLike, error: type[BipedError]) -> Iterat
                     part.rmdir()
 
 
+def read_text_file(path: Path, what: str, error: type[BipedError]) -> str:
+    """The UTF-8 text of the file ``path``, or ``error`` naming ``what`` (``"gait file"``):
+    ``"<what> not found: <path>"`` for a missing file or a folder, ``"cannot read <what>
+    <path>: ..."`` for one that cannot be read or is not UTF-8."""
+    if not path.is_file():
+        raise error(f"{what} not found: {path}")
+    try:
+        return path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise error(f"cannot read {what} {path}: {exc}") from exc
+
+
 def parse_toml(text: str, what: str, error: type[BipedError]) -> dict:
     """TOML text as a dict, or ``error`` naming ``what`` (bad TOML, or nested deeper than the
     parser recurses: Python's ``RecursionError`` never escapes)."""

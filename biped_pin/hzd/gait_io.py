@@ -25,7 +25,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
-from .._io import atomic_write_text
+from .._io import atomic_write_text, read_text_file
 from .._validation import as_path, instance, is_real
 from ..codec import dumps, to_json
 from ..exceptions import GaitError, ModelError
@@ -483,12 +483,7 @@ def load_gait(path: str | os.PathLike) -> BezierGait:
         GaitError: for a missing or unreadable file, invalid JSON, or any invalid field.
     """
     p = as_path(path, "path")
-    if not p.is_file():
-        raise GaitError(f"gait file not found: {p}")
-    try:
-        text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise GaitError(f"cannot read gait file {p}: {exc}") from exc
+    text = read_text_file(p, "gait file", GaitError)
     try:
         doc = json.loads(text)
     except json.JSONDecodeError as exc:

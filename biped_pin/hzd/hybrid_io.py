@@ -11,7 +11,6 @@ ground forces), and the orbit's figures. :func:`~biped_pin.load_gait` reads vers
 
 from __future__ import annotations
 
-import json
 import math
 import os
 from pathlib import Path
@@ -19,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from .._io import atomic_write_text
+from .._io import atomic_write_text, parse_json, read_text_file
 from .._validation import as_path
 from ..codec import dumps, to_json
 from ..exceptions import GaitError
@@ -306,16 +305,8 @@ def _output_rate(doc: dict, metadata: dict, where: str) -> float:
 
 def _document(path: str | os.PathLike) -> tuple[Any, str]:
     p = as_path(path, "path")
-    if not p.is_file():
-        raise GaitError(f"gait file not found: {p}")
-    try:
-        return json.loads(p.read_text(encoding="utf-8")), f"gait file {p}"
-    except (OSError, UnicodeDecodeError) as exc:
-        raise GaitError(f"cannot read gait file {p}: {exc}") from exc
-    except json.JSONDecodeError as exc:
-        raise GaitError(f"gait file {p} is not valid JSON: {exc}") from exc
-    except RecursionError as exc:
-        raise GaitError(f"gait file {p} is nested too deeply to be a gait file") from exc
+    where = f"gait file {p}"
+    return parse_json(read_text_file(p, "gait file", GaitError), where, GaitError), where
 
 
 def load_hybrid_gait(path: str | os.PathLike) -> HybridGait:

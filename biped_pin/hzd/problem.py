@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .._io import parse_toml
+from .._io import parse_toml, read_text_file
 from .._validation import is_real, phase_band
 from ..exceptions import GaitError, ParameterError, UnlimitedJointWarning
 from ..robot.terrain import MAX_SLOPE
@@ -382,12 +382,7 @@ def read_problem_file(path: str | os.PathLike) -> dict:
         ParameterError: for a missing or unreadable file, or bad TOML.
     """
     file = Path(path)
-    if not file.is_file():
-        raise ParameterError(f"problem file not found: {file}")
-    try:
-        text = file.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ParameterError(f"problem file {file} is not valid TOML: {exc}") from exc
+    text = read_text_file(file, "problem file", ParameterError)
     return parse_toml(text, f"problem file {file}", ParameterError)
 
 

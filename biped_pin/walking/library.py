@@ -33,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from .._io import atomic_write_text, parse_json
+from .._io import atomic_write_text, parse_json, read_text_file
 from .._repr import compact_repr
 from .._validation import as_path, is_real
 from .._version import __version__
@@ -830,12 +830,7 @@ def load_library(path: str | os.PathLike, biped: PlanarBiped | None = None) -> G
             library of another robot than ``biped``.
     """
     p = as_path(path, "path")
-    if not p.is_file():
-        raise GaitError(f"gait library not found: {p}")
-    try:
-        text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise GaitError(f"cannot read gait library {p}: {exc}") from exc
+    text = read_text_file(p, "gait library", GaitError)
     doc = parse_json(text, f"gait library {p}", GaitError)
     library = library_from_document(doc, f"gait library {p}")
     if biped is not None:
