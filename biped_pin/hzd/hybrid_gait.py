@@ -40,6 +40,7 @@ __all__ = [
     "CollocationSettings",
     "DomainGait",
     "HybridGait",
+    "check_running_gait",
     "collocate_gait",
     "collocation_settings_from_toml",
     "shipped_collocation",
@@ -248,6 +249,21 @@ class HybridGait:
         gait the reduced-order tools and the walking controllers take)."""
         d = self.domains[0]
         return BezierGait(d.alpha, d.theta_start, d.theta_end, outputs=self.outputs)
+
+
+def check_running_gait(gait: object, what: str) -> HybridGait:
+    """``gait`` if it is a running :class:`HybridGait` (domains stance, flight), else a
+    :class:`~biped_pin.exceptions.GaitError` saying that ``what`` (a function's name) needs one.
+    """
+    if not isinstance(gait, HybridGait):
+        raise GaitError(f"gait must be a HybridGait, got {type(gait).__name__}")
+    kinds = tuple(d.kind for d in gait.domains)
+    if gait.gait_type != "running" or kinds != ("stance", "flight"):
+        raise GaitError(
+            f"{what} needs a running gait (domains stance, flight), got a {gait.gait_type} gait "
+            f"with domains {list(kinds)}"
+        )
+    return gait
 
 
 @dataclass(frozen=True)

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..exceptions import GaitError, ParameterError
+from ..exceptions import ParameterError
 from .plots import LEG_COLORS, PlotError, save_figure
 
 if TYPE_CHECKING:
@@ -60,18 +60,10 @@ def _samples(run: object) -> RunSamples:
     return run.samples
 
 
-def _check_gait(gait: object) -> HybridGait:
-    from ..hzd.hybrid_gait import HybridGait
+def _running_gait(gait: object, what: str) -> HybridGait:
+    from ..hzd.hybrid_gait import check_running_gait  # CasADi loads only when a gait is drawn
 
-    if not isinstance(gait, HybridGait):
-        raise GaitError(f"gait must be a HybridGait, got {type(gait).__name__}")
-    kinds = tuple(d.kind for d in gait.domains)
-    if gait.gait_type != "running" or kinds != ("stance", "flight"):
-        raise GaitError(
-            f"the running figures need a running gait (domains stance, flight), got a "
-            f"{gait.gait_type} gait with domains {list(kinds)}"
-        )
-    return gait
+    return check_running_gait(gait, what)
 
 
 def _shade_flights(ax: Axes, samples: RunSamples) -> None:
@@ -106,7 +98,7 @@ def plot_running_phase(ax: Axes, run: RunResult, gait: HybridGait) -> Axes:
         GaitError: for a gait that is not a running gait.
     """
     samples = _samples(run)
-    gait = _check_gait(gait)
+    gait = _running_gait(gait, "plot_running_phase")
     stance, flight = gait.domains
     c = np.array(gait.outputs.c, dtype=float)
     theta = samples.q @ c + float(gait.outputs.phase_offset)
@@ -231,7 +223,7 @@ def save_running_figures(
     """
     _samples(run)
     if gait is not None:
-        _check_gait(gait)
+        _running_gait(gait, "save_running_figures")
     out = Path(out_dir)
     if not out.is_dir():
         raise PlotError(f"output folder {out} does not exist")

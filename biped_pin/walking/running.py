@@ -34,7 +34,7 @@ from .._repr import compact_repr
 from .._validation import as_vector, finite, positive
 from ..exceptions import BipedError, GaitError, ParameterError
 from ..hzd.collocation import bezier_terms
-from ..hzd.hybrid_gait import HybridGait
+from ..hzd.hybrid_gait import HybridGait, check_running_gait
 from ..robot.flight import (
     angular_momentum,
     com_state,
@@ -116,14 +116,7 @@ RUN_STATUSES = (
 def _check_running(biped: object, gait: object, what: str) -> tuple[PlanarBiped, HybridGait]:
     if not isinstance(biped, PlanarBiped):
         raise ParameterError(f"biped must be a PlanarBiped, got {type(biped).__name__}")
-    if not isinstance(gait, HybridGait):
-        raise GaitError(f"gait must be a HybridGait, got {type(gait).__name__}")
-    kinds = tuple(d.kind for d in gait.domains)
-    if gait.gait_type != "running" or kinds != ("stance", "flight"):
-        raise GaitError(
-            f"{what} needs a running gait (domains stance, flight), got a {gait.gait_type} gait "
-            f"with domains {list(kinds)}"
-        )
+    check_running_gait(gait, what)
     gait.outputs.check_robot(biped, what)
     return biped, gait
 
