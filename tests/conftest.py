@@ -14,6 +14,19 @@ import biped_pin
 REPO_ROOT = Path(__file__).resolve().parents[1]
 
 
+def run_cli(capsys, *argv: str) -> tuple[int, str, str]:
+    """``biped_pin.cli.main(argv)`` -> (exit code, stdout, stderr); argparse's SystemExit
+    counts as a code. The CLI tests' one way of running a command."""
+    from biped_pin.cli import main
+
+    try:
+        code = main(list(argv))
+    except SystemExit as exc:
+        code = exc.code
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
 @pytest.fixture(scope="session")
 def biped() -> biped_pin.ThreeLinkBiped:
     return biped_pin.ThreeLinkBiped()

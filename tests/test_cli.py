@@ -30,22 +30,13 @@ from biped_pin.cli.parser import build_parser
 from biped_pin.views.plots import FIGURES
 
 from conftest import REPO_ROOT
+from conftest import run_cli as run
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 ROW = re.compile(r"^\s*(\d+)\s+-?\d+\.\d+\s")  # a row of the per-step table
 
 
 # ----------------------------------------------------------------------------------- helpers
-def run(capsys, *argv: str) -> tuple[int, str, str]:
-    """``main(argv)`` -> (exit code, stdout, stderr); argparse's SystemExit counts as a code."""
-    try:
-        code = main(list(argv))
-    except SystemExit as exc:
-        code = exc.code
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
 def run_captured(*argv: str) -> tuple[int, str, str]:
     """The same for module-scoped fixtures (no capsys there)."""
     out, err = io.StringIO(), io.StringIO()

@@ -8,19 +8,10 @@ import sys
 import pytest
 
 import biped_pin
-from biped_pin.cli import main
+
+from conftest import run_cli as run
 
 pytestmark = [pytest.mark.slow]
-
-
-def run(capsys, *argv: str) -> tuple[int, str, str]:
-    """``main(argv)`` -> (exit code, stdout, stderr); argparse's SystemExit counts as a code."""
-    try:
-        code = main(list(argv))
-    except SystemExit as exc:
-        code = int(exc.code)
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 def test_library_writes_the_file_the_table_and_the_figure(capsys, tmp_path, biped, monkeypatch):

@@ -9,18 +9,9 @@ from pathlib import Path
 import pytest
 
 import biped_pin as bp
-from biped_pin.cli import main
 from biped_pin.hzd.hybrid_io import shipped_hybrid_gait_path
 
-
-def run(capsys, *argv: str) -> tuple[int, str, str]:
-    try:
-        code = main(list(argv))
-    except SystemExit as exc:
-        code = exc.code
-    out, err = capsys.readouterr()
-    return code, out, err
-
+from conftest import run_cli as run
 
 SHIPPED = str(shipped_hybrid_gait_path("rabbit", "running"))
 
