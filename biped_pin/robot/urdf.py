@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 from lxml import etree
 
+from .._io import read_text_file
 from ..exceptions import ModelError
 from .description import RobotDescription
 from .urdf_xml import URDFSyntaxError, read_robot
@@ -65,10 +66,7 @@ def read_urdf_text(path: str | os.PathLike) -> str:
         raise ModelError(f"URDF file not found: {p}")
     if not p.is_file():
         raise ModelError(f"URDF path is not a file: {p}")
-    try:
-        return p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ModelError(f"cannot read URDF file {p}: {exc}") from exc
+    return read_text_file(p, "URDF file", ModelError)
 
 
 @dataclass(frozen=True)
