@@ -101,6 +101,10 @@ def test_given_gains_are_used_and_bad_ones_refused(robot, gait, design):
         robot, gait, gains=(u.integral_gain / 10, 0.0), poincare=design.poincare
     )
     assert slow.update.integral_gain == pytest.approx(u.integral_gain / 10)
+    listed = design_period_update(
+        robot, gait, gains=[u.integral_gain / 10, 0.0], poincare=design.poincare
+    )  # a list is a pair too
+    assert listed.spectral_radius == pytest.approx(slow.spectral_radius)
     assert slow.spectral_radius > design.spectral_radius  # the chosen gains are the better
     with pytest.raises(ParameterError, match="gains"):
         design_period_update(robot, gait, gains=0.1, poincare=design.poincare)

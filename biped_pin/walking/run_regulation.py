@@ -187,12 +187,10 @@ def design_period_update(
     h = positive(fd_step, "fd_step", "rad, rad/s")
     mu = positive(mu, "mu", "-")
     base = ctrl.flight_alpha
-    if gains is not None:  # checked before the differences are paid for
-        if not (isinstance(gains, (tuple, list)) and len(gains) == 2):
-            raise ParameterError(f"gains must be a pair (k_i, k_p) [rad/s], got {gains!r}")
-        PeriodUpdate(base, np.ones(base.shape[0]), 1.0, gains[0], gains[1], max_shift)
-    else:
-        PeriodUpdate(base, np.ones(base.shape[0]), 1.0, 0.0, 0.0, max_shift)
+    if gains is not None and not (isinstance(gains, (tuple, list)) and len(gains) == 2):
+        raise ParameterError(f"gains must be a pair (k_i, k_p) [rad/s], got {gains!r}")
+    # The gains and bound checked before the differences are paid for.
+    PeriodUpdate(base, np.ones(base.shape[0]), 1.0, *(gains or (0.0, 0.0)), max_shift)
     if poincare is None:
         poincare = running_poincare(biped, gait, ctrl, fd_step=h, mu=mu)
     elif not isinstance(poincare, RunningPoincare):
@@ -242,8 +240,6 @@ def design_period_update(
         pairs = [(ki / norm, kp / norm) for ki in INTEGRAL_GRID for kp in PROPORTIONAL_GRID]
         ki, kp = pairs[int(np.argmin([radius(*pair)[0] for pair in pairs]))]
     else:
-        if not (isinstance(gains, tuple) and len(gains) == 2):
-            raise ParameterError(f"gains must be a pair (k_i, k_p) [rad/s], got {gains!r}")
         ki, kp = gains
     update = PeriodUpdate(base, direction, poincare.period, ki, kp, max_shift)  # validates
     rho, eig = radius(update.integral_gain, update.proportional_gain)
